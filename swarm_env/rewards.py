@@ -1,0 +1,60 @@
+"""Reward terms and swarm metrics.
+
+Each agent's reward is ``w_error * error + w_progress * progress + w_collision * collision``:
+
+| term | value | meaning |
+| --- | --- | --- |
+| ``error`` | ``-relative_error`` | distance to the boundary over its size (PAPER_NOTES item 8) |
+| ``progress`` | ``clip(v_t / progress_speed, -1, 1) * max(0, 1 - relative_error / progress_band)`` | speed ``v_t`` along the boundary's tangent, counted only near the boundary |
+| ``collision`` | ``-1`` if another agent is closer than ``min_distance``, else 0 | |
+
+``v_t`` is the step's displacement projected on the boundary tangent at the start of the step,
+over ``dt``. On a 2D circle the tangent points the way the paper's law travels (clockwise on the
+paper's field); a sphere has no tangent, so its progress is zero.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def progress_along_boundary(
+    displacement: np.ndarray,
+    tangent: np.ndarray,
+    relative_error: np.ndarray,
+    dt: float,
+    progress_speed: float,
+    progress_band: float,
+) -> np.ndarray:
+    """The ``progress`` term ``(E, N)`` of the module table."""
+    speed = np.sum(displacement * tangent, axis=-1) / dt
+    gate = np.maximum(0.0, 1.0 - relative_error / progress_band)
+    return np.clip(speed / progress_speed, -1.0, 1.0) * gate
+
+
+def collision_flags(nearest_distance: np.ndarray, min_distance: float) -> np.ndarray:
+    """``True`` where an agent's nearest neighbour is closer than ``min_distance``."""
+    return nearest_distance < min_distance
+
+
+def coverage(coordinate: np.ndarray, near: np.ndarray, bins: int) -> np.ndarray:
+    """Fraction of ``bins`` equal arcs of the boundary that hold an agent close to it, ``(E,)``.
+
+    ``coordinate`` in ``[0, 1)`` is the agents' place along the boundary and ``near`` marks those
+    within the coverage tolerance.
+    """
+    e = coordinate.shape[0]
+    b = np.minimum((coordinate * bins).astype(np.int64), bins - 1)
+    occupied = np.zeros((e, bins), dtype=bool)
+    rows = np.broadcast_to(np.arange(e)[:, None], b.shape)
+    occupied[rows[near], b[near]] = True
+    return occupied.mean(axis=1)
+
+
+def min_pair_distance(positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
+    """Smallest distance between two living agents in each env, ``(E,)`` (``inf`` if < 2)."""
+    diff = positions[:, :, None, :] - positions[:, None, :, :]
+    d = np.sqrt(np.einsum("eijd,eijd->eij", diff, diff))
+    n = positions.shape[1]
+    valid = alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None]
+    return np.where(valid, d, np.inf).reshape(positions.shape[0], -1).min(axis=1)

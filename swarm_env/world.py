@@ -1,0 +1,274 @@
+"""The batched world: positions ``(envs, agents, dim)``, one forward-Euler step, sensing.
+
+This class knows nothing of PettingZoo, Gymnasium or SB3; the adapters in
+:mod:`swarm_env.boundary_v0`, :mod:`swarm_env.central` and :mod:`swarm_env.vector` translate its
+arrays into their APIs. Data flows one way: config -> world -> observations -> policy -> actions
+-> world.
+
+Kinematics are first order, as in every law of the paper: the action of agent ``i`` is its
+velocity ``dx_i/dt``; its norm is clipped to ``v_max`` (the vehicle's speed limit) and the position
+advances by forward Euler, ``x <- x + dt * v``.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarm_env import rewards
+from swarm_env.config import WorldConfig
+from swarm_env.generator import make_field, make_target, resample_field, start_positions
+from swarm_env.observations import build_observation, layout_size, observation_layout
+from swarm_env.targets import CurveTarget, TargetSample
+from swarm_env.topology import links, proximity
+
+
+class InvalidActionError(ValueError):
+    """An action array or dict that the world cannot execute; the state is left unchanged."""
+
+
+@dataclass
+class Sensing:
+    """What the agents sense at the current positions (batched ``(E, N, ...)``)."""
+
+    c: np.ndarray
+    grad_c: np.ndarray
+    sample: TargetSample
+    relative_error: np.ndarray
+    link_idx: np.ndarray
+    link_mask: np.ndarray
+    prox_idx: np.ndarray
+    prox_dist: np.ndarray
+    prox_mask: np.ndarray
+
+
+@dataclass
+class StepResult:
+    """What one step did. ``rewards`` and every entry of ``terms`` are ``(E, N)``; ``terminated``
+    marks agents removed this step, ``truncated`` ``(E,)`` envs that reached ``max_cycles``."""
+
+    rewards: np.ndarray
+    terms: dict[str, np.ndarray]
+    terminated: np.ndarray
+    truncated: np.ndarray
+    speed_clipped: np.ndarray
+
+
+class World:
+    """``num_envs`` independent copies of one scenario, stepped together.
+
+    Attributes:
+        positions: ``(E, N, dim)`` agent positions in the world frame.
+        alive: ``(E, N)`` agents still in the episode.
+        t: ``(E,)`` simulated time; ``steps``: ``(E,)`` steps taken.
+        layout: the observation layout (name -> slice).
+    """
+
+    def __init__(self, config: WorldConfig, num_envs: int = 1) -> None:
+        config.validate()
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+        self.config = config
+        self.num_envs = int(num_envs)
+        self.n_agents = config.n_agents
+        self.dim = config.dim
+        self.field = make_field(config, self.num_envs)
+        self.target = make_target(config)
+        self.layout = observation_layout(
+            config.dim, config.topology, config.proximity_k, isinstance(self.target, CurveTarget)
+        )
+        self.obs_size = layout_size(self.layout)
+        shape = (self.num_envs, self.n_agents)
+        self.positions = np.zeros(shape + (self.dim,))
+        self.alive = np.zeros(shape, dtype=bool)
+        self.t = np.zeros(self.num_envs)
+        self.steps = np.zeros(self.num_envs, dtype=np.int64)
+        self.rng = np.random.default_rng()
+        self._links: tuple[np.ndarray, np.ndarray] | None = None
+        self.sensing: Sensing | None = None
+
+    # ------------------------------------------------------------------ reset and step
+    def seed(self, seed: int | None) -> None:
+        """Reseed the world's generator (start jitter, random fields)."""
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self, seed: int | None = None, envs: np.ndarray | None = None) -> None:
+        """Reset all envs, or only the indices (or boolean mask) ``envs``."""
+        if seed is not None:
+            self.seed(seed)
+        idx = np.arange(self.num_envs) if envs is None else np.asarray(envs)
+        if idx.dtype == bool:
+            idx = np.flatnonzero(idx)
+        if idx.size == 0:
+            return
+        resample_field(self.config, self.field, self.rng, idx)
+        self.positions[idx] = start_positions(self.config, self.field, self.rng, idx)
+        self.alive[idx] = True
+        self.t[idx] = 0.0
+        self.steps[idx] = 0
+        self._links = None
+        self._sense()
+
+    def check_actions(self, actions: np.ndarray) -> np.ndarray:
+        """Validate a velocity array ``(E, N, dim)`` and return it as float64.
+
+        Raises :class:`InvalidActionError` naming the problem: wrong type, shape, dtype, or a
+        non-finite entry (with the first offending env and agent).
+        """
+        expected = (self.num_envs, self.n_agents, self.dim)
+        try:
+            arr = np.asarray(actions)
+        except Exception as exc:  # ragged lists and the like
+            raise InvalidActionError(f"actions must be an array of shape {expected}: {exc}") from exc
+        if arr.shape != expected:
+            raise InvalidActionError(f"actions must have shape {expected} (envs, agents, dim), got {arr.shape}")
+        if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+            raise InvalidActionError(f"actions must be real numbers (a float array), got dtype {arr.dtype}")
+        arr = arr.astype(np.float64)
+        bad = ~np.isfinite(arr).all(axis=-1) & self.alive
+        if bad.any():
+            e, i = np.argwhere(bad)[0]
+            raise InvalidActionError(
+                f"actions must be finite; env {e}, agent {i} has {arr[e, i].tolist()} (NaN or inf)"
+            )
+        return arr
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Advance every env by one forward-Euler step of the velocity commands ``actions``.
+
+        Agents that leave the ball of ``domain_radius`` are terminated. Envs are not reset here:
+        the adapters decide when (the vector env resets finished envs in the same call).
+        """
+        velocity = self.check_actions(actions)
+        if self.sensing is None:
+            raise RuntimeError("step() before reset(): call reset() first")
+        cfg = self.config
+        velocity = np.where(self.alive[..., None], velocity, 0.0)
+        speed = np.linalg.norm(velocity, axis=-1)
+        clipped = speed > cfg.v_max
+        velocity = velocity * np.where(clipped, cfg.v_max / np.maximum(speed, 1e-300), 1.0)[..., None]
+        old_tangent = self.sensing.sample.tangent
+        displacement = cfg.dt * velocity
+        self.positions += displacement
+        self.t += cfg.dt
+        self.steps += 1
+        outside = self.alive & (np.linalg.norm(self.positions, axis=-1) > cfg.domain_radius)
+        if outside.any():
+            self.alive &= ~outside
+            self._links = None
+        self._sense()
+        s = self.sensing
+        terms = {
+            "error": -s.relative_error,
+            "progress": rewards.progress_along_boundary(
+                displacement, old_tangent, s.relative_error, cfg.dt, cfg.progress_speed, cfg.progress_band
+            ),
+            "collision": -rewards.collision_flags(s.prox_dist[..., 0], cfg.min_distance).astype(float),
+        }
+        total = cfg.w_error * terms["error"] + cfg.w_progress * terms["progress"] + cfg.w_collision * terms["collision"]
+        was_alive = self.alive | outside
+        for key in terms:
+            terms[key] = np.where(was_alive, terms[key], 0.0)
+        return StepResult(
+            rewards=np.where(was_alive, total, 0.0),
+            terms=terms,
+            terminated=outside,
+            truncated=self.steps >= cfg.max_cycles,
+            speed_clipped=clipped & was_alive,
+        )
+
+    # ------------------------------------------------------------------ sensing
+    def _sense(self) -> None:
+        cfg = self.config
+        c, grad_c = self.field.evaluate(self.positions, self.t)
+        sample = self.target.evaluate(self.field, self.positions, self.t)
+        if self._links is None:
+            self._links = links(cfg.topology, self.alive, cfg.grid_shape)
+        prox_idx, prox_dist, prox_mask = proximity(
+            self.positions, self.alive, max(cfg.proximity_k, 1), max(cfg.sensing_radius, cfg.min_distance)
+        )
+        k = cfg.proximity_k
+        self.sensing = Sensing(
+            c=c,
+            grad_c=grad_c,
+            sample=sample,
+            relative_error=sample.distance / self.target.scale(self.t)[:, None],
+            link_idx=self._links[0],
+            link_mask=self._links[1],
+            prox_idx=prox_idx[..., :k],
+            prox_dist=prox_dist,
+            prox_mask=prox_mask[..., :k] & (prox_dist[..., :k] <= cfg.sensing_radius),
+        )
+
+    def observe(self) -> np.ndarray:
+        """Every agent's observation, ``(E, N, D)`` float32 (see :mod:`swarm_env.observations`)."""
+        s = self.sensing
+        if s is None:
+            raise RuntimeError("observe() before reset(): call reset() first")
+        curve = isinstance(self.target, CurveTarget)
+        return build_observation(
+            self.layout,
+            positions=self.positions,
+            alive=self.alive,
+            c=s.c,
+            grad_c=s.grad_c,
+            c0=s.sample.level,
+            grad_c0=s.sample.level_grad,
+            link_idx=s.link_idx,
+            link_mask=s.link_mask,
+            prox_idx=s.prox_idx,
+            prox_mask=s.prox_mask,
+            curve_nearest=s.sample.nearest if curve else None,
+            curve_tangent=s.sample.tangent if curve else None,
+        )
+
+    # ------------------------------------------------------------------ global views
+    @property
+    def state_size(self) -> int:
+        return self.n_agents * (self.dim + 1) + 1
+
+    def state(self) -> np.ndarray:
+        """Global state ``(E, N * (dim + 1) + 1)`` float32: positions (zero for dead agents),
+        alive flags, and time; for centralised critics."""
+        pos = np.where(self.alive[..., None], self.positions, 0.0).reshape(self.num_envs, -1)
+        return np.concatenate([pos, self.alive.astype(float), self.t[:, None]], axis=1).astype(np.float32)
+
+    def metrics(self) -> dict[str, np.ndarray]:
+        """Swarm-level figures per env, each ``(E,)``.
+
+        | key | meaning |
+        | --- | --- |
+        | ``mean_relative_error``, ``max_relative_error`` | over living agents |
+        | ``coverage`` | fraction of ``N`` equal arcs of the boundary holding an agent within 5% of it |
+        | ``min_pair_distance`` | smallest distance between two living agents |
+        | ``collisions`` | living agents closer than ``min_distance`` to another |
+        | ``alive`` | living agents |
+        """
+        s = self.sensing
+        alive = self.alive
+        count = alive.sum(axis=1)
+        err = np.where(alive, s.relative_error, 0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = np.where(count > 0, err.sum(axis=1) / np.maximum(count, 1), np.nan)
+        maxe = np.where(count > 0, np.where(alive, s.relative_error, -np.inf).max(axis=1), np.nan)
+        near = alive & (s.relative_error < 0.05)
+        return {
+            "mean_relative_error": mean,
+            "max_relative_error": maxe,
+            "coverage": rewards.coverage(s.sample.coordinate, near, self.n_agents),
+            "min_pair_distance": rewards.min_pair_distance(self.positions, alive),
+            "collisions": (rewards.collision_flags(s.prox_dist[..., 0], self.config.min_distance) & alive).sum(axis=1),
+            "alive": count,
+        }
+
+    def snapshot(self) -> dict:
+        """A deep copy of the mutable state (for rollback and for tests)."""
+        return copy.deepcopy(
+            {k: getattr(self, k) for k in ("positions", "alive", "t", "steps", "rng", "_links", "sensing", "field")}
+        )
+
+    def restore(self, snap: dict) -> None:
+        for key, value in copy.deepcopy(snap).items():
+            setattr(self, key, value)
