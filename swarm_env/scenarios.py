@@ -175,8 +175,9 @@ def list_scenarios() -> list[str]:
 
 
 def describe(name: str) -> str:
-    """The first line of a scenario's docstring."""
-    return (_lookup(name).__doc__ or "").strip().splitlines()[0]
+    """The first sentence of a scenario's docstring."""
+    paragraph = " ".join((_lookup(name).__doc__ or "").strip().split("\n\n")[0].split())
+    return paragraph.split(". ")[0].rstrip(".") + "."
 
 
 def _lookup(name: str) -> Callable[[], WorldConfig]:

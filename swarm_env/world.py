@@ -94,8 +94,13 @@ class World:
         """Reseed the world's generator (start jitter, random fields)."""
         self.rng = np.random.default_rng(seed)
 
-    def reset(self, seed: int | None = None, envs: np.ndarray | None = None) -> None:
-        """Reset all envs, or only the indices (or boolean mask) ``envs``."""
+    def reset(
+        self, seed: int | None = None, envs: np.ndarray | None = None, positions: np.ndarray | None = None
+    ) -> None:
+        """Reset all envs, or only the indices (or boolean mask) ``envs``.
+
+        ``positions`` ``(len(envs), N, dim)`` overrides the scenario's start.
+        """
         if seed is not None:
             self.seed(seed)
         idx = np.arange(self.num_envs) if envs is None else np.asarray(envs)
@@ -104,7 +109,8 @@ class World:
         if idx.size == 0:
             return
         resample_field(self.config, self.field, self.rng, idx)
-        self.positions[idx] = start_positions(self.config, self.field, self.rng, idx)
+        start = start_positions(self.config, self.field, self.rng, idx)
+        self.positions[idx] = start if positions is None else positions
         self.alive[idx] = True
         self.t[idx] = 0.0
         self.steps[idx] = 0

@@ -1,0 +1,45 @@
+"""swarm_env: multi-agent boundary tracking after Triandaf & Schwartz (2005).
+
+``import swarm_env`` registers ``swarm_env/Boundary-v0`` with PettingZoo's registries (parallel
+and AEC) and ``swarm_env/BoundaryCentral-v0`` with Gymnasium's.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+import pettingzoo
+
+from swarm_env.boundary_v0 import env, parallel_env, raw_env
+from swarm_env.scenarios import list_scenarios, make_config
+from swarm_env.world import InvalidActionError, World
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "InvalidActionError",
+    "World",
+    "env",
+    "list_scenarios",
+    "make_config",
+    "parallel_env",
+    "raw_env",
+    "vector_env",
+]
+
+
+def vector_env(scenario: str = "paper_2d_swarm", num_envs: int = 8, **overrides):
+    """An SB3 ``VecEnv`` with one slot per (env, agent) pair (see :mod:`swarm_env.vector`)."""
+    from swarm_env.vector import BoundaryVecEnv
+
+    return BoundaryVecEnv(scenario, num_envs=num_envs, **overrides)
+
+
+def _register() -> None:
+    if "swarm_env/Boundary-v0" not in pettingzoo.parallel_registry:
+        pettingzoo.register("parallel", "swarm_env/Boundary-v0", entry_point="swarm_env.boundary_v0:parallel_env")
+        pettingzoo.register("aec", "swarm_env/Boundary-v0", entry_point="swarm_env.boundary_v0:env")
+    if "swarm_env/BoundaryCentral-v0" not in gymnasium.registry:
+        gymnasium.register(id="swarm_env/BoundaryCentral-v0", entry_point="swarm_env.central:CentralEnv")
+
+
+_register()

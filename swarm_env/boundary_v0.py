@@ -1,0 +1,241 @@
+"""# Boundary tracking (``swarm_env/Boundary-v0``)
+
+| | |
+| --- | --- |
+| Import | ``from swarm_env import boundary_v0`` (or ``pettingzoo.make("parallel", "swarm_env/Boundary-v0")``) |
+| Actions | continuous velocity commands |
+| Parallel API | yes (``boundary_v0.parallel_env``); AEC through ``boundary_v0.env`` |
+| Agents | ``agent_0`` ... ``agent_{N-1}`` (N = 25 in ``paper_2d_swarm``) |
+| Action shape | ``(dim,)``, float32, in ``[-v_max, v_max]``; the norm is clipped to ``v_max`` |
+| Observation shape | ``(D,)``, float32, see the table below and ``env.obs_layout`` |
+| State shape | ``(N * (dim + 1) + 1,)``: positions, alive flags, time |
+
+## Description
+A swarm of point vehicles must find the boundary of a concentration field ``C`` and travel along
+it, as in Triandaf & Schwartz, "A Collective Motion Algorithm for Tracking Time-Dependent
+Boundaries". Each agent senses ``C`` and ``grad C`` where it is, knows the target level ``C0``
+there, and hears its ring (or grid) neighbours and the agents near it. It never sees its absolute
+position. Scenarios (``swarm_env.list_scenarios()``) set the field, the target, the swarm and
+the links; any of their parameters can be overridden by keyword.
+
+## Action space
+The velocity ``dx/dt`` of the agent in the world frame, ``Box(-v_max, v_max, (dim,))``.
+First-order kinematics: ``x <- x + dt * v`` (forward Euler), with ``|v|`` clipped to ``v_max``
+(``infos[agent]["speed_clipped"]`` says when). NaN, inf, a wrong shape or dtype, a missing,
+unknown or finished agent raise ``ValueError`` and leave the env unchanged.
+
+## Observation space
+| name | size | meaning |
+| --- | --- | --- |
+| ``C``, ``grad_C`` | 1, dim | concentration and its gradient at the agent |
+| ``C0``, ``grad_C0`` | 1, dim | target level and its gradient at the agent |
+| ``link_rel``, ``link_C``, ``link_mask`` | L * dim, L, L | ring (L = 4: ``i-2, i-1, i+1, i+2``) or grid (L = 12) neighbours: relative position, their ``C``, live flag |
+| ``curve_offset``, ``curve_tangent`` | dim, dim | curve targets only: vector to and tangent of the nearest curve point |
+| ``proximity_rel``, ``proximity_mask`` | k * dim, k | the k nearest agents within ``sensing_radius``, zero-padded |
+
+``env.obs_layout`` maps each name to its slice. Bounds are ``(-inf, inf)``.
+
+## Rewards
+Per agent, ``w_error * (-relative_error) + w_progress * progress + w_collision * collision``
+(defaults 1, 0.05, 1); each term is in ``infos[agent]["reward_terms"]``. ``progress`` is the speed
+along the boundary tangent over ``progress_speed``, clipped to [-1, 1], counted only within
+``progress_band`` relative error of the boundary; ``collision`` is -1 when another agent is
+closer than ``min_distance``. See :mod:`swarm_env.rewards`.
+
+## Starting state
+As the scenario says: e.g. ``paper_2d_swarm`` starts 25 agents evenly on the radius-0.4 circle,
+agent 0 at angle 3 pi / 4. ``start_jitter`` adds seeded Gaussian noise.
+
+## Episode end
+An agent farther than ``domain_radius`` from the origin is terminated and leaves ``agents`` in
+that step. All agents are truncated after ``max_cycles`` steps (default 1000, t = 10).
+
+## Arguments
+``parallel_env(scenario="paper_2d_swarm", render_mode=None, **overrides)``; overrides are the
+fields of :class:`swarm_env.config.WorldConfig` (``n_agents``, ``max_cycles``, ``dt``, ``A0``,
+``v_max``, ``w_error``, ...). An unknown scenario or keyword raises with the valid ones listed.
+
+## Infos
+``relative_error``, ``distance_to_boundary``, ``reward_terms``, ``speed_clipped``; swarm
+figures from ``env.metrics()``.
+
+## Version history
+- v0: initial release.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import gymnasium
+import numpy as np
+from pettingzoo import ParallelEnv
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from swarm_env.scenarios import make_config
+from swarm_env.world import InvalidActionError, World
+
+RENDER_MODES = ("human", "rgb_array")
+
+
+class raw_env(ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
+    """The PettingZoo ``ParallelEnv`` over a one-env :class:`~swarm_env.world.World`.
+
+    See the module docstring for the spaces, rewards and episode rules.
+    """
+
+    metadata = {"render_modes": list(RENDER_MODES), "name": "boundary_v0", "is_parallelizable": True, "render_fps": 20}
+
+    def __init__(self, scenario: str = "paper_2d_swarm", render_mode: str | None = None, **overrides: Any) -> None:
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, got {render_mode!r}")
+        self.config = make_config(scenario, **overrides)
+        self.world = World(self.config, num_envs=1)
+        self.render_mode = render_mode
+        self.possible_agents = [f"agent_{i}" for i in range(self.config.n_agents)]
+        self._index = {name: i for i, name in enumerate(self.possible_agents)}
+        self.agents: list[str] = []
+        obs_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.world.obs_size,), np.float32)
+        v = float(self.config.v_max)
+        act_space = gymnasium.spaces.Box(-v, v, (self.config.dim,), np.float32)
+        self.observation_spaces = {a: obs_space for a in self.possible_agents}
+        self.action_spaces = {a: act_space for a in self.possible_agents}
+        self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.world.state_size,), np.float32)
+        self._renderer = None
+
+    # -------------------------------------------------------------------- spaces and views
+    def observation_space(self, agent: str) -> gymnasium.spaces.Box:
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent: str) -> gymnasium.spaces.Box:
+        return self.action_spaces[agent]
+
+    @property
+    def obs_layout(self) -> dict[str, slice]:
+        """Observation name -> slice (see the observation table)."""
+        return dict(self.world.layout)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """World-frame positions of the living agents, ``(len(agents), dim)``, in ``agents`` order."""
+        return self.world.positions[0, [self._index[a] for a in self.agents]].copy()
+
+    def state(self) -> np.ndarray:
+        return self.world.state()[0]
+
+    def metrics(self) -> dict[str, float]:
+        """Swarm figures now: mean and max relative error, coverage, minimum pair distance,
+        collisions, living agents (see :meth:`World.metrics`)."""
+        return {k: float(v[0]) for k, v in self.world.metrics().items()}
+
+    # -------------------------------------------------------------------- API
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        """Start an episode. ``options={"start_positions": array (N, dim)}`` places the agents;
+        other keys are ignored with a warning (PettingZoo's checkers pass arbitrary options)."""
+        start = _start_option(options, self.config.n_agents, self.config.dim)
+        self.world.reset(seed=seed, positions=None if start is None else start[None])
+        self.agents = list(self.possible_agents)
+        obs = self.world.observe()[0]
+        return {a: obs[i] for i, a in enumerate(self.agents)}, self._infos(self.agents)
+
+    def _action_array(self, actions: dict) -> np.ndarray:
+        if not isinstance(actions, dict):
+            raise InvalidActionError(f"actions must be a dict agent -> action, got {type(actions).__name__}")
+        if not self.agents:
+            raise InvalidActionError("the episode is over (no living agents): call reset() before step()")
+        unknown = [a for a in actions if a not in self._index]
+        if unknown:
+            raise InvalidActionError(f"unknown agent(s) {unknown}; agents are {self.possible_agents[0]}..{self.possible_agents[-1]}")
+        finished = [a for a in actions if a not in self.agents]
+        if finished:
+            raise InvalidActionError(f"agent(s) {finished} are no longer in the episode; living agents: {self.agents}")
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise InvalidActionError(f"missing action(s) for living agent(s) {missing}")
+        dim = self.config.dim
+        arr = np.zeros((1, self.config.n_agents, dim))
+        for name, action in actions.items():
+            a = np.asarray(action)
+            if a.shape != (dim,):
+                raise InvalidActionError(f"action of {name} must have shape ({dim},), got {a.shape}")
+            if a.dtype == bool or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+                raise InvalidActionError(f"action of {name} must be real numbers, got dtype {a.dtype}")
+            if not np.isfinite(a).all():
+                raise InvalidActionError(f"action of {name} must be finite, got {a.tolist()}")
+            arr[0, self._index[name]] = a
+        return arr
+
+    def step(self, actions: dict):
+        arr = self._action_array(actions)
+        acting = list(self.agents)
+        result = self.world.step(arr)
+        obs = self.world.observe()[0]
+        truncated = bool(result.truncated[0])
+        idx = [self._index[a] for a in acting]
+        observations = {a: obs[i] for a, i in zip(acting, idx)}
+        rewards = {a: float(result.rewards[0, i]) for a, i in zip(acting, idx)}
+        terminations = {a: bool(result.terminated[0, i]) for a, i in zip(acting, idx)}
+        truncations = {a: truncated for a in acting}
+        infos = self._infos(acting, result)
+        self.agents = [] if truncated else [a for a in acting if not terminations[a]]
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def _infos(self, agents: list[str], result=None) -> dict[str, dict]:
+        s = self.world.sensing
+        infos = {}
+        for a in agents:
+            i = self._index[a]
+            info = {
+                "relative_error": float(s.relative_error[0, i]),
+                "distance_to_boundary": float(s.sample.distance[0, i]),
+            }
+            if result is not None:
+                info["reward_terms"] = {k: float(v[0, i]) for k, v in result.terms.items()}
+                info["speed_clipped"] = bool(result.speed_clipped[0, i])
+            infos[a] = info
+        return infos
+
+    def render(self):
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        from swarm_env.render import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.world)
+        return self._renderer.render(self.render_mode)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _start_option(options: dict | None, n: int, dim: int) -> np.ndarray | None:
+    """The validated ``start_positions`` reset option, or None."""
+    if not options:
+        return None
+    if not isinstance(options, dict):
+        raise ValueError(f"options must be a dict, got {type(options).__name__}")
+    unknown = sorted(k for k in options if k != "start_positions")
+    if unknown:
+        warnings.warn(f"reset() ignores unknown option(s) {unknown}; known: ['start_positions']", stacklevel=3)
+    if "start_positions" not in options:
+        return None
+    start = np.asarray(options["start_positions"], dtype=float)
+    if start.shape != (n, dim) or not np.isfinite(start).all():
+        raise ValueError(f"options['start_positions'] must be a finite array of shape ({n}, {dim}), got {start.shape}")
+    return start
+
+
+def parallel_env(scenario: str = "paper_2d_swarm", render_mode: str | None = None, **overrides: Any) -> raw_env:
+    """The ``ParallelEnv`` of ``scenario`` (see the module docstring)."""
+    return raw_env(scenario, render_mode=render_mode, **overrides)
+
+
+def env(scenario: str = "paper_2d_swarm", render_mode: str | None = None, **overrides: Any):
+    """The AEC version, through PettingZoo's ``parallel_to_aec``."""
+    return parallel_to_aec(raw_env(scenario, render_mode=render_mode, **overrides))

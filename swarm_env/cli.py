@@ -1,0 +1,125 @@
+"""The ``swarm-env`` command.
+
+| subcommand | does |
+| --- | --- |
+| ``swarm-env scenarios`` | list the scenarios, one line each |
+| ``swarm-env demo`` | run a policy on a scenario; write a PNG and an animated GIF; print the metrics |
+| ``swarm-env reproduce --out DIR`` | reproduce the paper's figures and claims (``baselines.reproduce``) |
+| ``swarm-env train ...`` | train an RL policy (``agents.train``) |
+| ``swarm-env eval ...`` | compare policies on the same seeds (``agents.evaluate``) |
+| ``swarm-env bench ...`` | speed against peers (``benchmarks/bench.py``) |
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from swarm_env.scenarios import describe, list_scenarios, make_config
+
+SIMPLE_POLICIES = ("zero", "random")
+
+
+def _scenarios(_: argparse.Namespace) -> int:
+    width = max(map(len, list_scenarios()))
+    for name in list_scenarios():
+        print(f"{name:<{width}}  {describe(name)}")
+    return 0
+
+
+def _policy_for(name: str, world, seed: int):
+    """An ``(E, N, D) -> (E, N, dim)`` function for ``name``."""
+    dim, v = world.dim, world.config.v_max
+    if name == "zero":
+        return lambda obs: np.zeros(obs.shape[:-1] + (dim,))
+    if name == "random":
+        rng = np.random.default_rng(seed)
+        return lambda obs: rng.uniform(-v, v, obs.shape[:-1] + (dim,))
+    from baselines import make_policy
+
+    policy = make_policy(name, world)
+    return policy.act_batch
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from swarm_env.render import Renderer, save_gif
+    from swarm_env.world import World
+
+    config = make_config(args.scenario, **({"max_cycles": args.steps} if args.steps else {}))
+    world = World(config, num_envs=1)
+    world.reset(seed=args.seed)
+    act = _policy_for(args.policy, world, args.seed)
+    renderer = Renderer(world)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    frames, trail = [], [world.positions[0].copy()]
+    every = max(1, config.max_cycles // args.frames)
+    for step in tqdm(range(config.max_cycles), desc=f"{args.policy} on {args.scenario}", unit="step"):
+        world.step(act(world.observe()))
+        trail.append(world.positions[0].copy())
+        if step % every == 0 or step == config.max_cycles - 1:
+            import matplotlib.pyplot as plt
+
+            ax = renderer.draw()
+            frames.append(renderer.to_rgb(ax))
+            plt.close(ax.figure)
+    import matplotlib.pyplot as plt
+
+    paths = np.stack(trail, axis=1)  # (N, T, dim)
+    ax = renderer.draw(trails=list(paths), title=f"{args.policy} on {args.scenario}, t = {world.t[0]:.2f}")
+    ax.figure.savefig(out, dpi=100)
+    plt.close(ax.figure)
+    gif = out.with_suffix(".gif")
+    save_gif(frames, str(gif))
+    metrics = {k: float(v[0]) for k, v in world.metrics().items()}
+    print(f"wrote {out} and {gif}")
+    for key, value in metrics.items():
+        print(f"  {key:>20}: {value:.4g}")
+    return 0
+
+
+def _delegate(module: str, argv: list[str]) -> int:
+    try:
+        mod = importlib.import_module(module)
+    except ImportError as exc:
+        print(f"swarm-env: {module} is not available: {exc}", file=sys.stderr)
+        return 2
+    return int(mod.main(argv) or 0)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog="swarm-env", description="Swarm boundary tracking (Triandaf & Schwartz).")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("scenarios", help="list the scenarios").set_defaults(func=_scenarios)
+    demo = sub.add_parser("demo", help="run a policy and write a PNG and a GIF")
+    demo.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
+    demo.add_argument("--policy", default="snake", help="zero, random, or a baselines name (snake, gradient-tangent, ...)")
+    demo.add_argument("--out", default="demo/swarm.png", help="PNG path; the GIF is written beside it")
+    demo.add_argument("--steps", type=int, default=300, help="steps to run (0: the scenario's max_cycles)")
+    demo.add_argument("--frames", type=int, default=50, help="frames in the GIF")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.set_defaults(func=_demo)
+    for name, module, text in (
+        ("reproduce", "baselines.reproduce", "reproduce the paper's figures and claims"),
+        ("train", "agents.train", "train an RL policy"),
+        ("eval", "agents.evaluate", "evaluate policies on the same seeds"),
+        ("bench", "benchmarks.bench", "speed against peers"),
+    ):
+        p = sub.add_parser(name, help=text, add_help=False)
+        p.set_defaults(func=None, module=module)
+    if argv and argv[0] in ("reproduce", "train", "eval", "bench"):
+        ns = parser.parse_args(argv[:1])
+        return _delegate(ns.module, argv[1:])
+    args = parser.parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,122 @@
+"""Bad input raises a clear error and leaves the env exactly as it was."""
+
+import numpy as np
+import pytest
+
+import swarm_env
+from swarm_env import World, make_config
+
+
+def _env():
+    env = swarm_env.parallel_env("paper_2d_swarm", n_agents=5, max_cycles=50)
+    env.reset(seed=0)
+    env.step({a: np.ones(2, np.float32) for a in env.agents})
+    return env
+
+
+def _zero(env):
+    return {a: np.zeros(2, np.float32) for a in env.agents}
+
+
+def _assert_unchanged(env, before):
+    after = env.world.snapshot()
+    for key in ("positions", "alive", "t", "steps"):
+        np.testing.assert_array_equal(after[key], before[key])
+
+
+@pytest.mark.parametrize(
+    "mutate,match",
+    [
+        (lambda acts: acts.pop("agent_3"), "missing action"),
+        (lambda acts: acts.update(agent_99=np.zeros(2)), "unknown agent"),
+        (lambda acts: acts.update(agent_0=np.zeros(3)), r"shape \(2,\)"),
+        (lambda acts: acts.update(agent_0=np.array([np.nan, 0.0])), "finite"),
+        (lambda acts: acts.update(agent_1=np.array([np.inf, 0.0])), "finite"),
+        (lambda acts: acts.update(agent_2=np.array(["a", "b"])), "real numbers"),
+        (lambda acts: acts.update(agent_2=np.array([True, False])), "real numbers"),
+    ],
+)
+def test_bad_action_dict(mutate, match):
+    env = _env()
+    before = env.world.snapshot()
+    actions = _zero(env)
+    mutate(actions)
+    with pytest.raises(ValueError, match=match):
+        env.step(actions)
+    _assert_unchanged(env, before)
+    env.step(_zero(env))  # and it keeps working
+
+
+def test_action_for_a_removed_agent():
+    env = swarm_env.parallel_env("paper_2d_swarm", n_agents=5, domain_radius=0.5)
+    env.reset(seed=0)
+    acts = _zero(env)
+    acts["agent_0"] = np.array([-50.0, 0.0])
+    _, _, term, _, _ = env.step(acts)
+    assert term["agent_0"] and "agent_0" not in env.agents
+    with pytest.raises(ValueError, match="no longer in the episode"):
+        env.step({**_zero(env), "agent_0": np.zeros(2)})
+
+
+def test_step_after_the_episode_ended():
+    env = swarm_env.parallel_env("paper_2d_single", max_cycles=2)
+    env.reset(seed=0)
+    env.step(_zero(env))
+    env.step(_zero(env))
+    assert env.agents == []
+    with pytest.raises(ValueError, match="episode is over"):
+        env.step({"agent_0": np.zeros(2)})
+
+
+def test_step_before_reset():
+    with pytest.raises(ValueError, match="episode is over"):
+        swarm_env.parallel_env("paper_2d_single").step({"agent_0": np.zeros(2)})
+
+
+def test_unknown_scenario_lists_the_valid_ones():
+    with pytest.raises(ValueError, match="paper_2d_swarm"):
+        swarm_env.parallel_env("paper_9d")
+
+
+def test_unknown_keyword_lists_the_valid_ones():
+    with pytest.raises(TypeError, match="n_agents"):
+        swarm_env.parallel_env("paper_2d_swarm", n_agent=3)
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"dt": 0.0}, "dt must be"),
+        ({"dt": -0.01}, "dt must be"),
+        ({"dt": float("nan")}, "dt must be"),
+        ({"max_cycles": 0}, "max_cycles must be"),
+        ({"max_cycles": 2.5}, "max_cycles must be"),
+        ({"n_agents": 0}, "n_agents must be"),
+        ({"v_max": -1.0}, "v_max must be"),
+        ({"target": "square"}, "target must be"),
+    ],
+)
+def test_bad_config(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make_config("paper_2d_swarm", **kwargs)
+
+
+def test_bad_array_to_the_world():
+    world = World(make_config("paper_2d_swarm"), num_envs=2)
+    world.reset(seed=0)
+    before = world.snapshot()
+    with pytest.raises(ValueError, match=r"shape \(2, 25, 2\)"):
+        world.step(np.zeros((2, 25, 3)))
+    bad = np.zeros((2, 25, 2))
+    bad[1, 7, 0] = np.nan
+    with pytest.raises(ValueError, match="env 1, agent 7"):
+        world.step(bad)
+    np.testing.assert_array_equal(world.positions, before["positions"])
+
+
+def test_bad_reset_option():
+    env = swarm_env.parallel_env("paper_2d_single")
+    with pytest.raises(ValueError, match=r"shape \(1, 2\)"):
+        env.reset(options={"start_positions": [[0.0, 0.0, 0.0]]})
+    obs, _ = env.reset(options={"start_positions": [[1.0, 1.0]]})
+    np.testing.assert_allclose(env.positions, [[1.0, 1.0]])

@@ -1,0 +1,69 @@
+"""The field of eqs. (confunction)/(concfunction): values and analytic gradients."""
+
+import numpy as np
+import pytest
+
+from swarm_env.fields import PAPER_CENTRES_2D, concentration, paper_field, paper_translation
+
+
+def _fd_grad(fn, x, eps=1e-6):
+    grads = []
+    for d in range(x.shape[-1]):
+        step = np.zeros_like(x)
+        step[..., d] = eps
+        grads.append((fn(x + step) - fn(x - step)) / (2 * eps))
+    return np.stack(grads, axis=-1)
+
+
+def test_value_matches_the_paper_formula_at_a_point():
+    x = np.array([0.3, 0.5])
+    f = sum(np.exp(-np.sum((x - c) ** 2)) for c in PAPER_CENTRES_2D)
+    field = paper_field(2, 1)
+    c, _ = field.evaluate(x[None, None], np.zeros(1))
+    assert c[0, 0] == pytest.approx(np.tanh(f - 0.75), abs=1e-12)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("amplitude", [0.0, 0.15])
+def test_gradient_matches_finite_differences(dim, amplitude):
+    rng = np.random.default_rng(dim)
+    field = paper_field(dim, 2, paper_translation(amplitude, dim) if amplitude else None)
+    t = np.array([0.7, 3.1])
+    pts = rng.uniform(-2.5, 2.5, (2, 30, dim))
+    _, grad = field.evaluate(pts, t)
+    fd = _fd_grad(lambda p: field.evaluate(p, t)[0], pts)
+    np.testing.assert_allclose(grad, fd, atol=1e-7)
+
+
+def test_translation_moves_the_field_rigidly():
+    a0 = 0.1
+    moving = paper_field(2, 1, paper_translation(a0, 2))
+    static = paper_field(2, 1)
+    t = np.array([5.0])
+    shift = np.array([a0 * np.cos(2 * np.pi * 5 / 40), a0 * np.sin(2 * np.pi * 5 / 30)])
+    pts = np.random.default_rng(0).normal(size=(1, 10, 2))
+    np.testing.assert_allclose(moving.evaluate(pts + shift, t)[0], static.evaluate(pts, t)[0], atol=1e-12)
+
+
+def test_translation_3d_uses_cosines_of_periods_40_30_20():
+    offset = paper_translation(0.2, 3).frame_offset(np.array([7.0]), 3)[0]
+    expected = 0.2 * np.cos(2 * np.pi * 7.0 / np.array([40.0, 30.0, 20.0]))
+    np.testing.assert_allclose(offset, expected)
+
+
+def test_far_field_gradient_vanishes_without_nan():
+    field = paper_field(2, 1)
+    c, g = field.evaluate(np.array([[[50.0, -60.0]]]), np.zeros(1))
+    assert np.isfinite(c).all() and np.isfinite(g).all()
+    assert np.abs(g).max() < 1e-12
+
+
+def test_concentration_batches_independently():
+    rng = np.random.default_rng(1)
+    centres = rng.normal(size=(3, 4, 2))
+    sigma = rng.uniform(0.5, 1.5, (3, 4))
+    weights = np.ones((3, 4))
+    pts = rng.normal(size=(3, 5, 2))
+    c, _ = concentration(pts, centres, sigma, weights, 0.75)
+    c1, _ = concentration(pts[1:2], centres[1:2], sigma[1:2], weights[1:2], 0.75)
+    np.testing.assert_allclose(c[1:2], c1)
