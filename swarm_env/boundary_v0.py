@@ -37,7 +37,7 @@ unknown or finished agent raise ``ValueError`` and leave the env unchanged.
 
 ## Rewards
 Per agent, ``w_error * (-relative_error) + w_progress * progress + w_collision * collision``
-(defaults 1, 0.05, 1); each term is in ``infos[agent]["reward_terms"]``. ``progress`` is the speed
+(defaults 1, 0.05, 1); each term is in ``infos[agent]["reward_<term>"]``. ``progress`` is the speed
 along the boundary tangent over ``progress_speed``, clipped to [-1, 1], counted only within
 ``progress_band`` relative error of the boundary; ``collision`` is -1 when another agent is
 closer than ``min_distance``. See :mod:`swarm_env.rewards`.
@@ -56,7 +56,8 @@ fields of :class:`swarm_env.config.WorldConfig` (``n_agents``, ``max_cycles``, `
 ``v_max``, ``w_error``, ...). An unknown scenario or keyword raises with the valid ones listed.
 
 ## Infos
-``relative_error``, ``distance_to_boundary``, ``reward_terms``, ``speed_clipped``; swarm
+``relative_error``, ``distance_to_boundary``, ``reward_error``, ``reward_progress``, ``reward_collision`` (each term, unweighted),
+``speed_clipped``; swarm
 figures from ``env.metrics()``.
 
 ## Version history
@@ -96,6 +97,7 @@ class raw_env(ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
         self.possible_agents = [f"agent_{i}" for i in range(self.config.n_agents)]
         self._index = {name: i for i, name in enumerate(self.possible_agents)}
         self.agents: list[str] = []
+        self._set_agents([])
         obs_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.world.obs_size,), np.float32)
         v = float(self.config.v_max)
         act_space = gymnasium.spaces.Box(-v, v, (self.config.dim,), np.float32)
@@ -135,68 +137,114 @@ class raw_env(ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
         other keys are ignored with a warning (PettingZoo's checkers pass arbitrary options)."""
         start = _start_option(options, self.config.n_agents, self.config.dim)
         self.world.reset(seed=seed, positions=None if start is None else start[None])
-        self.agents = list(self.possible_agents)
+        self._set_agents(list(self.possible_agents))
         obs = self.world.observe()[0]
         return {a: obs[i] for i, a in enumerate(self.agents)}, self._infos(self.agents)
 
     def _action_array(self, actions: dict) -> np.ndarray:
+        """Validate the action dict and scatter it into the world's ``(1, N, dim)`` array."""
         if not isinstance(actions, dict):
             raise InvalidActionError(f"actions must be a dict agent -> action, got {type(actions).__name__}")
         if not self.agents:
             raise InvalidActionError("the episode is over (no living agents): call reset() before step()")
-        unknown = [a for a in actions if a not in self._index]
-        if unknown:
-            raise InvalidActionError(f"unknown agent(s) {unknown}; agents are {self.possible_agents[0]}..{self.possible_agents[-1]}")
-        finished = [a for a in actions if a not in self.agents]
-        if finished:
-            raise InvalidActionError(f"agent(s) {finished} are no longer in the episode; living agents: {self.agents}")
-        missing = [a for a in self.agents if a not in actions]
-        if missing:
+        if len(actions) != len(self.agents) or actions.keys() != self._living:
+            unknown = [a for a in actions if a not in self._index]
+            if unknown:
+                raise InvalidActionError(
+                    f"unknown agent(s) {unknown}; agents are {self.possible_agents[0]}..{self.possible_agents[-1]}"
+                )
+            finished = [a for a in actions if a not in self._living]
+            if finished:
+                raise InvalidActionError(f"agent(s) {finished} are no longer in the episode; living agents: {self.agents}")
+            missing = [a for a in self.agents if a not in actions]
             raise InvalidActionError(f"missing action(s) for living agent(s) {missing}")
         dim = self.config.dim
+        values = [actions[a] for a in self.agents]
+        try:
+            stacked = np.array(values)
+        except (ValueError, TypeError):
+            stacked = None
+        ok = stacked is not None and stacked.shape == (len(self.agents), dim) and stacked.dtype != bool
+        ok = ok and not any(getattr(v, "dtype", None) == np.bool_ for v in values)
+        ok = ok and (np.issubdtype(stacked.dtype, np.floating) or np.issubdtype(stacked.dtype, np.integer))
+        if not ok or not np.isfinite(stacked).all():
+            for name in self.agents:  # find the culprit and name it
+                a = np.asarray(actions[name])
+                if a.shape != (dim,):
+                    raise InvalidActionError(f"action of {name} must have shape ({dim},), got {a.shape}")
+                if a.dtype == bool or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+                    raise InvalidActionError(f"action of {name} must be real numbers, got dtype {a.dtype}")
+                if not np.isfinite(a).all():
+                    raise InvalidActionError(f"action of {name} must be finite, got {a.tolist()}")
         arr = np.zeros((1, self.config.n_agents, dim))
-        for name, action in actions.items():
-            a = np.asarray(action)
-            if a.shape != (dim,):
-                raise InvalidActionError(f"action of {name} must have shape ({dim},), got {a.shape}")
-            if a.dtype == bool or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
-                raise InvalidActionError(f"action of {name} must be real numbers, got dtype {a.dtype}")
-            if not np.isfinite(a).all():
-                raise InvalidActionError(f"action of {name} must be finite, got {a.tolist()}")
-            arr[0, self._index[name]] = a
+        arr[0, self._living_idx] = stacked
         return arr
+
+    def _set_agents(self, agents: list[str]) -> None:
+        self.agents = agents
+        self._living = set(agents)
+        self._living_idx = np.array([self._index[a] for a in agents], dtype=np.int64)
 
     def step(self, actions: dict):
         arr = self._action_array(actions)
-        acting = list(self.agents)
+        acting = self.agents
+        idx = self._living_idx
+        everyone = len(acting) == self.config.n_agents
         result = self.world.step(arr)
         obs = self.world.observe()[0]
         truncated = bool(result.truncated[0])
-        idx = [self._index[a] for a in acting]
-        observations = {a: obs[i] for a, i in zip(acting, idx)}
-        rewards = {a: float(result.rewards[0, i]) for a, i in zip(acting, idx)}
-        terminations = {a: bool(result.terminated[0, i]) for a, i in zip(acting, idx)}
-        truncations = {a: truncated for a in acting}
+        observations = dict(zip(acting, obs if everyone else obs[idx]))
+        rewards = dict(zip(acting, result.rewards[0, idx].tolist()))
+        removed = result.terminated[0, idx]
+        if removed.any():
+            terminations = dict(zip(acting, removed.tolist()))
+        else:
+            terminations = dict.fromkeys(acting, False)
+        truncations = dict.fromkeys(acting, truncated)
         infos = self._infos(acting, result)
-        self.agents = [] if truncated else [a for a in acting if not terminations[a]]
+        if truncated:
+            self._set_agents([])
+        elif removed.any():
+            self._set_agents([a for a in acting if not terminations[a]])
         if self.render_mode == "human":
             self.render()
         return observations, rewards, terminations, truncations, infos
 
     def _infos(self, agents: list[str], result=None) -> dict[str, dict]:
+        """Per-agent infos: ``relative_error``, ``distance_to_boundary`` and, after a step,
+        ``reward_error``, ``reward_progress``, ``reward_collision`` (the unweighted terms) and
+        ``speed_clipped``."""
         s = self.world.sensing
-        infos = {}
-        for a in agents:
-            i = self._index[a]
-            info = {
-                "relative_error": float(s.relative_error[0, i]),
-                "distance_to_boundary": float(s.sample.distance[0, i]),
+        idx = self._index_of(agents)
+        err = s.relative_error[0, idx].tolist()
+        dist = s.sample.distance[0, idx].tolist()
+        if result is None:
+            return {a: {"relative_error": r, "distance_to_boundary": d} for a, r, d in zip(agents, err, dist)}
+        terms = result.terms
+        return {
+            a: {
+                "relative_error": r,
+                "distance_to_boundary": d,
+                "reward_error": te,
+                "reward_progress": tp,
+                "reward_collision": tc,
+                "speed_clipped": c,
             }
-            if result is not None:
-                info["reward_terms"] = {k: float(v[0, i]) for k, v in result.terms.items()}
-                info["speed_clipped"] = bool(result.speed_clipped[0, i])
-            infos[a] = info
-        return infos
+            for a, r, d, te, tp, tc, c in zip(
+                agents,
+                err,
+                dist,
+                terms["error"][0, idx].tolist(),
+                terms["progress"][0, idx].tolist(),
+                terms["collision"][0, idx].tolist(),
+                result.speed_clipped[0, idx].tolist(),
+            )
+        }
+
+    def _index_of(self, agents: list[str]) -> np.ndarray:
+        if agents is self.agents:
+            return self._living_idx
+        return np.array([self._index[a] for a in agents], dtype=np.int64)
 
     def render(self):
         if self.render_mode is None:

@@ -101,6 +101,10 @@ class WorldConfig:
             (self.target_radius > 0, f"target_radius must be positive, got {self.target_radius!r}"),
             (self.proximity_k >= 0, f"proximity_k must be >= 0, got {self.proximity_k!r}"),
             (self.sensing_radius > 0, f"sensing_radius must be positive, got {self.sensing_radius!r}"),
+            (
+                0 < self.min_distance <= self.sensing_radius,
+                f"min_distance must be positive and at most sensing_radius ({self.sensing_radius}), got {self.min_distance!r}",
+            ),
             (0 <= self.named_agent < self.n_agents, f"named_agent must index an agent (0..{self.n_agents - 1}), got {self.named_agent}"),
         ]
         for ok, message in checks:

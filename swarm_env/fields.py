@@ -18,6 +18,8 @@ from typing import Protocol
 
 import numpy as np
 
+from swarm_env.kernels import bump_field
+
 #: The four bump centres of eq. (confunction).
 PAPER_CENTRES_2D = np.array([[1.0, 0.0], [0.0, -0.5], [-1.5, 0.5], [0.15, 1.0]])
 #: The four bump centres of eq. (concfunction).
@@ -52,15 +54,8 @@ def concentration(
     Returns:
         ``C`` shaped ``(E, K)`` and ``grad C`` shaped ``(E, K, dim)``.
     """
-    diff = points[:, :, None, :] - centres[:, None, :, :]  # (E, K, M, dim)
-    inv_s2 = 1.0 / (sigma * sigma)  # (E, M)
-    sq = np.einsum("ekmd,ekmd->ekm", diff, diff)
-    bumps = weights[:, None, :] * np.exp(-sq * inv_s2[:, None, :])  # (E, K, M)
-    c = np.tanh(bumps.sum(axis=-1) - offset)
-    # dF/dx = sum_m bump_m * (-2 (x - x_m) / sigma_m^2); dC/dF = 1 - C^2.
-    coeff = bumps * (-2.0 * inv_s2[:, None, :])
-    grad_f = np.einsum("ekm,ekmd->ekd", coeff, diff)
-    return c, (1.0 - c * c)[..., None] * grad_f
+    # the loop over points and bumps is compiled: see swarm_env.kernels
+    return bump_field(points, centres, sigma, weights, offset)
 
 
 class FieldMotion(Protocol):
@@ -149,6 +144,8 @@ class BumpField:
 
     def centres_at(self, t: np.ndarray) -> np.ndarray:
         """Bump centres at times ``t`` shaped ``(E,)``."""
+        if isinstance(self.motion, StaticField):
+            return self.centres
         n_bumps = self.centres.shape[1]
         return self.centres + self.motion.centre_offsets(t, n_bumps, self.dim)
 

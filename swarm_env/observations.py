@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from swarm_env.kernels import fill_observation
 from swarm_env.topology import n_links
 
 
@@ -56,6 +57,15 @@ def gather(values: np.ndarray, idx: np.ndarray) -> np.ndarray:
     return values[np.arange(e)[:, None, None], idx]
 
 
+BLOCKS = ("C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask",
+          "curve_offset", "curve_tangent", "proximity_rel", "proximity_mask")
+
+
+def block_offsets(layout: dict[str, slice]) -> np.ndarray:
+    """Start of each block of :data:`BLOCKS` in the flat vector, -1 where absent."""
+    return np.array([layout[b].start if b in layout else -1 for b in BLOCKS], dtype=np.int64)
+
+
 def build_observation(
     layout: dict[str, slice],
     *,
@@ -71,25 +81,20 @@ def build_observation(
     prox_mask: np.ndarray,
     curve_nearest: np.ndarray | None = None,
     curve_tangent: np.ndarray | None = None,
+    offsets: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Fill the ``(E, N, D)`` float32 observation of every agent (zeros for dead agents)."""
+    """Fill the ``(E, N, D)`` float32 observation of every agent (zeros for dead agents).
+
+    The loop is compiled (:func:`swarm_env.kernels.fill_observation`); ``offsets`` may be passed
+    to skip recomputing :func:`block_offsets`.
+    """
     e, n, dim = positions.shape
-    obs = np.zeros((e, n, layout_size(layout)), dtype=np.float32)
-    obs[..., layout["C"]] = c[..., None]
-    obs[..., layout["grad_C"]] = grad_c
-    obs[..., layout["C0"]] = c0[..., None]
-    obs[..., layout["grad_C0"]] = grad_c0
-    if "link_rel" in layout:
-        rel = (gather(positions, link_idx) - positions[:, :, None, :]) * link_mask[..., None]
-        obs[..., layout["link_rel"]] = rel.reshape(e, n, -1)
-        obs[..., layout["link_C"]] = gather(c, link_idx) * link_mask
-        obs[..., layout["link_mask"]] = link_mask
-    if "curve_offset" in layout:
-        obs[..., layout["curve_offset"]] = curve_nearest - positions
-        obs[..., layout["curve_tangent"]] = curve_tangent
-    if "proximity_rel" in layout:
-        rel = (gather(positions, prox_idx) - positions[:, :, None, :]) * prox_mask[..., None]
-        obs[..., layout["proximity_rel"]] = rel.reshape(e, n, -1)
-        obs[..., layout["proximity_mask"]] = prox_mask
-    obs *= alive[..., None]
+    obs = np.empty((e, n, layout_size(layout)), dtype=np.float32)
+    empty = np.zeros((e, n, dim))
+    fill_observation(
+        obs, positions, alive, c, grad_c, c0, grad_c0, link_idx, link_mask, prox_idx, prox_mask,
+        empty if curve_nearest is None else curve_nearest,
+        empty if curve_tangent is None else curve_tangent,
+        block_offsets(layout) if offsets is None else offsets,
+    )
     return obs

@@ -17,19 +17,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from swarm_env.kernels import reward_terms as _kernel_reward_terms
 
-def progress_along_boundary(
-    displacement: np.ndarray,
-    tangent: np.ndarray,
-    relative_error: np.ndarray,
-    dt: float,
-    progress_speed: float,
-    progress_band: float,
-) -> np.ndarray:
-    """The ``progress`` term ``(E, N)`` of the module table."""
-    speed = np.sum(displacement * tangent, axis=-1) / dt
-    gate = np.maximum(0.0, 1.0 - relative_error / progress_band)
-    return np.clip(speed / progress_speed, -1.0, 1.0) * gate
+
+def reward_terms(world_config, displacement, tangent, relative_error, nearest_distance, alive):
+    """The terms of the module table and their weighted sum, each ``(E, N)``, zero for agents not
+    in ``alive``; computed in one compiled pass (:func:`swarm_env.kernels.reward_terms`).
+
+    Returns ``({"error": ..., "progress": ..., "collision": ...}, total)``.
+    """
+    error, progress, collision, total = _kernel_reward_terms(
+        displacement, tangent, relative_error, nearest_distance, alive, world_config
+    )
+    return {"error": error, "progress": progress, "collision": collision}, total
 
 
 def collision_flags(nearest_distance: np.ndarray, min_distance: float) -> np.ndarray:

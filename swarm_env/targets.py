@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarm_env.fields import BumpField
+from swarm_env.kernels import circle_target
 
 _EPS = 1e-12
 
@@ -100,28 +101,17 @@ class CircleTarget:
         return np.asarray(self.centre, dtype=float) + field.frame_offset(t)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
-        c = self.centre_at(field, t)[:, None, :]
-        radius = self.radius_at(t)[:, None]
-        u, r = _unit(points - c)
-        nearest = c + radius[..., None] * u
-        level, grad_at = field.evaluate(nearest, t)
-        # grad C0 = (R/r) (I - u u^T) grad C(p); at r = 0 the projection is undefined: use 0.
-        ratio = np.where(r > _EPS, radius / np.maximum(r, _EPS), 0.0)
-        tangential = grad_at - np.sum(grad_at * u, axis=-1, keepdims=True) * u
-        if self.dim == 2:
-            tangent = _perp(-u)
-            angle = np.arctan2(u[..., 1], u[..., 0])
-            coordinate = np.mod(-angle / (2 * np.pi), 1.0)  # increases along the tangent
-        else:
-            tangent = np.zeros_like(u)
-            # an equal-area band index: azimuth fraction plus a coarse polar band
-            azimuth = np.mod(np.arctan2(u[..., 1], u[..., 0]) / (2 * np.pi), 1.0)
-            coordinate = azimuth
+        c = self.centre_at(field, t)
+        radius = self.radius_at(t)
+        # the projection, C0 and grad C0 are one compiled pass (swarm_env.kernels.circle_target)
+        level, level_grad, nearest, distance, tangent, coordinate = circle_target(
+            points, c, radius, field.centres_at(t), field.sigma, field.weights, field.offset
+        )
         return TargetSample(
             level=level,
-            level_grad=ratio[..., None] * tangential,
+            level_grad=level_grad,
             nearest=nearest,
-            distance=np.abs(r - radius),
+            distance=distance,
             tangent=tangent,
             coordinate=coordinate,
         )

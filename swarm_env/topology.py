@@ -11,7 +11,7 @@ along the ring, and the two-hop ones the next living agents after those; on the 
 along each grid line. A diagonal whose agent is dead is masked out.
 
 Proximity neighbours are the ``k`` nearest living agents within a sensing radius, zero-padded
-with a mask; the search is all-pairs for small swarms and a k-d tree above
+with a mask; the search is all-pairs (compiled) for small swarms and a k-d tree above
 :data:`KDTREE_THRESHOLD` agents.
 """
 
@@ -20,6 +20,8 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+
+from swarm_env.kernels import nearest_k
 
 TopologyName = Literal["none", "ring", "grid"]
 TOPOLOGIES: tuple[str, ...] = ("none", "ring", "grid")
@@ -142,24 +144,17 @@ def proximity(
     """
     e, n, _ = positions.shape
     k_eff = min(k, max(n - 1, 0))
+    if 0 < n <= KDTREE_THRESHOLD and k_eff == k:
+        idx, dist = nearest_k(positions, alive, k, radius)  # padded with inf beyond radius
+        return idx, dist, dist <= radius
     idx = np.zeros((e, n, k), dtype=np.int64)
     dist = np.full((e, n, k), np.inf)
     if k_eff == 0:
         return idx, dist, np.zeros((e, n, k), dtype=bool)
     if n <= KDTREE_THRESHOLD:
-        diff = positions[:, :, None, :] - positions[:, None, :, :]
-        d2 = np.einsum("eijd,eijd->eij", diff, diff)
-        invalid = ~(alive[:, :, None] & alive[:, None, :])
-        invalid |= np.eye(n, dtype=bool)[None]
-        d2 = np.where(invalid, np.inf, d2)
-        if k_eff < n - 1:
-            part = np.argpartition(d2, k_eff - 1, axis=-1)[..., :k_eff]
-        else:
-            part = np.broadcast_to(np.arange(n), (e, n, n))
-        pd = np.take_along_axis(d2, part, axis=-1)
-        order = np.argsort(pd, axis=-1, kind="stable")[..., :k_eff]
-        idx[..., :k_eff] = np.take_along_axis(part, order, axis=-1)
-        dist[..., :k_eff] = np.sqrt(np.take_along_axis(pd, order, axis=-1))
+        found_idx, found_dist = nearest_k(positions, alive, k_eff, radius)
+        idx[..., :k_eff] = found_idx
+        dist[..., :k_eff] = found_dist
     else:
         from scipy.spatial import cKDTree
 

@@ -20,7 +20,8 @@ import numpy as np
 from swarm_env import rewards
 from swarm_env.config import WorldConfig
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
-from swarm_env.observations import build_observation, layout_size, observation_layout
+from swarm_env.kernels import euler_step
+from swarm_env.observations import block_offsets, build_observation, layout_size, observation_layout
 from swarm_env.targets import CurveTarget, TargetSample
 from swarm_env.topology import links, proximity
 
@@ -80,6 +81,7 @@ class World:
             config.dim, config.topology, config.proximity_k, isinstance(self.target, CurveTarget)
         )
         self.obs_size = layout_size(self.layout)
+        self._offsets = block_offsets(self.layout)
         shape = (self.num_envs, self.n_agents)
         self.positions = np.zeros(shape + (self.dim,))
         self.alive = np.zeros(shape, dtype=bool)
@@ -151,38 +153,28 @@ class World:
         if self.sensing is None:
             raise RuntimeError("step() before reset(): call reset() first")
         cfg = self.config
-        velocity = np.where(self.alive[..., None], velocity, 0.0)
-        speed = np.linalg.norm(velocity, axis=-1)
-        clipped = speed > cfg.v_max
-        velocity = velocity * np.where(clipped, cfg.v_max / np.maximum(speed, 1e-300), 1.0)[..., None]
         old_tangent = self.sensing.sample.tangent
-        displacement = cfg.dt * velocity
-        self.positions += displacement
+        # clip |v| to v_max and take the forward-Euler step (compiled: swarm_env.kernels.euler_step)
+        displacement, clipped, outside = euler_step(
+            self.positions, velocity, self.alive, cfg.v_max, cfg.dt, cfg.domain_radius
+        )
         self.t += cfg.dt
         self.steps += 1
-        outside = self.alive & (np.linalg.norm(self.positions, axis=-1) > cfg.domain_radius)
         if outside.any():
             self.alive &= ~outside
             self._links = None
         self._sense()
         s = self.sensing
-        terms = {
-            "error": -s.relative_error,
-            "progress": rewards.progress_along_boundary(
-                displacement, old_tangent, s.relative_error, cfg.dt, cfg.progress_speed, cfg.progress_band
-            ),
-            "collision": -rewards.collision_flags(s.prox_dist[..., 0], cfg.min_distance).astype(float),
-        }
-        total = cfg.w_error * terms["error"] + cfg.w_progress * terms["progress"] + cfg.w_collision * terms["collision"]
         was_alive = self.alive | outside
-        for key in terms:
-            terms[key] = np.where(was_alive, terms[key], 0.0)
+        terms, total = rewards.reward_terms(
+            cfg, displacement, old_tangent, s.relative_error, s.prox_dist[..., 0], was_alive
+        )
         return StepResult(
-            rewards=np.where(was_alive, total, 0.0),
+            rewards=total,
             terms=terms,
             terminated=outside,
             truncated=self.steps >= cfg.max_cycles,
-            speed_clipped=clipped & was_alive,
+            speed_clipped=clipped,
         )
 
     # ------------------------------------------------------------------ sensing
@@ -192,9 +184,8 @@ class World:
         sample = self.target.evaluate(self.field, self.positions, self.t)
         if self._links is None:
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
-        prox_idx, prox_dist, prox_mask = proximity(
-            self.positions, self.alive, max(cfg.proximity_k, 1), max(cfg.sensing_radius, cfg.min_distance)
-        )
+        # k >= 1 even without proximity observations: the collision term needs the nearest distance
+        prox_idx, prox_dist, prox_mask = proximity(self.positions, self.alive, max(cfg.proximity_k, 1), cfg.sensing_radius)
         k = cfg.proximity_k
         self.sensing = Sensing(
             c=c,
@@ -205,7 +196,7 @@ class World:
             link_mask=self._links[1],
             prox_idx=prox_idx[..., :k],
             prox_dist=prox_dist,
-            prox_mask=prox_mask[..., :k] & (prox_dist[..., :k] <= cfg.sensing_radius),
+            prox_mask=prox_mask[..., :k],
         )
 
     def observe(self) -> np.ndarray:
@@ -228,6 +219,7 @@ class World:
             prox_mask=s.prox_mask,
             curve_nearest=s.sample.nearest if curve else None,
             curve_tangent=s.sample.tangent if curve else None,
+            offsets=self._offsets,
         )
 
     # ------------------------------------------------------------------ global views

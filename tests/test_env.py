@@ -49,9 +49,9 @@ def test_reward_is_the_weighted_sum_of_its_terms():
     env.reset(seed=0)
     _, rew, _, _, info = env.step({a: np.full(2, 0.3) for a in env.agents})
     for a in env.agents:
-        t = info[a]["reward_terms"]
-        assert rew[a] == pytest.approx(2 * t["error"] + 3 * t["progress"] + 5 * t["collision"])
-        assert t["error"] == pytest.approx(-info[a]["relative_error"])
+        i = info[a]
+        assert rew[a] == pytest.approx(2 * i["reward_error"] + 3 * i["reward_progress"] + 5 * i["reward_collision"])
+        assert i["reward_error"] == pytest.approx(-i["relative_error"])
 
 
 def test_relative_error_on_the_circle():
@@ -67,17 +67,17 @@ def test_progress_counts_only_near_the_boundary_and_along_the_tangent():
     env.reset(options={"start_positions": [[2.0, 0.0]]})
     # at (2, 0) the paper's direction of travel is clockwise: -y
     _, _, _, _, info = env.step({"agent_0": np.array([0.0, -2.0])})
-    assert info["agent_0"]["reward_terms"]["progress"] == pytest.approx(1.0, abs=0.02)
+    assert info["agent_0"]["reward_progress"] == pytest.approx(1.0, abs=0.02)
     env.reset(options={"start_positions": [[1.0, 0.0]]})
     _, _, _, _, info = env.step({"agent_0": np.array([0.0, -2.0])})
-    assert info["agent_0"]["reward_terms"]["progress"] == 0.0
+    assert info["agent_0"]["reward_progress"] == 0.0
 
 
 def test_collision_term_and_metrics():
     env = swarm_env.parallel_env("paper_2d_sparsing", min_distance=0.06)
     env.reset(seed=0)  # starts 0.05 apart
     _, _, _, _, info = env.step({a: np.zeros(2) for a in env.agents})
-    assert all(info[a]["reward_terms"]["collision"] == -1.0 for a in env.agents)
+    assert all(info[a]["reward_collision"] == -1.0 for a in env.agents)
     m = env.metrics()
     assert m["min_pair_distance"] == pytest.approx(0.05)
     assert m["collisions"] == 4

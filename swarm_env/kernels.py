@@ -1,0 +1,343 @@
+"""Compiled inner loops (numba) for the costs of a step: the field at many points, the circle or
+sphere target, and the k-nearest search of small swarms.
+
+Each kernel is the only implementation of what it computes: :func:`swarm_env.fields.concentration`,
+:meth:`swarm_env.targets.CircleTarget.evaluate` and :func:`swarm_env.topology.proximity` call them,
+and the field equation itself is :func:`_field_point`, inlined into the others. Each is compiled twice from the same source,
+serial (small batches, where thread start-up dominates) and parallel over envs, and cached on disk
+(``cache=True``) so only the first run on a machine pays the compile time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+#: Below this many (env, point) pairs the serial kernel runs.
+PARALLEL_THRESHOLD = 4096
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _field_point(x, centres, sigma, weights, offset, e, grad):  # pragma: no cover - compiled
+    """Eqs. (confunction)/(concfunction) at one point ``x`` of env ``e``:
+    ``C = tanh(F - offset)``, ``F = sum_m w_m exp(-|x - x_m|^2 / s_m^2)``; writes
+    ``grad C = (1 - C^2) sum_m w_m exp(...) (-2 (x - x_m) / s_m^2)`` into ``grad`` and returns ``C``."""
+    dim = x.shape[0]
+    f = 0.0
+    for d in range(dim):
+        grad[d] = 0.0
+    for m in range(centres.shape[1]):
+        inv = 1.0 / (sigma[e, m] * sigma[e, m])
+        sq = 0.0
+        for d in range(dim):
+            diff = x[d] - centres[e, m, d]
+            sq += diff * diff
+        b = weights[e, m] * math.exp(-sq * inv)
+        f += b
+        coeff = -2.0 * inv * b
+        for d in range(dim):
+            grad[d] += coeff * (x[d] - centres[e, m, d])
+    c = math.tanh(f - offset)
+    scale = 1.0 - c * c
+    for d in range(dim):
+        grad[d] *= scale
+    return c
+
+
+def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
+    """The field of :func:`_field_point` at every point of every env."""
+    n_env, n_pts, dim = points.shape
+    for e in prange(n_env):
+        for k in range(n_pts):
+            c_out[e, k] = _field_point(points[e, k], centres, sigma, weights, offset, e, grad_out[e, k])
+
+
+def _circle_target(points, centre, radius, centres, sigma, weights, offset,
+                   level, level_grad, nearest, distance, tangent, coordinate):  # pragma: no cover - compiled
+    """The prescribed circle/sphere target (see :class:`swarm_env.targets.CircleTarget`):
+    ``p = c + R u``, ``C0 = C(p)``, ``grad C0 = (R / r) (I - u u^T) grad C(p)``, distance ``|r - R|``;
+    in 2D the tangent ``perp(-u) = (u_y, -u_x)`` and the coordinate ``-angle / 2 pi mod 1``, in 3D
+    no tangent and the azimuth fraction."""
+    n_env, n_pts, dim = points.shape
+    for e in prange(n_env):
+        u = np.empty(dim)
+        g = np.empty(dim)
+        for k in range(n_pts):
+            r2 = 0.0
+            for d in range(dim):
+                u[d] = points[e, k, d] - centre[e, d]
+                r2 += u[d] * u[d]
+            r = math.sqrt(r2)
+            if r > 1e-12:
+                for d in range(dim):
+                    u[d] /= r
+                ratio = radius[e] / r
+            else:  # the projection of the centre is undefined: pick the first axis, zero gradient
+                for d in range(dim):
+                    u[d] = 0.0
+                u[0] = 1.0
+                ratio = 0.0
+            for d in range(dim):
+                nearest[e, k, d] = centre[e, d] + radius[e] * u[d]
+            level[e, k] = _field_point(nearest[e, k], centres, sigma, weights, offset, e, g)
+            gu = 0.0
+            for d in range(dim):
+                gu += g[d] * u[d]
+            for d in range(dim):
+                level_grad[e, k, d] = ratio * (g[d] - gu * u[d])
+            distance[e, k] = abs(r - radius[e])
+            angle = math.atan2(u[1], u[0]) / (2.0 * math.pi)
+            if dim == 2:
+                tangent[e, k, 0] = u[1]
+                tangent[e, k, 1] = -u[0]
+                coordinate[e, k] = (-angle) % 1.0
+            else:
+                for d in range(dim):
+                    tangent[e, k, d] = 0.0
+                coordinate[e, k] = angle % 1.0
+
+
+def _nearest_k(positions, alive, radius, idx_out, dist_out):  # pragma: no cover - compiled
+    """All-pairs k-nearest living neighbours within ``radius``, nearest first (insertion into a
+    sorted list of length ``k``); padded slots keep ``inf`` distance and index 0."""
+    n_env, n, dim = positions.shape
+    k = idx_out.shape[2]
+    r2 = radius * radius
+    for e in prange(n_env):
+        for i in range(n):
+            for s in range(k):
+                idx_out[e, i, s] = 0
+                dist_out[e, i, s] = np.inf
+            if not alive[e, i]:
+                continue
+            for j in range(n):
+                if j == i or not alive[e, j]:
+                    continue
+                d2 = 0.0
+                for d in range(dim):
+                    diff = positions[e, j, d] - positions[e, i, d]
+                    d2 += diff * diff
+                if d2 > r2 or d2 >= dist_out[e, i, k - 1]:
+                    continue
+                s = k - 1
+                while s > 0 and dist_out[e, i, s - 1] > d2:
+                    dist_out[e, i, s] = dist_out[e, i, s - 1]
+                    idx_out[e, i, s] = idx_out[e, i, s - 1]
+                    s -= 1
+                dist_out[e, i, s] = d2
+                idx_out[e, i, s] = j
+            for s in range(k):
+                dist_out[e, i, s] = math.sqrt(dist_out[e, i, s])
+
+
+def _euler_step(positions, velocity, alive, v_max, dt, domain_radius,
+                displacement, clipped, outside):  # pragma: no cover - compiled
+    """First-order kinematics: clip ``|v|`` to ``v_max``, ``x <- x + dt v`` (forward Euler) for the
+    living agents; flag those now farther than ``domain_radius`` from the origin."""
+    n_env, n, dim = positions.shape
+    r2max = domain_radius * domain_radius
+    for e in prange(n_env):
+        for i in range(n):
+            clipped[e, i] = False
+            outside[e, i] = False
+            if not alive[e, i]:
+                for d in range(dim):
+                    displacement[e, i, d] = 0.0
+                continue
+            sp2 = 0.0
+            for d in range(dim):
+                sp2 += velocity[e, i, d] * velocity[e, i, d]
+            scale = 1.0
+            if sp2 > v_max * v_max:
+                scale = v_max / math.sqrt(sp2)
+                clipped[e, i] = True
+            r2 = 0.0
+            for d in range(dim):
+                step = dt * scale * velocity[e, i, d]
+                displacement[e, i, d] = step
+                positions[e, i, d] += step
+                r2 += positions[e, i, d] * positions[e, i, d]
+            outside[e, i] = r2 > r2max
+
+
+def _fill_observation(out, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
+                      prox_idx, prox_mask, curve_nearest, curve_tangent, offsets):  # pragma: no cover
+    """Write every agent's observation (layout of :mod:`swarm_env.observations`); ``offsets``
+    holds the start of each block, -1 where a block is absent."""
+    n_env, n, dim = positions.shape
+    n_links = link_idx.shape[2]
+    k = prox_idx.shape[2]
+    o_c, o_gc, o_c0, o_gc0, o_lrel, o_lc, o_lmask, o_coff, o_ctan, o_prel, o_pmask = (
+        offsets[0], offsets[1], offsets[2], offsets[3], offsets[4], offsets[5],
+        offsets[6], offsets[7], offsets[8], offsets[9], offsets[10],
+    )
+    width = out.shape[2]
+    for e in prange(n_env):
+        for i in range(n):
+            if not alive[e, i]:
+                for q in range(width):
+                    out[e, i, q] = 0.0
+                continue
+            out[e, i, o_c] = c[e, i]
+            out[e, i, o_c0] = level[e, i]
+            for d in range(dim):
+                out[e, i, o_gc + d] = grad_c[e, i, d]
+                out[e, i, o_gc0 + d] = level_grad[e, i, d]
+            if o_lrel >= 0:
+                for slot in range(n_links):
+                    j = link_idx[e, i, slot]
+                    live = link_mask[e, i, slot]
+                    for d in range(dim):
+                        out[e, i, o_lrel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
+                    out[e, i, o_lc + slot] = c[e, j] if live else 0.0
+                    out[e, i, o_lmask + slot] = 1.0 if live else 0.0
+            if o_coff >= 0:
+                for d in range(dim):
+                    out[e, i, o_coff + d] = curve_nearest[e, i, d] - positions[e, i, d]
+                    out[e, i, o_ctan + d] = curve_tangent[e, i, d]
+            if o_prel >= 0:
+                for slot in range(k):
+                    j = prox_idx[e, i, slot]
+                    live = prox_mask[e, i, slot]
+                    for d in range(dim):
+                        out[e, i, o_prel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
+                    out[e, i, o_pmask + slot] = 1.0 if live else 0.0
+
+
+def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive, dt, progress_speed,
+                  progress_band, min_distance, w_error, w_progress, w_collision,
+                  error, progress, collision, total):  # pragma: no cover - compiled
+    """The reward terms of :mod:`swarm_env.rewards` for every agent (zero where ``alive`` is False)."""
+    n_env, n, dim = displacement.shape
+    for e in prange(n_env):
+        for i in range(n):
+            if not alive[e, i]:
+                error[e, i] = 0.0
+                progress[e, i] = 0.0
+                collision[e, i] = 0.0
+                total[e, i] = 0.0
+                continue
+            speed = 0.0
+            for d in range(dim):
+                speed += displacement[e, i, d] * tangent[e, i, d]
+            speed /= dt * progress_speed
+            speed = min(1.0, max(-1.0, speed))
+            gate = max(0.0, 1.0 - relative_error[e, i] / progress_band)
+            error[e, i] = -relative_error[e, i]
+            progress[e, i] = speed * gate
+            collision[e, i] = -1.0 if nearest_distance[e, i] < min_distance else 0.0
+            total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i]
+
+
+_reward_terms_serial = njit(cache=True, nogil=True)(_reward_terms)
+_reward_terms_parallel = njit(cache=True, nogil=True, parallel=True)(_reward_terms)
+_euler_step_serial = njit(cache=True, nogil=True)(_euler_step)
+_euler_step_parallel = njit(cache=True, nogil=True, parallel=True)(_euler_step)
+_fill_observation_serial = njit(cache=True, nogil=True)(_fill_observation)
+_fill_observation_parallel = njit(cache=True, nogil=True, parallel=True)(_fill_observation)
+_bump_field_serial = njit(cache=True, nogil=True)(_bump_field)
+_bump_field_parallel = njit(cache=True, nogil=True, parallel=True)(_bump_field)
+_circle_target_serial = njit(cache=True, nogil=True)(_circle_target)
+_circle_target_parallel = njit(cache=True, nogil=True, parallel=True)(_circle_target)
+_nearest_k_serial = njit(cache=True, nogil=True)(_nearest_k)
+_nearest_k_parallel = njit(cache=True, nogil=True, parallel=True)(_nearest_k)
+
+
+def bump_field(points, centres, sigma, weights, offset: float) -> tuple[np.ndarray, np.ndarray]:
+    """``C`` ``(E, K)`` and ``grad C`` ``(E, K, dim)`` by :func:`_bump_field`."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    e, k, dim = points.shape
+    c = np.empty((e, k))
+    grad = np.empty((e, k, dim))
+    _pick(_bump_field_serial, _bump_field_parallel, e, k)(
+        points,
+        np.ascontiguousarray(centres, dtype=np.float64),
+        np.ascontiguousarray(sigma, dtype=np.float64),
+        np.ascontiguousarray(weights, dtype=np.float64),
+        float(offset),
+        c,
+        grad,
+    )
+    return c, grad
+
+
+def _pick(serial, parallel, e: int, k: int):
+    return parallel if e * k >= PARALLEL_THRESHOLD and e > 1 else serial
+
+
+def circle_target(points, centre, radius, centres, sigma, weights, offset: float):
+    """Level, level gradient, nearest point, distance, tangent and coordinate of the circle/sphere target."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    e, k, dim = points.shape
+    level = np.empty((e, k))
+    level_grad = np.empty((e, k, dim))
+    nearest = np.empty((e, k, dim))
+    distance = np.empty((e, k))
+    tangent = np.empty((e, k, dim))
+    coordinate = np.empty((e, k))
+    _pick(_circle_target_serial, _circle_target_parallel, e, k)(
+        points,
+        np.ascontiguousarray(centre, dtype=np.float64),
+        np.ascontiguousarray(radius, dtype=np.float64),
+        np.ascontiguousarray(centres, dtype=np.float64),
+        np.ascontiguousarray(sigma, dtype=np.float64),
+        np.ascontiguousarray(weights, dtype=np.float64),
+        float(offset),
+        level,
+        level_grad,
+        nearest,
+        distance,
+        tangent,
+        coordinate,
+    )
+    return level, level_grad, nearest, distance, tangent, coordinate
+
+
+def nearest_k(positions, alive, k: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Indices and distances ``(E, N, k)`` of the ``k`` nearest living agents within ``radius``."""
+    positions = np.ascontiguousarray(positions, dtype=np.float64)
+    e, n, _ = positions.shape
+    idx = np.empty((e, n, k), dtype=np.int64)
+    dist = np.empty((e, n, k))
+    _pick(_nearest_k_serial, _nearest_k_parallel, e, n)(positions, np.ascontiguousarray(alive), float(radius), idx, dist)
+    return idx, dist
+
+
+def euler_step(positions, velocity, alive, v_max: float, dt: float, domain_radius: float):
+    """Advance ``positions`` in place; returns displacement, speed-clipped and outside flags."""
+    e, n, dim = positions.shape
+    displacement = np.empty((e, n, dim))
+    clipped = np.empty((e, n), dtype=np.bool_)
+    outside = np.empty((e, n), dtype=np.bool_)
+    _pick(_euler_step_serial, _euler_step_parallel, e, n)(
+        positions, np.ascontiguousarray(velocity, dtype=np.float64), alive,
+        float(v_max), float(dt), float(domain_radius), displacement, clipped, outside,
+    )
+    return displacement, clipped, outside
+
+
+def fill_observation(out, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
+                     prox_idx, prox_mask, curve_nearest, curve_tangent, offsets) -> None:
+    """Fill ``out`` ``(E, N, D)`` float32 in place by :func:`_fill_observation`."""
+    e, n, _ = positions.shape
+    _pick(_fill_observation_serial, _fill_observation_parallel, e, n)(
+        out, positions, alive, c, grad_c, level, level_grad,
+        np.ascontiguousarray(link_idx), np.ascontiguousarray(link_mask),
+        np.ascontiguousarray(prox_idx), np.ascontiguousarray(prox_mask),
+        curve_nearest, curve_tangent, offsets,
+    )
+
+
+def reward_terms(displacement, tangent, relative_error, nearest_distance, alive, cfg):
+    """``(error, progress, collision, total)``, each ``(E, N)``, with the weights of ``cfg``."""
+    e, n, _ = displacement.shape
+    out = [np.empty((e, n)) for _ in range(4)]
+    _pick(_reward_terms_serial, _reward_terms_parallel, e, n)(
+        displacement, np.ascontiguousarray(tangent), np.ascontiguousarray(relative_error),
+        np.ascontiguousarray(nearest_distance), alive, float(cfg.dt), float(cfg.progress_speed),
+        float(cfg.progress_band), float(cfg.min_distance), float(cfg.w_error), float(cfg.w_progress),
+        float(cfg.w_collision), *out,
+    )
+    return tuple(out)
