@@ -57,7 +57,7 @@ fields of :class:`swarm_env.config.WorldConfig` (``n_agents``, ``max_cycles``, `
 
 ## Infos
 ``relative_error``, ``distance_to_boundary``, ``reward_error``, ``reward_progress``, ``reward_collision`` (each term, unweighted),
-``speed_clipped``; swarm
+``speed_clipped``; for a terminated agent ``failed`` (a fault, not leaving the domain); swarm
 figures from ``env.metrics()``.
 
 ## Version history
@@ -202,6 +202,11 @@ class raw_env(ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
             terminations = dict.fromkeys(acting, False)
         truncations = dict.fromkeys(acting, truncated)
         infos = self._infos(acting, result)
+        if removed.any():
+            failed = result.failed[0]
+            for a in acting:
+                if terminations[a]:
+                    infos[a]["failed"] = bool(failed[self._index[a]])
         if truncated:
             self._set_agents([])
         elif removed.any():

@@ -37,6 +37,9 @@ class WorldConfig:
     Links: ``topology`` (``none``, ``ring``, ``grid``) and ``grid_shape``; proximity: the
     ``proximity_k`` nearest agents within ``sensing_radius``.
 
+    Faults (:mod:`swarm_env.faults`, off by default): ``noise_c``, ``noise_grad``,
+    ``failure_schedule``, ``failure_rate``, ``message_loss``, ``actuation_lag``.
+
     Reward weights: ``w_error``, ``w_progress``, ``w_collision``; ``min_distance`` for collisions,
     ``progress_speed`` and ``progress_band`` shape the progress term (see
     :mod:`swarm_env.rewards`).
@@ -80,6 +83,13 @@ class WorldConfig:
     w_collision: float = 1.0
     progress_speed: float = 2.0
     progress_band: float = 0.05
+    # faults (swarm_env.faults), all off by default
+    noise_c: float = 0.0
+    noise_grad: float = 0.0
+    failure_schedule: tuple[tuple[float, int], ...] = ()
+    failure_rate: float = 0.0
+    message_loss: float = 0.0
+    actuation_lag: float = 0.0
     # the agent the paper reports on (index), if any
     named_agent: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
@@ -110,6 +120,17 @@ class WorldConfig:
         for ok, message in checks:
             if not ok:
                 raise ValueError(message)
+        for name in ("noise_c", "noise_grad", "failure_rate", "actuation_lag"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not (0.0 <= self.message_loss < 1.0):
+            raise ValueError(f"message_loss must be a probability in [0, 1), got {self.message_loss!r}")
+        for entry in self.failure_schedule:
+            if len(entry) != 2 or not (0 <= int(entry[1]) < self.n_agents) or not entry[0] >= 0:
+                raise ValueError(
+                    f"failure_schedule entries must be (time >= 0, agent index < {self.n_agents}), got {entry!r}"
+                )
         if self.target in ("sphere", "curve") and self.dim != 3:
             raise ValueError(f"target {self.target!r} lives in 3D, but dim={self.dim}")
         if self.target == "circle" and self.dim != 2:

@@ -9,6 +9,7 @@
 | ``link_rel`` | L * dim | position of each linked agent relative to this one (ring: ``i-2, i-1, i+1, i+2``; grid: see :mod:`swarm_env.topology`) |
 | ``link_C`` | L | ``C`` sensed by each linked agent |
 | ``link_mask`` | L | 1 where the link is live |
+| ``link_age`` | L | (with ``message_loss`` only) age in steps of the last message received on each link |
 | ``curve_offset`` | dim | (curve targets only) vector to the nearest point of the target curve |
 | ``curve_tangent`` | dim | (curve targets only) unit tangent of the curve there |
 | ``proximity_rel`` | k * dim | relative positions of the ``k`` nearest agents within the sensing radius, nearest first |
@@ -29,12 +30,16 @@ from swarm_env.kernels import fill_observation
 from swarm_env.topology import n_links
 
 
-def observation_layout(dim: int, topology: str, proximity_k: int, curve: bool) -> dict[str, slice]:
+def observation_layout(
+    dim: int, topology: str, proximity_k: int, curve: bool, message_age: bool = False
+) -> dict[str, slice]:
     """Name -> slice of the flat observation, in the order of the module table."""
     links = n_links(topology)
     sizes = [("C", 1), ("grad_C", dim), ("C0", 1), ("grad_C0", dim)]
     if links:
         sizes += [("link_rel", links * dim), ("link_C", links), ("link_mask", links)]
+        if message_age:
+            sizes += [("link_age", links)]
     if curve:
         sizes += [("curve_offset", dim), ("curve_tangent", dim)]
     if proximity_k:

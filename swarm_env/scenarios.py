@@ -14,6 +14,10 @@ overridden (an unknown scenario or keyword is an error listing the valid ones).
 | ``paper_3d_surface`` | Sec. V, eq. (ELtemp) | 5 x 25 grid | surface snake |
 | ``paper_3d_curve`` | Sec. V, eq. (exquisite), Figs. 10-11 | 14 | snake (3D ring) |
 | ``paper_3d_time_varying`` | Sec. V, eq. (initsp), Fig. 12 | 5 x 25 grid | surface snake |
+| ``paper_2d_swarm_noisy`` | Sec. IV with sensor noise | 25 | snake |
+| ``paper_2d_swarm_failures`` | Sec. IV, 5 agents fail at t = 3 | 25 | snake |
+| ``paper_2d_swarm_lossy`` | Sec. IV, 30% message loss | 25 | snake |
+| ``paper_2d_swarm_lag`` | Sec. IV, actuator lag 0.05 | 25 | snake |
 | ``random_field_2d`` | not in the paper | 25 | any |
 """
 
@@ -150,6 +154,36 @@ def paper_3d_time_varying() -> WorldConfig:
     moving field; ``paper_3d_curve`` with ``A0=0.1`` is the curve on it.
     """
     return _surface("paper_3d_time_varying", 0.1)
+
+
+@_scenario
+def paper_2d_swarm_noisy() -> WorldConfig:
+    """The 25-agent swarm with noisy sensors: std 0.01 on C and 0.05 on each component of grad C
+    (not in the paper; see swarm_env.faults)."""
+    return dataclasses.replace(paper_2d_swarm(), name="paper_2d_swarm_noisy", noise_c=0.01, noise_grad=0.05)
+
+
+@_scenario
+def paper_2d_swarm_failures() -> WorldConfig:
+    """The 25-agent swarm losing 5 neighbouring agents (10 to 14) at t = 3, once it circles the
+    boundary; the ring closes around the gap (not in the paper; see swarm_env.faults)."""
+    return dataclasses.replace(
+        paper_2d_swarm(), name="paper_2d_swarm_failures", failure_schedule=tuple((3.0, i) for i in range(10, 15))
+    )
+
+
+@_scenario
+def paper_2d_swarm_lossy() -> WorldConfig:
+    """The 25-agent swarm with 30% of link messages lost each step; observations keep the last
+    message and its age (the asynchronous setting of Bertozzi, Kemp and Marthaler; not in this
+    paper)."""
+    return dataclasses.replace(paper_2d_swarm(), name="paper_2d_swarm_lossy", message_loss=0.3)
+
+
+@_scenario
+def paper_2d_swarm_lag() -> WorldConfig:
+    """The 25-agent swarm with a first-order actuator lag of time constant 0.05 (not in the paper)."""
+    return dataclasses.replace(paper_2d_swarm(), name="paper_2d_swarm_lag", actuation_lag=0.05)
 
 
 @_scenario

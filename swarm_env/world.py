@@ -17,13 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarm_env import rewards
+from swarm_env import faults, rewards
 from swarm_env.config import WorldConfig
+from swarm_env.faults import MessageBuffer
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
 from swarm_env.kernels import euler_step
-from swarm_env.observations import block_offsets, build_observation, layout_size, observation_layout
+from swarm_env.observations import block_offsets, build_observation, gather, layout_size, observation_layout
 from swarm_env.targets import CurveTarget, TargetSample
-from swarm_env.topology import links, proximity
+from swarm_env.topology import links, n_links, proximity
 
 
 class InvalidActionError(ValueError):
@@ -36,6 +37,8 @@ class Sensing:
 
     c: np.ndarray
     grad_c: np.ndarray
+    sensed_c: np.ndarray
+    sensed_grad_c: np.ndarray
     sample: TargetSample
     relative_error: np.ndarray
     link_idx: np.ndarray
@@ -48,13 +51,15 @@ class Sensing:
 @dataclass
 class StepResult:
     """What one step did. ``rewards`` and every entry of ``terms`` are ``(E, N)``; ``terminated``
-    marks agents removed this step, ``truncated`` ``(E,)`` envs that reached ``max_cycles``."""
+    marks agents removed this step (left the domain or ``failed``), ``truncated`` ``(E,)`` envs
+    that reached ``max_cycles``."""
 
     rewards: np.ndarray
     terms: dict[str, np.ndarray]
     terminated: np.ndarray
     truncated: np.ndarray
     speed_clipped: np.ndarray
+    failed: np.ndarray
 
 
 class World:
@@ -77,8 +82,10 @@ class World:
         self.dim = config.dim
         self.field = make_field(config, self.num_envs)
         self.target = make_target(config)
+        n_link = n_links(config.topology)
+        lossy = config.message_loss > 0 and n_link > 0
         self.layout = observation_layout(
-            config.dim, config.topology, config.proximity_k, isinstance(self.target, CurveTarget)
+            config.dim, config.topology, config.proximity_k, isinstance(self.target, CurveTarget), lossy
         )
         self.obs_size = layout_size(self.layout)
         self._offsets = block_offsets(self.layout)
@@ -87,6 +94,9 @@ class World:
         self.alive = np.zeros(shape, dtype=bool)
         self.t = np.zeros(self.num_envs)
         self.steps = np.zeros(self.num_envs, dtype=np.int64)
+        self.velocity = np.zeros(shape + (self.dim,))  # actual velocity, kept for the actuator lag
+        self.messages = MessageBuffer(shape + (n_link,), self.dim, config.message_loss) if lossy else None
+        self._fresh = np.ones(self.num_envs, dtype=bool)
         self.rng = np.random.default_rng()
         self._links: tuple[np.ndarray, np.ndarray] | None = None
         self.sensing: Sensing | None = None
@@ -114,6 +124,8 @@ class World:
         start = start_positions(self.config, self.field, self.rng, idx)
         self.positions[idx] = start if positions is None else positions
         self.alive[idx] = True
+        self.velocity[idx] = 0.0
+        self._fresh[idx] = True
         self.t[idx] = 0.0
         self.steps[idx] = 0
         self._links = None
@@ -154,12 +166,28 @@ class World:
             raise RuntimeError("step() before reset(): call reset() first")
         cfg = self.config
         old_tangent = self.sensing.sample.tangent
+        if cfg.actuation_lag > 0:
+            # the command is clipped to v_max, then the actual velocity lags behind it
+            speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
+            command = velocity * np.minimum(1.0, cfg.v_max / np.maximum(speed, 1e-300))
+            self.velocity = np.where(self.alive[..., None], faults.actuator_lag(self.velocity, command, cfg.dt, cfg.actuation_lag), 0.0)
+            velocity = self.velocity
+            clipped_command = (speed[..., 0] > cfg.v_max) & self.alive
         # clip |v| to v_max and take the forward-Euler step (compiled: swarm_env.kernels.euler_step)
         displacement, clipped, outside = euler_step(
             self.positions, velocity, self.alive, cfg.v_max, cfg.dt, cfg.domain_radius
         )
+        if cfg.actuation_lag > 0:
+            clipped = clipped_command
+        t_before = self.t.copy()
         self.t += cfg.dt
         self.steps += 1
+        failed = None
+        if cfg.failure_schedule or cfg.failure_rate > 0:
+            failed = faults.failures(
+                self.rng, self.alive & ~outside, t_before, self.t, cfg.failure_schedule, cfg.failure_rate, cfg.dt
+            )
+            outside = outside | failed
         if outside.any():
             self.alive &= ~outside
             self._links = None
@@ -175,6 +203,7 @@ class World:
             terminated=outside,
             truncated=self.steps >= cfg.max_cycles,
             speed_clipped=clipped,
+            failed=np.zeros_like(outside) if failed is None else failed,
         )
 
     # ------------------------------------------------------------------ sensing
@@ -187,9 +216,12 @@ class World:
         # k >= 1 even without proximity observations: the collision term needs the nearest distance
         prox_idx, prox_dist, prox_mask = proximity(self.positions, self.alive, max(cfg.proximity_k, 1), cfg.sensing_radius)
         k = cfg.proximity_k
+        sensed_c, sensed_grad = faults.sensor_noise(self.rng, c, grad_c, cfg.noise_c, cfg.noise_grad)
         self.sensing = Sensing(
             c=c,
             grad_c=grad_c,
+            sensed_c=sensed_c,
+            sensed_grad_c=sensed_grad,
             sample=sample,
             relative_error=sample.distance / self.target.scale(self.t)[:, None],
             link_idx=self._links[0],
@@ -198,6 +230,13 @@ class World:
             prox_dist=prox_dist,
             prox_mask=prox_mask[..., :k],
         )
+        if self.messages is not None:
+            idx, mask = self._links
+            rel = (gather(self.positions, idx) - self.positions[:, :, None, :]) * mask[..., None]
+            self.messages.update(
+                self.rng, rel, gather(sensed_c, idx) * mask, np.where(mask, idx, -1), self._fresh
+            )
+        self._fresh[:] = False
 
     def observe(self) -> np.ndarray:
         """Every agent's observation, ``(E, N, D)`` float32 (see :mod:`swarm_env.observations`)."""
@@ -205,12 +244,12 @@ class World:
         if s is None:
             raise RuntimeError("observe() before reset(): call reset() first")
         curve = isinstance(self.target, CurveTarget)
-        return build_observation(
+        obs = build_observation(
             self.layout,
             positions=self.positions,
             alive=self.alive,
-            c=s.c,
-            grad_c=s.grad_c,
+            c=s.sensed_c,
+            grad_c=s.sensed_grad_c,
             c0=s.sample.level,
             grad_c0=s.sample.level_grad,
             link_idx=s.link_idx,
@@ -221,6 +260,13 @@ class World:
             curve_tangent=s.sample.tangent if curve else None,
             offsets=self._offsets,
         )
+        if self.messages is not None:  # lost messages: the last received values, and their age
+            e, n = self.num_envs, self.n_agents
+            live = self.alive[..., None]
+            obs[..., self.layout["link_rel"]] = (self.messages.rel.reshape(e, n, -1) * live).astype(np.float32)
+            obs[..., self.layout["link_C"]] = self.messages.c * live
+            obs[..., self.layout["link_age"]] = self.messages.age * live
+        return obs
 
     # ------------------------------------------------------------------ global views
     @property
@@ -264,7 +310,10 @@ class World:
     def snapshot(self) -> dict:
         """A deep copy of the mutable state (for rollback and for tests)."""
         return copy.deepcopy(
-            {k: getattr(self, k) for k in ("positions", "alive", "t", "steps", "rng", "_links", "sensing", "field")}
+            {
+                k: getattr(self, k)
+                for k in ("positions", "alive", "t", "steps", "rng", "_links", "sensing", "field", "velocity", "messages", "_fresh")
+            }
         )
 
     def restore(self, snap: dict) -> None:

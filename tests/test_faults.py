@@ -1,0 +1,128 @@
+"""Faults: sensor noise, failures with ring re-linking, message loss, actuator lag."""
+
+import numpy as np
+import pytest
+
+import swarm_env
+from swarm_env import World, make_config
+
+
+def _zero(env):
+    return {a: np.zeros(env.config.dim) for a in env.agents}
+
+
+def test_sensor_noise_changes_observations_not_rewards():
+    clean = swarm_env.parallel_env("paper_2d_swarm")
+    noisy = swarm_env.parallel_env("paper_2d_swarm_noisy")
+    o1, _ = clean.reset(seed=0)
+    o2, _ = noisy.reset(seed=0)
+    lay = clean.obs_layout
+    diff = np.array([o1[a][lay["grad_C"]] - o2[a][lay["grad_C"]] for a in clean.agents])
+    assert 0.02 < diff.std() < 0.1  # std 0.05 per component
+    np.testing.assert_allclose(
+        np.array([o1[a][lay["C0"]] for a in clean.agents]), np.array([o2[a][lay["C0"]] for a in clean.agents]), atol=1e-6
+    )
+    _, r1, *_ = clean.step(_zero(clean))
+    _, r2, *_ = noisy.step(_zero(noisy))
+    assert r1 == pytest.approx(r2)
+
+
+def test_noise_is_seeded():
+    a = swarm_env.parallel_env("paper_2d_swarm_noisy")
+    b = swarm_env.parallel_env("paper_2d_swarm_noisy")
+    oa, _ = a.reset(seed=4)
+    ob, _ = b.reset(seed=4)
+    np.testing.assert_array_equal(oa["agent_3"], ob["agent_3"])
+    oc, _ = b.reset(seed=5)
+    assert not np.array_equal(oa["agent_3"], oc["agent_3"])
+
+
+def test_scheduled_failures_remove_agents_and_the_ring_closes():
+    env = swarm_env.parallel_env("paper_2d_swarm", failure_schedule=((0.05, 3), (0.05, 4)))
+    env.reset(seed=0)
+    for step in range(5):
+        _, _, term, _, info = env.step(_zero(env))
+        if step < 4:
+            assert not any(term.values())
+    assert term["agent_3"] and term["agent_4"] and info["agent_3"]["failed"]
+    assert "agent_3" not in env.agents and len(env.agents) == 23
+    links = env.world.sensing.link_idx[0]
+    assert list(links[2]) == [0, 1, 5, 6]  # agent 2: i-2, i-1, then the next living ones
+    assert list(links[5]) == [1, 2, 6, 7]
+
+
+def test_failure_rate_kills_about_the_expected_number():
+    w = World(make_config("paper_2d_swarm", failure_rate=2.0, max_cycles=10**6), num_envs=40)
+    w.reset(seed=0)
+    for _ in range(50):  # t = 0.5: survival exp(-1)
+        w.step(np.zeros((40, 25, 2)))
+    assert w.alive.mean() == pytest.approx(np.exp(-1.0), abs=0.05)
+
+
+def test_message_loss_keeps_stale_values_with_their_age():
+    env = swarm_env.parallel_env("paper_2d_swarm", message_loss=0.5)
+    obs, _ = env.reset(seed=0)
+    lay = env.obs_layout
+    assert "link_age" in lay and (obs["agent_0"][lay["link_age"]] == 0).all()
+    ages = []
+    for _ in range(30):
+        obs, *_ = env.step({a: np.full(2, 0.5) for a in env.agents})
+        ages.append(np.array([obs[a][lay["link_age"]] for a in env.agents]))
+    ages = np.array(ages)
+    assert 0.35 < (ages[-1] == 0).mean() < 0.65
+    # a stale slot still shows the old relative position: every agent moved the same way, so
+    # relative positions are unchanged; check the age counts up by one where nothing arrived
+    grew = ages[1:] == ages[:-1] + 1
+    reset = ages[1:] == 0
+    assert (grew | reset).all()
+
+
+def test_message_loss_observation_lags_the_truth():
+    env = swarm_env.parallel_env("paper_2d_swarm", message_loss=0.9)
+    env.reset(seed=1)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        obs, *_ = env.step({a: rng.normal(size=2) for a in env.agents})
+    lay = env.obs_layout
+    world = env.world
+    true_rel = world.positions[0, world.sensing.link_idx[0]] - world.positions[0, :, None, :]
+    seen = np.array([obs[a][lay["link_rel"]].reshape(4, 2) for a in env.agents])
+    age = np.array([obs[a][lay["link_age"]] for a in env.agents])
+    fresh = age == 0
+    np.testing.assert_allclose(seen[fresh], true_rel[fresh], atol=1e-5)
+    assert np.abs(seen[~fresh] - true_rel[~fresh]).max() > 1e-3
+
+
+def test_actuator_lag_is_first_order():
+    env = swarm_env.parallel_env("paper_2d_single", actuation_lag=0.05, dt=0.01)
+    env.reset(seed=0)
+    x0 = env.positions.copy()
+    env.step({"agent_0": np.array([1.0, 0.0])})
+    np.testing.assert_allclose(env.positions - x0, [[0.01 * 0.2, 0.0]])  # v = 0.2 after one step
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"message_loss": 1.0}, "message_loss"),
+    ({"noise_c": -0.1}, "noise_c"),
+    ({"failure_schedule": ((1.0, 99),)}, "failure_schedule"),
+])
+def test_bad_fault_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make_config("paper_2d_swarm", **kwargs)
+
+
+@pytest.mark.parametrize("scenario", ["paper_2d_swarm_noisy", "paper_2d_swarm_failures", "paper_2d_swarm_lossy", "paper_2d_swarm_lag"])
+def test_fault_scenarios_run_deterministically(scenario):
+    def run(seed):
+        env = swarm_env.parallel_env(scenario, failure_rate=0.5, max_cycles=400)
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        total = 0.0
+        while env.agents:
+            _, r, *_ = env.step({a: rng.normal(size=2) for a in env.agents})
+            total += sum(r.values())
+        return total, env.world.positions.copy()
+
+    a, b = run(2), run(2)
+    assert a[0] == b[0]
+    np.testing.assert_array_equal(a[1], b[1])
