@@ -72,7 +72,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 from pettingzoo import ParallelEnv
-from pettingzoo.utils.conversions import parallel_to_aec
+from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World
@@ -169,16 +169,28 @@ class raw_env(ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
         ok = ok and (np.issubdtype(stacked.dtype, np.floating) or np.issubdtype(stacked.dtype, np.integer))
         if not ok or not np.isfinite(stacked).all():
             for name in self.agents:  # find the culprit and name it
-                a = np.asarray(actions[name])
-                if a.shape != (dim,):
-                    raise InvalidActionError(f"action of {name} must have shape ({dim},), got {a.shape}")
-                if a.dtype == bool or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
-                    raise InvalidActionError(f"action of {name} must be real numbers, got dtype {a.dtype}")
-                if not np.isfinite(a).all():
-                    raise InvalidActionError(f"action of {name} must be finite, got {a.tolist()}")
+                self.check_action(name, actions[name])
         arr = np.zeros((1, self.config.n_agents, dim))
         arr[0, self._living_idx] = stacked
         return arr
+
+    def check_action(self, agent: str, action: Any) -> None:
+        """Raise :class:`InvalidActionError` if ``action`` is not a valid velocity for ``agent``."""
+        if agent not in self._index:
+            raise InvalidActionError(f"unknown agent {agent!r}; agents are {self.possible_agents[0]}..{self.possible_agents[-1]}")
+        if agent not in self._living:
+            raise InvalidActionError(f"agent {agent!r} is no longer in the episode; living agents: {self.agents}")
+        dim = self.config.dim
+        try:
+            a = np.asarray(action)
+        except Exception as exc:
+            raise InvalidActionError(f"action of {agent} must be an array of shape ({dim},): {exc}") from exc
+        if a.shape != (dim,):
+            raise InvalidActionError(f"action of {agent} must have shape ({dim},), got {a.shape}")
+        if a.dtype == bool or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
+            raise InvalidActionError(f"action of {agent} must be real numbers, got dtype {a.dtype}")
+        if not np.isfinite(a).all():
+            raise InvalidActionError(f"action of {agent} must be finite, got {a.tolist()}")
 
     def _set_agents(self, agents: list[str]) -> None:
         self.agents = agents
@@ -278,7 +290,10 @@ def _start_option(options: dict | None, n: int, dim: int) -> np.ndarray | None:
         warnings.warn(f"reset() ignores unknown option(s) {unknown}; known: ['start_positions']", stacklevel=3)
     if "start_positions" not in options:
         return None
-    start = np.asarray(options["start_positions"], dtype=float)
+    try:
+        start = np.asarray(options["start_positions"], dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"options['start_positions'] must be numbers of shape ({n}, {dim}): {exc}") from exc
     if start.shape != (n, dim) or not np.isfinite(start).all():
         raise ValueError(f"options['start_positions'] must be a finite array of shape ({n}, {dim}), got {start.shape}")
     return start
@@ -289,6 +304,17 @@ def parallel_env(scenario: str = "paper_2d_swarm", render_mode: str | None = Non
     return raw_env(scenario, render_mode=render_mode, **overrides)
 
 
+class _CheckedAEC(parallel_to_aec_wrapper):
+    """PettingZoo's parallel-to-AEC wrapper, checking each action as it arrives so a bad one is
+    rejected at the agent that sent it, before the wrapper stores anything."""
+
+    def step(self, action):
+        agent = self.agent_selection
+        if not (self.terminations.get(agent, False) or self.truncations.get(agent, False)):
+            self.env.check_action(agent, action)
+        super().step(action)
+
+
 def env(scenario: str = "paper_2d_swarm", render_mode: str | None = None, **overrides: Any):
-    """The AEC version, through PettingZoo's ``parallel_to_aec``."""
-    return parallel_to_aec(raw_env(scenario, render_mode=render_mode, **overrides))
+    """The AEC version: PettingZoo's ``parallel_to_aec`` conversion, with actions checked on arrival."""
+    return _CheckedAEC(raw_env(scenario, render_mode=render_mode, **overrides))

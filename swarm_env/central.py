@@ -40,6 +40,7 @@ class CentralEnv(gymnasium.Env):
         v = float(self.config.v_max)
         self.action_space = gymnasium.spaces.Box(-v, v, (n * dim,), np.float32)
         self._renderer = None
+        self._over = True
 
     @property
     def obs_layout(self) -> dict[str, slice]:
@@ -59,9 +60,12 @@ class CentralEnv(gymnasium.Env):
             seed=None if seed is None else int(self.np_random.integers(2**63 - 1)),
             positions=None if start is None else start[None],
         )
+        self._over = False
         return self.world.observe()[0].reshape(-1), self._info()
 
     def step(self, action):
+        if self._over:
+            raise ValueError("the episode is over (terminated or truncated): call reset() before step()")
         a = np.asarray(action)
         n, dim = self.config.n_agents, self.config.dim
         if a.shape != (n * dim,):
@@ -71,6 +75,7 @@ class CentralEnv(gymnasium.Env):
         reward = float(result.rewards[0][alive_before].mean()) if alive_before.any() else 0.0
         terminated = not bool(self.world.alive[0].any())
         truncated = bool(result.truncated[0])
+        self._over = terminated or truncated
         if self.render_mode == "human":
             self.render()
         return self.world.observe()[0].reshape(-1), reward, terminated, truncated, self._info()

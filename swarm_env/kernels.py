@@ -151,7 +151,16 @@ def _euler_step(positions, velocity, alive, v_max, dt, domain_radius,
                 sp2 += velocity[e, i, d] * velocity[e, i, d]
             scale = 1.0
             if sp2 > v_max * v_max:
-                scale = v_max / math.sqrt(sp2)
+                if math.isinf(sp2):  # |v| overflows: take the norm of v / max|v_d| instead
+                    big = 0.0
+                    for d in range(dim):
+                        big = max(big, abs(velocity[e, i, d]))
+                    sp2 = 0.0
+                    for d in range(dim):
+                        sp2 += (velocity[e, i, d] / big) ** 2
+                    scale = v_max / (big * math.sqrt(sp2))
+                else:
+                    scale = v_max / math.sqrt(sp2)
                 clipped[e, i] = True
             r2 = 0.0
             for d in range(dim):

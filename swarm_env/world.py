@@ -103,7 +103,9 @@ class World:
 
     # ------------------------------------------------------------------ reset and step
     def seed(self, seed: int | None) -> None:
-        """Reseed the world's generator (start jitter, random fields)."""
+        """Reseed the world's generator (start jitter, random fields, faults)."""
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+            raise ValueError(f"seed must be None or a non-negative int, got {seed!r}")
         self.rng = np.random.default_rng(seed)
 
     def reset(
