@@ -19,31 +19,33 @@ from numba import njit, prange
 PARALLEL_THRESHOLD = 4096
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _field_point(x, centres, sigma, weights, offset, e, grad):  # pragma: no cover - compiled
-    """Eqs. (confunction)/(concfunction) at one point ``x`` of env ``e``:
-    ``C = tanh(F - offset)``, ``F = sum_m w_m exp(-|x - x_m|^2 / s_m^2)``; writes
-    ``grad C = (1 - C^2) sum_m w_m exp(...) (-2 (x - x_m) / s_m^2)`` into ``grad`` and returns ``C``."""
-    dim = x.shape[0]
+@njit(cache=True, nogil=True, fastmath=True, inline="always")
+def _field_point(x0, x1, x2, dim, centres, sigma, weights, offset, e):  # pragma: no cover - compiled
+    """Eqs. (confunction)/(concfunction) at one point ``(x0, x1[, x2])`` of env ``e``:
+    ``C = tanh(F - offset)``, ``F = sum_m w_m exp(-|x - x_m|^2 / s_m^2)``, and
+    ``grad C = (1 - C^2) sum_m w_m exp(...) (-2 (x - x_m) / s_m^2)``.
+
+    Returns ``(C, dC/dx0, dC/dx1, dC/dx2)`` (the last is 0 in 2D). Scalar code, so the compiler
+    keeps everything in registers; ``fastmath`` lets it vectorise (inputs are checked finite).
+    """
     f = 0.0
-    for d in range(dim):
-        grad[d] = 0.0
+    g0 = 0.0
+    g1 = 0.0
+    g2 = 0.0
     for m in range(centres.shape[1]):
         inv = 1.0 / (sigma[e, m] * sigma[e, m])
-        sq = 0.0
-        for d in range(dim):
-            diff = x[d] - centres[e, m, d]
-            sq += diff * diff
-        b = weights[e, m] * math.exp(-sq * inv)
+        d0 = x0 - centres[e, m, 0]
+        d1 = x1 - centres[e, m, 1]
+        d2 = x2 - centres[e, m, 2] if dim == 3 else 0.0
+        b = weights[e, m] * math.exp(-(d0 * d0 + d1 * d1 + d2 * d2) * inv)
         f += b
-        coeff = -2.0 * inv * b
-        for d in range(dim):
-            grad[d] += coeff * (x[d] - centres[e, m, d])
+        cb = -2.0 * inv * b
+        g0 += cb * d0
+        g1 += cb * d1
+        g2 += cb * d2
     c = math.tanh(f - offset)
-    scale = 1.0 - c * c
-    for d in range(dim):
-        grad[d] *= scale
-    return c
+    s = 1.0 - c * c
+    return c, s * g0, s * g1, s * g2
 
 
 def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
@@ -51,85 +53,104 @@ def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pr
     n_env, n_pts, dim = points.shape
     for e in prange(n_env):
         for k in range(n_pts):
-            c_out[e, k] = _field_point(points[e, k], centres, sigma, weights, offset, e, grad_out[e, k])
+            x2 = points[e, k, 2] if dim == 3 else 0.0
+            c, g0, g1, g2 = _field_point(points[e, k, 0], points[e, k, 1], x2, dim, centres, sigma, weights, offset, e)
+            c_out[e, k] = c
+            grad_out[e, k, 0] = g0
+            grad_out[e, k, 1] = g1
+            if dim == 3:
+                grad_out[e, k, 2] = g2
 
 
 def _circle_target(points, centre, radius, centres, sigma, weights, offset,
-                   level, level_grad, nearest, distance, tangent, coordinate):  # pragma: no cover - compiled
+                   level, level_grad, nearest, distance, tangent):  # pragma: no cover - compiled
     """The prescribed circle/sphere target (see :class:`swarm_env.targets.CircleTarget`):
     ``p = c + R u``, ``C0 = C(p)``, ``grad C0 = (R / r) (I - u u^T) grad C(p)``, distance ``|r - R|``;
-    in 2D the tangent ``perp(-u) = (u_y, -u_x)`` and the coordinate ``-angle / 2 pi mod 1``, in 3D
-    no tangent and the azimuth fraction."""
+    in 2D the tangent ``perp(-u) = (u_y, -u_x)``, in 3D none (zero)."""
     n_env, n_pts, dim = points.shape
     for e in prange(n_env):
-        u = np.empty(dim)
-        g = np.empty(dim)
+        c0 = centre[e, 0]
+        c1 = centre[e, 1]
+        c2 = centre[e, 2] if dim == 3 else 0.0
+        rad = radius[e]
         for k in range(n_pts):
-            r2 = 0.0
-            for d in range(dim):
-                u[d] = points[e, k, d] - centre[e, d]
-                r2 += u[d] * u[d]
-            r = math.sqrt(r2)
+            u0 = points[e, k, 0] - c0
+            u1 = points[e, k, 1] - c1
+            u2 = points[e, k, 2] - c2 if dim == 3 else 0.0
+            r = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
             if r > 1e-12:
-                for d in range(dim):
-                    u[d] /= r
-                ratio = radius[e] / r
+                u0 /= r
+                u1 /= r
+                u2 /= r
+                ratio = rad / r
             else:  # the projection of the centre is undefined: pick the first axis, zero gradient
-                for d in range(dim):
-                    u[d] = 0.0
-                u[0] = 1.0
+                u0, u1, u2 = 1.0, 0.0, 0.0
                 ratio = 0.0
-            for d in range(dim):
-                nearest[e, k, d] = centre[e, d] + radius[e] * u[d]
-            level[e, k] = _field_point(nearest[e, k], centres, sigma, weights, offset, e, g)
-            gu = 0.0
-            for d in range(dim):
-                gu += g[d] * u[d]
-            for d in range(dim):
-                level_grad[e, k, d] = ratio * (g[d] - gu * u[d])
-            distance[e, k] = abs(r - radius[e])
-            angle = math.atan2(u[1], u[0]) / (2.0 * math.pi)
+            p0 = c0 + rad * u0
+            p1 = c1 + rad * u1
+            p2 = c2 + rad * u2
+            c, g0, g1, g2 = _field_point(p0, p1, p2, dim, centres, sigma, weights, offset, e)
+            level[e, k] = c
+            gu = g0 * u0 + g1 * u1 + g2 * u2
+            nearest[e, k, 0] = p0
+            nearest[e, k, 1] = p1
+            level_grad[e, k, 0] = ratio * (g0 - gu * u0)
+            level_grad[e, k, 1] = ratio * (g1 - gu * u1)
+            distance[e, k] = abs(r - rad)
             if dim == 2:
-                tangent[e, k, 0] = u[1]
-                tangent[e, k, 1] = -u[0]
-                coordinate[e, k] = (-angle) % 1.0
+                tangent[e, k, 0] = u1
+                tangent[e, k, 1] = -u0
             else:
-                for d in range(dim):
-                    tangent[e, k, d] = 0.0
-                coordinate[e, k] = angle % 1.0
+                nearest[e, k, 2] = p2
+                level_grad[e, k, 2] = ratio * (g2 - gu * u2)
+                tangent[e, k, 0] = 0.0
+                tangent[e, k, 1] = 0.0
+                tangent[e, k, 2] = 0.0
 
 
 def _nearest_k(positions, alive, radius, idx_out, dist_out):  # pragma: no cover - compiled
-    """All-pairs k-nearest living neighbours within ``radius``, nearest first (insertion into a
-    sorted list of length ``k``); padded slots keep ``inf`` distance and index 0."""
+    """All-pairs k-nearest living neighbours within ``radius``, nearest first; padded slots get
+    ``inf`` distance and index 0. Each env fills its symmetric matrix of squared distances once,
+    then every agent keeps its ``k`` best by insertion into a short sorted list."""
     n_env, n, dim = positions.shape
     k = idx_out.shape[2]
     r2 = radius * radius
     for e in prange(n_env):
+        d2m = np.empty((n, n))
         for i in range(n):
-            for s in range(k):
-                idx_out[e, i, s] = 0
-                dist_out[e, i, s] = np.inf
-            if not alive[e, i]:
-                continue
-            for j in range(n):
-                if j == i or not alive[e, j]:
-                    continue
+            d2m[i, i] = np.inf
+            for j in range(i + 1, n):
                 d2 = 0.0
                 for d in range(dim):
                     diff = positions[e, j, d] - positions[e, i, d]
                     d2 += diff * diff
-                if d2 > r2 or d2 >= dist_out[e, i, k - 1]:
-                    continue
-                s = k - 1
-                while s > 0 and dist_out[e, i, s - 1] > d2:
-                    dist_out[e, i, s] = dist_out[e, i, s - 1]
-                    idx_out[e, i, s] = idx_out[e, i, s - 1]
-                    s -= 1
-                dist_out[e, i, s] = d2
-                idx_out[e, i, s] = j
+                if not (alive[e, i] and alive[e, j]) or d2 > r2:
+                    d2 = np.inf
+                d2m[i, j] = d2
+                d2m[j, i] = d2
+        best_d = np.empty(k)
+        best_i = np.empty(k, dtype=np.int64)
+        for i in range(n):
             for s in range(k):
-                dist_out[e, i, s] = math.sqrt(dist_out[e, i, s])
+                best_d[s] = np.inf
+                best_i[s] = 0
+            if alive[e, i]:
+                worst = np.inf
+                for j in range(n):
+                    d2 = d2m[i, j]
+                    if d2 >= worst:
+                        continue
+                    s = k - 1
+                    while s > 0 and best_d[s - 1] > d2:
+                        best_d[s] = best_d[s - 1]
+                        best_i[s] = best_i[s - 1]
+                        s -= 1
+                    best_d[s] = d2
+                    best_i[s] = j
+                    worst = best_d[k - 1]
+            for s in range(k):
+                idx_out[e, i, s] = best_i[s]
+                dist_out[e, i, s] = math.sqrt(best_d[s])
 
 
 def _euler_step(positions, velocity, alive, v_max, dt, domain_radius,
@@ -246,8 +267,8 @@ _euler_step_serial = njit(cache=True, nogil=True)(_euler_step)
 _euler_step_parallel = njit(cache=True, nogil=True, parallel=True)(_euler_step)
 _fill_observation_serial = njit(cache=True, nogil=True)(_fill_observation)
 _fill_observation_parallel = njit(cache=True, nogil=True, parallel=True)(_fill_observation)
-_bump_field_serial = njit(cache=True, nogil=True)(_bump_field)
-_bump_field_parallel = njit(cache=True, nogil=True, parallel=True)(_bump_field)
+_bump_field_serial = njit(cache=True, nogil=True, fastmath=True)(_bump_field)
+_bump_field_parallel = njit(cache=True, nogil=True, fastmath=True, parallel=True)(_bump_field)
 _circle_target_serial = njit(cache=True, nogil=True)(_circle_target)
 _circle_target_parallel = njit(cache=True, nogil=True, parallel=True)(_circle_target)
 _nearest_k_serial = njit(cache=True, nogil=True)(_nearest_k)
@@ -277,7 +298,7 @@ def _pick(serial, parallel, e: int, k: int):
 
 
 def circle_target(points, centre, radius, centres, sigma, weights, offset: float):
-    """Level, level gradient, nearest point, distance, tangent and coordinate of the circle/sphere target."""
+    """Level, level gradient, nearest point, distance and tangent of the circle/sphere target."""
     points = np.ascontiguousarray(points, dtype=np.float64)
     e, k, dim = points.shape
     level = np.empty((e, k))
@@ -285,7 +306,6 @@ def circle_target(points, centre, radius, centres, sigma, weights, offset: float
     nearest = np.empty((e, k, dim))
     distance = np.empty((e, k))
     tangent = np.empty((e, k, dim))
-    coordinate = np.empty((e, k))
     _pick(_circle_target_serial, _circle_target_parallel, e, k)(
         points,
         np.ascontiguousarray(centre, dtype=np.float64),
@@ -299,9 +319,8 @@ def circle_target(points, centre, radius, centres, sigma, weights, offset: float
         nearest,
         distance,
         tangent,
-        coordinate,
     )
-    return level, level_grad, nearest, distance, tangent, coordinate
+    return level, level_grad, nearest, distance, tangent
 
 
 def nearest_k(positions, alive, k: int, radius: float) -> tuple[np.ndarray, np.ndarray]:

@@ -39,7 +39,10 @@ class TargetSample:
         distance: true distance to the boundary, ``(E, K)``.
         tangent: unit tangent of the boundary at ``nearest`` (zero where a surface target has no
             preferred direction), ``(E, K, dim)``.
-        coordinate: a coordinate along the boundary in ``[0, 1)`` used for coverage, ``(E, K)``.
+        parameter: the curve parameter ``phi`` of the nearest point (curve targets), else None.
+
+    A coordinate along the boundary in ``[0, 1)``, for coverage, comes from
+    ``target.coordinate(field, sample, t)``: it is not needed in a step, so it is not computed there.
     """
 
     level: np.ndarray
@@ -47,7 +50,7 @@ class TargetSample:
     nearest: np.ndarray
     distance: np.ndarray
     tangent: np.ndarray
-    coordinate: np.ndarray
+    parameter: np.ndarray | None = None
 
 
 def _perp(v: np.ndarray) -> np.ndarray:
@@ -104,17 +107,17 @@ class CircleTarget:
         c = self.centre_at(field, t)
         radius = self.radius_at(t)
         # the projection, C0 and grad C0 are one compiled pass (swarm_env.kernels.circle_target)
-        level, level_grad, nearest, distance, tangent, coordinate = circle_target(
+        level, level_grad, nearest, distance, tangent = circle_target(
             points, c, radius, field.centres_at(t), field.sigma, field.weights, field.offset
         )
-        return TargetSample(
-            level=level,
-            level_grad=level_grad,
-            nearest=nearest,
-            distance=distance,
-            tangent=tangent,
-            coordinate=coordinate,
-        )
+        return TargetSample(level=level, level_grad=level_grad, nearest=nearest, distance=distance, tangent=tangent)
+
+    def coordinate(self, field: BumpField, sample: TargetSample, t: np.ndarray) -> np.ndarray:
+        """Place along the boundary in ``[0, 1)``: in 2D the angle, increasing along the tangent;
+        in 3D the azimuth."""
+        rel = sample.nearest - self.centre_at(field, t)[:, None, :]
+        angle = np.arctan2(rel[..., 1], rel[..., 0]) / (2 * np.pi)
+        return np.mod(-angle if self.dim == 2 else angle, 1.0)
 
 
 def viviani_curve(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -178,8 +181,12 @@ class CurveTarget:
             nearest=nearest,
             distance=np.linalg.norm(local - p, axis=-1),
             tangent=tangent,
-            coordinate=np.mod(phi / (2 * np.pi), 1.0),
+            parameter=phi,
         )
+
+    def coordinate(self, field: BumpField, sample: TargetSample, t: np.ndarray) -> np.ndarray:
+        """``phi / 2 pi`` of the nearest curve point, in ``[0, 1)``."""
+        return np.mod(sample.parameter / (2 * np.pi), 1.0)
 
 
 @dataclass(frozen=True)
@@ -212,22 +219,22 @@ class LevelSetTarget:
             step = step * np.minimum(1.0, self.max_step / np.maximum(length, _EPS))
             x = x - step
         _, g = field.evaluate(x, t)
-        if self.dim == 2:
-            tangent, _ = _unit(_perp(g))
-            centre = field.centres_at(t).mean(axis=1)[:, None, :]
-            rel = x - centre
-            coordinate = np.mod(-np.arctan2(rel[..., 1], rel[..., 0]) / (2 * np.pi), 1.0)
-        else:
-            tangent = np.zeros_like(x)
-            coordinate = np.zeros(x.shape[:-1])
+        tangent = _unit(_perp(g))[0] if self.dim == 2 else np.zeros_like(x)
         return TargetSample(
             level=np.full(points.shape[:-1], self.c0),
             level_grad=np.zeros_like(points),
             nearest=x,
             distance=np.linalg.norm(points - x, axis=-1),
             tangent=tangent,
-            coordinate=coordinate,
         )
+
+    def coordinate(self, field: BumpField, sample: TargetSample, t: np.ndarray) -> np.ndarray:
+        """In 2D the angle of the nearest point about the mean bump centre, increasing along the
+        tangent; in 3D zero (coverage is not defined for 3D level sets)."""
+        if self.dim != 2:
+            return np.zeros(sample.distance.shape)
+        rel = sample.nearest - field.centres_at(t).mean(axis=1)[:, None, :]
+        return np.mod(-np.arctan2(rel[..., 1], rel[..., 0]) / (2 * np.pi), 1.0)
 
 
 Target = CircleTarget | CurveTarget | LevelSetTarget

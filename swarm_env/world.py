@@ -303,7 +303,7 @@ class World:
         return {
             "mean_relative_error": mean,
             "max_relative_error": maxe,
-            "coverage": rewards.coverage(s.sample.coordinate, near, self.n_agents),
+            "coverage": rewards.coverage(self.target.coordinate(self.field, s.sample, self.t), near, self.n_agents),
             "min_pair_distance": rewards.min_pair_distance(self.positions, alive),
             "collisions": (rewards.collision_flags(s.prox_dist[..., 0], self.config.min_distance) & alive).sum(axis=1),
             "alive": count,
