@@ -209,9 +209,8 @@ def list_scenarios() -> list[str]:
 
 
 def describe(name: str) -> str:
-    """The first sentence of a scenario's docstring."""
-    paragraph = " ".join((_lookup(name).__doc__ or "").strip().split("\n\n")[0].split())
-    return paragraph.split(". ")[0].rstrip(".") + "."
+    """The first paragraph of a scenario's docstring, on one line."""
+    return " ".join((_lookup(name).__doc__ or "").strip().split("\n\n")[0].split())
 
 
 def _lookup(name: str) -> Callable[[], WorldConfig]:
