@@ -11,9 +11,17 @@ serial (small batches, where thread start-up dominates) and parallel over envs, 
 from __future__ import annotations
 
 import math
+import os
 
+import numba
 import numpy as np
 from numba import njit, prange
+
+# OpenMP's worker threads spin while they wait; on a shared 2-core machine that made the parallel
+# kernels 50x slower than serial ones. The workqueue layer sleeps instead. A user's own
+# NUMBA_THREADING_LAYER still wins.
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    numba.config.THREADING_LAYER = "workqueue"
 
 #: Below this many (env, point) pairs the serial kernel runs.
 PARALLEL_THRESHOLD = 4096

@@ -1,0 +1,30 @@
+"""Scripted baselines: the paper's laws as decentralised policies, and the figure reproduction.
+
+| name | what |
+| --- | --- |
+| :mod:`baselines.laws` | each equation of the paper once, on batched arrays |
+| :mod:`baselines.policies` | the policies and :func:`make_policy` |
+| :mod:`baselines.reproduce` | runs every paper scenario, writes ``results.md`` and the figures |
+"""
+
+from __future__ import annotations
+
+from baselines.policies import (
+    POLICY_NAMES,
+    GradientTangentPolicy,
+    ObservationPolicy,
+    RandomPolicy,
+    SnakePolicy,
+    SurfaceSnakePolicy,
+    make_policy,
+)
+
+__all__ = [
+    "POLICY_NAMES",
+    "GradientTangentPolicy",
+    "ObservationPolicy",
+    "RandomPolicy",
+    "SnakePolicy",
+    "SurfaceSnakePolicy",
+    "make_policy",
+]

@@ -1,0 +1,345 @@
+"""The paper's motion laws, each written once, on batched numpy arrays.
+
+Every function takes what an agent observes (its own ``C``, ``grad C``, ``C0``, ``grad C0``, the
+relative positions of its links and of its proximity neighbours) with any leading batch
+dimensions ``(...)`` and returns a velocity term shaped ``(..., dim)``. The policies in
+:mod:`baselines.policies` only add these terms up; nothing here reads the world.
+
+| function | paper | term |
+| --- | --- | --- |
+| :func:`goal_potential` | Sec. II | ``P = (C - C0)^2`` |
+| :func:`goal_descent` | eq. (1) (rateequations) | ``-k_p grad P``, ``grad P = 2 (C - C0) g`` |
+| :func:`tangential_term` | eq. (1) | ``omega perp(g) / abs(g)``, ``g = grad C`` (faithful) or ``grad(C - C0)`` (tuned) |
+| :func:`sparsing_pushes`, :func:`sparsing_term` | eq. (4) (spars) | ``-grad_i U``, ``U = Cr exp(-abs(d) / lr)``, zero beyond the cutoff ``R`` |
+| :func:`ring_snake_term` | eq. (12) (eqdisc2) | ``alpha/h^2 D2 - beta/h^4 D4`` on the ring |
+| :func:`surface_snake_term` | eq. (ELtemp) | ``w10 v_ss + w01 v_rr - 2 w11 v_ssrr - w20 v_ssss - w02 v_rrrr`` on the periodic grid |
+| :func:`ring_stability_bound` | Sec. IV, after eq. (eqdisc2) | ``h^4 / (8 beta + 2 alpha h^2)`` |
+| :func:`surface_stability_bound` | eq. (ELtemp), forward Euler | ``2 / lambda_max`` of the discrete operator |
+
+Not in the paper (the tuned setting of :mod:`baselines.policies`; each says why):
+
+| function | term |
+| --- | --- |
+| :func:`goal_newton` | goal with an adaptive gain, ``-k_n (C - C0) g / abs(g)^2`` |
+| :func:`saturate` | cap on the goal term's speed |
+| :func:`curve_pull` | ``k_c * curve_offset``: the goal on the 3D curve (Sec. V leaves it open) |
+| :func:`ring_spacing_term` | slide along the boundary towards the ring neighbours' midpoint |
+| :func:`tangential_projection` | remove the part of a force across the boundary |
+| :func:`contact_slide` | separate a pair stacked across the boundary |
+| :func:`collision_governor` | cap the closing speed so one Euler step keeps a safe gap |
+
+Departures from the paper's literal text (each cited where it is made; see
+``/work/shared/PAPER_NOTES.md``): the goal term descends ``P`` (item 1; eqs. (eqxy) and
+(eqdisc2) print ``+ grad P``), sparsing repels (item 2; eq. (spars) prints ``+ grad U``), the
+tangential term is guarded where the gradient vanishes (item 7), and ``h`` is a free parameter of
+the law (item 3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Below this gradient norm the tangential direction is undefined and the term is zero
+#: (PAPER_NOTES item 7: far from the bumps grad C goes to 0).
+GRADIENT_EPS = 1e-8
+
+
+def perp(v: np.ndarray) -> np.ndarray:
+    """The paper's ``perp(a, b) = (-b, a)`` on the last axis (2D only)."""
+    if v.shape[-1] != 2:
+        raise ValueError(f"perp is defined for 2D vectors, got last axis of size {v.shape[-1]}")
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
+def goal_potential(c: np.ndarray, c0: np.ndarray) -> np.ndarray:
+    """``P = (C - C0)^2`` (Sec. II), minimal on the target boundary ``C = C0``."""
+    return (c - c0) ** 2
+
+
+def goal_descent(c: np.ndarray, c0: np.ndarray, gradient: np.ndarray, k_p: float) -> np.ndarray:
+    """Eq. (1): the goal term ``-k_p grad P`` with ``P = (C - C0)^2``.
+
+    ``grad P = 2 (C - C0) g``. The paper writes ``P = f(C)``, a function of ``C`` alone, so
+    ``g = grad C`` (the literal law); the target level ``C0`` of the circle varies in space, and
+    ``g = grad(C - C0) = grad C - grad C0`` is the exact gradient of ``(C - C0(x))^2``. The caller
+    chooses ``g``.
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``c``, ``c0`` | ``(...)`` | concentration and target level at the agent |
+    | ``gradient`` | ``(..., dim)`` | ``g``: ``grad C`` or ``grad C - grad C0`` |
+    | ``k_p`` | scalar | gain; the paper's literal law has 1 (PAPER_NOTES item 4: about 100 reproduces its figures) |
+
+    Departure: eqs. (eqxy) and (eqdisc2) print ``+ grad P``; descent needs ``-`` (PAPER_NOTES
+    item 1, and eq. (1) itself).
+    """
+    return -k_p * 2.0 * (c - c0)[..., None] * gradient
+
+
+def goal_newton(c: np.ndarray, c0: np.ndarray, gradient: np.ndarray, k_n: float, eps: float = GRADIENT_EPS) -> np.ndarray:
+    """Eq. (1)'s goal term with an adaptive gain (not in the paper): ``-k_n (C - C0) g / abs(g)^2``.
+
+    This is ``-k_p grad P`` with ``k_p = k_n / (2 abs(g)^2)``: a Newton step on ``C - C0 = 0``, so
+    ``C - C0`` decays at the same rate ``k_n`` wherever the agent is, instead of crawling where
+    the field is flat (on the paper's circle ``abs(grad C)`` ranges from 0.18 to 0.9, so a fixed
+    gain is either too weak there or unstable elsewhere; PAPER_NOTES item 4). Forward Euler needs
+    ``k_n dt < 2``. Zero where ``abs(g) <= eps``.
+    """
+    g2 = np.sum(gradient * gradient, axis=-1, keepdims=True)
+    safe = g2 > eps * eps
+    return np.where(safe, -k_n * (c - c0)[..., None] * gradient / np.where(safe, g2, 1.0), 0.0)
+
+
+def tangential_term(direction_gradient: np.ndarray, omega: float, eps: float = GRADIENT_EPS) -> np.ndarray:
+    """Eq. (1): the travel term ``omega perp(g) / abs(g)`` along the level set of ``g``'s function.
+
+    The paper's ``g`` is ``grad C`` (faithful); ``grad(C - C0)`` keeps agents on a target whose
+    level ``C0`` varies along it (tuned, PAPER_NOTES item 5). Where ``abs(g) <= eps`` the
+    direction is undefined and the term is zero (PAPER_NOTES item 7). 2D only: ``perp`` has no
+    3D meaning.
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``direction_gradient`` | ``(..., 2)`` | ``g`` |
+    | ``omega`` | scalar | speed along the boundary (paper: 2) |
+    """
+    norm = np.linalg.norm(direction_gradient, axis=-1, keepdims=True)
+    safe = norm > eps
+    return np.where(safe, omega * perp(direction_gradient) / np.where(safe, norm, 1.0), 0.0)
+
+
+def sparsing_pushes(
+    rel: np.ndarray, mask: np.ndarray, cr: float = 10.0, lr: float = 0.5, cutoff: float = 0.3
+) -> np.ndarray:
+    """Eq. (4), one push per neighbour: ``-grad_{v_i} U(v_i, v_j)``, ``U = Cr exp(-abs(v_i - v_j) / lr)``.
+
+    The push on agent ``i`` from ``j`` is ``(Cr / lr) exp(-d / lr)`` along ``v_i - v_j`` (away
+    from ``j``), for neighbours with ``0 < d < cutoff`` only (the paper's ``R``, not given there);
+    zero otherwise. :func:`sparsing_term` is their sum.
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``rel`` | ``(..., K, dim)`` | ``v_j - v_i`` for each neighbour slot |
+    | ``mask`` | ``(..., K)`` | 1 where the slot holds an agent |
+    | ``cr``, ``lr`` | scalars | strength and length scale (paper: 10, 0.5) |
+    | ``cutoff`` | scalar | ``R``; PAPER_NOTES item 6: 0.6 wrecks tracking, 0.3 is usable |
+
+    Returns ``(..., K, dim)``.
+
+    Departure: eq. (spars) prints ``+ grad U``, which attracts; sparsing must repel
+    (PAPER_NOTES item 2).
+    """
+    d = np.linalg.norm(rel, axis=-1)
+    active = (np.asarray(mask) > 0.5) & (d < cutoff) & (d > 0.0)
+    strength = np.where(active, (cr / lr) * np.exp(-d / lr) / np.where(active, d, 1.0), 0.0)
+    return -strength[..., None] * rel
+
+
+def sparsing_term(
+    rel: np.ndarray, mask: np.ndarray, cr: float = 10.0, lr: float = 0.5, cutoff: float = 0.3
+) -> np.ndarray:
+    """Eq. (4): the total repulsion ``sum_j -grad_{v_i} U(v_i, v_j)`` on each agent, ``(..., dim)``
+    (see :func:`sparsing_pushes` for the arguments)."""
+    return sparsing_pushes(rel, mask, cr, lr, cutoff).sum(axis=-2)
+
+
+def saturate(vector: np.ndarray, max_norm: float | None) -> np.ndarray:
+    """``vector`` scaled down to norm ``max_norm`` where it is longer (unchanged if ``None``).
+
+    Not in the paper: the tuned policies cap the goal term's speed, so that an agent far from the
+    boundary does not jump across it in one Euler step (with ``k_p = 100`` the descent of eq. (1)
+    commands speeds above 100 at the swarm's start).
+    """
+    if max_norm is None:
+        return vector
+    norm = np.linalg.norm(vector, axis=-1, keepdims=True)
+    return vector * np.minimum(1.0, max_norm / np.maximum(norm, 1e-300))
+
+
+def tangential_projection(vector: np.ndarray, normal: np.ndarray, eps: float = GRADIENT_EPS) -> np.ndarray:
+    """``vector`` with its component along ``normal`` removed: ``v - (v . n) n / abs(n)^2``.
+
+    Not in the paper. The tuned policies project the sparsing push on the boundary's tangent
+    space (``normal = grad(C - C0)``) so that it spreads agents along the boundary instead of
+    pushing them off it (PAPER_NOTES item 6: the full push at ``Cr = 10`` dominates the goal
+    term). Where ``abs(normal) <= eps`` the vector is returned unchanged.
+    """
+    n2 = np.sum(normal * normal, axis=-1, keepdims=True)
+    safe = n2 > eps * eps
+    along = np.sum(vector * normal, axis=-1, keepdims=True) / np.where(safe, n2, 1.0)
+    return np.where(safe, vector - along * normal, vector)
+
+
+def contact_slide(pushes: np.ndarray, rel: np.ndarray, normal: np.ndarray, tangent: np.ndarray) -> np.ndarray:
+    """A tie-breaker for two agents stacked across the boundary (not in the paper).
+
+    A push projected on the boundary cannot separate two agents one behind the other along the
+    normal, and the full push only holds them off the boundary, both at the same error, for
+    ever. This term adds to each push its own length along the tangent: forward when the
+    neighbour lies on the ``normal`` side, backward otherwise, so the pair slides apart along the
+    boundary (each agent decides from its own observation; the two decisions are opposite).
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``pushes`` | ``(..., K, dim)`` | the sparsing pushes (:func:`sparsing_pushes`) |
+    | ``rel`` | ``(..., K, dim)`` | neighbour positions relative to the agent |
+    | ``normal`` | ``(..., dim)`` | ``grad(C - C0)``, pointing to the side where ``C > C0`` |
+    | ``tangent`` | ``(..., dim)`` | unit tangent of the boundary |
+    """
+    side = np.sign(np.sum(rel * normal[..., None, :], axis=-1, keepdims=True))
+    return np.linalg.norm(pushes, axis=-1, keepdims=True) * side * tangent[..., None, :]
+
+
+def collision_governor(
+    velocity: np.ndarray, rel: np.ndarray, mask: np.ndarray, dt: float, safe_distance: float
+) -> np.ndarray:
+    """Limit the speed towards each neighbour so that one Euler step cannot close a gap below
+    ``safe_distance`` (not in the paper; a decentralised safety layer over sparsing).
+
+    For each neighbour ``j`` (nearest first) with unit direction ``u = rel / abs(rel)``, the closing
+    speed ``v . u`` is cut to ``max(0, (abs(rel) - safe_distance) / (2 dt))``: if both agents of a
+    pair obey it, the pair's distance after the step is at least ``safe_distance`` (to first
+    order; motion across ``u`` only adds distance). The components away from and across the
+    neighbour are untouched, so an agent is never stopped, only kept from closing in.
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``velocity`` | ``(..., dim)`` | the commanded velocity |
+    | ``rel``, ``mask`` | ``(..., K, dim)``, ``(..., K)`` | proximity neighbours |
+    | ``dt`` | scalar | the env's time step |
+    | ``safe_distance`` | scalar | the gap to keep (at least the env's ``min_distance``) |
+    """
+    v = np.array(velocity, dtype=np.float64, copy=True)
+    d = np.linalg.norm(rel, axis=-1)
+    live = (np.asarray(mask) > 0.5) & (d > 0.0)
+    for k in range(rel.shape[-2]):
+        u = np.where(live[..., k, None], rel[..., k, :] / np.where(live[..., k], d[..., k], 1.0)[..., None], 0.0)
+        closing = np.sum(v * u, axis=-1)
+        allowed = np.maximum(0.0, (d[..., k] - safe_distance) / (2.0 * dt))
+        excess = np.where(live[..., k], np.maximum(0.0, closing - allowed), 0.0)
+        v = v - excess[..., None] * u
+    return v
+
+
+def second_difference(minus: np.ndarray, plus: np.ndarray) -> np.ndarray:
+    """``x_{i+1} - 2 x_i + x_{i-1} = r_{+1} + r_{-1}`` from relative positions ``r_k = x_{i+k} - x_i``."""
+    return plus + minus
+
+
+def fourth_difference(minus2: np.ndarray, minus: np.ndarray, plus: np.ndarray, plus2: np.ndarray) -> np.ndarray:
+    """``x_{i-2} - 4 x_{i-1} + 6 x_i - 4 x_{i+1} + x_{i+2} = r_{-2} - 4 r_{-1} - 4 r_{+1} + r_{+2}``."""
+    return minus2 - 4.0 * minus - 4.0 * plus + plus2
+
+
+def ring_snake_term(link_rel: np.ndarray, alpha: float = 0.01, beta: float = 1e-4, h: float = 0.1) -> np.ndarray:
+    """Eq. (12) (eqdisc2): the ring's internal force ``alpha/h^2 D2 x_i - beta/h^4 D4 x_i``.
+
+    ``D2`` and ``D4`` are the periodic second and fourth differences along the ring, computed
+    from the relative positions of the links ``i-2, i-1, i+1, i+2`` (a dead link's slot is zero,
+    as the observation leaves it).
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``link_rel`` | ``(..., 4, dim)`` | ``x_j - x_i`` for ``j = i-2, i-1, i+1, i+2`` |
+    | ``alpha``, ``beta`` | scalars | elasticity and rigidity (paper: 0.01, 1e-4) |
+    | ``h`` | scalar | the spacing of the discretisation (PAPER_NOTES item 3: not ``1/N``) |
+    """
+    m2, m1, p1, p2 = (link_rel[..., k, :] for k in range(4))
+    return (alpha / h**2) * second_difference(m1, p1) - (beta / h**4) * fourth_difference(m2, m1, p1, p2)
+
+
+def surface_snake_term(
+    link_rel: np.ndarray,
+    w10: float = 0.01,
+    w01: float = 0.01,
+    w11: float = 1e-4,
+    w20: float = 1e-4,
+    w02: float = 1e-4,
+    h_s: float = 1.0,
+    h_r: float = 0.2,
+) -> np.ndarray:
+    """Eq. (ELtemp): the surface's internal force on the periodic grid.
+
+    ``dv/dt = w10 v_ss + w01 v_rr - 2 w11 v_ssrr - w20 v_ssss - w02 v_rrrr - grad P``. Each sign
+    follows from the energy (eq. (energy)) by integrating its first variation by parts: the
+    first-derivative terms give ``-v_ss`` (so ``+`` in the flow), the second-derivative terms
+    ``+v_ssss`` and ``+v_ssrr`` (so ``-``); the paper's eq. (ELtemp) has the same signs once its
+    left-hand side is moved over. Finite differences with spacings ``h_s``, ``h_r``:
+    ``v_ssrr ~ sum(diagonals) - 2 (r_{s-1} + r_{s+1} + r_{r-1} + r_{r+1})`` over ``h_s^2 h_r^2``
+    (the ``+4 v`` term vanishes in relative positions).
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``link_rel`` | ``(..., 12, dim)`` | grid links: ``s-2, s-1, s+1, s+2``, ``r-2, r-1, r+1, r+2``, diagonals ``(s+1, r+1), (s+1, r-1), (s-1, r+1), (s-1, r-1)`` |
+    | ``w10``, ``w01`` | scalars | elasticity along ``s``, ``r`` |
+    | ``w11`` | scalar | resistance to twist |
+    | ``w20``, ``w02`` | scalars | rigidity along ``s``, ``r`` |
+    | ``h_s``, ``h_r`` | scalars | grid spacings |
+
+    The paper gives no values for the ``w``; the defaults reuse the ring's ``alpha`` and ``beta``.
+    """
+    s_m2, s_m1, s_p1, s_p2 = (link_rel[..., k, :] for k in range(4))
+    r_m2, r_m1, r_p1, r_p2 = (link_rel[..., k, :] for k in range(4, 8))
+    diagonals = link_rel[..., 8:12, :].sum(axis=-2)
+    v_ss = second_difference(s_m1, s_p1) / h_s**2
+    v_rr = second_difference(r_m1, r_p1) / h_r**2
+    v_ssrr = (diagonals - 2.0 * (s_m1 + s_p1 + r_m1 + r_p1)) / (h_s**2 * h_r**2)
+    v_ssss = fourth_difference(s_m2, s_m1, s_p1, s_p2) / h_s**4
+    v_rrrr = fourth_difference(r_m2, r_m1, r_p1, r_p2) / h_r**4
+    return w10 * v_ss + w01 * v_rr - 2.0 * w11 * v_ssrr - w20 * v_ssss - w02 * v_rrrr
+
+
+def ring_spacing_term(link_rel: np.ndarray, tangent: np.ndarray, k_s: float) -> np.ndarray:
+    """``k_s (T . (r_{-1} + r_{+1}) / 2) T``: slide along the boundary towards the midpoint of the
+    ring neighbours ``i-1``, ``i+1`` (not in the paper).
+
+    This is the tangential half of the ring's second difference with its own gain: it spreads the
+    swarm evenly along the boundary without the inward pull of the full elastic term (which, at a
+    gain large enough to spread the swarm, biases agents inside a convex boundary).
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``link_rel`` | ``(..., 4, dim)`` | ring links ``i-2, i-1, i+1, i+2`` |
+    | ``tangent`` | ``(..., dim)`` | unit tangent of the boundary (zero where undefined) |
+    | ``k_s`` | scalar | rate; forward Euler needs ``k_s dt < 2`` |
+    """
+    midpoint = 0.5 * (link_rel[..., 1, :] + link_rel[..., 2, :])
+    return k_s * np.sum(midpoint * tangent, axis=-1, keepdims=True) * tangent
+
+
+def curve_pull(curve_offset: np.ndarray, k_c: float) -> np.ndarray:
+    """The goal term for a curve in 3D: ``k_c * curve_offset`` (not in the paper).
+
+    On the curve of eq. (exquisite) the paper evaluates ``C0`` on the curve, but ``P`` is then
+    minimal on a whole surface through the curve (PAPER_NOTES; issue 3), so ``-grad P`` alone does
+    not hold an agent on the curve. This term pulls the agent straight at its nearest curve point
+    (``curve_offset`` = nearest point - agent) with rate ``k_c`` (forward Euler needs
+    ``k_c dt < 2``).
+    """
+    return k_c * curve_offset
+
+
+def ring_stability_bound(alpha: float, beta: float, h: float) -> float:
+    """The forward-Euler bound of the ring snake (Sec. IV, from Marthaler & Bertozzi):
+    ``dt < h^4 / (8 beta + 2 alpha h^2)`` (infinite without internal forces)."""
+    denominator = 8.0 * beta + 2.0 * alpha * h**2
+    return float("inf") if denominator == 0 else h**4 / denominator
+
+
+def surface_stability_bound(
+    w10: float, w01: float, w11: float, w20: float, w02: float, h_s: float, h_r: float
+) -> float:
+    """The forward-Euler bound of eq. (ELtemp)'s internal terms: ``dt < 2 / lambda_max``.
+
+    ``lambda_max = 4 w10/h_s^2 + 4 w01/h_r^2 + 32 w11/(h_s^2 h_r^2) + 16 w20/h_s^4 + 16 w02/h_r^4``
+    is the largest eigenvalue of the discrete operator (the checkerboard mode). With one direction
+    only (``w01 = w11 = w02 = 0``) it is the ring's bound ``h^4 / (8 beta + 2 alpha h^2)``.
+    """
+    lam = (
+        4.0 * w10 / h_s**2
+        + 4.0 * w01 / h_r**2
+        + 32.0 * w11 / (h_s**2 * h_r**2)
+        + 16.0 * w20 / h_s**4
+        + 16.0 * w02 / h_r**4
+    )
+    return float("inf") if lam == 0 else 2.0 / lam

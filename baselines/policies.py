@@ -1,0 +1,612 @@
+"""The paper's laws as scripted, decentralised policies on the env's observations.
+
+| policy | paper | used on |
+| --- | --- | --- |
+| :class:`GradientTangentPolicy` | eq. (1), optionally with sparsing eq. (4) | ``paper_2d_single``, ``paper_2d_sparsing``, ``paper_2d_expanding`` |
+| :class:`SnakePolicy` | eq. (12) (eqdisc2): ring snake + goal + travel + sparsing, 2D or 3D | ``paper_2d_swarm``, ``paper_2d_time_varying``, ``paper_3d_curve`` |
+| :class:`SurfaceSnakePolicy` | eq. (ELtemp) on the periodic grid + goal + sparsing | ``paper_3d_surface``, ``paper_3d_time_varying`` |
+| :class:`RandomPolicy` | none: uniform in the action box | evaluation floor |
+
+Every policy is ``policy(observations: dict[agent, obs]) -> dict[agent, action]`` and has the
+array form ``policy.act_batch(obs)`` for observations shaped ``(..., D)``, returning velocities
+``(..., dim)``. Each agent's action is computed from its own observation only, read through the
+env's ``obs_layout`` (no global state); the dict is stacked and evaluated in one batched call.
+
+## Settings
+
+``setting="faithful"`` is the paper's literal law (with the sign fixes of PAPER_NOTES items 1 and
+2); ``setting="tuned"`` is the best law found here. A setting only chooses defaults: any constant
+passed explicitly wins (``0`` or ``None`` switch a tuned addition off where noted).
+
+| constant | faithful | tuned | meaning |
+| --- | --- | --- | --- |
+| ``k_p`` | 1 | 100 | fixed gain on ``-grad P`` (used when ``k_n = 0``; PAPER_NOTES item 4) |
+| ``k_n`` | 0 | 40 | adaptive gain: goal ``-k_n (C - C0) g / abs(g)^2`` (:func:`~baselines.laws.goal_newton`) |
+| ``goal_gradient`` | ``"C"`` | ``"C-C0"`` | ``g`` in ``grad P = 2 (C - C0) g``: the paper's ``P = f(C)``, or the exact gradient |
+| ``goal_speed`` | None | 10 | cap on the goal term's speed (:func:`~baselines.laws.saturate`) |
+| ``tangent`` | ``"C"`` | ``"C-C0"`` | travel along ``perp(grad C)`` (the paper) or ``perp(grad(C - C0))`` (item 5) |
+| ``k_c`` | 0 | 50 | 3D curve: pull along ``curve_offset`` (:func:`~baselines.laws.curve_pull`) |
+| ``k_s`` | 0 | 10 (2D ring) | spacing along the boundary (:func:`~baselines.laws.ring_spacing_term`) |
+| ``band`` | None | 0.1 | within this estimated distance of the boundary, internal forces and sparsing act only along it (:meth:`along_boundary`) |
+| ``cr`` | 10 | 5 | sparsing strength ``Cr`` (paper: 10; item 6: it dominates the goal) |
+| ``sparsing_mode`` | ``"full"`` | ``"tangential"`` | push as in eq. (4), or along the boundary near it |
+| ``contact_radius`` | 0 | 0.1 | closer than this the full push acts, with a slide apart in 2D (:func:`~baselines.laws.contact_slide`) |
+| ``safe_distance`` | None | 0.06 | speed governor keeping pairs apart (:func:`~baselines.laws.collision_governor`) |
+| ``max_speed`` | None | 12 | cap on the commanded speed, so that one step (0.12) stays short of the 4th neighbour the governor cannot see past |
+
+The paper's constants are defaults in both: ``alpha = 0.01``, ``beta = 1e-4``, ``omega = 2``,
+``lr = 0.5``; ``h = 0.1`` (item 3) and the cutoff ``R = 0.3`` (item 6) are this project's.
+
+Why the tuned additions (each measured on the paper scenarios, see ``baselines.reproduce``): the
+field's gradient on the circle ranges from 0.18 to 0.9, so no fixed ``k_p`` is both fast where it
+is flat and stable where it is steep (``k_n``); descending from the centre, the gradient lines of
+``C`` converge, the swarm bunches and the ring folds, and the paper's ``Cr = 10`` push then
+throws agents off the boundary (``band``, ``sparsing_mode``, ``k_s``); a pair stacked across the
+boundary travels together for ever (``contact_radius``); one Euler step at speed 10 is as long as
+the start spacing 0.1 (``safe_distance``, ``max_speed``).
+
+## The 3D curve
+
+``paper_3d_curve``: ``P`` with ``C0`` taken on the curve is minimal on a whole surface through
+the curve, and ``perp`` has no meaning in 3D. Both settings travel along the observed
+``curve_tangent`` at speed ``omega``; the tuned setting adds the pull ``k_c * curve_offset`` to
+the nearest curve point, which makes the curve itself (not the surface) the attractor, and uses
+``h = 0.5`` (the agents' spacing along the unit curve) with no spacing term (the ring is spread
+from the start; the figure-eight's crossing makes ``k_s`` counterproductive there). The faithful
+setting keeps the paper's goal ``-grad P`` alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from baselines import laws
+
+SETTINGS = ("faithful", "tuned")
+#: The constants each setting chooses; see the module table.
+SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
+    "faithful": {
+        "k_p": 1.0,
+        "k_n": 0.0,
+        "goal_gradient": "C",
+        "goal_speed": None,
+        "tangent": "C",
+        "k_c": 0.0,
+        "k_s": 0.0,
+        "band": None,
+        "cr": 10.0,
+        "sparsing_mode": "full",
+        "contact_radius": 0.0,
+        "safe_distance": None,
+        "max_speed": None,
+    },
+    "tuned": {
+        "k_p": 100.0,
+        "k_n": 40.0,
+        "goal_gradient": "C-C0",
+        "goal_speed": 10.0,
+        "tangent": "C-C0",
+        "k_c": 50.0,
+        "k_s": 10.0,
+        "band": 0.1,
+        "cr": 5.0,
+        "sparsing_mode": "tangential",
+        "contact_radius": 0.1,
+        "safe_distance": 0.06,
+        "max_speed": 12.0,
+    },
+}
+GRADIENTS = ("C", "C-C0")
+SPARSING_MODES = ("full", "tangential")
+#: Default ``h`` of the ring snake in 2D: about the start spacing of ``paper_2d_swarm`` (PAPER_NOTES item 3).
+RING_H = 0.1
+#: Default ``h`` on the 3D curve: about the spacing of 14 agents along the unit curve (length 7.64).
+CURVE_H = 0.5
+#: The time step the governor assumes when a policy is built without ``dt`` (the paper's).
+PAPER_DT = 0.01
+
+
+def setting_value(setting: str, name: str, value: Any) -> Any:
+    """``value``, or the default of ``setting`` for constant ``name`` when ``value`` is None."""
+    if setting not in SETTINGS:
+        raise ValueError(f"setting must be one of {SETTINGS}, got {setting!r}")
+    return SETTING_DEFAULTS[setting][name] if value is None else value
+
+
+def _choice(name: str, value: Any, options: tuple[str, ...]) -> Any:
+    if value not in options:
+        raise ValueError(f"{name} must be one of {options}, got {value!r}")
+    return value
+
+
+def env_layout(env: Any) -> dict[str, slice]:
+    """The observation layout of a PettingZoo env, a :class:`~swarm_env.world.World`, or anything
+    with ``obs_layout`` (or ``layout``)."""
+    for candidate in (env, getattr(env, "unwrapped", None), getattr(env, "env", None)):
+        if candidate is None:
+            continue
+        layout = getattr(candidate, "obs_layout", None)
+        if layout is None:
+            layout = getattr(candidate, "layout", None)
+        if isinstance(layout, Mapping):
+            return dict(layout)
+    raise TypeError(f"cannot find an observation layout (obs_layout) on {type(env).__name__}")
+
+
+def env_config(env: Any) -> Any:
+    """The :class:`~swarm_env.config.WorldConfig` of ``env`` (see :func:`env_layout`)."""
+    for candidate in (env, getattr(env, "unwrapped", None), getattr(env, "env", None)):
+        config = getattr(candidate, "config", None)
+        if config is not None:
+            return config
+    raise TypeError(f"cannot find a config on {type(env).__name__}")
+
+
+class ObservationPolicy:
+    """Base class: the dict interface over :meth:`act_batch`, and the observation reader."""
+
+    def __init__(self, layout: Mapping[str, slice], dim: int) -> None:
+        if dim not in (2, 3):
+            raise ValueError(f"dim must be 2 or 3, got {dim}")
+        self.layout = dict(layout)
+        self.dim = int(dim)
+        self.obs_size = max(s.stop for s in self.layout.values())
+
+    def read(self, obs: np.ndarray, name: str) -> np.ndarray:
+        """The field ``name`` of observations ``(..., D)``; vector fields keep their last axis."""
+        if name not in self.layout:
+            raise ValueError(f"{type(self).__name__} needs the observation field {name!r}; this env has {sorted(self.layout)}")
+        return obs[..., self.layout[name]]
+
+    def read_vectors(self, obs: np.ndarray, name: str) -> np.ndarray:
+        """A field of several ``dim``-vectors (links, neighbours) as ``(..., K, dim)``."""
+        flat = self.read(obs, name)
+        return flat.reshape(flat.shape[:-1] + (-1, self.dim))
+
+    def check(self, obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float64)
+        if obs.shape[-1] != self.obs_size:
+            raise ValueError(f"observations must end in size {self.obs_size} (the env's layout), got shape {obs.shape}")
+        return obs
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        """Velocities ``(..., dim)`` for observations ``(..., D)``."""
+        raise NotImplementedError
+
+    def __call__(self, observations: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """``{agent: action}`` for ``{agent: observation}``: one batched call over the agents."""
+        agents = list(observations)
+        if not agents:
+            return {}
+        actions = self.act_batch(np.stack([np.asarray(observations[a]) for a in agents]))
+        return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
+
+
+class LawPolicy(ObservationPolicy):
+    """The terms every law shares: the goal (eq. (1)), travel along the boundary, sparsing
+    (eq. (4)) and the tuned additions of the module table. Subclasses add internal forces."""
+
+    def __init__(
+        self,
+        layout: Mapping[str, slice],
+        dim: int,
+        setting: str,
+        dt: float | None,
+        *,
+        k_p: float | None,
+        k_n: float | None,
+        goal_gradient: str | None,
+        goal_speed: float | None,
+        omega: float,
+        tangent: str | None,
+        k_c: float | None,
+        band: float | None,
+        sparsing: bool,
+        cr: float | None,
+        lr: float,
+        cutoff: float,
+        sparsing_mode: str | None,
+        contact_radius: float | None,
+        safe_distance: float | None,
+        max_speed: float | None,
+    ) -> None:
+        super().__init__(layout, dim)
+        def value(name: str, given: Any) -> Any:
+            return setting_value(setting, name, given)
+
+        self.setting = setting
+        self.dt = dt
+        self.curve = "curve_offset" in self.layout
+        self.k_p = float(value("k_p", k_p))
+        self.k_n = float(value("k_n", k_n))
+        self.goal_gradient = _choice("goal_gradient", value("goal_gradient", goal_gradient), GRADIENTS)
+        self.goal_speed = value("goal_speed", goal_speed)
+        self.omega = float(omega)
+        self.tangent = _choice("tangent", value("tangent", tangent), GRADIENTS)
+        self.k_c = float(value("k_c", k_c))
+        self.band = value("band", band)
+        self.sparsing = bool(sparsing)
+        self.cr = float(value("cr", cr))
+        self.lr, self.cutoff = float(lr), float(cutoff)
+        self.sparsing_mode = _choice("sparsing_mode", value("sparsing_mode", sparsing_mode), SPARSING_MODES)
+        self.contact_radius = float(value("contact_radius", contact_radius))
+        self.safe_distance = value("safe_distance", safe_distance)
+        self.max_speed = value("max_speed", max_speed)
+        if self.sparsing and "proximity_rel" not in self.layout:
+            raise ValueError("sparsing needs proximity observations (proximity_k > 0 in the env)")
+
+    # ------------------------------------------------------------------ what the agent senses
+    def level_gradient(self, obs: np.ndarray, which: str) -> np.ndarray:
+        """``grad C`` (``which="C"``) or ``grad(C - C0)`` (``"C-C0"``)."""
+        grad_c = self.read(obs, "grad_C")
+        return grad_c if which == "C" else grad_c - self.read(obs, "grad_C0")
+
+    def boundary_tangent(self, obs: np.ndarray) -> np.ndarray:
+        """Unit tangent of the boundary as the agent senses it: ``curve_tangent`` on a curve,
+        ``perp(g)/abs(g)`` in 2D (``g`` as chosen by ``tangent``), zero otherwise."""
+        if self.curve:
+            return self.read(obs, "curve_tangent")
+        if self.dim != 2:
+            return np.zeros(obs.shape[:-1] + (self.dim,))
+        return laws.tangential_term(self.level_gradient(obs, self.tangent), 1.0)
+
+    def boundary_distance(self, obs: np.ndarray) -> np.ndarray:
+        """The agent's own estimate of its distance to the boundary, ``(...)``: ``abs(curve_offset)``
+        on a curve, else the Newton step ``abs(C - C0) / abs(grad(C - C0))``."""
+        if self.curve:
+            return np.linalg.norm(self.read(obs, "curve_offset"), axis=-1)
+        diff = self.read(obs, "C")[..., 0] - self.read(obs, "C0")[..., 0]
+        g = np.linalg.norm(self.level_gradient(obs, "C-C0"), axis=-1)
+        return np.abs(diff) / np.maximum(g, laws.GRADIENT_EPS)
+
+    def along_boundary(self, obs: np.ndarray, force: np.ndarray) -> np.ndarray:
+        """``force`` with its part across the boundary faded out near it (not in the paper).
+
+        Within ``band`` of the boundary (the agent's estimate, :meth:`boundary_distance`) only the
+        part along the boundary is kept (along ``curve_tangent`` on a curve, orthogonal to
+        ``grad(C - C0)`` elsewhere); beyond ``band`` the whole force acts, linearly in between.
+        A disordered ring then only reorders along the boundary instead of pulling agents off
+        it, while agents far from it are still pulled by their neighbours. ``band=None``: the
+        force unchanged.
+        """
+        if not self.band:
+            return force
+        if self.curve:
+            tangent = self.read(obs, "curve_tangent")
+            along = np.sum(force * tangent, axis=-1, keepdims=True) * tangent
+        else:
+            along = laws.tangential_projection(force, self.level_gradient(obs, "C-C0"))
+        weight = np.clip(self.boundary_distance(obs) / self.band, 0.0, 1.0)[..., None]
+        return along + weight * (force - along)
+
+    # ------------------------------------------------------------------ the terms
+    def goal_and_travel(self, obs: np.ndarray) -> np.ndarray:
+        """The goal term (eq. (1): ``-k_p grad P``, or the adaptive :func:`~baselines.laws.goal_newton`
+        when ``k_n`` is set; capped at ``goal_speed``) plus travel: ``omega perp(g)/abs(g)`` in 2D,
+        ``omega * curve_tangent + k_c * curve_offset`` on a 3D curve, nothing on a sphere."""
+        c = self.read(obs, "C")[..., 0]
+        c0 = self.read(obs, "C0")[..., 0]
+        g = self.level_gradient(obs, self.goal_gradient)
+        goal = laws.goal_newton(c, c0, g, self.k_n) if self.k_n else laws.goal_descent(c, c0, g, self.k_p)
+        velocity = laws.saturate(goal, self.goal_speed)
+        if self.curve:
+            velocity = velocity + self.omega * self.read(obs, "curve_tangent")
+            if self.k_c:
+                velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.k_c)
+        elif self.dim == 2 and self.omega:
+            velocity = velocity + self.omega * self.boundary_tangent(obs)
+        return velocity
+
+    def sparsing_velocity(self, obs: np.ndarray) -> np.ndarray:
+        """Eq. (4) over the observed proximity neighbours (zero when sparsing is off).
+
+        ``sparsing_mode="full"``: the paper's push. ``"tangential"``: pushes from neighbours
+        farther than ``contact_radius`` go through :meth:`along_boundary`; closer ones act in
+        full, plus (2D) the :func:`~baselines.laws.contact_slide` that separates a stacked pair.
+        """
+        if not self.sparsing:
+            return np.zeros(obs.shape[:-1] + (self.dim,))
+        rel = self.read_vectors(obs, "proximity_rel")
+        pushes = laws.sparsing_pushes(rel, self.read(obs, "proximity_mask"), self.cr, self.lr, self.cutoff)
+        if self.sparsing_mode == "full":
+            return pushes.sum(axis=-2)
+        contact = (np.linalg.norm(rel, axis=-1) < self.contact_radius)[..., None]
+        far = np.where(contact, 0.0, pushes).sum(axis=-2)
+        near = np.where(contact, pushes, 0.0)
+        if not self.curve and self.dim == 2:
+            near = near + laws.contact_slide(near, rel, self.level_gradient(obs, "C-C0"), self.boundary_tangent(obs))
+        return self.along_boundary(obs, far) + near.sum(axis=-2)
+
+    def govern(self, obs: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """:func:`baselines.laws.collision_governor` on the final velocity, when sparsing is on and
+        ``safe_distance`` is set (time step ``dt``, or the paper's 0.01 if the policy has none)."""
+        if not self.sparsing or not self.safe_distance:
+            return velocity
+        dt = PAPER_DT if self.dt is None else self.dt
+        rel = self.read_vectors(obs, "proximity_rel")
+        return laws.collision_governor(velocity, rel, self.read(obs, "proximity_mask"), dt, self.safe_distance)
+
+    def internal_force(self, obs: np.ndarray) -> np.ndarray:
+        """The swarm's internal (snake) force; none for eq. (1)."""
+        return np.zeros(obs.shape[:-1] + (self.dim,))
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        obs = self.check(obs)
+        velocity = self.internal_force(obs) + self.goal_and_travel(obs) + self.sparsing_velocity(obs)
+        return self.govern(obs, laws.saturate(velocity, self.max_speed))
+
+    def _link_count(self) -> int:
+        if "link_mask" not in self.layout:
+            return 0
+        s = self.layout["link_mask"]
+        return s.stop - s.start
+
+
+class GradientTangentPolicy(LawPolicy):
+    """Eq. (1): ``dv/dt = -k_p grad P + omega perp(g) / abs(g)``, plus sparsing (eq. (4)) if on.
+
+    | argument | default | meaning |
+    | --- | --- | --- |
+    | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
+    | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term |
+    | ``omega`` | 2.0 | speed along the boundary (the paper's) |
+    | ``tangent``, ``k_c`` | setting | travel; pull to a 3D curve |
+    | ``sparsing`` | False | add eq. (4) over the proximity neighbours (``paper_2d_sparsing``) |
+    | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.3 | ``Cr``, ``lr`` and the cutoff ``R`` of eq. (4) |
+    | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | see the module table |
+    | ``dt`` | None | the env's time step (for the governor) |
+
+    The paper integrates eq. (1) with Runge-Kutta; the env steps forward Euler (PAPER_NOTES
+    item 9).
+    """
+
+    def __init__(
+        self,
+        layout: Mapping[str, slice],
+        dim: int,
+        *,
+        setting: str = "tuned",
+        k_p: float | None = None,
+        k_n: float | None = None,
+        goal_gradient: str | None = None,
+        goal_speed: float | None = None,
+        omega: float = 2.0,
+        tangent: str | None = None,
+        k_c: float | None = None,
+        band: float | None = None,
+        sparsing: bool = False,
+        cr: float | None = None,
+        lr: float = 0.5,
+        cutoff: float = 0.3,
+        sparsing_mode: str | None = None,
+        contact_radius: float | None = None,
+        safe_distance: float | None = None,
+        max_speed: float | None = None,
+        dt: float | None = None,
+    ) -> None:
+        super().__init__(
+            layout, dim, setting, dt, k_p=k_p, k_n=k_n, goal_gradient=goal_gradient, goal_speed=goal_speed,
+            omega=omega, tangent=tangent, k_c=k_c, band=band, sparsing=sparsing, cr=cr, lr=lr, cutoff=cutoff,
+            sparsing_mode=sparsing_mode, contact_radius=contact_radius, safe_distance=safe_distance,
+            max_speed=max_speed,
+        )
+
+
+class SnakePolicy(LawPolicy):
+    """Eq. (12) (eqdisc2) on the ring, in 2D or 3D:
+
+    ``dx_i/dt = alpha/h^2 D2 x_i - beta/h^4 D4 x_i - k_p grad P + travel + sparsing``
+
+    with ``D2``, ``D4`` the periodic second and fourth differences over the ring links
+    ``i-2 .. i+2`` (:func:`baselines.laws.ring_snake_term`), the goal and travel terms of
+    :meth:`LawPolicy.goal_and_travel`, and eq. (4) over the proximity neighbours. The tuned
+    setting adds the spacing term ``k_s`` and fades the internal force across the boundary
+    within ``band`` of it.
+
+    | argument | default | meaning |
+    | --- | --- | --- |
+    | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
+    | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values) |
+    | ``h`` | 0.1 (2D), 0.5 (3D curve) | spacing of the discretisation (PAPER_NOTES item 3: ``1/N`` is unstable) |
+    | ``k_s`` | setting (0 on the curve) | spacing along the boundary |
+    | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term |
+    | ``omega``, ``tangent``, ``k_c`` | 2.0, setting, setting | travel |
+    | ``sparsing`` | True | eq. (4) is part of eq. (eqdisc2) |
+    | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.3 | ``Cr``, ``lr``, ``R`` |
+    | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | module table |
+    | ``dt`` | None | the env's time step; at or above ``h^4 / (8 beta + 2 alpha h^2)`` it is a ``ValueError`` |
+    """
+
+    def __init__(
+        self,
+        layout: Mapping[str, slice],
+        dim: int,
+        *,
+        setting: str = "tuned",
+        alpha: float = 0.01,
+        beta: float = 1e-4,
+        h: float | None = None,
+        k_s: float | None = None,
+        k_p: float | None = None,
+        k_n: float | None = None,
+        goal_gradient: str | None = None,
+        goal_speed: float | None = None,
+        omega: float = 2.0,
+        tangent: str | None = None,
+        k_c: float | None = None,
+        band: float | None = None,
+        sparsing: bool = True,
+        cr: float | None = None,
+        lr: float = 0.5,
+        cutoff: float = 0.3,
+        sparsing_mode: str | None = None,
+        contact_radius: float | None = None,
+        safe_distance: float | None = None,
+        max_speed: float | None = None,
+        dt: float | None = None,
+    ) -> None:
+        super().__init__(
+            layout, dim, setting, dt, k_p=k_p, k_n=k_n, goal_gradient=goal_gradient, goal_speed=goal_speed,
+            omega=omega, tangent=tangent, k_c=k_c, band=band, sparsing=sparsing, cr=cr, lr=lr, cutoff=cutoff,
+            sparsing_mode=sparsing_mode, contact_radius=contact_radius, safe_distance=safe_distance,
+            max_speed=max_speed,
+        )
+        if self._link_count() != 4:
+            raise ValueError(f"SnakePolicy needs the ring topology (4 links per agent), this env has {self._link_count()}")
+        h = (CURVE_H if self.curve else RING_H) if h is None else h
+        if h <= 0:
+            raise ValueError(f"h must be positive, got {h}")
+        self.alpha, self.beta, self.h = float(alpha), float(beta), float(h)
+        # on the curve the spacing term fights the figure-eight's crossing (measured): off there
+        self.k_s = float(0.0 if (k_s is None and self.curve) else setting_value(setting, "k_s", k_s))
+        self.stability_bound = laws.ring_stability_bound(self.alpha, self.beta, self.h)
+        if dt is not None and dt >= self.stability_bound:
+            raise ValueError(
+                f"dt = {dt} is at or above the forward-Euler stability bound of the ring snake, "
+                f"dt < h^4 / (8 beta + 2 alpha h^2) = {self.stability_bound:.6g} "
+                f"(h = {self.h}, alpha = {self.alpha}, beta = {self.beta}); use a smaller dt or a larger h"
+            )
+
+    def internal_force(self, obs: np.ndarray) -> np.ndarray:
+        """``alpha/h^2 D2 - beta/h^4 D4`` (+ ``k_s`` spacing) from the observed ring links."""
+        rel = self.read_vectors(obs, "link_rel")
+        force = laws.ring_snake_term(rel, self.alpha, self.beta, self.h)
+        if self.k_s:
+            force = force + laws.ring_spacing_term(rel, self.boundary_tangent(obs), self.k_s)
+        return self.along_boundary(obs, force)
+
+
+class SurfaceSnakePolicy(LawPolicy):
+    """Eq. (ELtemp) on the periodic ``ns x nr`` grid, plus sparsing:
+
+    ``dv/dt = w10 v_ss + w01 v_rr - 2 w11 v_ssrr - w20 v_ssss - w02 v_rrrr - k_p grad P + sparsing``
+
+    (:func:`baselines.laws.surface_snake_term`). The paper's surface law has no travel term (a
+    sphere has no preferred direction), so neither has this one.
+
+    | argument | default | meaning |
+    | --- | --- | --- |
+    | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
+    | ``w10``, ``w01`` | 0.01, 0.01 | elasticity (the ring's ``alpha``; the paper gives no values) |
+    | ``w11`` | 1e-4 | resistance to twist |
+    | ``w20``, ``w02`` | 1e-4, 1e-4 | rigidity (the ring's ``beta``) |
+    | ``h_s``, ``h_r`` | 1.0, 0.2 | grid spacings: the start spacings of ``paper_3d_surface`` (``0.8 * 2 pi / 5``, ``0.8 * 2 pi / 25``) |
+    | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term |
+    | ``sparsing`` | True | eq. (4) over the proximity neighbours |
+    | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.05 | the cutoff is below the grid's tightest spacing (about 0.06 near the poles) |
+    | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | module table |
+    | ``dt`` | None | at or above :func:`baselines.laws.surface_stability_bound` it is a ``ValueError`` |
+    """
+
+    def __init__(
+        self,
+        layout: Mapping[str, slice],
+        dim: int,
+        *,
+        setting: str = "tuned",
+        w10: float = 0.01,
+        w01: float = 0.01,
+        w11: float = 1e-4,
+        w20: float = 1e-4,
+        w02: float = 1e-4,
+        h_s: float = 1.0,
+        h_r: float = 0.2,
+        k_p: float | None = None,
+        k_n: float | None = None,
+        goal_gradient: str | None = None,
+        goal_speed: float | None = None,
+        band: float | None = None,
+        sparsing: bool = True,
+        cr: float | None = None,
+        lr: float = 0.5,
+        cutoff: float = 0.05,
+        sparsing_mode: str | None = None,
+        contact_radius: float | None = None,
+        safe_distance: float | None = None,
+        max_speed: float | None = None,
+        dt: float | None = None,
+    ) -> None:
+        super().__init__(
+            layout, dim, setting, dt, k_p=k_p, k_n=k_n, goal_gradient=goal_gradient, goal_speed=goal_speed,
+            omega=0.0, tangent=None, k_c=0.0, band=band, sparsing=sparsing, cr=cr, lr=lr, cutoff=cutoff,
+            sparsing_mode=sparsing_mode, contact_radius=contact_radius, safe_distance=safe_distance,
+            max_speed=max_speed,
+        )
+        if self._link_count() != 12:
+            raise ValueError(f"SurfaceSnakePolicy needs the grid topology (12 links per agent), this env has {self._link_count()}")
+        if h_s <= 0 or h_r <= 0:
+            raise ValueError(f"h_s and h_r must be positive, got {h_s}, {h_r}")
+        self.weights = {"w10": float(w10), "w01": float(w01), "w11": float(w11), "w20": float(w20), "w02": float(w02)}
+        self.h_s, self.h_r = float(h_s), float(h_r)
+        self.stability_bound = laws.surface_stability_bound(**self.weights, h_s=self.h_s, h_r=self.h_r)
+        if dt is not None and dt >= self.stability_bound:
+            raise ValueError(
+                f"dt = {dt} is at or above the forward-Euler stability bound of the surface snake, "
+                f"dt < 2 / lambda_max = {self.stability_bound:.6g} "
+                f"(lambda_max = 4 w10/h_s^2 + 4 w01/h_r^2 + 32 w11/(h_s^2 h_r^2) + 16 w20/h_s^4 + 16 w02/h_r^4, "
+                f"h_s = {self.h_s}, h_r = {self.h_r}, {self.weights})"
+            )
+
+    def internal_force(self, obs: np.ndarray) -> np.ndarray:
+        """Eq. (ELtemp)'s internal terms from the observed grid links."""
+        force = laws.surface_snake_term(self.read_vectors(obs, "link_rel"), **self.weights, h_s=self.h_s, h_r=self.h_r)
+        return self.along_boundary(obs, force)
+
+
+class RandomPolicy(ObservationPolicy):
+    """Velocities uniform in the action box ``[-v_max, v_max]^dim``, from a seeded generator."""
+
+    def __init__(self, layout: Mapping[str, slice], dim: int, *, v_max: float, seed: int | None = 0) -> None:
+        super().__init__(layout, dim)
+        self.v_max = float(v_max)
+        self.rng = np.random.default_rng(seed)
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        obs = self.check(obs)
+        return self.rng.uniform(-self.v_max, self.v_max, obs.shape[:-1] + (self.dim,))
+
+
+POLICY_NAMES = (
+    "snake",
+    "snake-faithful",
+    "surface-snake",
+    "surface-snake-faithful",
+    "gradient-tangent",
+    "gradient-tangent-faithful",
+    "random",
+)
+
+
+def make_policy(name: str, env: Any, **constants: Any) -> ObservationPolicy:
+    """Build the policy ``name`` for ``env`` (a PettingZoo env, a ``World``, or anything with
+    ``obs_layout`` and ``config``); ``constants`` go to the policy's constructor.
+
+    | name | policy |
+    | --- | --- |
+    | ``snake`` | :class:`SnakePolicy`, tuned; :class:`SurfaceSnakePolicy` when the env's topology is ``"grid"`` |
+    | ``snake-faithful`` | the same, faithful |
+    | ``surface-snake``, ``surface-snake-faithful`` | :class:`SurfaceSnakePolicy` |
+    | ``gradient-tangent``, ``gradient-tangent-faithful`` | :class:`GradientTangentPolicy` |
+    | ``random`` | :class:`RandomPolicy` (``seed`` constant, default 0) |
+
+    The env's ``dt`` is passed on (unless given), so an unstable snake raises ``ValueError``.
+    """
+    if name not in POLICY_NAMES:
+        raise ValueError(f"unknown policy {name!r}; valid names: {', '.join(POLICY_NAMES)}")
+    layout = env_layout(env)
+    config = env_config(env)
+    if name == "random":
+        return RandomPolicy(layout, config.dim, v_max=config.v_max, **constants)
+    if "setting" in constants:
+        raise TypeError("the setting is part of the name (e.g. 'snake' or 'snake-faithful'), not a constant")
+    base = name.removesuffix("-faithful")
+    setting = "faithful" if name.endswith("-faithful") else "tuned"
+    constants.setdefault("dt", config.dt)
+    if base == "gradient-tangent":
+        return GradientTangentPolicy(layout, config.dim, setting=setting, **constants)
+    if base == "surface-snake" or (base == "snake" and config.topology == "grid"):
+        return SurfaceSnakePolicy(layout, config.dim, setting=setting, **constants)
+    return SnakePolicy(layout, config.dim, setting=setting, **constants)

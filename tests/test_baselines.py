@@ -1,0 +1,445 @@
+"""Tests of the paper's laws as policies (baselines.laws, baselines.policies).
+
+| test | checks |
+| --- | --- |
+| decentralisation (ring, surface) | each agent's action from its own observation equals the law computed from the global positions and the ring/grid indices |
+| stability | a dt at or above the forward-Euler bound raises, naming the bound |
+| targets | shortened runs of the tuned laws meet issue 3's targets |
+| every scenario | faithful and tuned run on every scenario without NaN |
+| make_policy | the names, the class each builds, the unknown-name error, the dict interface |
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import swarm_env
+from baselines import (
+    POLICY_NAMES,
+    GradientTangentPolicy,
+    RandomPolicy,
+    SnakePolicy,
+    SurfaceSnakePolicy,
+    laws,
+    make_policy,
+)
+from swarm_env.scenarios import list_scenarios, make_config
+from swarm_env.world import World
+
+
+def _world(scenario: str, **overrides) -> World:
+    world = World(make_config(scenario, **overrides), num_envs=1)
+    world.reset(seed=0)
+    return world
+
+
+def _run(world: World, policy, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Step ``world`` with ``policy``; return times ``(T,)`` and relative errors ``(T, N)``."""
+    times, errors = [], []
+    for _ in range(steps):
+        world.step(policy.act_batch(world.observe()))
+        times.append(world.t[0])
+        errors.append(world.sensing.relative_error[0].copy())
+    return np.asarray(times), np.asarray(errors)
+
+
+def _f32(x: np.ndarray) -> np.ndarray:
+    """The observation's float32 rounding of a sensed quantity."""
+    return np.asarray(x, dtype=np.float32).astype(np.float64)
+
+
+def _global_law(world: World, pol, internal: np.ndarray) -> np.ndarray:
+    """The policy's law recomputed from the world's global state, ``(N, dim)``.
+
+    Nothing here reads the observation vector: the field, the target, the positions and the
+    given ``internal`` force (computed by the caller from ring or grid indices) are the inputs.
+    Each sensed quantity is rounded to float32, as the agents' sensors report it.
+    """
+    x = world.positions[0]
+    n, dim = x.shape
+    cfg = world.config
+    c, grad_c = world.field.evaluate(world.positions, world.t)
+    sample = world.target.evaluate(world.field, world.positions, world.t)
+    c, grad_c = _f32(c[0]), _f32(grad_c[0])
+    c0, grad_c0 = _f32(sample.level[0]), _f32(sample.level_grad[0])
+    normal = grad_c - grad_c0  # grad(C - C0)
+
+    def unit_perp(v: np.ndarray) -> np.ndarray:
+        return np.stack([-v[:, 1], v[:, 0]], axis=1) / np.linalg.norm(v, axis=1, keepdims=True)
+
+    tangent = unit_perp(grad_c if pol.tangent == "C" else normal) if dim == 2 else np.zeros_like(x)
+
+    def fade(force: np.ndarray) -> np.ndarray:
+        if not pol.band:
+            return force
+        along = (
+            force
+            - np.sum(force * normal, axis=1, keepdims=True) / np.sum(normal * normal, axis=1, keepdims=True) * normal
+        )
+        estimate = np.abs(c - c0) / np.linalg.norm(normal, axis=1)
+        weight = np.clip(estimate / pol.band, 0.0, 1.0)[:, None]
+        return along + weight * (force - along)
+
+    g = grad_c if pol.goal_gradient == "C" else normal
+    if pol.k_n:
+        goal = -pol.k_n * (c - c0)[:, None] * g / np.sum(g * g, axis=1, keepdims=True)
+    else:
+        goal = -pol.k_p * 2 * (c - c0)[:, None] * g
+    if pol.goal_speed is not None:
+        goal = goal * np.minimum(1.0, pol.goal_speed / np.linalg.norm(goal, axis=1, keepdims=True))
+
+    # the k nearest agents within the sensing radius, nearest first, from all-pairs distances
+    neighbours, offsets = [], []
+    for i in range(n):
+        d = np.linalg.norm(x - x[i], axis=1)
+        d[i] = np.inf
+        order = [j for j in np.argsort(d, kind="stable")[: cfg.proximity_k] if d[j] <= cfg.sensing_radius]
+        neighbours.append(order)
+        offsets.append([_f32(x[j] - x[i]) for j in order])
+
+    sparsing = np.zeros_like(x)
+    far = np.zeros_like(x)
+    for i in range(n):
+        for rel in offsets[i]:
+            dist = np.linalg.norm(rel)
+            if dist >= pol.cutoff:
+                continue
+            push = -(pol.cr / pol.lr) * np.exp(-dist / pol.lr) * rel / dist
+            if pol.sparsing_mode == "full":
+                sparsing[i] += push
+            elif dist < pol.contact_radius:
+                slide = np.linalg.norm(push) * np.sign(rel @ normal[i]) * tangent[i] if dim == 2 else 0.0
+                sparsing[i] += push + slide
+            else:
+                far[i] += push
+    sparsing = sparsing + fade(far)
+    velocity = internal + goal + pol.omega * tangent + sparsing
+    if pol.max_speed is not None:
+        speed = np.linalg.norm(velocity, axis=1, keepdims=True)
+        velocity = velocity * np.minimum(1.0, pol.max_speed / speed)
+    if pol.safe_distance:
+        for i in range(n):
+            for rel in offsets[i]:
+                dist = np.linalg.norm(rel)
+                u = rel / dist
+                excess = max(0.0, velocity[i] @ u - max(0.0, (dist - pol.safe_distance) / (2 * cfg.dt)))
+                velocity[i] = velocity[i] - excess * u
+    return velocity
+
+
+def _ring_internal(world: World, pol) -> np.ndarray:
+    """Eq. (eqdisc2)'s internal force (and the tuned spacing term) from ring indices ``i +- 1, 2``."""
+    x = world.positions[0]
+    r = {k: _f32(np.roll(x, -k, axis=0) - x) for k in (-2, -1, 1, 2)}  # x_{i+k} - x_i, as sensed
+    d2 = (x + r[1]) - 2 * x + (x + r[-1])
+    d4 = (x + r[-2]) - 4 * (x + r[-1]) + 6 * x - 4 * (x + r[1]) + (x + r[2])
+    force = pol.alpha / pol.h**2 * d2 - pol.beta / pol.h**4 * d4
+    if pol.k_s:
+        _, grad_c = world.field.evaluate(world.positions, world.t)
+        sample = world.target.evaluate(world.field, world.positions, world.t)
+        normal = _f32(grad_c[0]) - _f32(sample.level_grad[0])
+        t = np.stack([-normal[:, 1], normal[:, 0]], axis=1) / np.linalg.norm(normal, axis=1, keepdims=True)
+        force = force + pol.k_s * np.sum(0.5 * (r[1] + r[-1]) * t, axis=1, keepdims=True) * t
+    return force
+
+
+def _fade_internal(world: World, pol, force: np.ndarray) -> np.ndarray:
+    """The tuned fade of the internal force across the boundary (see ``_global_law``)."""
+    if not pol.band:
+        return force
+    c, grad_c = world.field.evaluate(world.positions, world.t)
+    sample = world.target.evaluate(world.field, world.positions, world.t)
+    normal = _f32(grad_c[0]) - _f32(sample.level_grad[0])
+    diff = _f32(c[0]) - _f32(sample.level[0])
+    along = (
+        force - np.sum(force * normal, axis=1, keepdims=True) / np.sum(normal * normal, axis=1, keepdims=True) * normal
+    )
+    weight = np.clip(np.abs(diff) / np.linalg.norm(normal, axis=1) / pol.band, 0.0, 1.0)[:, None]
+    return along + weight * (force - along)
+
+
+@pytest.mark.parametrize("name", ["snake", "snake-faithful"])
+def test_ring_policy_is_decentralised(name: str) -> None:
+    """Each agent's ring action from its own observation == eq. (eqdisc2) from global positions."""
+    world = _world("paper_2d_swarm")
+    pol = make_policy(name, world)
+    _run(world, pol, 25)  # a generic, non-symmetric state with close neighbours
+    action = pol.act_batch(world.observe())[0]
+    internal = _fade_internal(world, pol, _ring_internal(world, pol))
+    expected = _global_law(world, pol, internal)
+    assert np.abs(expected).max() > 1.0  # a non-trivial state
+    np.testing.assert_allclose(action, expected, atol=1e-6, rtol=0)
+
+
+def test_ring_policy_is_decentralised_with_close_pairs() -> None:
+    """The same at a jittered start, where the contact push, the slide, the speed cap and the
+    governor all act (checked: switching each off changes the actions)."""
+    world = _world("paper_2d_swarm", start_jitter=0.03)
+    pol = make_policy("snake", world)
+    obs = world.observe()
+    action = pol.act_batch(obs)[0]
+    for constant, off in (("safe_distance", 0.0), ("max_speed", 1e9), ("contact_radius", 0.0)):
+        assert np.abs(make_policy("snake", world, **{constant: off}).act_batch(obs)[0] - action).max() > 1e-3
+    expected = _global_law(world, pol, _fade_internal(world, pol, _ring_internal(world, pol)))
+    np.testing.assert_allclose(action, expected, atol=1e-6, rtol=0)
+
+
+@pytest.mark.parametrize("name", ["gradient-tangent", "gradient-tangent-faithful"])
+def test_gradient_tangent_sparsing_is_decentralised(name: str) -> None:
+    """Eq. (1) + eq. (4) on four agents started 0.05 apart: own observation == global law."""
+    world = _world("paper_2d_sparsing")
+    pol = make_policy(name, world, sparsing=True)
+    action = pol.act_batch(world.observe())[0]
+    expected = _global_law(world, pol, np.zeros_like(world.positions[0]))
+    np.testing.assert_allclose(action, expected, atol=1e-6, rtol=0)
+
+
+@pytest.mark.parametrize("name", ["snake", "snake-faithful"])
+def test_surface_policy_is_decentralised(name: str) -> None:
+    """Each agent's surface action from its own observation == eq. (ELtemp) on the global grid."""
+    world = _world("paper_3d_surface")
+    pol = make_policy(name, world)
+    assert isinstance(pol, SurfaceSnakePolicy)
+    _run(world, pol, 15)
+    action = pol.act_batch(world.observe())[0]
+
+    ns, nr = world.config.grid_shape
+    v = world.positions[0].reshape(ns, nr, 3)
+
+    def sh(ds: int, dr: int) -> np.ndarray:  # v[s + ds, r + dr], periodic, offset rounded as sensed
+        return v + _f32(np.roll(np.roll(v, -ds, axis=0), -dr, axis=1) - v)
+
+    v_ss = (sh(1, 0) - 2 * v + sh(-1, 0)) / pol.h_s**2
+    v_rr = (sh(0, 1) - 2 * v + sh(0, -1)) / pol.h_r**2
+    v_ssrr = (
+        sh(1, 1)
+        - 2 * sh(1, 0)
+        + sh(1, -1)
+        - 2 * (sh(0, 1) - 2 * v + sh(0, -1))
+        + sh(-1, 1)
+        - 2 * sh(-1, 0)
+        + sh(-1, -1)
+    ) / (pol.h_s**2 * pol.h_r**2)
+    v_ssss = (sh(-2, 0) - 4 * sh(-1, 0) + 6 * v - 4 * sh(1, 0) + sh(2, 0)) / pol.h_s**4
+    v_rrrr = (sh(0, -2) - 4 * sh(0, -1) + 6 * v - 4 * sh(0, 1) + sh(0, 2)) / pol.h_r**4
+    w = pol.weights
+    internal = w["w10"] * v_ss + w["w01"] * v_rr - 2 * w["w11"] * v_ssrr - w["w20"] * v_ssss - w["w02"] * v_rrrr
+    expected = _global_law(world, pol, _fade_internal(world, pol, internal.reshape(-1, 3)))
+    np.testing.assert_allclose(action, expected, atol=1e-6, rtol=0)
+
+
+def test_curve_policy_uses_offset_and_tangent() -> None:
+    world = _world("paper_3d_curve")
+    pol = make_policy("snake", world, sparsing=False, alpha=0.0, beta=0.0, k_p=0.0, k_n=0.0)
+    obs = world.observe()[0]
+    sample = world.target.evaluate(world.field, world.positions, world.t)
+    expected = pol.k_c * (sample.nearest[0] - world.positions[0]) + pol.omega * sample.tangent[0]
+    np.testing.assert_allclose(pol.act_batch(obs), expected, atol=1e-5)
+
+
+# ------------------------------------------------------------------------------------ stability
+def test_ring_stability_bound_raises() -> None:
+    world = _world("paper_2d_swarm")
+    bound = laws.ring_stability_bound(0.01, 1e-4, 0.05)
+    assert bound == pytest.approx(0.05**4 / (8e-4 + 2 * 0.01 * 0.05**2))
+    assert bound < world.config.dt
+    with pytest.raises(ValueError, match=r"stability bound.*h\^4 / \(8 beta \+ 2 alpha h\^2\)"):
+        make_policy("snake", world, h=0.05)
+    with pytest.raises(ValueError, match=f"{bound:.6g}"):
+        SnakePolicy(world.layout, 2, h=0.05, dt=bound)
+    SnakePolicy(world.layout, 2, h=0.05, dt=0.99 * bound)  # just below: fine
+    with pytest.raises(ValueError, match="stability bound"):
+        make_policy("snake", world, h=1.0 / 25)  # PAPER_NOTES item 3: h = 1/N is unstable
+
+
+def test_surface_stability_bound_raises() -> None:
+    world = _world("paper_3d_surface")
+    # one direction only: the surface bound is the ring's
+    assert laws.surface_stability_bound(0.01, 0, 0, 1e-4, 0, 0.1, 1.0) == pytest.approx(
+        laws.ring_stability_bound(0.01, 1e-4, 0.1)
+    )
+    with pytest.raises(ValueError, match="stability bound of the surface snake"):
+        make_policy("surface-snake", world, h_r=0.02)
+
+
+def test_unstable_h_actually_diverges() -> None:
+    """The bound is not decorative: below it the ring law is stable, above it it blows up."""
+    n = 25
+    angle = 2 * np.pi * np.arange(n) / n
+    ring = np.stack([np.cos(angle), np.sin(angle)], axis=1) + 1e-3 * np.random.default_rng(0).normal(size=(n, 2))
+
+    def spread(h: float) -> float:
+        x = ring.copy()
+        for _ in range(200):
+            rel = np.stack([np.roll(x, -k, axis=0) - x for k in (-2, -1, 1, 2)], axis=1)
+            x = x + 0.01 * laws.ring_snake_term(rel, 0.01, 1e-4, h)
+        return float(np.abs(x).max())
+
+    assert spread(0.1) < 2.0
+    assert spread(0.05) > 10.0
+
+
+# ------------------------------------------------------------------------------------ laws
+def test_sparsing_repels_within_cutoff_only() -> None:
+    rel = np.array([[[0.1, 0.0], [0.0, 0.5]]])
+    mask = np.array([[1.0, 1.0]])
+    push = laws.sparsing_term(rel, mask, cr=10, lr=0.5, cutoff=0.3)
+    assert push[0, 0] == pytest.approx(-(10 / 0.5) * np.exp(-0.1 / 0.5))  # away from the neighbour
+    assert push[0, 1] == 0.0  # the neighbour at 0.5 is beyond R
+    assert np.all(laws.sparsing_term(rel, np.zeros((1, 2)), cutoff=1.0) == 0.0)
+
+
+def test_collision_governor_keeps_the_gap() -> None:
+    """Two agents flying at each other: after one governed Euler step they are still apart."""
+    dt, safe = 0.01, 0.06
+    x = np.array([[0.0, 0.0], [0.08, 0.0]])
+    v = np.array([[10.0, 3.0], [-10.0, 0.0]])
+    rel = np.stack([x[1] - x[0], x[0] - x[1]])[:, None, :]
+    governed = laws.collision_governor(v, rel, np.ones((2, 1)), dt, safe)
+    assert np.linalg.norm((x[1] + dt * governed[1]) - (x[0] + dt * governed[0])) >= safe - 1e-12
+    assert governed[0, 1] == pytest.approx(3.0)  # the motion across the pair is untouched
+    far = laws.collision_governor(v, 10 * rel, np.ones((2, 1)), dt, safe)
+    np.testing.assert_array_equal(far, v)  # far apart: no change
+
+
+def test_contact_slide_separates_a_stacked_pair() -> None:
+    """Agent 0 inside (C > C0 side), agent 1 just outside it: they slide opposite ways."""
+    normal = np.array([[-1.0, 0.0], [-1.0, 0.0]])  # grad(C - C0) points inwards (to -x)
+    tangent = np.array([[0.0, -1.0], [0.0, -1.0]])
+    rel = np.array([[[0.05, 0.0]], [[-0.05, 0.0]]])
+    pushes = laws.sparsing_pushes(rel, np.ones((2, 1)), 5.0, 0.5, 0.3)
+    slide = laws.contact_slide(pushes, rel, normal, tangent)[:, 0]
+    assert slide[0] @ slide[1] < 0  # opposite directions along the boundary
+    assert abs(slide[0] @ normal[0]) == 0.0
+
+
+def test_goal_descent_decreases_p() -> None:
+    """With the exact gradient grad(C - C0), a small step of eq. (1)'s goal term lowers P."""
+    world = _world("paper_2d_swarm")
+    obs = world.observe()[0].astype(np.float64)
+    lay = world.layout
+    gradient = obs[:, lay["grad_C"]] - obs[:, lay["grad_C0"]]
+    v = laws.goal_descent(obs[:, lay["C"]][:, 0], obs[:, lay["C0"]][:, 0], gradient, 1.0)
+    p_before = laws.goal_potential(world.sensing.c[0], world.sensing.sample.level[0])
+    world.step((1e-3 * v / world.config.dt)[None])  # a displacement of 1e-3 * v
+    p_after = laws.goal_potential(world.sensing.c[0], world.sensing.sample.level[0])
+    assert np.all(p_after < p_before)
+
+
+def test_tangential_term_guard_and_direction() -> None:
+    g = np.array([[0.0, 0.0], [-2.0, 0.0]])
+    t = laws.tangential_term(g, 2.0)
+    assert np.all(t[0] == 0.0)
+    np.testing.assert_allclose(t[1], [0.0, -2.0])  # perp(a, b) = (-b, a), unit, times omega
+
+
+# ------------------------------------------------------------------------------------ targets
+def _run_with_min_pair(world: World, policy, steps: int) -> tuple[np.ndarray, np.ndarray, float]:
+    times, errors, closest = [], [], np.inf
+    for _ in range(steps):
+        world.step(policy.act_batch(world.observe()))
+        times.append(world.t[0])
+        errors.append(world.sensing.relative_error[0].copy())
+        closest = min(closest, float(world.metrics()["min_pair_distance"][0]))
+    return np.asarray(times), np.asarray(errors), closest
+
+
+def test_swarm_target_tuned() -> None:
+    """paper_2d_swarm: every agent within 5% by t = 0.63, agent 0 below 1% afterwards, no two
+    agents closer than the minimum distance."""
+    world = _world("paper_2d_swarm")
+    times, err, closest = _run_with_min_pair(world, make_policy("snake", world), 300)
+    k = int(np.argmin(np.abs(times - 0.63)))
+    assert err[k].max() < 0.05
+    assert err[k:, world.config.named_agent].max() < 0.01
+    assert closest >= world.config.min_distance
+
+
+@pytest.mark.parametrize(("a0", "limit"), [(0.1, 0.01), (0.15, 0.015)])
+def test_time_varying_target_tuned(a0: float, limit: float) -> None:
+    world = _world("paper_2d_time_varying", A0=a0)
+    times, err, closest = _run_with_min_pair(world, make_policy("snake", world), 250)
+    assert err[times >= 1.0, world.config.named_agent].mean() < limit
+    assert closest >= world.config.min_distance
+
+
+@pytest.mark.parametrize("scenario", ["paper_3d_curve", "paper_3d_time_varying"])
+def test_3d_targets_tuned(scenario: str) -> None:
+    world = _world(scenario)
+    times, err, closest = _run_with_min_pair(world, make_policy("snake", world), 150)
+    assert err[times >= 1.0, world.config.named_agent].max() < 0.05
+    assert closest >= world.config.min_distance
+
+
+def test_sparsing_keeps_min_distance() -> None:
+    """Eq. (1) with sparsing on paper_2d_sparsing (four agents started 0.05 apart)."""
+    world = _world("paper_2d_sparsing")
+    _, err, closest = _run_with_min_pair(world, make_policy("gradient-tangent", world, sparsing=True), 300)
+    assert closest >= world.config.min_distance
+    assert err[-100:].max() < 0.05
+
+
+def _law_for(scenario: str) -> str:
+    cfg = make_config(scenario)
+    return "gradient-tangent" if cfg.topology == "none" else "snake"
+
+
+@pytest.mark.parametrize("scenario", list_scenarios())
+@pytest.mark.parametrize("setting", ["", "-faithful"])
+def test_every_scenario_runs_without_nan(scenario: str, setting: str) -> None:
+    world = _world(scenario)
+    pol = make_policy(_law_for(scenario) + setting, world)
+    for _ in range(30):
+        actions = pol.act_batch(world.observe())
+        assert np.isfinite(actions).all()
+        world.step(actions)
+    assert np.isfinite(world.positions).all()
+
+
+# ------------------------------------------------------------------------------------ make_policy
+def test_make_policy_names_and_classes() -> None:
+    ring = _world("paper_2d_swarm")
+    grid = _world("paper_3d_surface")
+    single = _world("paper_2d_single")
+    assert isinstance(make_policy("snake", ring), SnakePolicy)
+    assert make_policy("snake", ring).setting == "tuned"
+    assert make_policy("snake-faithful", ring).k_p == 1.0
+    assert isinstance(make_policy("snake", grid), SurfaceSnakePolicy)
+    assert isinstance(make_policy("surface-snake-faithful", grid), SurfaceSnakePolicy)
+    assert isinstance(make_policy("gradient-tangent", single), GradientTangentPolicy)
+    assert make_policy("gradient-tangent-faithful", single).tangent == "C"
+    assert isinstance(make_policy("random", single), RandomPolicy)
+    assert set(POLICY_NAMES) >= {
+        "snake",
+        "snake-faithful",
+        "surface-snake",
+        "surface-snake-faithful",
+        "gradient-tangent",
+        "gradient-tangent-faithful",
+    }
+    with pytest.raises(ValueError, match="unknown policy 'snek'.*snake-faithful"):
+        make_policy("snek", ring)
+    with pytest.raises(ValueError, match="ring topology"):
+        make_policy("snake", single)
+
+
+def test_dict_interface_on_pettingzoo_env() -> None:
+    env = swarm_env.parallel_env("paper_2d_swarm")
+    obs, _ = env.reset(seed=0)
+    pol = make_policy("snake", env)
+    for _ in range(5):
+        actions = pol(obs)
+        assert set(actions) == set(env.agents)
+        batch = pol.act_batch(np.stack([obs[a] for a in env.agents]))
+        np.testing.assert_allclose(np.stack([actions[a] for a in env.agents]), batch, rtol=1e-6, atol=1e-5)
+        obs, *_ = env.step(actions)
+    assert env.metrics()["mean_relative_error"] < 0.9
+
+
+def test_random_policy_is_seeded_and_bounded() -> None:
+    world = _world("paper_2d_swarm")
+    a = make_policy("random", world, seed=3).act_batch(world.observe())
+    b = make_policy("random", world, seed=3).act_batch(world.observe())
+    np.testing.assert_array_equal(a, b)
+    assert a.shape == (1, 25, 2) and np.abs(a).max() <= world.config.v_max
