@@ -126,3 +126,20 @@ def test_fault_scenarios_run_deterministically(scenario):
     a, b = run(2), run(2)
     assert a[0] == b[0]
     np.testing.assert_array_equal(a[1], b[1])
+
+
+@pytest.mark.parametrize("scenario", ["paper_2d_swarm_noisy", "paper_2d_swarm_lossy", "paper_2d_swarm_lag"])
+def test_tuned_snake_keeps_tracking_under_faults(scenario):
+    from benchmarks.faults import run
+
+    r = run(scenario, steps=300)
+    assert r["mean_error"] < 0.05 and r["max_error"] < 0.05
+
+
+def test_ring_closes_and_respreads_after_failures():
+    from benchmarks.faults import run
+
+    r = run("paper_2d_swarm_failures", steps=300, failure_schedule=tuple((1.5, i) for i in range(10, 15)))
+    assert r["alive"] == 20
+    assert r["gap_after_failure"] > 3  # five neighbours gone: a gap of about six spacings
+    assert r["respread_time"] < 1.0 and r["mean_error"] < 0.05

@@ -1,0 +1,75 @@
+"""The tuned snake under every fault scenario: tracking error, and how fast the ring respreads
+after losing agents.
+
+``python -m benchmarks.faults`` prints a Markdown table. The respread time is the time from the
+failures until the largest angular gap between neighbouring agents on the circle is back within
+1.5 times the even spacing of the survivors.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from baselines import make_policy
+from swarm_env import World, make_config
+
+FAULT_SCENARIOS = ("paper_2d_swarm", "paper_2d_swarm_noisy", "paper_2d_swarm_lossy", "paper_2d_swarm_lag", "paper_2d_swarm_failures")
+
+
+def gap_ratio(world: World) -> float:
+    """Largest angular gap between living agents (about the origin) over the even spacing."""
+    live = world.positions[0, world.alive[0]]
+    angle = np.sort(np.arctan2(live[:, 1], live[:, 0]))
+    gaps = np.diff(np.concatenate([angle, angle[:1] + 2 * np.pi]))
+    return float(gaps.max() * live.shape[0] / (2 * np.pi))
+
+
+def run(scenario: str, steps: int = 1000, seed: int = 0, policy: str = "snake", **overrides) -> dict:
+    """Run ``policy`` on ``scenario``; error figures after t = 1 and the respread time."""
+    world = World(make_config(scenario, **overrides), num_envs=1)
+    world.reset(seed=seed)
+    act = make_policy(policy, world).act_batch
+    errors, gaps = [], []
+    for _ in range(steps):
+        world.step(act(world.observe()))
+        errors.append(float(world.metrics()["mean_relative_error"][0]))
+        gaps.append(gap_ratio(world))
+    t = world.config.dt * np.arange(1, steps + 1)
+    errors_a, gaps_a = np.array(errors), np.array(gaps)
+    out = {
+        "scenario": scenario,
+        "mean_error": float(errors_a[t >= 1].mean()),
+        "max_error": float(errors_a[t >= 1].max()),
+        "alive": int(world.alive.sum()),
+        "min_pair_distance": float(world.metrics()["min_pair_distance"][0]),
+    }
+    schedule = world.config.failure_schedule
+    if schedule:
+        t_fail = max(time for time, _ in schedule)
+        after = t > t_fail
+        ok = np.flatnonzero(after & (gaps_a <= 1.5))
+        out["gap_after_failure"] = float(gaps_a[after][0])
+        out["respread_time"] = float(t[ok[0]] - t_fail) if ok.size else float("nan")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    print("| scenario | mean error (t >= 1) | max error | agents left | closest pair | respread after failures |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for name in FAULT_SCENARIOS:
+        r = run(name, args.steps, args.seed)
+        respread = f"{r['respread_time']:.2f} time units (gap {r['gap_after_failure']:.1f}x at failure)" if "respread_time" in r else ""
+        print(
+            f"| {name} | {100 * r['mean_error']:.3f}% | {100 * r['max_error']:.3f}% | {r['alive']} | {r['min_pair_distance']:.3f} | {respread} |"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
