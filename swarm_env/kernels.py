@@ -291,9 +291,9 @@ def bump_field(points, centres, sigma, weights, offset: float) -> tuple[np.ndarr
     grad = np.empty((e, k, dim))
     _pick(_bump_field_serial, _bump_field_parallel, e, k)(
         points,
-        np.ascontiguousarray(centres, dtype=np.float64),
-        np.ascontiguousarray(sigma, dtype=np.float64),
-        np.ascontiguousarray(weights, dtype=np.float64),
+        centres,
+        sigma,
+        weights,
         float(offset),
         c,
         grad,
@@ -317,10 +317,10 @@ def circle_target(points, centre, radius, centres, sigma, weights, offset: float
     _pick(_circle_target_serial, _circle_target_parallel, e, k)(
         points,
         np.ascontiguousarray(centre, dtype=np.float64),
-        np.ascontiguousarray(radius, dtype=np.float64),
-        np.ascontiguousarray(centres, dtype=np.float64),
-        np.ascontiguousarray(sigma, dtype=np.float64),
-        np.ascontiguousarray(weights, dtype=np.float64),
+        radius,
+        centres,
+        sigma,
+        weights,
         float(offset),
         level,
         level_grad,

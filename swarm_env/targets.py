@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarm_env.fields import BumpField
+from swarm_env.fields import BumpField, StaticField
 from swarm_env.kernels import circle_target
 
 _EPS = 1e-12
@@ -87,6 +87,7 @@ class CircleTarget:
     def __post_init__(self) -> None:
         if self.radius <= 0:
             raise ValueError(f"CircleTarget radius must be positive, got {self.radius}")
+        object.__setattr__(self, "_centre", np.asarray(self.centre, dtype=float))
 
     @property
     def dim(self) -> int:
@@ -101,7 +102,10 @@ class CircleTarget:
         return self.radius_at(t)
 
     def centre_at(self, field: BumpField, t: np.ndarray) -> np.ndarray:
-        return np.asarray(self.centre, dtype=float) + field.frame_offset(t)
+        """Centre ``(E, dim)`` at times ``t``: it moves with the field's frame."""
+        if isinstance(field.motion, StaticField):
+            return np.broadcast_to(self._centre, (t.shape[0], self.dim))
+        return self._centre + field.frame_offset(t)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         c = self.centre_at(field, t)

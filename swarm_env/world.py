@@ -97,6 +97,8 @@ class World:
         self.velocity = np.zeros(shape + (self.dim,))  # actual velocity, kept for the actuator lag
         self.messages = MessageBuffer(shape + (n_link,), self.dim, config.message_loss) if lossy else None
         self._fresh = np.ones(self.num_envs, dtype=bool)
+        self._no_failures = np.zeros(shape, dtype=bool)
+        self._no_failures.flags.writeable = False
         self.rng = np.random.default_rng()
         self._links: tuple[np.ndarray, np.ndarray] | None = None
         self.sensing: Sensing | None = None
@@ -140,21 +142,25 @@ class World:
         non-finite entry (with the first offending env and agent).
         """
         expected = (self.num_envs, self.n_agents, self.dim)
-        try:
-            arr = np.asarray(actions)
-        except Exception as exc:  # ragged lists and the like
-            raise InvalidActionError(f"actions must be an array of shape {expected}: {exc}") from exc
-        if arr.shape != expected:
-            raise InvalidActionError(f"actions must have shape {expected} (envs, agents, dim), got {arr.shape}")
-        if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
-            raise InvalidActionError(f"actions must be real numbers (a float array), got dtype {arr.dtype}")
-        arr = arr.astype(np.float64)
-        bad = ~np.isfinite(arr).all(axis=-1) & self.alive
-        if bad.any():
-            e, i = np.argwhere(bad)[0]
-            raise InvalidActionError(
-                f"actions must be finite; env {e}, agent {i} has {arr[e, i].tolist()} (NaN or inf)"
-            )
+        if type(actions) is np.ndarray and actions.dtype == np.float64 and actions.shape == expected:
+            arr = actions  # the common case: nothing to convert
+        else:
+            try:
+                arr = np.asarray(actions)
+            except Exception as exc:  # ragged lists and the like
+                raise InvalidActionError(f"actions must be an array of shape {expected}: {exc}") from exc
+            if arr.shape != expected:
+                raise InvalidActionError(f"actions must have shape {expected} (envs, agents, dim), got {arr.shape}")
+            if arr.dtype.kind not in "fiu":
+                raise InvalidActionError(f"actions must be real numbers (a float array), got dtype {arr.dtype}")
+            arr = arr.astype(np.float64)
+        if not np.isfinite(arr).all():
+            bad = ~np.isfinite(arr).all(axis=-1) & self.alive
+            if bad.any():
+                e, i = np.argwhere(bad)[0]
+                raise InvalidActionError(
+                    f"actions must be finite; env {e}, agent {i} has {arr[e, i].tolist()} (NaN or inf)"
+                )
         return arr
 
     def step(self, actions: np.ndarray) -> StepResult:
@@ -205,7 +211,7 @@ class World:
             terminated=outside,
             truncated=self.steps >= cfg.max_cycles,
             speed_clipped=clipped,
-            failed=np.zeros_like(outside) if failed is None else failed,
+            failed=self._no_failures if failed is None else failed,
         )
 
     # ------------------------------------------------------------------ sensing
