@@ -1,0 +1,617 @@
+"""Train one policy shared by every agent: ``swarm-env train``.
+
+``train("paper_2d_swarm", algo="ppo", total_steps=20_000_000, num_envs=8, seed=0, out="runs/ppo")``
+trains on :class:`swarm_env.vector.BoundaryVecEnv` (one slot per agent, so ``num_envs`` worlds of
+``N`` agents give ``num_envs * N`` slots; every step count here is in agent-steps) under
+``VecMonitor`` and ``VecNormalize``, and writes into ``out``:
+
+| file | content |
+| --- | --- |
+| ``config.json`` | the exact call: scenario, algorithm, seeds, env and world overrides, hyper-parameters, versions |
+| ``model.zip``, ``vecnormalize.pkl`` | the last model and its observation/reward normalisation |
+| ``best_model.zip``, ``best_vecnormalize.pkl``, ``best.json`` | the best model by held-out evaluation |
+| ``evaluations.csv`` | every periodic evaluation (the metrics of :mod:`agents.evaluate`, and the selection score) |
+| ``learning_curve.png`` | those evaluations against agent-steps |
+| ``checkpoints/`` | ``model_<steps>_steps.zip`` and ``model_vecnormalize_<steps>_steps.pkl`` |
+| ``tb/`` | TensorBoard logs (``tensorboard --logdir out/tb``), with ``eval/*`` scalars |
+
+``resume=DIR`` continues the run in ``DIR`` from its latest checkpoint (or ``model.zip``) with its
+saved configuration, up to ``total_steps`` in all. Loading ``best_model.zip`` with its
+``best_vecnormalize.pkl`` (:func:`agents.policies.load_policy`) gives the same deterministic
+actions on any machine: the policy is a plain MLP on CPU and the normalisation is saved with it.
+
+## Defaults and why
+- **Observation and action frame** ``frame="gradient"`` for 2D scenarios (see
+  :mod:`swarm_env.vector`): observations and actions in the agent's own frame ``(n, t)`` with
+  ``n`` along ``grad(C - C0)``. Staying on the boundary and travelling along it is then almost a
+  constant action, the same for every agent wherever it is; in the world frame the MLP must learn
+  a rotation for each heading, which is what kept earlier attempts sitting on the circle without
+  travelling. ``action_scale = 8``: the approach is speed-limited, and the mean error over an
+  episode is mostly the approach (measured on ``paper_2d_swarm``, 15 M agent-steps: scale 5 gave
+  1.87% mean error, scale 8 gave 1.30%); one step (``8 * dt = 0.08``) is still 4% of the circle's
+  radius, fine enough to hold the tracking error near 0.1%.
+- **Starts and episodes in training** ``start_jitter = 0.2`` and ``max_cycles = 300``: wider and
+  more frequent starts than evaluation, so the approach (where the error is made) is a larger
+  share of the samples (with ``0.05`` and 1000-step episodes, stragglers stuck near the bumps'
+  peaks stayed off the circle for seconds). Without jitter every seed of a paper scenario has the
+  same start and "held-out seeds" would mean nothing.
+- **Evaluation** on seeds ``seed + 1_000_000`` and up, never met in training, with
+  ``DEFAULT_EVAL_OVERRIDES`` (``start_jitter = 0.05``) and the scenario's own ``max_cycles``.
+- **Reward**: the env's ``w_error * (-relative_error) + w_progress * progress + w_collision *
+  collision``, with ``w_progress = 0.1`` (the env's default is 0.05): progress pays only within
+  ``progress_band`` of the boundary and grows as the error shrinks, so travelling fast and
+  tracking closely pull the same way.
+- **PPO**: ``n_steps = 64`` per slot, so one rollout is ``64 * E * N`` samples (12 800 for 8 x 25):
+  short in time, large in samples, which parameter sharing gives for free; ``batch_size = 3200``
+  and ``n_epochs = 5`` (few large minibatches are cheap on CPU and the measured throughput of the
+  issue was taken with them); ``gamma = 0.99`` (a 1 s horizon at ``dt = 0.01``, longer than the
+  approach), ``gae_lambda = 0.95``, ``clip_range = 0.2``, ``ent_coef = 0``; learning rate
+  ``3e-4`` decaying linearly to 0, which with the best-checkpoint selection guards against the
+  late collapse seen in early trials; ``log_std_init = -1`` (initial action noise 0.37, i.e. a
+  speed noise of about 2: exploring, yet not throwing the swarm out of the domain); a 64 x 64
+  tanh MLP for the actor and the critic.
+- **SAC** (``algo="sac"``): the same network, ``batch_size = 1024``, ``learning_starts = 10 000``,
+  ``train_freq = 1`` vec-step with ``gradient_steps = 2``; it sees ``E * N`` transitions a step,
+  so it is far slower per agent-step than PPO; provided for comparison.
+- **Best checkpoint** by the mean per-agent reward of ``eval_episodes`` held-out episodes of the
+  scenario's full length (the task's objective: error, travel and collisions together); the
+  relative error, speed along the boundary, coverage and collisions are logged beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import json
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from swarm_env.scenarios import make_config
+
+ALGOS = ("ppo", "sac")
+BACKENDS = ("sb3", "rllib")  # issue 7: rllib is agents.rllib_train, behind the rllib extra
+EVAL_SEED_OFFSET = 1_000_000
+DEFAULT_WORLD_OVERRIDES: dict[str, Any] = {"start_jitter": 0.2, "max_cycles": 300, "w_progress": 0.1}
+DEFAULT_EVAL_OVERRIDES: dict[str, Any] = {"start_jitter": 0.05}
+DEFAULT_ACTION_SCALE = 8.0
+PPO_DEFAULTS: dict[str, Any] = {
+    "learning_rate": 3e-4,
+    "lr_schedule": "linear",
+    "n_steps": 64,
+    "batch_size": 3200,
+    "n_epochs": 5,
+    "gamma": 0.99,
+    "gae_lambda": 0.95,
+    "clip_range": 0.2,
+    "ent_coef": 0.0,
+    "vf_coef": 0.5,
+    "max_grad_norm": 0.5,
+    "net_arch": [64, 64],
+    "log_std_init": -1.0,
+}
+SAC_DEFAULTS: dict[str, Any] = {
+    "learning_rate": 3e-4,
+    "lr_schedule": "constant",
+    "buffer_size": 1_000_000,
+    "learning_starts": 10_000,
+    "batch_size": 1024,
+    "train_freq": 1,
+    "gradient_steps": 2,
+    "gamma": 0.99,
+    "tau": 0.005,
+    "net_arch": [64, 64],
+}
+
+
+def set_threads(threads: int) -> None:
+    """Limit torch and numba (the world's kernels) to ``threads`` threads.
+
+    On a small shared machine the world's parallel kernels and torch's threads contend for the
+    same cores; one thread each is fastest there (measured: 27 ms per 8 x 25 step with numba on 2
+    threads under load, 0.3 ms on 1).
+    """
+    import torch
+
+    threads = max(1, int(threads))
+    torch.set_num_threads(threads)
+    try:
+        import numba
+    except ImportError:  # the world falls back to numpy
+        return
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+class LinearDecay:
+    """Learning-rate schedule ``initial * progress_remaining`` (picklable, unlike a lambda)."""
+
+    def __init__(self, initial: float) -> None:
+        self.initial = float(initial)
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.initial * progress_remaining
+
+
+# ---------------------------------------------------------------------------- configuration
+def default_env_kwargs(scenario: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    """``frame`` and ``action_scale`` for the scenario (the gradient frame in 2D)."""
+    dim = make_config(scenario, **overrides).dim
+    return {"frame": "gradient" if dim == 2 else "world", "action_scale": DEFAULT_ACTION_SCALE}
+
+
+def build_config(
+    scenario: str,
+    algo: str,
+    total_steps: int,
+    num_envs: int,
+    seed: int,
+    env_overrides: dict[str, Any],
+    hyperparams: dict[str, Any] | None,
+    env_kwargs: dict[str, Any] | None,
+    eval_every: int,
+    eval_episodes: int,
+    checkpoint_every: int,
+    threads: int,
+    eval_steps: int | None = None,
+    eval_overrides: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The JSON-able description of a run (what ``config.json`` holds)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    overrides = {**DEFAULT_WORLD_OVERRIDES, **env_overrides}
+    world = make_config(scenario, **overrides)  # validates scenario and keywords now
+    hp = dict(PPO_DEFAULTS if algo == "ppo" else SAC_DEFAULTS)
+    unknown = sorted(set(hyperparams or {}) - set(hp))
+    if unknown:
+        raise TypeError(f"unknown hyper-parameter(s) {unknown} for {algo}; valid: {sorted(hp)}")
+    hp.update(hyperparams or {})
+    kwargs = {**default_env_kwargs(scenario, overrides), **(env_kwargs or {})}
+    eval_overrides = {**DEFAULT_EVAL_OVERRIDES, **(eval_overrides or {})}
+    make_config(scenario, **{**overrides, **eval_overrides})
+    return {
+        "scenario": scenario,
+        "algo": algo,
+        "total_steps": int(total_steps),
+        "num_envs": int(num_envs),
+        "slots": int(num_envs) * world.n_agents,
+        "seed": int(seed),
+        "eval_seed": int(seed) + EVAL_SEED_OFFSET,
+        "env_kwargs": kwargs,
+        "world_overrides": _jsonable(overrides),
+        "world_config": _jsonable(dataclasses.asdict(world)),
+        "hyperparams": hp,
+        "eval_every": int(eval_every),
+        "eval_episodes": int(eval_episodes),
+        "eval_steps": None if eval_steps is None else int(eval_steps),
+        "eval_overrides": _jsonable(eval_overrides),
+        "checkpoint_every": int(checkpoint_every),
+        "threads": int(threads),
+        "versions": _versions(),
+    }
+
+
+def _jsonable(value: Any) -> Any:
+    return json.loads(json.dumps(value, default=str))
+
+
+def _versions() -> dict[str, str]:
+    import gymnasium
+    import stable_baselines3
+    import torch
+
+    return {
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "torch": torch.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "gymnasium": gymnasium.__version__,
+    }
+
+
+def _world_overrides(config: dict[str, Any], key: str = "world_overrides") -> dict[str, Any]:
+    """The world overrides of a saved config, with JSON lists turned back into tuples."""
+    out = {}
+    for k, v in config.get(key, {}).items():
+        out[k] = tuple(tuple(x) if isinstance(x, list) else x for x in v) if isinstance(v, list) else v
+    return out
+
+
+def make_vec_env(config: dict[str, Any]) -> Any:
+    """The training env of ``config``: ``VecMonitor(BoundaryVecEnv)`` (not yet normalised)."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from swarm_env.vector import BoundaryVecEnv
+
+    env = BoundaryVecEnv(
+        config["scenario"], num_envs=config["num_envs"], **config["env_kwargs"], **_world_overrides(config)
+    )
+    return VecMonitor(env)
+
+
+def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -> Any:
+    """A fresh SB3 model of ``config`` on ``venv``."""
+    from stable_baselines3 import PPO, SAC
+
+    hp = dict(config["hyperparams"])
+    lr = hp.pop("learning_rate")
+    schedule = hp.pop("lr_schedule")
+    learning_rate = LinearDecay(lr) if schedule == "linear" else lr
+    net = hp.pop("net_arch")
+    common = {"seed": config["seed"], "device": "cpu", "verbose": 0, "tensorboard_log": tensorboard_log}
+    if config["algo"] == "ppo":
+        policy_kwargs = {"net_arch": {"pi": list(net), "vf": list(net)}, "log_std_init": hp.pop("log_std_init")}
+        return PPO("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
+    policy_kwargs = {"net_arch": list(net)}
+    return SAC("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
+
+
+# ---------------------------------------------------------------------------- evaluation during training
+def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], env_kwargs: dict[str, Any]) -> Any:
+    """The in-memory ``model`` with the current ``VecNormalize`` statistics as a world policy."""
+    from agents.policies import LearnedPolicy
+
+    norm = venv if hasattr(venv, "obs_rms") else None
+    stats: dict[str, Any] = {}
+    if norm is not None and norm.norm_obs:
+        stats = {
+            "obs_mean": norm.obs_rms.mean.copy(),
+            "obs_var": norm.obs_rms.var.copy(),
+            "clip_obs": norm.clip_obs,
+            "epsilon": norm.epsilon,
+        }
+    return LearnedPolicy(
+        model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"], **stats
+    )
+
+
+def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | None = None) -> dict[str, float]:
+    """Held-out evaluation: the metrics of :func:`agents.evaluate.summarise` and ``reward``, the
+    mean reward per living agent-step (the selection score)."""
+    from agents.evaluate import rollout, summarise
+    from swarm_env.world import World
+
+    overrides = {
+        **_world_overrides(config),
+        "max_cycles": make_config(config["scenario"]).max_cycles,
+        **_world_overrides(config, "eval_overrides"),
+    }
+    eval_config = make_config(config["scenario"], **overrides)
+    layout = World(eval_config, 1).layout
+    policy = _RewardProbe(learned_policy_from(model, venv, layout, config["env_kwargs"]))
+    steps = config.get("eval_steps") if steps is None else steps
+    r = rollout(eval_config, policy, config["eval_episodes"], config["eval_seed"], steps, on_step=policy.record)
+    return {**summarise(r), "reward": policy.mean_reward()}
+
+
+class _RewardProbe:
+    """Wraps a policy and accumulates the world's rewards through the rollout's step hook."""
+
+    def __init__(self, policy: Any) -> None:
+        self.policy = policy
+        self.total = 0.0
+        self.count = 0
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        return self.policy.act_batch(obs)
+
+    def record(self, result: Any, was_alive: np.ndarray) -> None:
+        self.total += float(result.rewards[was_alive].sum())
+        self.count += int(was_alive.sum())
+
+    def mean_reward(self) -> float:
+        return self.total / max(self.count, 1)
+
+
+def _eval_callback_class() -> type:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class HeldOutEvaluation(BaseCallback):
+        """Every ``eval_every`` agent-steps: evaluate on held-out seeds, log, keep the best."""
+
+        def __init__(self, config: dict[str, Any], out: Path, best_score: float = -np.inf, last_eval: int = 0) -> None:
+            super().__init__()
+            self.config = config
+            self.out = out
+            self.best_score = best_score
+            self.last_eval = last_eval
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps - self.last_eval >= self.config["eval_every"]:
+                self.run()
+            return True
+
+        def run(self) -> dict[str, float]:
+            self.last_eval = self.num_timesteps
+            venv = self.model.get_vec_normalize_env()
+            figures = evaluate_model(self.model, venv, self.config)
+            for key, value in figures.items():
+                self.logger.record(f"eval/{key}", value)
+            row = {"steps": self.num_timesteps, "wall_time": round(time.time(), 1), **figures}
+            path = self.out / "evaluations.csv"
+            new = not path.is_file()
+            with open(path, "a", newline="") as fh:
+                writer = csv.DictWriter(fh, fieldnames=list(row))
+                if new:
+                    writer.writeheader()
+                writer.writerow(row)
+            if figures["reward"] > self.best_score:
+                self.best_score = figures["reward"]
+                self.model.save(self.out / "best_model.zip")
+                if venv is not None:
+                    venv.save(str(self.out / "best_vecnormalize.pkl"))
+                (self.out / "best.json").write_text(json.dumps(_jsonable(row), indent=2))
+            return figures
+
+    return HeldOutEvaluation
+
+
+def plot_learning_curve(
+    run_dir: str | Path,
+    path: str | Path | None = None,
+    reference: dict | None = None,
+    reference_label: str = "reference",
+) -> Path:
+    """``learning_curve.png``: held-out mean and tracking error and speed along the boundary
+    against agent-steps, from ``evaluations.csv``; ``reference`` (e.g. the snake's row of
+    :func:`agents.evaluate.evaluate`) draws its figures as dashed lines."""
+    from swarm_env.render import _pyplot
+
+    run_dir = Path(run_dir)
+    rows = list(csv.DictReader(open(run_dir / "evaluations.csv")))
+    steps = np.array([float(r["steps"]) for r in rows])
+    plt = _pyplot()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.0, 3.4), dpi=100)
+    for key, label in (("mean_error", "mean relative error"), ("tracking_error", "tracking error (2nd half)")):
+        ax1.plot(steps, [float(r[key]) for r in rows], marker=".", label=label)
+        if reference is not None:
+            label = f"{reference_label} (dashed)" if key == "mean_error" else None
+            ax1.axhline(reference[key], ls="--", lw=0.8, color=ax1.lines[-1].get_color(), label=label)
+    ax1.set_yscale("log")
+    ax1.set_xlabel("agent-steps")
+    ax1.legend(fontsize=8)
+    ax1.grid(True, which="both", alpha=0.3)
+    ax2.plot(steps, [float(r["speed_along"]) for r in rows], marker=".", color="tab:green", label="speed along")
+    if reference is not None:
+        ax2.axhline(reference["speed_along"], ls="--", lw=0.8, color="tab:green", label=reference_label)
+    ax2.set_xlabel("agent-steps")
+    ax2.legend(fontsize=8)
+    ax2.grid(True, alpha=0.3)
+    fig.suptitle(f"held-out evaluation during training ({run_dir.name})", fontsize=9)
+    fig.tight_layout()
+    path = Path(path) if path is not None else run_dir / "learning_curve.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+# ---------------------------------------------------------------------------- the run
+def _latest_checkpoint(out: Path) -> tuple[Path, Path] | None:
+    ckpts = sorted(
+        (out / "checkpoints").glob("model_*_steps.zip"),
+        key=lambda p: int(p.stem.split("_")[-2]),
+    )
+    ckpts = [p for p in ckpts if "vecnormalize" not in p.name]
+    if ckpts:
+        steps = ckpts[-1].stem.split("_")[-2]
+        return ckpts[-1], out / "checkpoints" / f"model_vecnormalize_{steps}_steps.pkl"
+    if (out / "model.zip").is_file():
+        return out / "model.zip", out / "vecnormalize.pkl"
+    return None
+
+
+def train(
+    scenario: str = "paper_2d_swarm",
+    algo: str = "ppo",
+    total_steps: int = 20_000_000,
+    num_envs: int = 8,
+    seed: int = 0,
+    out: str | Path | None = None,
+    resume: str | Path | None = None,
+    *,
+    hyperparams: dict[str, Any] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    eval_every: int = 1_000_000,
+    eval_episodes: int = 4,
+    eval_steps: int | None = None,
+    eval_overrides: dict[str, Any] | None = None,
+    checkpoint_every: int = 2_000_000,
+    threads: int = 1,
+    progress_bar: bool = True,
+    **env_overrides: Any,
+) -> dict[str, Any]:
+    """Train ``algo`` on ``scenario`` for ``total_steps`` agent-steps; returns the final held-out
+    evaluation (see the module docstring for the files written into ``out``).
+
+    Args:
+        scenario: a scenario name.
+        algo: ``"ppo"`` (default) or ``"sac"``.
+        total_steps: agent-steps in all (a resumed run continues up to this count).
+        num_envs: worlds stepped together (the VecEnv has ``num_envs * n_agents`` slots).
+        seed: seeds the networks, the action noise and the worlds; evaluation uses
+            ``seed + 1_000_000``.
+        out: the output directory (created; default ``runs/<algo>``).
+        resume: a previous run's directory: continue it (its ``config.json`` wins over the other
+            arguments except ``total_steps``; ``out`` defaults to it).
+        hyperparams: overrides of ``PPO_DEFAULTS`` / ``SAC_DEFAULTS``.
+        env_kwargs: ``frame`` and ``action_scale`` of :class:`~swarm_env.vector.BoundaryVecEnv`.
+        eval_every, eval_episodes, checkpoint_every: in agent-steps and episodes.
+        eval_steps: steps of each evaluation episode (default: the scenario's ``max_cycles``).
+        eval_overrides: WorldConfig fields for evaluation on top of the training ones and of
+            ``DEFAULT_EVAL_OVERRIDES``; ``max_cycles`` is the scenario's unless given here.
+        threads: torch and numba threads (see :func:`set_threads`).
+        progress_bar: show SB3's progress bar.
+        **env_overrides: WorldConfig fields (on top of ``DEFAULT_WORLD_OVERRIDES``).
+    """
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    set_threads(threads)
+    if resume is not None:
+        resume = Path(resume)
+        config = json.loads((resume / "config.json").read_text())
+        config["total_steps"] = int(total_steps)
+        out = resume if out is None else out
+    else:
+        config = build_config(
+            scenario,
+            algo,
+            total_steps,
+            num_envs,
+            seed,
+            env_overrides,
+            hyperparams,
+            env_kwargs,
+            eval_every,
+            eval_episodes,
+            checkpoint_every,
+            threads,
+            eval_steps,
+            eval_overrides,
+        )
+    out = Path(f"runs/{config['algo']}" if out is None else out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps(config, indent=2))
+    venv = make_vec_env(config)
+    gamma = config["hyperparams"]["gamma"]
+    tb = str(out / "tb")
+    best_score, last_eval = -np.inf, 0
+    if resume is not None:
+        found = _latest_checkpoint(resume)
+        if found is None:
+            raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
+        model_path, norm_path = found
+        venv = VecNormalize.load(str(norm_path), venv) if norm_path.is_file() else VecNormalize(venv, gamma=gamma)
+        algo_cls = {"ppo": PPO, "sac": SAC}[config["algo"]]
+        model = algo_cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb)
+        if (resume / "best.json").is_file():
+            best = json.loads((resume / "best.json").read_text())
+            best_score, last_eval = float(best["reward"]), int(model.num_timesteps)
+    else:
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=gamma)
+        model = make_model(config, venv, tb)
+    slots = venv.num_envs
+    evaluation = _eval_callback_class()(config, out, best_score, last_eval)
+    checkpoints = CheckpointCallback(
+        save_freq=max(1, config["checkpoint_every"] // slots),
+        save_path=str(out / "checkpoints"),
+        name_prefix="model",
+        save_vecnormalize=True,
+    )
+    remaining = config["total_steps"] - model.num_timesteps
+    started = time.perf_counter()
+    if remaining > 0:
+        model.learn(
+            total_timesteps=remaining,
+            callback=CallbackList([checkpoints, evaluation]),
+            progress_bar=progress_bar,
+            reset_num_timesteps=resume is None,
+            tb_log_name=config["algo"],
+        )
+    elapsed = time.perf_counter() - started
+    model.save(out / "model.zip")
+    venv.save(str(out / "vecnormalize.pkl"))
+    evaluation.init_callback(model)
+    final = evaluation.run()
+    config["finished"] = {
+        "steps": int(model.num_timesteps),
+        "seconds": round(elapsed, 1),
+        "agent_steps_per_second": round(max(remaining, 0) / elapsed, 1) if elapsed > 0 else None,
+        "final_evaluation": _jsonable(final),
+    }
+    (out / "config.json").write_text(json.dumps(config, indent=2))
+    plot_learning_curve(out)
+    venv.close()
+    return final
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="swarm-env train", description="Train a policy shared by all agents (SB3).")
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="sb3",
+        help="sb3 (this parser) or rllib (see swarm-env train --backend rllib -h)",
+    )  # issue 7
+    p.add_argument("--scenario", default="paper_2d_swarm")
+    p.add_argument("--algo", choices=ALGOS, default="ppo")
+    p.add_argument("--total-steps", type=int, default=20_000_000, help="agent-steps in all")
+    p.add_argument("--num-envs", type=int, default=8, help="worlds stepped together (slots = worlds x agents)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=None, help="output directory (default runs/<algo>, or the --resume directory)")
+    p.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
+    p.add_argument("--eval-every", type=int, default=1_000_000)
+    p.add_argument("--eval-episodes", type=int, default=4)
+    p.add_argument("--eval-steps", type=int, default=None, help="steps per evaluation episode")
+    p.add_argument("--checkpoint-every", type=int, default=2_000_000)
+    p.add_argument("--frame", choices=("world", "gradient"), default=None)
+    p.add_argument("--action-scale", type=float, default=None)
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--hp", action="append", default=[], metavar="KEY=VALUE", help="a hyper-parameter, e.g. n_epochs=10")
+    p.add_argument(
+        "--override",
+        "-o",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a WorldConfig field, e.g. w_progress=0.2",
+    )
+    p.add_argument(
+        "--eval-override",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a WorldConfig field for evaluation only",
+    )
+    p.add_argument("--no-progress-bar", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``swarm-env train``: train, then print the final held-out evaluation."""
+    from agents.evaluate import parse_overrides
+
+    # issue 7: `--backend rllib` hands the rest of the command line to agents.rllib_train
+    backend = argparse.ArgumentParser(add_help=False)
+    backend.add_argument("--backend", choices=BACKENDS, default="sb3")
+    known, argv = backend.parse_known_args(argv)
+    if known.backend == "rllib":
+        from agents.rllib_train import main as rllib_main
+
+        return rllib_main(argv)
+    args = build_parser().parse_args(argv)
+    env_kwargs = {}
+    if args.frame is not None:
+        env_kwargs["frame"] = args.frame
+    if args.action_scale is not None:
+        env_kwargs["action_scale"] = args.action_scale
+    out = args.out or (args.resume if args.resume else f"runs/{args.algo}")
+    final = train(
+        args.scenario,
+        algo=args.algo,
+        total_steps=args.total_steps,
+        num_envs=args.num_envs,
+        seed=args.seed,
+        out=out,
+        resume=args.resume,
+        hyperparams=parse_overrides(args.hp),
+        env_kwargs=env_kwargs,
+        eval_every=args.eval_every,
+        eval_episodes=args.eval_episodes,
+        eval_steps=args.eval_steps,
+        eval_overrides=parse_overrides(args.eval_override),
+        checkpoint_every=args.checkpoint_every,
+        threads=args.threads,
+        progress_bar=not args.no_progress_bar,
+        **parse_overrides(args.override),
+    )
+    print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
