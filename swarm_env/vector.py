@@ -1,0 +1,437 @@
+"""# The SB3 vector env (``swarm_env.vector_env``)
+
+| | |
+| --- | --- |
+| Import | ``swarm_env.vector_env("paper_2d_swarm", num_envs=8)`` or ``BoundaryVecEnv(...)`` |
+| Slots | ``num_envs = E * N``: slot ``i`` is agent ``i % N`` of env ``i // N`` |
+| Action shape | ``(E * N, dim)``, float32 in ``[-1, 1]``, scaled to a speed (below) |
+| Observation shape | ``(E * N, D)``, float32; ``obs_layout`` names the slices |
+| Policy | one, shared by every agent of every env (parameter sharing) |
+
+Every (env, agent) pair of a batched :class:`~swarm_env.world.World` is one slot of a
+Stable-Baselines3 :class:`~stable_baselines3.common.vec_env.VecEnv`, so PPO or SAC train one
+policy that every agent runs on its own observation. The world steps all envs at once; this
+adapter only reshapes arrays, scales actions and writes the per-slot info dicts.
+
+## Action space
+``Box(-1, 1, (dim,))``. A Gaussian policy (PPO, SAC) works best with actions of order one, so the
+action is a normalised velocity: ``v = action_scale * clip(a, -1, 1)`` (default
+``action_scale = 5``, 2.5 times the snake's speed along the boundary; :mod:`agents.train` uses 8
+for a faster approach; the world still clips ``|v|`` to ``v_max``). In the ``"gradient"`` frame (below) ``a`` is expressed in the agent's
+local frame ``(n, t)`` and ``v = action_scale * (a_0 n + a_1 t)``.
+
+## Observation frames
+``frame="world"`` (default): the world's observation unchanged (see
+:mod:`swarm_env.observations`), ``obs_layout == world.layout``.
+
+``frame="gradient"`` (2D only): every vector is expressed in the agent's own frame
+``n = grad(C - C0) / |grad(C - C0)|``, ``t = perp(n) = (-n_y, n_x)``. On a boundary ``C = C0``
+``n`` is its normal and ``t`` its tangent, and ``t`` is the direction the reward's ``progress``
+term pays for (the paper's direction of travel), so "stay on the boundary and travel along it" is
+nearly a constant action ``(-k (C - C0), +speed)`` whatever the agent's place on the boundary: a
+64x64 MLP learns it in minutes, whereas in the world frame it must learn a rotation for every
+heading. The frame is built from the agent's own sensing only (no absolute position).
+
+| name | size | meaning |
+| --- | --- | --- |
+| ``C`` | 1 | concentration |
+| ``C_minus_C0`` | 1 | ``C - C0`` (zero on the boundary) |
+| ``grad_norm`` | 1 | ``abs(grad(C - C0))`` |
+| ``distance_estimate`` | 1 | ``(C - C0) / abs(grad(C - C0))`` clipped to ``[-2, 2]``: a Newton estimate of the signed distance along ``n`` |
+| ``grad_C``, ``grad_C0`` | 2, 2 | in ``(n, t)`` components |
+| ``link_rel`` | 2 L | linked agents' relative positions in ``(n, t)`` |
+| ``link_dC`` | L | their ``C`` minus this agent's (masked) |
+| ``link_mask`` | L | 1 where the link is live |
+| ``proximity_rel``, ``proximity_mask`` | 2 k, k | the proximity slots, relative positions in ``(n, t)`` |
+
+Where ``grad(C - C0)`` vanishes (far from every bump) ``n`` falls back to the x axis.
+
+## Episode end and autoreset (SB3's contract)
+An env's episode ends when it reaches ``max_cycles`` (truncation) or when all its agents have
+been removed. It is reset inside the same ``step_wait``: the returned observation of its slots is
+the first of the next episode, and each of its slots has ``dones[i] = True``,
+``infos[i]["terminal_observation"]`` (the last observation) and
+``infos[i]["TimeLimit.truncated"]`` (True for a time-out of a living agent, so PPO and SAC
+bootstrap from the terminal observation's value; False otherwise).
+
+## Removed agents: masked slots
+An agent that leaves the ball of ``domain_radius`` is removed from its env, which goes on. Its slot
+keeps a fixed place in the batch:
+
+- in the step it leaves: ``dones[i] = True``, its reward of that step, ``TimeLimit.truncated``
+  False (a true termination: GAE does not bootstrap past it), ``terminal_observation`` the zero
+  vector (a removed agent senses nothing; the value is never bootstrapped from);
+- afterwards, until its env ends: zero observation, zero reward, ``dones[i] = False`` and
+  ``infos[i]["masked"] = True``. These "phantom" steps form one episode of zero reward that ends,
+  not truncated, with its env, so GAE gives them advantage ``-V(0)`` and value target exactly 0,
+  and nothing leaks into the real episodes before or after (the agent's own episode ended with
+  ``done``; the next one starts after the phantom's ``done``). ``slot_mask`` (``(E * N,)``
+  bool, True for living agents) says the same as an array.
+
+Under ``VecMonitor`` each phantom counts as one extra episode of return 0 when its env ends
+(flagged ``masked`` in its info).
+
+After a step in which envs ended, ``episode_metrics`` holds their :meth:`World.metrics` just
+before the reset (each ``(k,)``, with ``env_index``); :meth:`metrics` is the world's now.
+
+## Seeding
+The world has one generator for all envs. ``seed(s)`` stores ``s`` and the next ``reset()``
+reseeds the world with it (SB3 semantics: seeds apply at the next reset); ``reset()`` without
+a pending seed continues the generator. The same seed gives the same observations and, under
+the same actions, the same episodes.
+
+## Attributes through ``get_attr``, ``set_attr``, ``env_method``
+All slots share one world, so an attribute or method is the vec env's own: ``get_attr(name)``
+returns it once per requested slot, except ``env_index``, ``agent_index`` and ``alive``, which
+are per slot. ``set_attr`` of a shared attribute needs all slots (``indices=None``); setting a
+reward or start field of :class:`~swarm_env.config.WorldConfig` (``w_error``, ``w_progress``,
+``start_jitter``, ...) changes the world's config (rewards from the next step, starts from the
+next reset). ``env_method(name)`` calls the method once and repeats the result per slot.
+``env_is_wrapped`` is False for every slot (no gymnasium wrappers inside).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn, tile_images
+
+from swarm_env.config import WorldConfig
+from swarm_env.scenarios import make_config
+from swarm_env.world import World
+
+FRAMES = ("world", "gradient")
+DEFAULT_ACTION_SCALE = 5.0
+# config fields that may change while the world runs (rewards now, starts at the next reset)
+LIVE_FIELDS = frozenset(
+    {
+        "w_error",
+        "w_progress",
+        "w_collision",
+        "progress_speed",
+        "progress_band",
+        "min_distance",
+        "start_jitter",
+        "start_radius",
+        "start_angle",
+    }
+)
+_PER_SLOT = ("env_index", "agent_index", "alive")
+_DISTANCE_CLIP = 2.0
+
+
+# ---------------------------------------------------------------------------- the observation frames
+def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]:
+    """The observation layout of ``frame`` (name -> slice), given the world's layout."""
+    if frame == "world":
+        return dict(world_layout)
+    if frame != "gradient":
+        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
+    size = {name: s.stop - s.start for name, s in world_layout.items()}
+    sizes = [("C", 1), ("C_minus_C0", 1), ("grad_norm", 1), ("distance_estimate", 1), ("grad_C", 2), ("grad_C0", 2)]
+    if "link_rel" in size:
+        sizes += [("link_rel", size["link_rel"]), ("link_dC", size["link_C"]), ("link_mask", size["link_mask"])]
+    if "proximity_rel" in size:
+        sizes += [("proximity_rel", size["proximity_rel"]), ("proximity_mask", size["proximity_mask"])]
+    layout, start = {}, 0
+    for name, n in sizes:
+        layout[name] = slice(start, start + n)
+        start += n
+    return layout
+
+
+def gradient_frame(obs: np.ndarray, world_layout: dict[str, slice]) -> np.ndarray:
+    """The unit normal ``n = grad(C - C0) / abs(grad(C - C0))`` of each agent, ``(..., 2)``
+    (the x axis where the gradient vanishes)."""
+    g = obs[..., world_layout["grad_C"]] - obs[..., world_layout["grad_C0"]]
+    return np.stack(_unit_normal(g[..., 0], g[..., 1])[:2], axis=-1)
+
+
+def _unit_normal(g0: np.ndarray, g1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Components of ``g / abs(g)`` (``(1, 0)`` where ``g`` vanishes) and ``abs(g)``."""
+    norm = np.sqrt(g0 * g0 + g1 * g1)
+    ok = norm > 1e-9
+    inv = np.where(ok, 1.0 / np.where(ok, norm, 1.0), 0.0)
+    return np.where(ok, g0 * inv, 1.0), g1 * inv, norm
+
+
+_VECTOR_GROUPS = ("grad_C", "grad_C0", "link_rel", "proximity_rel")
+
+
+@functools.lru_cache(maxsize=32)
+def _plan(world_key: tuple[tuple[str, int, int], ...]) -> tuple[dict[str, slice], np.ndarray, np.ndarray]:
+    """The gradient-frame layout and the (x, y) column pairs of every 2D vector, source and
+    destination, for a world layout given as ``((name, start, stop), ...)``."""
+    wl = {name: slice(a, b) for name, a, b in world_key}
+    layout = frame_layout(wl, "gradient")
+    groups = [name for name in _VECTOR_GROUPS if name in wl]
+    src = np.concatenate([np.arange(wl[n].start, wl[n].stop) for n in groups]).reshape(-1, 2)
+    dst = np.concatenate([np.arange(layout[n].start, layout[n].stop) for n in groups]).reshape(-1, 2)
+    return layout, src, dst
+
+
+def encode_observation(
+    obs: np.ndarray, world_layout: dict[str, slice], frame: str, alive: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """The observation in ``frame`` and the normal used (None in the world frame).
+
+    ``obs`` is the world's observation ``(..., D)``; the result is float32 ``(..., D')`` laid out
+    as :func:`frame_layout` says. Dead agents (``alive`` False, or an all-zero observation when
+    ``alive`` is not given) stay all zero.
+    """
+    if frame == "world":
+        return obs, None
+    if frame != "gradient":
+        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
+    wl = world_layout
+    layout, src, dst = _plan(tuple((k, s.start, s.stop) for k, s in wl.items()))
+    gc, gc0 = wl["grad_C"].start, wl["grad_C0"].start
+    n0, n1, gnorm = _unit_normal(obs[..., gc] - obs[..., gc0], obs[..., gc + 1] - obs[..., gc0 + 1])
+    out = np.zeros(obs.shape[:-1] + (max(s.stop for s in layout.values()),), dtype=np.float32)
+    c = obs[..., wl["C"].start]
+    diff = c - obs[..., wl["C0"].start]
+    out[..., layout["C"].start] = c
+    out[..., layout["C_minus_C0"].start] = diff
+    out[..., layout["grad_norm"].start] = gnorm
+    out[..., layout["distance_estimate"].start] = np.clip(
+        diff / np.maximum(gnorm, 1e-6), -_DISTANCE_CLIP, _DISTANCE_CLIP
+    )
+    # every 2D vector of the observation, rotated into (n, t) in one pass
+    vx, vy = obs[..., src[:, 0]], obs[..., src[:, 1]]
+    a0, a1 = n0[..., None], n1[..., None]
+    out[..., dst[:, 0]] = vx * a0 + vy * a1
+    out[..., dst[:, 1]] = vy * a0 - vx * a1
+    if "link_rel" in layout:
+        mask = obs[..., wl["link_mask"]]
+        out[..., layout["link_dC"]] = (obs[..., wl["link_C"]] - c[..., None]) * mask
+        out[..., layout["link_mask"]] = mask
+    if "proximity_rel" in layout:
+        out[..., layout["proximity_mask"]] = obs[..., wl["proximity_mask"]]
+    # a dead agent's observation is all zero: keep it all zero here too
+    if alive is None:
+        alive = np.any(obs != 0, axis=-1)
+    out *= alive[..., None]
+    return out, np.stack([n0, n1], axis=-1)
+
+
+def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: float) -> np.ndarray:
+    """World-frame velocities ``(..., dim)`` from normalised actions in ``[-1, 1]``.
+
+    ``normal`` is the frame of :func:`encode_observation` (None: the world frame).
+    """
+    a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0) * action_scale
+    if normal is None:
+        return a
+    n = normal
+    return np.stack(
+        [a[..., 0] * n[..., 0] - a[..., 1] * n[..., 1], a[..., 0] * n[..., 1] + a[..., 1] * n[..., 0]], axis=-1
+    )
+
+
+# ---------------------------------------------------------------------------- the VecEnv
+class BoundaryVecEnv(VecEnv):
+    """SB3 ``VecEnv`` over a batched world, one slot per (env, agent); see the module docstring.
+
+    Args:
+        scenario: a scenario name (``swarm_env.list_scenarios()``) or a ready ``WorldConfig``.
+        num_envs: ``E``, the number of independent worlds (the VecEnv has ``E * N`` slots).
+        frame: ``"world"`` or ``"gradient"`` (2D only), the observation and action frame.
+        action_scale: the speed of an action component of 1.
+        render_mode: None or ``"rgb_array"``.
+        **overrides: fields of :class:`~swarm_env.config.WorldConfig`.
+    """
+
+    metadata = {"render_modes": ["rgb_array"]}
+
+    def __init__(
+        self,
+        scenario: str | WorldConfig = "paper_2d_swarm",
+        num_envs: int = 8,
+        *,
+        frame: str = "world",
+        action_scale: float = DEFAULT_ACTION_SCALE,
+        render_mode: str | None = None,
+        **overrides: Any,
+    ) -> None:
+        if frame not in FRAMES:
+            raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
+        if not (np.isfinite(action_scale) and action_scale > 0):
+            raise ValueError(f"action_scale must be a positive number, got {action_scale!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.config = make_config(scenario, **overrides)
+        if frame == "gradient" and self.config.dim != 2:
+            raise ValueError(f"frame 'gradient' needs a 2D scenario, {self.config.name!r} has dim={self.config.dim}")
+        self.world = World(self.config, num_envs=num_envs)
+        self.frame = frame
+        self.action_scale = float(action_scale)
+        self.n_envs = self.world.num_envs
+        self.n_agents = self.world.n_agents
+        self.obs_layout = frame_layout(self.world.layout, frame)
+        obs_size = max(s.stop for s in self.obs_layout.values())
+        observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (obs_size,), np.float32)
+        action_space = gymnasium.spaces.Box(-1.0, 1.0, (self.config.dim,), np.float32)
+        self.render_mode = render_mode
+        super().__init__(self.n_envs * self.n_agents, observation_space, action_space)
+        self.metadata = {"render_modes": ["rgb_array"]}
+        self._pending_seed: int | None = None
+        self._actions: np.ndarray | None = None
+        self._normal: np.ndarray | None = None
+        self.env_index = np.repeat(np.arange(self.n_envs), self.n_agents)
+        self.agent_index = np.tile(np.arange(self.n_agents), self.n_envs)
+        self.episode_metrics: dict[str, np.ndarray] = {}
+
+    # ------------------------------------------------------------------ views
+    @property
+    def slot_mask(self) -> np.ndarray:
+        """``(E * N,)`` True for slots whose agent is alive."""
+        return self.world.alive.reshape(-1).copy()
+
+    @property
+    def alive(self) -> np.ndarray:
+        return self.slot_mask
+
+    def metrics(self) -> dict[str, np.ndarray]:
+        """The world's swarm metrics now, each ``(E,)`` (see :meth:`World.metrics`)."""
+        return self.world.metrics()
+
+    def _observe(self) -> np.ndarray:
+        obs, self._normal = encode_observation(self.world.observe(), self.world.layout, self.frame, self.world.alive)
+        return obs.reshape(self.num_envs, -1)
+
+    # ------------------------------------------------------------------ seeding and reset
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        """Store ``seed`` for the next ``reset()`` (one generator drives all envs); returns it
+        once per slot. ``None`` draws a fresh seed, as SB3's base class does."""
+        if seed is None:
+            seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
+        self._pending_seed = int(seed)
+        return [self._pending_seed] * self.num_envs
+
+    def reset(self) -> np.ndarray:
+        if any(self._options):
+            raise ValueError(f"BoundaryVecEnv.reset() takes no options, got {self._options[0]}")
+        self.world.reset(seed=self._pending_seed)
+        self._pending_seed = None
+        self._reset_seeds()
+        self._reset_options()
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        return self._observe()
+
+    # ------------------------------------------------------------------ stepping
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() without step_async(): call step(actions)")
+        e, n, dim = self.n_envs, self.n_agents, self.config.dim
+        actions = np.asarray(self._actions)
+        self._actions = None
+        if actions.shape != (e * n, dim):
+            raise ValueError(f"actions must have shape ({e * n}, {dim}) (slots, dim), got {actions.shape}")
+        normal = self._normal
+        velocity = decode_action(actions.reshape(e, n, dim), normal, self.action_scale)
+        was_alive = self.world.alive.copy()
+        result = self.world.step(velocity)
+        obs = self._observe()
+        rewards = result.rewards.astype(np.float32).reshape(-1)
+        env_done = result.truncated | ~self.world.alive.any(axis=1)
+        terminated = result.terminated.reshape(-1)
+        ended = np.repeat(env_done, n)
+        dones = terminated | ended
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        # phantom slots (removed in an earlier step): masked, zero reward
+        for i in np.flatnonzero(~was_alive.reshape(-1)):
+            infos[i]["masked"] = True
+        for i in np.flatnonzero(terminated):
+            infos[i]["terminal_observation"] = obs[i].copy()
+            infos[i]["TimeLimit.truncated"] = False
+        if env_done.any():
+            alive_now = self.world.alive.reshape(-1)
+            timeout = np.repeat(result.truncated, n) & alive_now
+            for i in np.flatnonzero(ended & ~terminated):
+                infos[i]["terminal_observation"] = obs[i].copy()
+                infos[i]["TimeLimit.truncated"] = bool(timeout[i])
+            done_envs = np.flatnonzero(env_done)
+            final = self.world.metrics()
+            self.episode_metrics = {k: v[done_envs] for k, v in final.items()}
+            self.episode_metrics["env_index"] = done_envs
+            self.world.reset(envs=done_envs)
+            obs = self._observe()
+        return obs, rewards, dones, infos
+
+    # ------------------------------------------------------------------ attributes
+    def _indices(self, indices: VecEnvIndices) -> list[int]:
+        if indices is None:
+            return list(range(self.num_envs))
+        if isinstance(indices, (int, np.integer)):
+            return [int(indices)]
+        return [int(i) for i in indices]
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        idx = self._indices(indices)
+        if attr_name in _PER_SLOT:
+            values = getattr(self, attr_name)
+            return [values[i].item() for i in idx]
+        value = getattr(self, attr_name)  # AttributeError for has_attr
+        return [value for _ in idx]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        idx = self._indices(indices)
+        if attr_name in _PER_SLOT:
+            raise AttributeError(f"{attr_name!r} is read-only (it follows from the world)")
+        if sorted(idx) != list(range(self.num_envs)):
+            raise ValueError(
+                f"all {self.num_envs} slots share one world: set_attr({attr_name!r}) needs indices=None (all slots)"
+            )
+        if attr_name in LIVE_FIELDS:
+            setattr(self.config, attr_name, value)
+            self.config.validate()
+            return
+        if hasattr(self.config, attr_name):
+            raise AttributeError(
+                f"{attr_name!r} cannot change while the world runs; live fields: {', '.join(sorted(LIVE_FIELDS))}"
+            )
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs) -> list[Any]:
+        idx = self._indices(indices)
+        result = getattr(self, method_name)(*method_args, **method_kwargs)
+        return [result for _ in idx]
+
+    def env_is_wrapped(self, wrapper_class: type[gymnasium.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._indices(indices)]
+
+    # ------------------------------------------------------------------ rendering
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        """One ``rgb_array`` frame per env (not per slot)."""
+        from swarm_env.render import Renderer
+
+        return [Renderer(self.world, env_index=e).render("rgb_array") for e in range(self.n_envs)]
+
+    def render(self, mode: str | None = None) -> np.ndarray | None:
+        """The frames of all envs tiled in one ``rgb_array`` image."""
+        mode = mode or self.render_mode
+        if mode != "rgb_array":
+            raise ValueError(f"BoundaryVecEnv renders 'rgb_array' only, got {mode!r}")
+        return tile_images(self.get_images())
+
+    def close(self) -> None:
+        pass
+
+    def __repr__(self) -> str:
+        return (
+            f"BoundaryVecEnv({self.config.name!r}, num_envs={self.n_envs}, agents={self.n_agents}, "
+            f"slots={self.num_envs}, frame={self.frame!r})"
+        )
+
+
+def slot_indices(env_indices: Iterable[int], n_agents: int) -> np.ndarray:
+    """The slots of the envs ``env_indices``."""
+    e = np.asarray(list(env_indices), dtype=np.int64)
+    return (e[:, None] * n_agents + np.arange(n_agents)[None, :]).reshape(-1)

@@ -1,0 +1,269 @@
+"""The SB3 VecEnv contract of swarm_env.vector.BoundaryVecEnv, and the SuperSuit path."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+import swarm_env
+from swarm_env.vector import BoundaryVecEnv, decode_action, encode_observation, frame_layout
+from swarm_env.world import World
+
+E, N = 3, 6
+
+
+def small(frame: str = "world", **overrides) -> BoundaryVecEnv:
+    kwargs = {"n_agents": N, "max_cycles": 20, **overrides}
+    return swarm_env.vector_env("paper_2d_swarm", num_envs=E, frame=frame, **kwargs)
+
+
+def outward(env: BoundaryVecEnv, slots: np.ndarray) -> np.ndarray:
+    """Actions that push the agents of ``slots`` radially out at full scale (world frame)."""
+    pos = env.world.positions.reshape(-1, 2)
+    a = np.zeros((env.num_envs, 2), dtype=np.float32)
+    a[slots] = pos[slots] / np.linalg.norm(pos[slots], axis=-1, keepdims=True)
+    return a
+
+
+@pytest.mark.parametrize("frame", ["world", "gradient"])
+def test_shapes_spaces_and_layout(frame):
+    env = small(frame)
+    assert env.num_envs == E * N
+    obs = env.reset()
+    size = max(s.stop for s in env.obs_layout.values())
+    assert obs.shape == (E * N, size) == (env.num_envs,) + env.observation_space.shape
+    assert obs.dtype == np.float32
+    assert env.action_space.shape == (2,) and env.action_space.low.min() == -1 and env.action_space.high.max() == 1
+    obs, rewards, dones, infos = env.step(np.zeros((E * N, 2), dtype=np.float32))
+    assert obs.shape == (E * N, size) and rewards.shape == (E * N,) and dones.shape == (E * N,)
+    assert rewards.dtype == np.float32 and dones.dtype == bool
+    assert isinstance(infos, list) and len(infos) == E * N and all(isinstance(i, dict) for i in infos)
+    assert env.metrics()["mean_relative_error"].shape == (E,)
+
+
+def test_world_frame_is_the_world_observation_and_reward():
+    env = small(start_jitter=0.02)
+    env.seed(5)
+    obs = env.reset()
+    world = World(env.config, num_envs=E)
+    world.reset(seed=5)
+    np.testing.assert_array_equal(obs, world.observe().reshape(E * N, -1))
+    a = np.random.default_rng(0).uniform(-1, 1, (E * N, 2)).astype(np.float32)
+    obs, rewards, _, _ = env.step(a)
+    result = world.step(env.action_scale * a.reshape(E, N, 2).astype(np.float64))
+    np.testing.assert_allclose(rewards, result.rewards.reshape(-1), rtol=1e-6, atol=1e-7)
+    np.testing.assert_array_equal(obs, world.observe().reshape(E * N, -1))
+
+
+def test_truncation_autoresets_with_terminal_observation_and_timelimit_flag():
+    env = small(max_cycles=4)
+    env.reset()
+    zeros = np.zeros((E * N, 2), dtype=np.float32)
+    for _ in range(3):
+        _, _, dones, infos = env.step(zeros)
+        assert not dones.any() and not any("terminal_observation" in i for i in infos)
+    before_last = env.world.positions.copy()
+    obs, _, dones, infos = env.step(zeros)
+    assert dones.all()
+    assert all(i["TimeLimit.truncated"] is True for i in infos)
+    # the terminal observation is the observation after the 4th step; obs is the next episode's
+    probe = World(env.config, num_envs=E)
+    probe.reset()
+    probe.positions[:] = before_last
+    probe.t[:] = 3 * env.config.dt
+    probe.step(np.zeros((E, N, 2)))
+    terminal = np.stack([i["terminal_observation"] for i in infos])
+    np.testing.assert_allclose(terminal, probe.observe().reshape(E * N, -1), atol=1e-6)
+    fresh = World(env.config, num_envs=E)
+    fresh.reset()
+    np.testing.assert_array_equal(obs, fresh.observe().reshape(E * N, -1))
+    assert (env.world.steps == 0).all() and (env.world.t == 0).all()
+
+
+def test_removed_agent_is_masked_until_its_env_ends():
+    env = small(domain_radius=0.5, max_cycles=10)
+    env.reset()
+    slot = 1  # agent 1 of env 0
+    leaving = outward(env, np.array([slot]))
+    step, dones = 0, np.zeros(E * N, dtype=bool)
+    while step < 9 and not dones[slot]:
+        step += 1
+        obs, rewards, dones, infos = env.step(leaving)
+    assert step < 9, "the agent should have left the domain"
+    info = infos[slot]
+    assert info["TimeLimit.truncated"] is False
+    np.testing.assert_array_equal(info["terminal_observation"], 0.0)
+    assert rewards[slot] != 0.0
+    assert dones.sum() == 1 and not env.slot_mask[slot] and env.slot_mask.sum() == E * N - 1
+    # masked afterwards: zero observation and reward, not done, flagged
+    while True:
+        obs, rewards, dones, infos = env.step(np.zeros((E * N, 2), dtype=np.float32))
+        step += 1
+        if dones.any():
+            break
+        assert infos[slot] == {"masked": True}
+        assert rewards[slot] == 0.0 and not obs[slot].any()
+        assert all(not i for j, i in enumerate(infos) if j != slot)
+    # the env's end closes the phantom episode without bootstrapping; living agents time out
+    assert step == 10 and dones.all()
+    assert infos[slot]["masked"] is True and infos[slot]["TimeLimit.truncated"] is False
+    assert all(infos[j]["TimeLimit.truncated"] is True for j in range(E * N) if j != slot)
+    assert env.slot_mask.all() and obs[slot].any()
+
+
+def test_env_whose_agents_all_left_resets_in_the_same_step():
+    env = small(domain_radius=0.45, max_cycles=50)
+    env.reset()
+    env0 = np.arange(N)
+    for _ in range(10):
+        obs, _, dones, infos = env.step(outward(env, env0[env.world.alive[0]]))
+        if dones[env0].all():
+            break
+    assert dones[env0].all() and not dones[N:].any()
+    assert env.world.steps[0] == 0 and env.world.steps[1] > 0
+    assert obs[env0].any(axis=1).all()  # the new episode's observations
+    assert env.episode_metrics["env_index"].tolist() == [0]
+
+
+def test_seeding_is_deterministic_and_applies_at_the_next_reset():
+    def run(seed):
+        env = small(start_jitter=0.05)
+        assert env.seed(seed) == [seed] * env.num_envs
+        first = env.reset()
+        rng = np.random.default_rng(1)
+        trace = [first]
+        for _ in range(25):
+            obs, rewards, dones, _ = env.step(rng.uniform(-1, 1, (E * N, 2)).astype(np.float32))
+            trace += [obs, rewards, dones]
+        return first, trace, env
+
+    a, trace_a, env = run(7)
+    b, trace_b, _ = run(7)
+    c, _, _ = run(8)
+    np.testing.assert_array_equal(a, b)
+    for x, y in zip(trace_a, trace_b):
+        np.testing.assert_array_equal(x, y)
+    assert not np.array_equal(a, c)
+    # without a pending seed, reset continues the generator
+    assert not np.array_equal(env.reset(), a)
+
+
+def test_get_set_attr_env_method_and_is_wrapped():
+    env = small()
+    env.reset()
+    assert env.get_attr("env_index") == [i // N for i in range(E * N)]
+    assert env.get_attr("agent_index", [0, N + 2]) == [0, 2]
+    assert env.get_attr("frame", 3) == ["world"]
+    assert env.has_attr("obs_layout") and not env.has_attr("no_such_attribute")
+    assert env.env_is_wrapped(VecMonitor) == [False] * (E * N)
+    assert len(env.env_method("metrics", indices=[0, 1])) == 2
+    # a reward weight changes the world's reward from the next step
+    a = np.zeros((E * N, 2), dtype=np.float32)
+    snap = env.world.snapshot()
+    _, r1, _, _ = env.step(a)
+    env.world.restore(snap)
+    env.set_attr("w_error", 3.0)
+    assert env.world.config.w_error == 3.0
+    _, r3, _, _ = env.step(a)
+    np.testing.assert_allclose(r3, 3.0 * r1, rtol=1e-5)
+    with pytest.raises(ValueError, match="indices=None"):
+        env.set_attr("w_error", 1.0, indices=[0])
+    with pytest.raises(AttributeError, match="cannot change"):
+        env.set_attr("n_agents", 3)
+    env.set_attr("my_tag", "x")
+    assert env.get_attr("my_tag", [0, 1]) == ["x", "x"]
+
+
+def test_bad_actions_and_step_order():
+    env = small()
+    env.reset()
+    with pytest.raises(RuntimeError, match="step_async"):
+        env.step_wait()
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros((E, 2), dtype=np.float32))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.full((E * N, 2), np.nan, dtype=np.float32))
+    with pytest.raises(ValueError, match="frame"):
+        BoundaryVecEnv("paper_2d_swarm", num_envs=1, frame="polar")
+    with pytest.raises(ValueError, match="2D"):
+        BoundaryVecEnv("paper_3d_curve", num_envs=1, frame="gradient")
+
+
+def test_gradient_frame_actions_move_along_normal_and_tangent():
+    env = small("gradient", start_jitter=0.0)
+    env.reset()
+    th = np.linspace(0, 2 * np.pi, N, endpoint=False)
+    env.world.positions[:] = 2.0 * np.stack([np.cos(th), np.sin(th)], axis=-1)  # on the circle
+    env.world._sense()
+    obs, normal = encode_observation(env.world.observe(), env.world.layout, "gradient")
+    assert obs.shape[-1] == max(s.stop for s in frame_layout(env.world.layout, "gradient").values())
+    np.testing.assert_allclose(obs[..., env.obs_layout["C_minus_C0"]], 0.0, atol=1e-6)
+    tangent = env.world.sensing.sample.tangent
+    along = decode_action(np.broadcast_to([0.0, 1.0], (E, N, 2)), normal, 5.0)
+    np.testing.assert_allclose(np.sum(along * tangent, axis=-1), 5.0, rtol=1e-4)
+    across = decode_action(np.broadcast_to([1.0, 0.0], (E, N, 2)), normal, 5.0)
+    np.testing.assert_allclose(np.sum(across * tangent, axis=-1), 0.0, atol=1e-4)
+    # a rotated swarm sees the same local observation up to the field: the frame follows grad
+    env._observe()
+    _, rewards, _, _ = env.step(np.tile(np.float32([0.0, 0.4]), (E * N, 1)))
+    assert (env.world.sensing.relative_error < 0.01).all() and (rewards > 0).all()
+
+
+def test_under_vecmonitor_and_vecnormalize():
+    env = VecNormalize(VecMonitor(small(max_cycles=5)), gamma=0.99)
+    obs = env.reset()
+    assert obs.shape == (E * N, env.observation_space.shape[0])
+    for _ in range(5):
+        obs, rewards, dones, infos = env.step(np.zeros((E * N, 2), dtype=np.float32))
+    assert dones.all()
+    assert all("episode" in i and i["episode"]["l"] == 5 for i in infos)
+    raw = env.get_original_obs()
+    assert np.abs(obs).max() <= 10.0 and not np.array_equal(obs, raw)
+    # VecNormalize normalised the terminal observation as well
+    term = np.stack([i["terminal_observation"] for i in infos])
+    assert np.abs(term).max() <= 10.0
+    assert env.unwrapped.get_attr("frame", 0) == ["world"]
+
+
+def test_ppo_learns_a_few_steps_on_it():
+    from stable_baselines3 import PPO
+
+    env = VecNormalize(VecMonitor(small("gradient", max_cycles=8)))
+    model = PPO("MlpPolicy", env, n_steps=8, batch_size=48, n_epochs=1, seed=0, device="cpu")
+    model.learn(2 * 8 * E * N)
+    assert model.num_timesteps == 2 * 8 * E * N
+    assert len(model.ep_info_buffer) > 0
+
+
+def test_supersuit_path():
+    ss = pytest.importorskip("supersuit")
+    from swarm_env import parallel_env
+
+    venv = ss.concat_vec_envs_v1(
+        ss.pettingzoo_env_to_vec_env_v1(parallel_env("paper_2d_swarm", n_agents=N, max_cycles=4)),
+        2,
+        num_cpus=0,
+        base_class="stable_baselines3",
+    )
+    assert venv.num_envs == 2 * N
+    obs = venv.reset()
+    assert obs.shape == (2 * N, venv.observation_space.shape[0])
+    for _ in range(4):
+        obs, rewards, dones, infos = venv.step(np.zeros((2 * N, 2), dtype=np.float32))
+    assert dones.all() and all("terminal_observation" in i for i in infos)
+    assert rewards.shape == (2 * N,)
+    # removed agents need SuperSuit's black death: their slots stay, zeroed
+    venv = ss.concat_vec_envs_v1(
+        ss.pettingzoo_env_to_vec_env_v1(ss.black_death_v3(parallel_env("paper_2d_swarm", n_agents=N, max_cycles=30))),
+        1,
+        num_cpus=0,
+        base_class="stable_baselines3",
+    )
+    venv.reset()
+    push = np.zeros((N, 2), dtype=np.float32)
+    push[0] = 50.0
+    for _ in range(15):
+        obs, rewards, dones, infos = venv.step(push)
+    assert obs.shape == (N, venv.observation_space.shape[0])
+    assert not obs[0].any() and obs[1:].any(axis=1).all()
