@@ -304,7 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--policies",
         default="snake,random",
-        help="comma-separated: snake, snake-faithful, gradient-tangent, random, ppo:DIR, rllib:DIR (issue 7), ...",
+        help="comma-separated: snake, snake-faithful, gradient-tangent, random, ppo:DIR, rllib:DIR (with the rllib extra), ...",
     )
     p.add_argument("--episodes", type=int, default=8)
     p.add_argument("--seed", type=int, default=0)

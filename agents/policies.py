@@ -146,7 +146,7 @@ def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
     prefix, _, rest = spec.partition(":")
     if prefix in LEARNED_PREFIXES and rest:
         return load_policy(rest, world.layout)
-    if prefix == "rllib" and rest:  # issue 7: an RLlib run of agents.rllib_train (needs the rllib extra)
+    if prefix == "rllib" and rest:  # an RLlib run of agents.rllib_train (needs the rllib extra)
         from agents.rllib_train import load_rllib_policy
 
         return load_rllib_policy(rest, world)

@@ -74,7 +74,7 @@ import numpy as np
 from swarm_env.scenarios import make_config
 
 ALGOS = ("ppo", "sac")
-BACKENDS = ("sb3", "rllib")  # issue 7: rllib is agents.rllib_train, behind the rllib extra
+BACKENDS = ("sb3", "rllib")  # rllib is agents.rllib_train, behind the rllib extra
 EVAL_SEED_OFFSET = 1_000_000
 DEFAULT_WORLD_OVERRIDES: dict[str, Any] = {"start_jitter": 0.2, "max_cycles": 300, "w_progress": 0.1}
 DEFAULT_EVAL_OVERRIDES: dict[str, Any] = {"start_jitter": 0.05}
@@ -536,7 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
         choices=BACKENDS,
         default="sb3",
         help="sb3 (this parser) or rllib (see swarm-env train --backend rllib -h)",
-    )  # issue 7
+    )
     p.add_argument("--scenario", default="paper_2d_swarm")
     p.add_argument("--algo", choices=ALGOS, default="ppo")
     p.add_argument("--total-steps", type=int, default=20_000_000, help="agent-steps in all")
@@ -575,7 +575,7 @@ def main(argv: list[str] | None = None) -> int:
     """``swarm-env train``: train, then print the final held-out evaluation."""
     from agents.evaluate import parse_overrides
 
-    # issue 7: `--backend rllib` hands the rest of the command line to agents.rllib_train
+    # `--backend rllib` hands the rest of the command line to agents.rllib_train
     backend = argparse.ArgumentParser(add_help=False)
     backend.add_argument("--backend", choices=BACKENDS, default="sb3")
     known, argv = backend.parse_known_args(argv)

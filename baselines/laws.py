@@ -311,7 +311,7 @@ def curve_pull(curve_offset: np.ndarray, k_c: float) -> np.ndarray:
     """The goal term for a curve in 3D: ``k_c * curve_offset`` (not in the paper).
 
     On the curve of eq. (exquisite) the paper evaluates ``C0`` on the curve, but ``P`` is then
-    minimal on a whole surface through the curve (PAPER_NOTES; issue 3), so ``-grad P`` alone does
+    minimal on a whole surface through the curve (PAPER_NOTES), so ``-grad P`` alone does
     not hold an agent on the curve. This term pulls the agent straight at its nearest curve point
     (``curve_offset`` = nearest point - agent) with rate ``k_c`` (forward Euler needs
     ``k_c dt < 2``).

@@ -219,8 +219,8 @@ def claims(runs: dict[tuple[str, str], Run]) -> list[dict[str, str]]:
     row("surface", "paper_3d_surface", "named agent 54, mean error for t >= 1", "(not given)", named_after(1.0, np.mean))
     row("surface", "paper_3d_surface", "agents farther than 5% from the sphere at the end (of 125)", "(not given)",
         lambda r: str(int((r.errors[-1] > 0.05).sum())))
-    row("curve", "paper_3d_curve", "Figs. 10-11: named agent travels the curve, mean error for t >= 1", "below 5% (issue 3)", named_after(1.0, np.mean))
-    row("curve", "paper_3d_curve", "Figs. 10-11: named agent, largest error for t >= 1", "below 5% (issue 3)", named_after(1.0, np.max))
+    row("curve", "paper_3d_curve", "Figs. 10-11: named agent travels the curve, mean error for t >= 1", "(no figure; target below 5%)", named_after(1.0, np.mean))
+    row("curve", "paper_3d_curve", "Figs. 10-11: named agent, largest error for t >= 1", "(no figure; target below 5%)", named_after(1.0, np.max))
     row("curve", "paper_3d_curve", "closest approach of two agents (sparsing on)", "(not given)", min_pair)
     row("time_varying_3d", "paper_3d_time_varying", "Fig. 12: agent 54, largest error for t >= 1", "below 5%", named_after(1.0, np.max))
     row("time_varying_3d", "paper_3d_time_varying", "Fig. 12: agent 54, mean error for t >= 1", "(not given)", named_after(1.0, np.mean))
