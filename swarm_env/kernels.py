@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import types
 
 import numba
 import numpy as np
@@ -22,6 +23,16 @@ from numba import njit, prange
 # NUMBA_THREADING_LAYER still wins.
 if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "workqueue"
+
+def _renamed(fn, suffix: str):
+    """A copy of ``fn`` under another name. numba's on-disk cache is keyed by the function's
+    name, not by the compile flags, so the serial and parallel builds of one source need two
+    names or the second would load the first from the cache."""
+    copy = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + suffix, fn.__defaults__, fn.__closure__)
+    copy.__qualname__ = fn.__qualname__ + suffix
+    copy.__doc__ = fn.__doc__
+    return copy
+
 
 #: Below this many (env, point) pairs the serial kernel runs.
 PARALLEL_THRESHOLD = 4096
@@ -270,17 +281,17 @@ def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive
 
 
 _reward_terms_serial = njit(cache=True, nogil=True)(_reward_terms)
-_reward_terms_parallel = njit(cache=True, nogil=True, parallel=True)(_reward_terms)
+_reward_terms_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_reward_terms, "_parallel"))
 _euler_step_serial = njit(cache=True, nogil=True)(_euler_step)
-_euler_step_parallel = njit(cache=True, nogil=True, parallel=True)(_euler_step)
+_euler_step_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_euler_step, "_parallel"))
 _fill_observation_serial = njit(cache=True, nogil=True)(_fill_observation)
-_fill_observation_parallel = njit(cache=True, nogil=True, parallel=True)(_fill_observation)
+_fill_observation_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_fill_observation, "_parallel"))
 _bump_field_serial = njit(cache=True, nogil=True, fastmath=True)(_bump_field)
-_bump_field_parallel = njit(cache=True, nogil=True, fastmath=True, parallel=True)(_bump_field)
+_bump_field_parallel = njit(cache=True, nogil=True, fastmath=True, parallel=True)(_renamed(_bump_field, "_parallel"))
 _circle_target_serial = njit(cache=True, nogil=True)(_circle_target)
-_circle_target_parallel = njit(cache=True, nogil=True, parallel=True)(_circle_target)
+_circle_target_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_circle_target, "_parallel"))
 _nearest_k_serial = njit(cache=True, nogil=True)(_nearest_k)
-_nearest_k_parallel = njit(cache=True, nogil=True, parallel=True)(_nearest_k)
+_nearest_k_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_nearest_k, "_parallel"))
 
 
 def bump_field(points, centres, sigma, weights, offset: float) -> tuple[np.ndarray, np.ndarray]:
