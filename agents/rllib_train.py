@@ -59,7 +59,6 @@ import csv
 import dataclasses
 import json
 import os
-import platform
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -67,6 +66,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.train import _jsonable, _versions
 from swarm_env.scenarios import make_config
 
 POLICY_ID = "shared"
@@ -157,26 +157,9 @@ def build_config(
         "eval_steps": None if eval_steps is None else int(eval_steps),
         "eval_overrides": _jsonable(eval_overrides),
         "policy_id": POLICY_ID,
-        "versions": _versions(),
+        "versions": _versions("ray"),
     }
 
-
-def _jsonable(value: Any) -> Any:
-    return json.loads(json.dumps(value, default=str))
-
-
-def _versions() -> dict[str, str]:
-    import gymnasium
-    import ray
-    import torch
-
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "torch": torch.__version__,
-        "ray": ray.__version__,
-        "gymnasium": gymnasium.__version__,
-    }
 
 
 def _overrides_of(config: Mapping[str, Any], key: str = "world_overrides") -> dict[str, Any]:

@@ -195,21 +195,16 @@ def build_config(
 
 
 def _jsonable(value: Any) -> Any:
+    """``value`` as plain JSON data (anything unknown becomes its ``str``)."""
     return json.loads(json.dumps(value, default=str))
 
 
-def _versions() -> dict[str, str]:
-    import gymnasium
-    import stable_baselines3
-    import torch
+def _versions(*packages: str) -> dict[str, str]:
+    """Python's version and those of numpy, torch, gymnasium and ``packages`` (recorded in a run's config)."""
+    import importlib
 
-    return {
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "torch": torch.__version__,
-        "stable_baselines3": stable_baselines3.__version__,
-        "gymnasium": gymnasium.__version__,
-    }
+    names = ("numpy", "torch", "gymnasium") + (packages or ("stable_baselines3",))
+    return {"python": platform.python_version(), **{n: importlib.import_module(n).__version__ for n in names}}
 
 
 def _world_overrides(config: dict[str, Any], key: str = "world_overrides") -> dict[str, Any]:

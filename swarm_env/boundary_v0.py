@@ -74,13 +74,14 @@ import numpy as np
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
+from swarm_env.render import RenderingMixin
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World
 
 RENDER_MODES = ("human", "rgb_array")
 
 
-class raw_env(ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
+class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
     """The PettingZoo ``ParallelEnv`` over a one-env :class:`~swarm_env.world.World`.
 
     See the module docstring for the spaces, rewards and episode rules.
@@ -263,20 +264,6 @@ class raw_env(ParallelEnv):  # noqa: N801 - PettingZoo's naming convention
             return self._living_idx
         return np.array([self._index[a] for a in agents], dtype=np.int64)
 
-    def render(self):
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
-            return None
-        from swarm_env.render import Renderer
-
-        if self._renderer is None:
-            self._renderer = Renderer(self.world)
-        return self._renderer.render(self.render_mode)
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
 
 
 def _start_option(options: dict | None, n: int, dim: int) -> np.ndarray | None:

@@ -20,11 +20,12 @@ import gymnasium
 import numpy as np
 
 from swarm_env.boundary_v0 import _start_option
+from swarm_env.render import RenderingMixin
 from swarm_env.scenarios import make_config
 from swarm_env.world import World
 
 
-class CentralEnv(gymnasium.Env):
+class CentralEnv(RenderingMixin, gymnasium.Env):
     """Every agent of one world stacked into one Gymnasium agent (see the module docstring)."""
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
@@ -79,18 +80,3 @@ class CentralEnv(gymnasium.Env):
         if self.render_mode == "human":
             self.render()
         return self.world.observe()[0].reshape(-1), reward, terminated, truncated, self._info()
-
-    def render(self):
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() called without a render_mode")
-            return None
-        from swarm_env.render import Renderer
-
-        if self._renderer is None:
-            self._renderer = Renderer(self.world)
-        return self._renderer.render(self.render_mode)
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None

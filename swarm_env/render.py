@@ -160,6 +160,28 @@ class Renderer:
             self.fig = None
 
 
+class RenderingMixin:
+    """``render()`` and ``close()`` for an env with ``world`` and ``render_mode`` attributes
+    (the ParallelEnv and the central view share them)."""
+
+    _renderer: Renderer | None = None
+
+    def render(self):
+        if self.render_mode is None:
+            import gymnasium
+
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._renderer is None:
+            self._renderer = Renderer(self.world)
+        return self._renderer.render(self.render_mode)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
 def _slice_field(field, e: int):
     """A one-env view of a batched field."""
     import dataclasses
