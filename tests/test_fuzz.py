@@ -148,3 +148,70 @@ def test_huge_actions_move_at_the_speed_limit():
     x0 = env.positions.copy()
     env.step({"agent_0": np.array([1e300, 1e300])})
     np.testing.assert_allclose(np.linalg.norm(env.positions - x0), 0.03)
+
+
+@SETTINGS
+@given(
+    kind=st.sampled_from(["ok", "nan", "inf", "huge", "shape", "str", "list"]),
+    frame=st.sampled_from(["world", "gradient"]),
+    seed=st.integers(0, 2**16),
+)
+def test_vector_env_fuzz(kind, frame, seed):
+    venv = swarm_env.vector_env(
+        "paper_2d_swarm", num_envs=2, frame=frame, max_cycles=4, n_agents=5, failure_schedule=((0.02, 1),)
+    )
+    venv.seed(seed)
+    venv.reset()
+    rng = np.random.default_rng(seed)
+    n = venv.num_envs
+    actions = {
+        "ok": rng.uniform(-1, 1, (n, 2)).astype(np.float32),
+        "nan": np.full((n, 2), np.nan, np.float32),
+        "inf": np.full((n, 2), np.inf),
+        "huge": np.full((n, 2), 1e30),
+        "shape": np.zeros((n, 3)),
+        "str": np.full((n, 2), "a"),
+        "list": [[0.0, 0.0]] * (n - 1),
+    }[kind]
+    before = _state(venv)
+    try:
+        obs, rew, done, infos = venv.step(actions)
+    except (ValueError, TypeError) as err:
+        assert str(err) and _same(before, _state(venv))
+        obs, rew, done, infos = venv.step(np.zeros((n, 2), np.float32))  # keeps working
+    assert np.isfinite(obs).all() and np.isfinite(rew).all() and len(infos) == n
+
+
+def test_policies_far_from_the_bumps_stay_finite():
+    """Far from every bump grad C vanishes: the laws' divisions are guarded."""
+    from baselines import make_policy
+
+    for scenario, name in (("paper_2d_swarm", "snake"), ("paper_2d_swarm", "snake-faithful"), ("paper_2d_single", "gradient-tangent"),
+                           ("paper_3d_curve", "snake"), ("paper_3d_surface", "surface-snake")):
+        env = swarm_env.parallel_env(scenario, domain_radius=1e6)
+        n, dim = env.config.n_agents, env.config.dim
+        far = 40.0 + 0.5 * np.arange(n * dim, dtype=float).reshape(n, dim)
+        obs, _ = env.reset(options={"start_positions": far})
+        policy = make_policy(name, env)
+        for _ in range(3):
+            actions = policy(obs)
+            assert all(np.isfinite(a).all() for a in actions.values()), (scenario, name)
+            obs, rew, *_ = env.step(actions)
+            assert all(np.isfinite(o).all() for o in obs.values()) and all(np.isfinite(r) for r in rew.values())
+
+
+def test_same_trajectory_across_processes_with_faults_on():
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, swarm_env\n"
+        "e = swarm_env.parallel_env('paper_2d_swarm_lossy', noise_c=0.01, noise_grad=0.05, failure_rate=0.5, actuation_lag=0.05)\n"
+        "e.reset(seed=7)\n"
+        "for _ in range(80):\n"
+        "    if not e.agents: break\n"
+        "    e.step({a: np.full(2, 0.5) for a in e.agents})\n"
+        "print(repr(e.world.positions.sum()), e.agents)\n"
+    )
+    runs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout for _ in range(2)}
+    assert len(runs) == 1
