@@ -21,12 +21,13 @@ from typing import Any
 
 import numpy as np
 
+from baselines.policies import BatchPolicy
 from swarm_env.vector import decode_action, encode_observation
 
 LEARNED_PREFIXES = ("ppo", "sac")
 
 
-class LearnedPolicy:
+class LearnedPolicy(BatchPolicy):
     """A trained SB3 model with its observation normalisation and frame, as a world policy.
 
     ``act_batch`` encodes the world observation in the model's frame, normalises it with the saved
@@ -74,12 +75,6 @@ class LearnedPolicy:
         actions = np.asarray(actions).reshape(obs.shape[:-1] + (-1,))
         return decode_action(actions, normal, self.action_scale) * alive[..., None]
 
-    def __call__(self, observations: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        agents = list(observations)
-        if not agents:
-            return {}
-        actions = self.act_batch(np.stack([np.asarray(observations[a]) for a in agents]))
-        return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
 
 
 def run_config(directory: str | Path) -> dict[str, Any]:

@@ -67,6 +67,7 @@ from typing import Any
 import numpy as np
 
 from agents.train import _jsonable, _versions
+from baselines.policies import BatchPolicy
 from swarm_env.scenarios import make_config
 
 POLICY_ID = "shared"
@@ -219,7 +220,7 @@ def ppo_config(config: Mapping[str, Any]):
 
 
 # ---------------------------------------------------------------------------- the policy
-class RLlibPolicy:
+class RLlibPolicy(BatchPolicy):
     """A trained RLlib ``RLModule`` as a world policy (the interface of the scripted baselines).
 
     ``act_batch`` encodes the world observation in the run's frame, takes the module's
@@ -263,13 +264,6 @@ class RLlibPolicy:
             velocity = decode_action(actions, normal, self.action_scale)
         return velocity * alive[..., None]
 
-    def __call__(self, observations: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """PettingZoo-style ``{agent: obs} -> {agent: action}``."""
-        agents = list(observations)
-        if not agents:
-            return {}
-        actions = self.act_batch(np.stack([np.asarray(observations[a]) for a in agents]))
-        return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
 
 
 def _world_layout(env: Any, config: Mapping[str, Any]) -> dict[str, slice]:

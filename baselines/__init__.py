@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from baselines.policies import (
     POLICY_NAMES,
+    BatchPolicy,
     GradientTangentPolicy,
     ObservationPolicy,
     RandomPolicy,
@@ -21,6 +22,7 @@ from baselines.policies import (
 
 __all__ = [
     "POLICY_NAMES",
+    "BatchPolicy",
     "GradientTangentPolicy",
     "ObservationPolicy",
     "RandomPolicy",

@@ -145,7 +145,25 @@ def env_config(env: Any) -> Any:
     raise TypeError(f"cannot find a config on {type(env).__name__}")
 
 
-class ObservationPolicy:
+class BatchPolicy:
+    """A policy with the array form ``act_batch(obs (..., D)) -> (..., dim)``; calling it with a
+    PettingZoo-style ``{agent: obs}`` dict makes one batched call over the agents. Scripted,
+    SB3 and RLlib policies all share this interface."""
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        """Velocities ``(..., dim)`` for observations ``(..., D)``."""
+        raise NotImplementedError
+
+    def __call__(self, observations: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """``{agent: action}`` for ``{agent: observation}``: one batched call over the agents."""
+        agents = list(observations)
+        if not agents:
+            return {}
+        actions = self.act_batch(np.stack([np.asarray(observations[a]) for a in agents]))
+        return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
+
+
+class ObservationPolicy(BatchPolicy):
     """Base class: the dict interface over :meth:`act_batch`, and the observation reader."""
 
     def __init__(self, layout: Mapping[str, slice], dim: int) -> None:
@@ -172,17 +190,6 @@ class ObservationPolicy:
             raise ValueError(f"observations must end in size {self.obs_size} (the env's layout), got shape {obs.shape}")
         return obs
 
-    def act_batch(self, obs: np.ndarray) -> np.ndarray:
-        """Velocities ``(..., dim)`` for observations ``(..., D)``."""
-        raise NotImplementedError
-
-    def __call__(self, observations: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """``{agent: action}`` for ``{agent: observation}``: one batched call over the agents."""
-        agents = list(observations)
-        if not agents:
-            return {}
-        actions = self.act_batch(np.stack([np.asarray(observations[a]) for a in agents]))
-        return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
 
 
 class LawPolicy(ObservationPolicy):
