@@ -87,15 +87,16 @@ def build_observation(
     curve_nearest: np.ndarray | None = None,
     curve_tangent: np.ndarray | None = None,
     offsets: np.ndarray | None = None,
+    size: int | None = None,
 ) -> np.ndarray:
     """Fill the ``(E, N, D)`` float32 observation of every agent (zeros for dead agents).
 
     The loop is compiled (:func:`swarm_env.kernels.fill_observation`); ``offsets`` may be passed
-    to skip recomputing :func:`block_offsets`.
+    to skip recomputing :func:`block_offsets`, and ``size`` the vector's length.
     """
     e, n, dim = positions.shape
-    obs = np.empty((e, n, layout_size(layout)), dtype=np.float32)
-    empty = np.zeros((e, n, dim))
+    obs = np.empty((e, n, layout_size(layout) if size is None else size), dtype=np.float32)
+    empty = positions  # placeholder for the curve blocks when the layout has none (never read)
     fill_observation(
         obs, positions, alive, c, grad_c, c0, grad_c0, link_idx, link_mask, prox_idx, prox_mask,
         empty if curve_nearest is None else curve_nearest,

@@ -88,6 +88,7 @@ class CircleTarget:
         if self.radius <= 0:
             raise ValueError(f"CircleTarget radius must be positive, got {self.radius}")
         object.__setattr__(self, "_centre", np.asarray(self.centre, dtype=float))
+        object.__setattr__(self, "_static_centres", {})
 
     @property
     def dim(self) -> int:
@@ -104,7 +105,10 @@ class CircleTarget:
     def centre_at(self, field: BumpField, t: np.ndarray) -> np.ndarray:
         """Centre ``(E, dim)`` at times ``t``: it moves with the field's frame."""
         if isinstance(field.motion, StaticField):
-            return np.broadcast_to(self._centre, (t.shape[0], self.dim))
+            cache = self._static_centres  # one contiguous (E, dim) array per batch size
+            if t.shape[0] not in cache:
+                cache[t.shape[0]] = np.tile(self._centre, (t.shape[0], 1))
+            return cache[t.shape[0]]
         return self._centre + field.frame_offset(t)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:

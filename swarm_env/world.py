@@ -267,6 +267,7 @@ class World:
             curve_nearest=s.sample.nearest if curve else None,
             curve_tangent=s.sample.tangent if curve else None,
             offsets=self._offsets,
+            size=self.obs_size,
         )
         if self.messages is not None:  # lost messages: the last received values, and their age
             e, n = self.num_envs, self.n_agents
