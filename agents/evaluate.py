@@ -281,6 +281,11 @@ def evaluate(
     return rows
 
 
+def add_key_value_option(parser: argparse.ArgumentParser, *flags: str, help: str) -> None:
+    """A repeatable ``KEY=VALUE`` option (read back with :func:`parse_overrides`)."""
+    parser.add_argument(*flags, action="append", default=[], metavar="KEY=VALUE", help=help)
+
+
 def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     """``["start_jitter=0.05", "max_cycles=300"]`` -> dict; values are read as JSON when they
     parse (numbers, booleans, lists), else kept as strings."""
@@ -312,14 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="eval_out")
     p.add_argument("--no-plots", action="store_true")
     p.add_argument("--threads", type=int, default=1, help="torch and numba threads")
-    p.add_argument(
-        "--override",
-        "-o",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a WorldConfig field, e.g. start_jitter=0.05",
-    )
+    add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. start_jitter=0.05")
     return p
 
 

@@ -483,6 +483,8 @@ def _policy_kwargs(config: Mapping[str, Any]) -> dict[str, Any]:
 
 # ---------------------------------------------------------------------------- command line
 def build_parser() -> argparse.ArgumentParser:
+    from agents.evaluate import add_key_value_option
+
     p = argparse.ArgumentParser(
         prog="swarm-env train --backend rllib", description="Train PPO with a policy shared by all agents (Ray RLlib)."
     )
@@ -499,29 +501,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-every", type=int, default=None, help="held-out evaluation every this many agent-steps")
     p.add_argument("--eval-episodes", type=int, default=4)
     p.add_argument("--eval-steps", type=int, default=None, help="steps per evaluation episode")
-    p.add_argument(
-        "--eval-override",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a WorldConfig field for evaluation only",
-    )
+    add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
     p.add_argument("--frame", choices=("world", "gradient"), default=None)
     p.add_argument("--action-scale", type=float, default=None)
     p.add_argument("--ray-address", default=None, help="cluster to join (default: $RAY_ADDRESS, else a local Ray)")
     p.add_argument("--num-cpus", type=int, default=None, help="CPUs of a local Ray (default: all)")
     p.add_argument("--threads", type=int, default=1)
-    p.add_argument(
-        "--hp", action="append", default=[], metavar="KEY=VALUE", help="a hyper-parameter, e.g. num_epochs=10"
-    )
-    p.add_argument(
-        "--override",
-        "-o",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a WorldConfig field, e.g. n_agents=10",
-    )
+    add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. num_epochs=10")
+    add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. n_agents=10")
     p.add_argument("--quiet", action="store_true")
     return p
 

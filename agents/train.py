@@ -525,6 +525,8 @@ def train(
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from agents.evaluate import add_key_value_option
+
     p = argparse.ArgumentParser(prog="swarm-env train", description="Train a policy shared by all agents (SB3).")
     p.add_argument(
         "--backend",
@@ -546,22 +548,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frame", choices=("world", "gradient"), default=None)
     p.add_argument("--action-scale", type=float, default=None)
     p.add_argument("--threads", type=int, default=1)
-    p.add_argument("--hp", action="append", default=[], metavar="KEY=VALUE", help="a hyper-parameter, e.g. n_epochs=10")
-    p.add_argument(
-        "--override",
-        "-o",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a WorldConfig field, e.g. w_progress=0.2",
-    )
-    p.add_argument(
-        "--eval-override",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a WorldConfig field for evaluation only",
-    )
+    add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10")
+    add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
+    add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
     p.add_argument("--no-progress-bar", action="store_true")
     return p
 
