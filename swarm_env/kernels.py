@@ -67,6 +67,195 @@ def _field_point(x0, x1, x2, dim, centres, sigma, weights, offset, e):  # pragma
     return c, s * g0, s * g1, s * g2
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _circle_point(x0, x1, x2, dim, c0, c1, c2, rad, centres, sigma, weights, offset, e):  # pragma: no cover
+    """The prescribed circle/sphere target at one point (see :class:`swarm_env.targets.CircleTarget`):
+    ``p = c + R u``, ``C0 = C(p)``, ``grad C0 = (R / r) (I - u u^T) grad C(p)``, distance ``|r - R|``;
+    in 2D the tangent ``perp(-u) = (u_y, -u_x)``, in 3D none (zero).
+
+    Returns ``(C0, grad C0 (3), p (3), distance, tangent (3))``, the third components 0 in 2D.
+    """
+    u0 = x0 - c0
+    u1 = x1 - c1
+    u2 = x2 - c2 if dim == 3 else 0.0
+    r = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    if r > 1e-12:
+        u0 /= r
+        u1 /= r
+        u2 /= r
+        ratio = rad / r
+    else:  # the projection of the centre is undefined: pick the first axis, zero gradient
+        u0, u1, u2 = 1.0, 0.0, 0.0
+        ratio = 0.0
+    p0 = c0 + rad * u0
+    p1 = c1 + rad * u1
+    p2 = c2 + rad * u2
+    c, g0, g1, g2 = _field_point(p0, p1, p2, dim, centres, sigma, weights, offset, e)
+    gu = g0 * u0 + g1 * u1 + g2 * u2
+    lg0 = ratio * (g0 - gu * u0)
+    lg1 = ratio * (g1 - gu * u1)
+    lg2 = ratio * (g2 - gu * u2)
+    if dim == 2:
+        return c, lg0, lg1, 0.0, p0, p1, 0.0, abs(r - rad), u1, -u0, 0.0
+    return c, lg0, lg1, lg2, p0, p1, p2, abs(r - rad), 0.0, 0.0, 0.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside):  # pragma: no cover
+    """First-order kinematics of env ``e``: for each living agent clip ``|v|`` to ``v_max`` and
+    take ``x <- x + dt v`` (forward Euler); flag those now farther than ``sqrt(r2max)`` from the
+    origin. Dead agents get zero displacement."""
+    dim = positions.shape[2]
+    for i in range(positions.shape[1]):
+        clipped[e, i] = False
+        outside[e, i] = False
+        if not alive[e, i]:
+            for d in range(dim):
+                displacement[e, i, d] = 0.0
+            continue
+        sp2 = 0.0
+        for d in range(dim):
+            sp2 += velocity[e, i, d] * velocity[e, i, d]
+        scale = 1.0
+        if sp2 > v_max * v_max:
+            if math.isinf(sp2):  # |v| overflows: take the norm of v / max|v_d| instead
+                big = 0.0
+                for d in range(dim):
+                    big = max(big, abs(velocity[e, i, d]))
+                sp2 = 0.0
+                for d in range(dim):
+                    sp2 += (velocity[e, i, d] / big) ** 2
+                scale = v_max / (big * math.sqrt(sp2))
+            else:
+                scale = v_max / math.sqrt(sp2)
+            clipped[e, i] = True
+        r2 = 0.0
+        for d in range(dim):
+            step = dt * scale * velocity[e, i, d]
+            displacement[e, i, d] = step
+            positions[e, i, d] += step
+            r2 += positions[e, i, d] * positions[e, i, d]
+        outside[e, i] = r2 > r2max
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _nearest_k_env(positions, alive, e, r2, idx_out, dist_out, d2row, best_d, best_i):  # pragma: no cover
+    """All-pairs k-nearest living neighbours within ``sqrt(r2)`` for env ``e``, nearest first;
+    padded slots get ``inf`` distance and index 0. For each agent the squared distances to all
+    agents come first (a branch-free loop the compiler vectorises), then the ``k`` best are kept by
+    insertion into a short sorted list. ``d2row`` ``(N,)``, ``best_d`` and ``best_i`` ``(k,)`` are
+    scratch space."""
+    n = positions.shape[1]
+    dim = positions.shape[2]
+    k = idx_out.shape[2]
+    for i in range(n):
+        for s in range(k):
+            best_d[s] = np.inf
+            best_i[s] = 0
+        if alive[e, i]:
+            x0 = positions[e, i, 0]
+            x1 = positions[e, i, 1]
+            if dim == 2:
+                for j in range(n):
+                    a = positions[e, j, 0] - x0
+                    b = positions[e, j, 1] - x1
+                    d2row[j] = a * a + b * b
+            else:
+                x2 = positions[e, i, 2]
+                for j in range(n):
+                    a = positions[e, j, 0] - x0
+                    b = positions[e, j, 1] - x1
+                    c = positions[e, j, 2] - x2
+                    d2row[j] = a * a + b * b + c * c
+            worst = r2
+            for j in range(n):
+                d2 = d2row[j]
+                if d2 > worst or j == i or not alive[e, j]:
+                    continue
+                s = k - 1
+                while s > 0 and best_d[s - 1] > d2:
+                    best_d[s] = best_d[s - 1]
+                    best_i[s] = best_i[s - 1]
+                    s -= 1
+                best_d[s] = d2
+                best_i[s] = j
+                worst = min(worst, best_d[k - 1])
+        for s in range(k):
+            idx_out[e, i, s] = best_i[s]
+            dist_out[e, i, s] = math.sqrt(best_d[s])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, dt, progress_speed,
+                progress_band, min_distance, w_error, w_progress, w_collision,
+                error, progress, collision, total):  # pragma: no cover
+    """The reward terms of :mod:`swarm_env.rewards` for every agent of env ``e`` (zero where
+    ``alive`` is False)."""
+    for i in range(displacement.shape[1]):
+        if not alive[e, i]:
+            error[e, i] = 0.0
+            progress[e, i] = 0.0
+            collision[e, i] = 0.0
+            total[e, i] = 0.0
+            continue
+        speed = 0.0
+        for d in range(displacement.shape[2]):
+            speed += displacement[e, i, d] * tangent[e, i, d]
+        speed /= dt * progress_speed
+        speed = min(1.0, max(-1.0, speed))
+        gate = max(0.0, 1.0 - relative_error[e, i] / progress_band)
+        error[e, i] = -relative_error[e, i]
+        progress[e, i] = speed * gate
+        collision[e, i] = -1.0 if nearest_distance[e, i, 0] < min_distance else 0.0
+        total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
+              prox_idx, prox_mask, k, curve_nearest, curve_tangent, offsets):  # pragma: no cover
+    """Write the observation of every agent of env ``e`` (layout of :mod:`swarm_env.observations`);
+    ``offsets`` holds the start of each block, -1 where a block is absent; the first ``k``
+    proximity slots are observed."""
+    n, dim = positions.shape[1], positions.shape[2]
+    n_links = link_idx.shape[2]
+    o_c, o_gc, o_c0, o_gc0, o_lrel, o_lc, o_lmask, o_coff, o_ctan, o_prel, o_pmask = (
+        offsets[0], offsets[1], offsets[2], offsets[3], offsets[4], offsets[5],
+        offsets[6], offsets[7], offsets[8], offsets[9], offsets[10],
+    )
+    for i in range(n):
+        if not alive[e, i]:
+            for q in range(out.shape[2]):
+                out[e, i, q] = 0.0
+            continue
+        out[e, i, o_c] = c[e, i]
+        out[e, i, o_c0] = level[e, i]
+        for d in range(dim):
+            out[e, i, o_gc + d] = grad_c[e, i, d]
+            out[e, i, o_gc0 + d] = level_grad[e, i, d]
+        if o_lrel >= 0:
+            for slot in range(n_links):
+                j = link_idx[e, i, slot]
+                live = link_mask[e, i, slot]
+                for d in range(dim):
+                    out[e, i, o_lrel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
+                out[e, i, o_lc + slot] = c[e, j] if live else 0.0
+                out[e, i, o_lmask + slot] = 1.0 if live else 0.0
+        if o_coff >= 0:
+            for d in range(dim):
+                out[e, i, o_coff + d] = curve_nearest[e, i, d] - positions[e, i, d]
+                out[e, i, o_ctan + d] = curve_tangent[e, i, d]
+        if o_prel >= 0:
+            for slot in range(k):
+                j = prox_idx[e, i, slot]
+                live = prox_mask[e, i, slot]
+                for d in range(dim):
+                    out[e, i, o_prel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
+                out[e, i, o_pmask + slot] = 1.0 if live else 0.0
+
+
+# ---------------------------------------------------------------------------- batch kernels
+# Each loops one of the functions above over every env (``prange``: parallel in the parallel build).
+
 def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
     """The field of :func:`_field_point` at every point of every env."""
     n_env, n_pts, dim = points.shape
@@ -83,201 +272,108 @@ def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pr
 
 def _circle_target(points, centre, radius, centres, sigma, weights, offset,
                    level, level_grad, nearest, distance, tangent):  # pragma: no cover - compiled
-    """The prescribed circle/sphere target (see :class:`swarm_env.targets.CircleTarget`):
-    ``p = c + R u``, ``C0 = C(p)``, ``grad C0 = (R / r) (I - u u^T) grad C(p)``, distance ``|r - R|``;
-    in 2D the tangent ``perp(-u) = (u_y, -u_x)``, in 3D none (zero)."""
+    """:func:`_circle_point` at every point of every env."""
     n_env, n_pts, dim = points.shape
     for e in prange(n_env):
-        c0 = centre[e, 0]
-        c1 = centre[e, 1]
         c2 = centre[e, 2] if dim == 3 else 0.0
-        rad = radius[e]
         for k in range(n_pts):
-            u0 = points[e, k, 0] - c0
-            u1 = points[e, k, 1] - c1
-            u2 = points[e, k, 2] - c2 if dim == 3 else 0.0
-            r = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-            if r > 1e-12:
-                u0 /= r
-                u1 /= r
-                u2 /= r
-                ratio = rad / r
-            else:  # the projection of the centre is undefined: pick the first axis, zero gradient
-                u0, u1, u2 = 1.0, 0.0, 0.0
-                ratio = 0.0
-            p0 = c0 + rad * u0
-            p1 = c1 + rad * u1
-            p2 = c2 + rad * u2
-            c, g0, g1, g2 = _field_point(p0, p1, p2, dim, centres, sigma, weights, offset, e)
-            level[e, k] = c
-            gu = g0 * u0 + g1 * u1 + g2 * u2
-            nearest[e, k, 0] = p0
-            nearest[e, k, 1] = p1
-            level_grad[e, k, 0] = ratio * (g0 - gu * u0)
-            level_grad[e, k, 1] = ratio * (g1 - gu * u1)
-            distance[e, k] = abs(r - rad)
-            if dim == 2:
-                tangent[e, k, 0] = u1
-                tangent[e, k, 1] = -u0
-            else:
-                nearest[e, k, 2] = p2
-                level_grad[e, k, 2] = ratio * (g2 - gu * u2)
-                tangent[e, k, 0] = 0.0
-                tangent[e, k, 1] = 0.0
-                tangent[e, k, 2] = 0.0
+            x2 = points[e, k, 2] if dim == 3 else 0.0
+            (level[e, k], lg0, lg1, lg2, p0, p1, p2, distance[e, k], t0, t1, t2) = _circle_point(
+                points[e, k, 0], points[e, k, 1], x2, dim, centre[e, 0], centre[e, 1], c2, radius[e],
+                centres, sigma, weights, offset, e,
+            )
+            level_grad[e, k, 0], level_grad[e, k, 1] = lg0, lg1
+            nearest[e, k, 0], nearest[e, k, 1] = p0, p1
+            tangent[e, k, 0], tangent[e, k, 1] = t0, t1
+            if dim == 3:
+                level_grad[e, k, 2], nearest[e, k, 2], tangent[e, k, 2] = lg2, p2, t2
 
 
 def _nearest_k(positions, alive, radius, idx_out, dist_out):  # pragma: no cover - compiled
-    """All-pairs k-nearest living neighbours within ``radius``, nearest first; padded slots get
-    ``inf`` distance and index 0. Each env fills its symmetric matrix of squared distances once,
-    then every agent keeps its ``k`` best by insertion into a short sorted list."""
-    n_env, n, dim = positions.shape
-    k = idx_out.shape[2]
-    r2 = radius * radius
-    for e in prange(n_env):
-        d2m = np.empty((n, n))
-        for i in range(n):
-            d2m[i, i] = np.inf
-            for j in range(i + 1, n):
-                d2 = 0.0
-                for d in range(dim):
-                    diff = positions[e, j, d] - positions[e, i, d]
-                    d2 += diff * diff
-                if not (alive[e, i] and alive[e, j]) or d2 > r2:
-                    d2 = np.inf
-                d2m[i, j] = d2
-                d2m[j, i] = d2
-        best_d = np.empty(k)
-        best_i = np.empty(k, dtype=np.int64)
-        for i in range(n):
-            for s in range(k):
-                best_d[s] = np.inf
-                best_i[s] = 0
-            if alive[e, i]:
-                worst = np.inf
-                for j in range(n):
-                    d2 = d2m[i, j]
-                    if d2 >= worst:
-                        continue
-                    s = k - 1
-                    while s > 0 and best_d[s - 1] > d2:
-                        best_d[s] = best_d[s - 1]
-                        best_i[s] = best_i[s - 1]
-                        s -= 1
-                    best_d[s] = d2
-                    best_i[s] = j
-                    worst = best_d[k - 1]
-            for s in range(k):
-                idx_out[e, i, s] = best_i[s]
-                dist_out[e, i, s] = math.sqrt(best_d[s])
+    """:func:`_nearest_k_env` for every env."""
+    n, k = positions.shape[1], idx_out.shape[2]
+    for e in prange(positions.shape[0]):
+        _nearest_k_env(positions, alive, e, radius * radius, idx_out, dist_out,
+                       np.empty(n), np.empty(k), np.empty(k, np.int64))
 
 
 def _euler_step(positions, velocity, alive, v_max, dt, domain_radius,
                 displacement, clipped, outside):  # pragma: no cover - compiled
-    """First-order kinematics: clip ``|v|`` to ``v_max``, ``x <- x + dt v`` (forward Euler) for the
-    living agents; flag those now farther than ``domain_radius`` from the origin."""
-    n_env, n, dim = positions.shape
+    """:func:`_euler_env` for every env."""
     r2max = domain_radius * domain_radius
-    for e in prange(n_env):
-        for i in range(n):
-            clipped[e, i] = False
-            outside[e, i] = False
-            if not alive[e, i]:
-                for d in range(dim):
-                    displacement[e, i, d] = 0.0
-                continue
-            sp2 = 0.0
-            for d in range(dim):
-                sp2 += velocity[e, i, d] * velocity[e, i, d]
-            scale = 1.0
-            if sp2 > v_max * v_max:
-                if math.isinf(sp2):  # |v| overflows: take the norm of v / max|v_d| instead
-                    big = 0.0
-                    for d in range(dim):
-                        big = max(big, abs(velocity[e, i, d]))
-                    sp2 = 0.0
-                    for d in range(dim):
-                        sp2 += (velocity[e, i, d] / big) ** 2
-                    scale = v_max / (big * math.sqrt(sp2))
-                else:
-                    scale = v_max / math.sqrt(sp2)
-                clipped[e, i] = True
-            r2 = 0.0
-            for d in range(dim):
-                step = dt * scale * velocity[e, i, d]
-                displacement[e, i, d] = step
-                positions[e, i, d] += step
-                r2 += positions[e, i, d] * positions[e, i, d]
-            outside[e, i] = r2 > r2max
+    for e in prange(positions.shape[0]):
+        _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside)
 
 
 def _fill_observation(out, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
                       prox_idx, prox_mask, curve_nearest, curve_tangent, offsets):  # pragma: no cover
-    """Write every agent's observation (layout of :mod:`swarm_env.observations`); ``offsets``
-    holds the start of each block, -1 where a block is absent."""
-    n_env, n, dim = positions.shape
-    n_links = link_idx.shape[2]
+    """:func:`_fill_env` for every env."""
     k = prox_idx.shape[2]
-    o_c, o_gc, o_c0, o_gc0, o_lrel, o_lc, o_lmask, o_coff, o_ctan, o_prel, o_pmask = (
-        offsets[0], offsets[1], offsets[2], offsets[3], offsets[4], offsets[5],
-        offsets[6], offsets[7], offsets[8], offsets[9], offsets[10],
-    )
-    width = out.shape[2]
-    for e in prange(n_env):
-        for i in range(n):
-            if not alive[e, i]:
-                for q in range(width):
-                    out[e, i, q] = 0.0
-                continue
-            out[e, i, o_c] = c[e, i]
-            out[e, i, o_c0] = level[e, i]
-            for d in range(dim):
-                out[e, i, o_gc + d] = grad_c[e, i, d]
-                out[e, i, o_gc0 + d] = level_grad[e, i, d]
-            if o_lrel >= 0:
-                for slot in range(n_links):
-                    j = link_idx[e, i, slot]
-                    live = link_mask[e, i, slot]
-                    for d in range(dim):
-                        out[e, i, o_lrel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
-                    out[e, i, o_lc + slot] = c[e, j] if live else 0.0
-                    out[e, i, o_lmask + slot] = 1.0 if live else 0.0
-            if o_coff >= 0:
-                for d in range(dim):
-                    out[e, i, o_coff + d] = curve_nearest[e, i, d] - positions[e, i, d]
-                    out[e, i, o_ctan + d] = curve_tangent[e, i, d]
-            if o_prel >= 0:
-                for slot in range(k):
-                    j = prox_idx[e, i, slot]
-                    live = prox_mask[e, i, slot]
-                    for d in range(dim):
-                        out[e, i, o_prel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
-                    out[e, i, o_pmask + slot] = 1.0 if live else 0.0
+    for e in prange(positions.shape[0]):
+        _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
+                  prox_idx, prox_mask, k, curve_nearest, curve_tangent, offsets)
 
 
 def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive, dt, progress_speed,
                   progress_band, min_distance, w_error, w_progress, w_collision,
                   error, progress, collision, total):  # pragma: no cover - compiled
-    """The reward terms of :mod:`swarm_env.rewards` for every agent (zero where ``alive`` is False)."""
-    n_env, n, dim = displacement.shape
+    """:func:`_reward_env` for every env; ``nearest_distance`` is ``(E, N, >= 1)``, slot 0 read."""
+    for e in prange(displacement.shape[0]):
+        _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, dt, progress_speed,
+                    progress_band, min_distance, w_error, w_progress, w_collision,
+                    error, progress, collision, total)
+
+
+def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
+                       centres, sigma, weights, offset, target_centre, target_radius, sensing_radius,
+                       old_tangent, progress_speed, progress_band, min_distance, w_error, w_progress,
+                       w_collision, link_idx, link_mask, obs_k, offsets,
+                       was_alive, displacement, clipped, outside, c, grad_c, level, level_grad, nearest,
+                       distance, tangent, relative_error, prox_idx, prox_dist, prox_mask,
+                       error, progress, collision, total, obs):  # pragma: no cover - compiled
+    """A whole step of a bump field with a circle/sphere target, one env at a time, in one pass:
+    :func:`_euler_env`, then :func:`_field_point` and :func:`_circle_point` at every agent,
+    :func:`_nearest_k_env`, :func:`_reward_env` and :func:`_fill_env`, the same functions the
+    batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
+
+    Where an agent left (``outside``), the links must be rebuilt and the observations refilled:
+    the ``link_*`` blocks here used the links from before the step.
+    """
+    n_env, n, dim = positions.shape
+    k = prox_idx.shape[2]
+    r2max = domain_radius * domain_radius
+    r2 = sensing_radius * sensing_radius
     for e in prange(n_env):
         for i in range(n):
-            if not alive[e, i]:
-                error[e, i] = 0.0
-                progress[e, i] = 0.0
-                collision[e, i] = 0.0
-                total[e, i] = 0.0
-                continue
-            speed = 0.0
-            for d in range(dim):
-                speed += displacement[e, i, d] * tangent[e, i, d]
-            speed /= dt * progress_speed
-            speed = min(1.0, max(-1.0, speed))
-            gate = max(0.0, 1.0 - relative_error[e, i] / progress_band)
-            error[e, i] = -relative_error[e, i]
-            progress[e, i] = speed * gate
-            collision[e, i] = -1.0 if nearest_distance[e, i] < min_distance else 0.0
-            total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i]
+            was_alive[e, i] = alive[e, i]
+        _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside)
+        for i in range(n):
+            if outside[e, i]:
+                alive[e, i] = False
+        cc2 = target_centre[e, 2] if dim == 3 else 0.0
+        rad = target_radius[e]
+        for i in range(n):
+            x2 = positions[e, i, 2] if dim == 3 else 0.0
+            c[e, i], g0, g1, g2 = _field_point(positions[e, i, 0], positions[e, i, 1], x2, dim, centres, sigma, weights, offset, e)
+            (level[e, i], lg0, lg1, lg2, p0, p1, p2, distance[e, i], t0, t1, t2) = _circle_point(
+                positions[e, i, 0], positions[e, i, 1], x2, dim, target_centre[e, 0], target_centre[e, 1], cc2,
+                rad, centres, sigma, weights, offset, e,
+            )
+            grad_c[e, i, 0], grad_c[e, i, 1] = g0, g1
+            level_grad[e, i, 0], level_grad[e, i, 1] = lg0, lg1
+            nearest[e, i, 0], nearest[e, i, 1] = p0, p1
+            tangent[e, i, 0], tangent[e, i, 1] = t0, t1
+            if dim == 3:
+                grad_c[e, i, 2], level_grad[e, i, 2], nearest[e, i, 2], tangent[e, i, 2] = g2, lg2, p2, t2
+            relative_error[e, i] = distance[e, i] / rad
+        _nearest_k_env(positions, alive, e, r2, prox_idx, prox_dist, np.empty(n), np.empty(k), np.empty(k, np.int64))
+        for i in range(n):
+            for s in range(k):
+                prox_mask[e, i, s] = prox_dist[e, i, s] <= sensing_radius
+        _reward_env(displacement, old_tangent, relative_error, prox_dist, was_alive, e, dt, progress_speed,
+                    progress_band, min_distance, w_error, w_progress, w_collision, error, progress, collision, total)
+        _fill_env(obs, e, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
+                  prox_idx, prox_mask, obs_k, nearest, tangent, offsets)
 
 
 _reward_terms_serial = njit(cache=True, nogil=True)(_reward_terms)
@@ -292,6 +388,8 @@ _circle_target_serial = njit(cache=True, nogil=True)(_circle_target)
 _circle_target_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_circle_target, "_parallel"))
 _nearest_k_serial = njit(cache=True, nogil=True)(_nearest_k)
 _nearest_k_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_nearest_k, "_parallel"))
+_circle_world_step_serial = njit(cache=True, nogil=True)(_circle_world_step)
+_circle_world_step_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_circle_world_step, "_parallel"))
 
 
 def bump_field(points, centres, sigma, weights, offset: float) -> tuple[np.ndarray, np.ndarray]:
@@ -383,8 +481,50 @@ def reward_terms(displacement, tangent, relative_error, nearest_distance, alive,
     out = [np.empty((e, n)) for _ in range(4)]
     _pick(_reward_terms_serial, _reward_terms_parallel, e, n)(
         displacement, np.ascontiguousarray(tangent), np.ascontiguousarray(relative_error),
-        np.ascontiguousarray(nearest_distance), alive, float(cfg.dt), float(cfg.progress_speed),
+        np.ascontiguousarray(nearest_distance).reshape(e, n, 1), alive, float(cfg.dt), float(cfg.progress_speed),
         float(cfg.progress_band), float(cfg.min_distance), float(cfg.w_error), float(cfg.w_progress),
         float(cfg.w_collision), *out,
     )
     return tuple(out)
+
+
+def circle_world_step(positions, velocity, alive, cfg, field_args, target_centre, target_radius,
+                      old_tangent, link_idx, link_mask, obs_k: int, offsets, obs_size: int) -> dict:
+    """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
+    place. ``field_args`` is ``(centres, sigma, weights, offset)`` at the new time.
+
+    Returns the step's arrays by name.
+    """
+    e, n, dim = positions.shape
+    k = max(cfg.proximity_k, 1)
+    out = {
+        "was_alive": np.empty((e, n), np.bool_),
+        "displacement": np.empty((e, n, dim)),
+        "clipped": np.empty((e, n), np.bool_),
+        "outside": np.empty((e, n), np.bool_),
+        "c": np.empty((e, n)),
+        "grad_c": np.empty((e, n, dim)),
+        "level": np.empty((e, n)),
+        "level_grad": np.empty((e, n, dim)),
+        "nearest": np.empty((e, n, dim)),
+        "distance": np.empty((e, n)),
+        "tangent": np.empty((e, n, dim)),
+        "relative_error": np.empty((e, n)),
+        "prox_idx": np.empty((e, n, k), np.int64),
+        "prox_dist": np.empty((e, n, k)),
+        "prox_mask": np.empty((e, n, k), np.bool_),
+        "error": np.empty((e, n)),
+        "progress": np.empty((e, n)),
+        "collision": np.empty((e, n)),
+        "total": np.empty((e, n)),
+        "obs": np.empty((e, n, obs_size), np.float32),
+    }
+    centres, sigma, weights, offset = field_args
+    _pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
+        positions, velocity, alive, float(cfg.v_max), float(cfg.dt), float(cfg.domain_radius),
+        centres, sigma, weights, float(offset), target_centre, target_radius, float(cfg.sensing_radius),
+        old_tangent, float(cfg.progress_speed), float(cfg.progress_band), float(cfg.min_distance),
+        float(cfg.w_error), float(cfg.w_progress), float(cfg.w_collision), link_idx, link_mask,
+        obs_k, offsets, *out.values(),
+    )
+    return out

@@ -71,6 +71,10 @@ keeps a fixed place in the batch:
 Under ``VecMonitor`` each phantom counts as one extra episode of return 0 when its env ends
 (flagged ``masked`` in its info).
 
+A slot with nothing to report in a step (the common case) gets the shared, read-only empty dict
+``EMPTY_INFO`` (see :class:`EmptyInfo`): reading it works as usual, writing to it raises, so a
+wrapper that annotates every slot copies it first (SB3's ``VecMonitor`` only writes into copies).
+
 After a step in which envs ended, ``episode_metrics`` holds their :meth:`World.metrics` just
 before the reset (each ``(k,)``, with ``env_index``); :meth:`metrics` is the world's now.
 
@@ -122,6 +126,29 @@ LIVE_FIELDS = frozenset(
 )
 _PER_SLOT = ("env_index", "agent_index", "alive")
 _DISTANCE_CLIP = 2.0
+
+
+class EmptyInfo(dict):
+    """The info of a slot with nothing to report in a step: one shared, read-only, empty dict.
+
+    A step at ``E = 1024`` has 25,600 slots and almost all of them have nothing to say; building a
+    fresh dict for each cost about a millisecond a step (20% of it) and fed the garbage
+    collector. Reading works as on any empty dict (``get``, ``in``, iteration, ``copy()`` gives a
+    plain dict); writing raises, because the same object serves every such slot.
+    """
+
+    __slots__ = ()
+
+    def _read_only(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError(
+            "this slot's info is BoundaryVecEnv's shared empty info and is read-only; "
+            "copy it first (info = dict(info)) to add keys"
+        )
+
+    __setitem__ = __delitem__ = __ior__ = setdefault = update = pop = popitem = clear = _read_only
+
+
+EMPTY_INFO = EmptyInfo()
 
 
 # ---------------------------------------------------------------------------- the observation frames
@@ -344,19 +371,21 @@ class BoundaryVecEnv(VecEnv):
         terminated = result.terminated.reshape(-1)
         ended = np.repeat(env_done, n)
         dones = terminated | ended
-        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        # slots with nothing to report share EMPTY_INFO; the others get a dict of their own
+        infos: list[dict[str, Any]] = [EMPTY_INFO] * self.num_envs
         # phantom slots (removed in an earlier step): masked, zero reward
         for i in np.flatnonzero(~was_alive.reshape(-1)):
-            infos[i]["masked"] = True
+            infos[i] = {"masked": True}
         for i in np.flatnonzero(terminated):
-            infos[i]["terminal_observation"] = obs[i].copy()
-            infos[i]["TimeLimit.truncated"] = False
+            infos[i] = {"terminal_observation": obs[i].copy(), "TimeLimit.truncated": False}
         if env_done.any():
             alive_now = self.world.alive.reshape(-1)
             timeout = np.repeat(result.truncated, n) & alive_now
             for i in np.flatnonzero(ended & ~terminated):
-                infos[i]["terminal_observation"] = obs[i].copy()
-                infos[i]["TimeLimit.truncated"] = bool(timeout[i])
+                info = infos[i] if infos[i] is not EMPTY_INFO else {}
+                info["terminal_observation"] = obs[i].copy()
+                info["TimeLimit.truncated"] = bool(timeout[i])
+                infos[i] = info
             done_envs = np.flatnonzero(env_done)
             final = self.world.metrics()
             self.episode_metrics = {k: v[done_envs] for k, v in final.items()}

@@ -21,10 +21,11 @@ from swarm_env import faults, rewards
 from swarm_env.config import WorldConfig
 from swarm_env.faults import MessageBuffer
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
-from swarm_env.kernels import euler_step
+from swarm_env.fields import BumpField
+from swarm_env.kernels import circle_world_step, euler_step, fill_observation
 from swarm_env.observations import block_offsets, build_observation, gather, layout_size, observation_layout
-from swarm_env.targets import CurveTarget, TargetSample
-from swarm_env.topology import links, n_links, proximity
+from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
+from swarm_env.topology import KDTREE_THRESHOLD, links, n_links, proximity
 
 
 class InvalidActionError(ValueError):
@@ -46,6 +47,7 @@ class Sensing:
     prox_idx: np.ndarray
     prox_dist: np.ndarray
     prox_mask: np.ndarray
+    observation: np.ndarray | None = None  # filled by the fused step; handed out once by observe()
 
 
 @dataclass
@@ -102,6 +104,20 @@ class World:
         self.rng = np.random.default_rng()
         self._links: tuple[np.ndarray, np.ndarray] | None = None
         self.sensing: Sensing | None = None
+        #: Take the fused step (one compiled pass per env) where the scenario allows it; set False
+        #: to force the stage-by-stage path, which gives the same numbers (tests compare them).
+        self.fused = True
+        self._fusable = (
+            isinstance(self.field, BumpField)
+            and isinstance(self.target, CircleTarget)
+            and self.messages is None
+            and config.noise_c == 0
+            and config.noise_grad == 0
+            and config.actuation_lag == 0
+            and not config.failure_schedule
+            and config.failure_rate == 0
+            and self.n_agents <= KDTREE_THRESHOLD
+        )
 
     # ------------------------------------------------------------------ reset and step
     def seed(self, seed: int | None) -> None:
@@ -172,6 +188,8 @@ class World:
         velocity = self.check_actions(actions)
         if self.sensing is None:
             raise RuntimeError("step() before reset(): call reset() first")
+        if self.fused and self._fusable:
+            return self._fused_step(velocity)
         cfg = self.config
         old_tangent = self.sensing.sample.tangent
         if cfg.actuation_lag > 0:
@@ -214,6 +232,53 @@ class World:
             failed=self._no_failures if failed is None else failed,
         )
 
+    def _fused_step(self, velocity: np.ndarray) -> StepResult:
+        """The step above for a bump field, a circle or sphere target and no faults, as one
+        compiled pass per env (:func:`swarm_env.kernels.circle_world_step`); the same functions
+        of :mod:`swarm_env.kernels` as the staged path, so the same numbers."""
+        cfg = self.config
+        t_new = self.t + cfg.dt
+        field = self.field
+        if self._links is None:
+            self._links = links(cfg.topology, self.alive, cfg.grid_shape)
+        k = cfg.proximity_k
+        out = circle_world_step(
+            self.positions, velocity, self.alive, cfg,
+            (field.centres_at(t_new), field.sigma, field.weights, field.offset),
+            self.target.centre_at(field, t_new), self.target.radius_at(t_new),
+            self.sensing.sample.tangent, self._links[0], self._links[1], k, self._offsets, self.obs_size,
+        )
+        self.t[:] = t_new
+        self.steps += 1
+        self._fresh[:] = False
+        obs = out["obs"]
+        if out["outside"].any():  # agents left: links close around them, and the observations are refilled
+            self._links = links(cfg.topology, self.alive, cfg.grid_shape)
+            fill_observation(
+                obs, self.positions, self.alive, out["c"], out["grad_c"], out["level"], out["level_grad"],
+                self._links[0], self._links[1], out["prox_idx"][..., :k], out["prox_mask"][..., :k],
+                out["nearest"], out["tangent"], self._offsets,
+            )
+        sample = TargetSample(
+            level=out["level"], level_grad=out["level_grad"], nearest=out["nearest"],
+            distance=out["distance"], tangent=out["tangent"],
+        )
+        self.sensing = Sensing(
+            c=out["c"], grad_c=out["grad_c"], sensed_c=out["c"], sensed_grad_c=out["grad_c"],
+            sample=sample, relative_error=out["relative_error"],
+            link_idx=self._links[0], link_mask=self._links[1],
+            prox_idx=out["prox_idx"][..., :k], prox_dist=out["prox_dist"], prox_mask=out["prox_mask"][..., :k],
+            observation=obs,
+        )
+        return StepResult(
+            rewards=out["total"],
+            terms={"error": out["error"], "progress": out["progress"], "collision": out["collision"]},
+            terminated=out["outside"],
+            truncated=self.steps >= cfg.max_cycles,
+            speed_clipped=out["clipped"],
+            failed=self._no_failures,
+        )
+
     # ------------------------------------------------------------------ sensing
     def _sense(self) -> None:
         cfg = self.config
@@ -251,6 +316,9 @@ class World:
         s = self.sensing
         if s is None:
             raise RuntimeError("observe() before reset(): call reset() first")
+        if s.observation is not None:  # the fused step's, handed out once (the caller owns it)
+            obs, s.observation = s.observation, None
+            return obs
         curve = isinstance(self.target, CurveTarget)
         obs = build_observation(
             self.layout,

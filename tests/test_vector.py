@@ -267,3 +267,37 @@ def test_supersuit_path():
         obs, rewards, dones, infos = venv.step(push)
     assert obs.shape == (N, venv.observation_space.shape[0])
     assert not obs[0].any() and obs[1:].any(axis=1).all()
+
+
+def test_slots_with_nothing_to_report_share_a_read_only_empty_info():
+    from swarm_env.vector import EMPTY_INFO
+
+    env = swarm_env.vector_env("paper_2d_swarm", num_envs=2, max_cycles=20, action_scale=50.0)
+    env.reset()
+    _, _, dones, infos = env.step(np.zeros((env.num_envs, 2), np.float32))
+    assert not dones.any()
+    assert all(info is EMPTY_INFO for info in infos)
+    assert infos[0].get("terminal_observation") is None and "masked" not in infos[0]
+    with pytest.raises(TypeError, match="read-only"):
+        infos[0]["episode"] = {}
+    with pytest.raises(TypeError, match="read-only"):
+        infos[0].update(x=1)
+    copy = infos[0].copy()
+    copy["x"] = 1  # a copy is a plain dict
+    assert EMPTY_INFO == {} and type(copy) is dict
+    # agent 0 of each env is pushed out of the domain (a dict of its own), then at max_cycles
+    # every slot reports its end, agent 0's phantom slot flagged masked
+    actions = np.zeros((env.num_envs, 2), np.float32)
+    x = env.world.positions[:, 0]
+    actions[::25] = x / np.linalg.norm(x, axis=1, keepdims=True)
+    for _ in range(15):
+        _, _, dones, infos = env.step(actions)
+        if dones[0]:
+            break
+    assert dones[::25].all() and not dones[1:25].any()
+    assert "terminal_observation" in infos[0] and infos[1] is EMPTY_INFO
+    while not dones[1]:
+        _, _, dones, infos = env.step(np.zeros((env.num_envs, 2), np.float32))
+    assert dones.all()
+    assert all(info is not EMPTY_INFO and "terminal_observation" in info for info in infos)
+    assert any(info.get("masked") for info in infos)

@@ -1,0 +1,85 @@
+"""The fused step (one compiled pass per env) against the stage-by-stage path: same numbers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarm_env import World, make_config
+
+FUSABLE = [
+    ("paper_2d_single", {}),
+    ("paper_2d_sparsing", {}),
+    ("paper_2d_expanding", {}),
+    ("paper_2d_swarm", {}),
+    ("paper_2d_swarm", {"proximity_k": 0, "topology": "none"}),
+    ("paper_2d_swarm", {"domain_radius": 2.25}),  # agents leave: links close around them
+    ("paper_2d_time_varying", {}),
+    ("paper_3d_surface", {}),
+    ("paper_3d_time_varying", {"domain_radius": 1.3}),
+]
+
+
+def _pair(scenario: str, overrides: dict, num_envs: int = 3) -> tuple[World, World]:
+    worlds = []
+    for fused in (True, False):
+        w = World(make_config(scenario, **overrides), num_envs)
+        w.fused = fused
+        w.reset(seed=4)
+        worlds.append(w)
+    return worlds[0], worlds[1]
+
+
+@pytest.mark.parametrize(("scenario", "overrides"), FUSABLE)
+def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
+    fused, staged = _pair(scenario, overrides)
+    assert fused._fusable, "the scenario should take the fused path"
+    rng = np.random.default_rng(0)
+    left = 0
+    for t in range(120):
+        actions = rng.normal(0.0, 4.0, fused.positions.shape)
+        if t % 40 == 7:
+            actions *= 30.0  # speed clipping
+        a, b = fused.step(actions), staged.step(actions.copy())
+        np.testing.assert_array_equal(fused.positions, staged.positions)
+        np.testing.assert_array_equal(fused.alive, staged.alive)
+        np.testing.assert_array_equal(fused.observe(), staged.observe())
+        np.testing.assert_array_equal(a.rewards, b.rewards)
+        for key in ("error", "progress", "collision"):
+            np.testing.assert_array_equal(a.terms[key], b.terms[key])
+        np.testing.assert_array_equal(a.terminated, b.terminated)
+        np.testing.assert_array_equal(a.speed_clipped, b.speed_clipped)
+        for key in ("prox_idx", "prox_dist", "prox_mask", "relative_error", "link_idx", "link_mask"):
+            np.testing.assert_array_equal(getattr(fused.sensing, key), getattr(staged.sensing, key))
+        left += int(a.terminated.sum())
+    for key, value in fused.metrics().items():
+        np.testing.assert_array_equal(value, staged.metrics()[key])
+    if "domain_radius" in overrides:
+        assert left > 0, "the scenario was meant to remove agents"
+
+
+def test_faults_take_the_staged_path() -> None:
+    for scenario in ("paper_2d_swarm_noisy", "paper_2d_swarm_failures", "paper_2d_swarm_lossy", "paper_2d_swarm_lag", "paper_3d_curve", "random_field_2d"):
+        assert not World(make_config(scenario), 1)._fusable, scenario
+
+
+def test_observe_twice_gives_equal_arrays_the_caller_owns() -> None:
+    w = World(make_config("paper_2d_swarm"), 2)
+    w.reset(seed=0)
+    w.step(np.ones(w.positions.shape))
+    first = w.observe()
+    second = w.observe()
+    np.testing.assert_array_equal(first, second)
+    first[:] = 7.0  # the caller's array: writing to it changes nothing in the world
+    np.testing.assert_array_equal(w.observe(), second)
+
+
+def test_snapshot_restore_after_fused_step() -> None:
+    w = World(make_config("paper_2d_swarm"), 2)
+    w.reset(seed=0)
+    w.step(np.ones(w.positions.shape))
+    snap = w.snapshot()
+    obs_then = w.observe()
+    w.step(-np.ones(w.positions.shape))
+    w.restore(snap)
+    np.testing.assert_array_equal(w.observe(), obs_then)
