@@ -20,8 +20,8 @@ import numpy as np
 from swarm_env import faults, rewards
 from swarm_env.config import WorldConfig
 from swarm_env.faults import MessageBuffer
-from swarm_env.generator import make_field, make_target, resample_field, start_positions
 from swarm_env.fields import BumpField
+from swarm_env.generator import make_field, make_target, resample_field, start_positions
 from swarm_env.kernels import circle_world_step, euler_step, fill_observation
 from swarm_env.observations import block_offsets, build_observation, gather, layout_size, observation_layout
 from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
