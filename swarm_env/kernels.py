@@ -138,48 +138,134 @@ def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, cl
         outside[e, i] = r2 > r2max
 
 
+#: Above this many agents per env the k-nearest search bins agents into cells (a cell list);
+#: at or below it, all pairs. Both give the same neighbours (ties go to the lower index).
+CELL_LIST_THRESHOLD = 256
+
+
 @njit(cache=True, nogil=True, inline="always")
-def _nearest_k_env(positions, alive, e, r2, idx_out, dist_out, d2row, best_d, best_i):  # pragma: no cover
-    """All-pairs k-nearest living neighbours within ``sqrt(r2)`` for env ``e``, nearest first;
-    padded slots get ``inf`` distance and index 0. For each agent the squared distances to all
-    agents come first (a branch-free loop the compiler vectorises), then the ``k`` best are kept by
-    insertion into a short sorted list. ``d2row`` ``(N,)``, ``best_d`` and ``best_i`` ``(k,)`` are
-    scratch space."""
+def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: no cover - compiled
+    """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
+    first; padded slots get ``inf`` distance and index 0.
+
+    Up to :data:`CELL_LIST_THRESHOLD` agents, all pairs: for each agent the squared distances to
+    all agents first (a branch-free loop the compiler vectorises), then those within radius. Above it,
+    a cell list: agents are binned into cubes of side ``radius`` (a hash table of ``2 N`` or more
+    buckets, so the domain may be unbounded), and each agent looks only in the 3^dim cubes around
+    its own, which hold every agent within ``radius``. Cost O(N) at a fixed density, O(N^2) only
+    if everyone crowds into a few cubes.
+    """
     n = positions.shape[1]
     dim = positions.shape[2]
     k = idx_out.shape[2]
-    for i in range(n):
+    r2 = radius * radius
+    best_d = np.empty(k)
+    best_i = np.empty(k, np.int64)
+    cand_d = np.empty(n)  # this agent's candidates within radius (each agent at most once)
+    cand_j = np.empty(n, np.int64)
+    cells = n > CELL_LIST_THRESHOLD
+    if cells:
+        size = 1
+        while size < 2 * n:
+            size *= 2
+        mask = size - 1
+        inv = 1.0 / radius
+        cell = np.zeros((n, 3), np.int64)
+        start = np.zeros(size + 1, np.int64)
+        order = np.empty(n, np.int64)
+        bucket = np.empty(n, np.int64)
+        for i in range(n):
+            if alive[e, i]:
+                for d in range(dim):
+                    cell[i, d] = np.int64(math.floor(positions[e, i, d] * inv))
+                h = ((cell[i, 0] * 73856093) ^ (cell[i, 1] * 19349663) ^ (cell[i, 2] * 83492791)) & mask
+                bucket[i] = h
+                start[h + 1] += 1
+        for h in range(size):
+            start[h + 1] += start[h]
+        fill = start[:size].copy()
+        for i in range(n):
+            if alive[e, i]:
+                order[fill[bucket[i]]] = i
+                fill[bucket[i]] += 1
+        n_live = start[size]
+        sorted_pos = np.empty((n_live, dim))  # positions in bucket order: scans read them in a row
+        for p in range(n_live):
+            for d in range(dim):
+                sorted_pos[p, d] = positions[e, order[p], d]
+        visit = order  # agents in bucket order (neighbours' buckets stay in cache), then the dead
+        for i in range(n):
+            if not alive[e, i]:
+                order[n_live] = i
+                n_live += 1
+        seen = np.empty(27, np.int64)
+    else:
+        visit = np.arange(n)
+    for v in range(n):
+        i = visit[v]
         for s in range(k):
             best_d[s] = np.inf
             best_i[s] = 0
-        if alive[e, i]:
+        n_cand = 0
+        if alive[e, i] and cells:
+            n_seen = 0
+            reach2 = 1 if dim == 3 else 0
+            for a in range(-1, 2):
+                for b in range(-1, 2):
+                    for c in range(-reach2, reach2 + 1):
+                        h = (((cell[i, 0] + a) * 73856093) ^ ((cell[i, 1] + b) * 19349663)
+                             ^ ((cell[i, 2] + c) * 83492791)) & mask
+                        repeat = False  # two cubes may share a bucket: scan it once
+                        for q in range(n_seen):
+                            repeat = repeat or seen[q] == h
+                        if repeat:
+                            continue
+                        seen[n_seen] = h
+                        n_seen += 1
+                        for p in range(start[h], start[h + 1]):
+                            j = order[p]
+                            d2 = 0.0
+                            for d in range(dim):
+                                diff = sorted_pos[p, d] - positions[e, i, d]
+                                d2 += diff * diff
+                            if j != i and d2 <= r2:
+                                cand_d[n_cand] = d2
+                                cand_j[n_cand] = j
+                                n_cand += 1
+        elif alive[e, i]:
             x0 = positions[e, i, 0]
             x1 = positions[e, i, 1]
             if dim == 2:
                 for j in range(n):
-                    a = positions[e, j, 0] - x0
-                    b = positions[e, j, 1] - x1
-                    d2row[j] = a * a + b * b
+                    a0 = positions[e, j, 0] - x0
+                    a1 = positions[e, j, 1] - x1
+                    cand_d[j] = a0 * a0 + a1 * a1
             else:
                 x2 = positions[e, i, 2]
                 for j in range(n):
-                    a = positions[e, j, 0] - x0
-                    b = positions[e, j, 1] - x1
-                    c = positions[e, j, 2] - x2
-                    d2row[j] = a * a + b * b + c * c
-            worst = r2
-            for j in range(n):
-                d2 = d2row[j]
-                if d2 > worst or j == i or not alive[e, j]:
-                    continue
-                s = k - 1
-                while s > 0 and best_d[s - 1] > d2:
-                    best_d[s] = best_d[s - 1]
-                    best_i[s] = best_i[s - 1]
-                    s -= 1
-                best_d[s] = d2
-                best_i[s] = j
-                worst = min(worst, best_d[k - 1])
+                    a0 = positions[e, j, 0] - x0
+                    a1 = positions[e, j, 1] - x1
+                    a2 = positions[e, j, 2] - x2
+                    cand_d[j] = a0 * a0 + a1 * a1 + a2 * a2
+            for j in range(n):  # compacted in place: n_cand <= j
+                if cand_d[j] <= r2 and j != i and alive[e, j]:
+                    cand_d[n_cand] = cand_d[j]
+                    cand_j[n_cand] = j
+                    n_cand += 1
+        # keep the k best by insertion into a short sorted list, ordered by (d2, j): ties go to
+        # the lower index whatever order the candidates came in
+        for q in range(n_cand):
+            d2 = cand_d[q]
+            j = cand_j[q]
+            if d2 > best_d[k - 1] or (d2 == best_d[k - 1] and j >= best_i[k - 1]):
+                continue
+            s = k - 1
+            while s > 0 and (best_d[s - 1] > d2 or (best_d[s - 1] == d2 and best_i[s - 1] > j)):
+                best_d[s] = best_d[s - 1]
+                best_i[s] = best_i[s - 1]
+                s -= 1
+            best_d[s] = d2
+            best_i[s] = j
         for s in range(k):
             idx_out[e, i, s] = best_i[s]
             dist_out[e, i, s] = math.sqrt(best_d[s])
@@ -291,10 +377,8 @@ def _circle_target(points, centre, radius, centres, sigma, weights, offset,
 
 def _nearest_k(positions, alive, radius, idx_out, dist_out):  # pragma: no cover - compiled
     """:func:`_nearest_k_env` for every env."""
-    n, k = positions.shape[1], idx_out.shape[2]
     for e in prange(positions.shape[0]):
-        _nearest_k_env(positions, alive, e, radius * radius, idx_out, dist_out,
-                       np.empty(n), np.empty(k), np.empty(k, np.int64))
+        _nearest_k_env(positions, alive, e, radius, idx_out, dist_out)
 
 
 def _euler_step(positions, velocity, alive, v_max, dt, domain_radius,
@@ -342,7 +426,6 @@ def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
     n_env, n, dim = positions.shape
     k = prox_idx.shape[2]
     r2max = domain_radius * domain_radius
-    r2 = sensing_radius * sensing_radius
     for e in prange(n_env):
         for i in range(n):
             was_alive[e, i] = alive[e, i]
@@ -366,7 +449,7 @@ def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
             if dim == 3:
                 grad_c[e, i, 2], level_grad[e, i, 2], nearest[e, i, 2], tangent[e, i, 2] = g2, lg2, p2, t2
             relative_error[e, i] = distance[e, i] / rad
-        _nearest_k_env(positions, alive, e, r2, prox_idx, prox_dist, np.empty(n), np.empty(k), np.empty(k, np.int64))
+        _nearest_k_env(positions, alive, e, sensing_radius, prox_idx, prox_dist)
         for i in range(n):
             for s in range(k):
                 prox_mask[e, i, s] = prox_dist[e, i, s] <= sensing_radius

@@ -11,8 +11,9 @@ along the ring, and the two-hop ones the next living agents after those; on the 
 along each grid line. A diagonal whose agent is dead is masked out.
 
 Proximity neighbours are the ``k`` nearest living agents within a sensing radius, zero-padded
-with a mask; the search is all-pairs (compiled) for small swarms and a k-d tree above
-:data:`KDTREE_THRESHOLD` agents.
+with a mask; the search (compiled, :func:`swarm_env.kernels.nearest_k`) is all-pairs for small
+swarms and a cell list above :data:`swarm_env.kernels.CELL_LIST_THRESHOLD` agents, so its cost
+per agent stays flat in N.
 """
 
 from __future__ import annotations
@@ -25,8 +26,6 @@ from swarm_env.kernels import nearest_k
 
 TopologyName = Literal["none", "ring", "grid"]
 TOPOLOGIES: tuple[str, ...] = ("none", "ring", "grid")
-#: Above this many agents per env the k-nearest search uses ``scipy.spatial.cKDTree``.
-KDTREE_THRESHOLD = 256
 
 
 def n_links(topology: str) -> int:
@@ -137,39 +136,13 @@ def links(topology: str, alive: np.ndarray, grid_shape: tuple[int, int] | None) 
 def proximity(
     positions: np.ndarray, alive: np.ndarray, k: int, radius: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The ``k`` nearest living agents within ``radius`` of each agent.
+    """The ``k`` nearest living agents within ``radius`` of each agent, nearest first (ties to
+    the lower index).
 
     Returns indices ``(E, N, k)``, distances ``(E, N, k)`` (``inf`` where padded) and the mask.
-    All-pairs up to :data:`KDTREE_THRESHOLD` agents, a ``cKDTree`` per env above it.
     """
     e, n, _ = positions.shape
-    k_eff = min(k, max(n - 1, 0))
-    if 0 < n <= KDTREE_THRESHOLD and k_eff == k:
-        idx, dist = nearest_k(positions, alive, k, radius)  # padded with inf beyond radius
-        return idx, dist, dist <= radius
-    idx = np.zeros((e, n, k), dtype=np.int64)
-    dist = np.full((e, n, k), np.inf)
-    if k_eff == 0:
-        return idx, dist, np.zeros((e, n, k), dtype=bool)
-    if n <= KDTREE_THRESHOLD:
-        found_idx, found_dist = nearest_k(positions, alive, k_eff, radius)
-        idx[..., :k_eff] = found_idx
-        dist[..., :k_eff] = found_dist
-    else:
-        from scipy.spatial import cKDTree
-
-        for b in range(e):  # only large swarms take this path; the loop is over envs
-            live = np.flatnonzero(alive[b])
-            if live.size < 2:
-                continue
-            tree = cKDTree(positions[b, live])
-            kk = min(k_eff + 1, live.size)
-            d, j = tree.query(positions[b, live], k=kk, distance_upper_bound=radius)
-            d, j = d[:, 1:], j[:, 1:]
-            found = j < live.size
-            idx[b, live, : kk - 1] = np.where(found, live[np.minimum(j, live.size - 1)], 0)
-            dist[b, live, : kk - 1] = np.where(found, d, np.inf)
-    mask = dist <= radius
-    idx = np.where(mask, idx, 0)
-    dist = np.where(mask, dist, np.inf)
-    return idx, dist, mask
+    if k == 0 or n == 0:
+        return np.zeros((e, n, k), dtype=np.int64), np.full((e, n, k), np.inf), np.zeros((e, n, k), dtype=bool)
+    idx, dist = nearest_k(positions, alive, k, radius)  # padded with index 0 and inf
+    return idx, dist, dist <= radius

@@ -25,7 +25,7 @@ from swarm_env.generator import make_field, make_target, resample_field, start_p
 from swarm_env.kernels import circle_world_step, euler_step, fill_observation
 from swarm_env.observations import block_offsets, build_observation, gather, layout_size, observation_layout
 from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
-from swarm_env.topology import KDTREE_THRESHOLD, links, n_links, proximity
+from swarm_env.topology import links, n_links, proximity
 
 
 class InvalidActionError(ValueError):
@@ -116,7 +116,6 @@ class World:
             and config.actuation_lag == 0
             and not config.failure_schedule
             and config.failure_rate == 0
-            and self.n_agents <= KDTREE_THRESHOLD
         )
 
     # ------------------------------------------------------------------ reset and step

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from swarm_env import topology
+from swarm_env.kernels import CELL_LIST_THRESHOLD
 from swarm_env.topology import grid_links, links, proximity, ring_links
 
 
@@ -73,26 +73,37 @@ def _brute_knn(pos, alive, k, radius):
     return result
 
 
-@pytest.mark.parametrize("n", [30, 400])
-def test_proximity_matches_brute_force(n, monkeypatch):
-    rng = np.random.default_rng(n)
-    pos = rng.uniform(0, 3, (2, n, 2))
+@pytest.mark.parametrize(("n", "dim"), [(30, 2), (256, 3), (257, 2), (400, 2), (400, 3)])
+def test_proximity_matches_brute_force(n, dim):
+    """All pairs (n <= CELL_LIST_THRESHOLD) and the cell list above it against a plain sort, ties
+    included."""
+    assert CELL_LIST_THRESHOLD == 256
+    rng = np.random.default_rng(n + dim)
+    pos = rng.uniform(0, 3, (2, n, dim))
+    pos[:, :3] = 20.0  # agent 2 sees 0 and 1 at exactly the same distance, 0.25, on either side
+    pos[:, 0, 0], pos[:, 1, 0] = 20.25, 19.75
+    pos[:, 3] = -1e3  # far from everyone, in another cell of the hash table
     alive = rng.random((2, n)) > 0.1
+    alive[:, :3] = True
     idx, dist, mask = proximity(pos, alive, 4, 0.4)
     for e in range(2):
         ref = _brute_knn(pos[e], alive[e], 4, 0.4)
         for i in range(n):
             got = [(dist[e, i, s], idx[e, i, s]) for s in range(4) if mask[e, i, s]]
-            assert len(got) == len(ref[i])
+            assert [g[1] for g in got] == [r[1] for r in ref[i]], (e, i)
             np.testing.assert_allclose([g[0] for g in got], [r[0] for r in ref[i]])
+        assert (idx[e][~mask[e]] == 0).all() and np.isinf(dist[e][~mask[e]]).all()
+    assert mask[:, 2, :2].all() and list(idx[0, 2, :2]) == [0, 1]
 
 
-def test_kdtree_and_all_pairs_agree(monkeypatch):
-    rng = np.random.default_rng(0)
-    pos = rng.uniform(0, 2, (1, 300, 3))
-    alive = np.ones((1, 300), bool)
-    a = proximity(pos, alive, 5, 0.3)
-    monkeypatch.setattr(topology, "KDTREE_THRESHOLD", 10_000)
-    b = proximity(pos, alive, 5, 0.3)
-    np.testing.assert_array_equal(a[2], b[2])
-    np.testing.assert_allclose(np.where(a[2], a[1], 0), np.where(b[2], b[1], 0))
+def test_cell_list_keeps_neighbours_across_cell_edges():
+    """Pairs straddling a cube edge (and negative coordinates) are found."""
+    r = 0.5
+    xs = np.arange(-200, 200) * r - 1e-9  # just below every multiple of r (800 agents: cells)
+    pos = np.stack([xs, np.zeros_like(xs)], axis=-1)
+    pos = np.concatenate([pos, pos + [2e-9, 0.0]])[None]  # a twin just across each edge
+    alive = np.ones(pos.shape[:2], bool)
+    idx, dist, mask = proximity(pos, alive, 1, r)
+    n = xs.size
+    np.testing.assert_array_equal(idx[0, :n, 0], np.arange(n) + n)
+    np.testing.assert_allclose(dist[0, :, 0], 2e-9, atol=1e-12)
