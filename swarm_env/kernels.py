@@ -16,7 +16,10 @@ import types
 
 import numba
 import numpy as np
+from llvmlite import ir as llvm_ir
 from numba import njit, prange
+from numba import types as nb_types
+from numba.extending import intrinsic
 
 # OpenMP's worker threads spin while they wait; on a shared 2-core machine that made the parallel
 # kernels 50x slower than serial ones. The workqueue layer sleeps instead. A user's own
@@ -38,69 +41,186 @@ def _renamed(fn, suffix: str):
 PARALLEL_THRESHOLD = 4096
 
 
-@njit(cache=True, nogil=True, fastmath=True, inline="always")
-def _field_point(x0, x1, x2, dim, centres, sigma, weights, offset, e):  # pragma: no cover - compiled
-    """Eqs. (confunction)/(concfunction) at one point ``(x0, x1[, x2])`` of env ``e``:
-    ``C = tanh(F - offset)``, ``F = sum_m w_m exp(-|x - x_m|^2 / s_m^2)``, and
-    ``grad C = (1 - C^2) sum_m w_m exp(...) (-2 (x - x_m) / s_m^2)``.
+#: Every kernel is compiled with these flags: ``contract`` lets the compiler fuse ``a * b + c``
+#: into one FMA instruction (more accurate, not less); nothing is reordered, so results do not
+#: depend on vector width or on which kernel ran.
+FLAGS = {"cache": True, "nogil": True, "fastmath": {"contract"}}
 
-    Returns ``(C, dC/dx0, dC/dx1, dC/dx2)`` (the last is 0 in 2D). Scalar code, so the compiler
-    keeps everything in registers; ``fastmath`` lets it vectorise (inputs are checked finite).
+
+@intrinsic
+def _bits_to_float(typingctx, bits):  # pragma: no cover - compiled
+    """Reinterpret the 64 bits of an int64 as a float64 (an LLVM bitcast)."""
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], llvm_ir.DoubleType())
+
+    return nb_types.float64(nb_types.int64), codegen
+
+
+_LOG2E = 1.4426950408889634
+_LN2_HI = 6.93147180369123816490e-01  # ln 2 split in two (Cody and Waite) for an exact reduction
+_LN2_LO = 1.90821492927058770002e-10
+
+
+@njit(**FLAGS, inline="always")
+def _exp(x):  # pragma: no cover - compiled
+    """``exp(x)`` to within 1 ulp of ``math.exp`` on ``[-708, 709]`` (checked in the tests), in
+    plain arithmetic so that loops over points vectorise (``math.exp`` is a library call the
+    compiler cannot vectorise without Intel's SVML). ``x = n ln 2 + r`` with ``|r| <= ln 2 / 2``,
+    ``exp(r)`` by its Taylor series to ``r^13`` (truncation below 1e-17), times ``2^n`` built from
+    its bits. Arguments are clamped to ``[-708, 709]``: below, the result is < 1e-307 instead of
+    a subnormal."""
+    x = min(max(x, -708.0), 709.0)
+    n = math.floor(x * _LOG2E + 0.5)
+    r = (x - n * _LN2_HI) - n * _LN2_LO
+    p = 1.0 / 6227020800.0
+    p = p * r + 1.0 / 479001600.0
+    p = p * r + 1.0 / 39916800.0
+    p = p * r + 1.0 / 3628800.0
+    p = p * r + 1.0 / 362880.0
+    p = p * r + 1.0 / 40320.0
+    p = p * r + 1.0 / 5040.0
+    p = p * r + 1.0 / 720.0
+    p = p * r + 1.0 / 120.0
+    p = p * r + 1.0 / 24.0
+    p = p * r + 1.0 / 6.0
+    p = p * r + 0.5
+    p = p * r + 1.0
+    p = p * r + 1.0
+    return p * _bits_to_float((np.int64(n) + 1023) << 52)
+
+
+@njit(**FLAGS, inline="always")
+def _tanh(y):  # pragma: no cover - compiled
+    """``tanh(y) = sign(y) (1 - 2 / (exp(2 |y|) + 1))`` with :func:`_exp`: within a few 1e-16
+    of ``math.tanh`` in absolute terms (checked in the tests), which is the accuracy ``C`` is
+    used at; exactly +-1 beyond ``|y| = 20``."""
+    t = 1.0 - 2.0 / (_exp(2.0 * min(abs(y), 20.0)) + 1.0)
+    return t if y >= 0.0 else -t
+
+
+@njit(**FLAGS, inline="always")
+def _field_points(px, py, pz, npts, dim, centres, sigma, weights, offset, e, c, g0, g1, g2):  # pragma: no cover
+    """Eqs. (confunction)/(concfunction) at the ``npts`` points ``(px, py[, pz])`` of env ``e``:
+    ``C = tanh(F - offset)``, ``F = sum_m w_m exp(-|x - x_m|^2 / s_m^2)``, and
+    ``grad C = (1 - C^2) sum_m w_m exp(...) (-2 (x - x_m) / s_m^2)``, into ``c`` and ``g0, g1, g2``
+    (``g2`` untouched in 2D).
+
+    Points are stored by coordinate (1D arrays) and the loop over bumps is outside the loop over
+    points, so the inner loop runs on vectors of points; bumps are summed in order ``m = 0, 1,
+    ...`` as in the formula.
     """
-    f = 0.0
-    g0 = 0.0
-    g1 = 0.0
-    g2 = 0.0
+    for q in range(npts):
+        c[q] = 0.0
+        g0[q] = 0.0
+        g1[q] = 0.0
+    if dim == 3:
+        for q in range(npts):
+            g2[q] = 0.0
     for m in range(centres.shape[1]):
         inv = 1.0 / (sigma[e, m] * sigma[e, m])
-        d0 = x0 - centres[e, m, 0]
-        d1 = x1 - centres[e, m, 1]
-        d2 = x2 - centres[e, m, 2] if dim == 3 else 0.0
-        b = weights[e, m] * math.exp(-(d0 * d0 + d1 * d1 + d2 * d2) * inv)
-        f += b
-        cb = -2.0 * inv * b
-        g0 += cb * d0
-        g1 += cb * d1
-        g2 += cb * d2
-    c = math.tanh(f - offset)
-    s = 1.0 - c * c
-    return c, s * g0, s * g1, s * g2
+        w = weights[e, m]
+        cx = centres[e, m, 0]
+        cy = centres[e, m, 1]
+        if dim == 2:
+            for q in range(npts):
+                d0 = px[q] - cx
+                d1 = py[q] - cy
+                b = w * _exp(-(d0 * d0 + d1 * d1) * inv)
+                c[q] += b
+                cb = -2.0 * inv * b
+                g0[q] += cb * d0
+                g1[q] += cb * d1
+        else:
+            cz = centres[e, m, 2]
+            for q in range(npts):
+                d0 = px[q] - cx
+                d1 = py[q] - cy
+                d2 = pz[q] - cz
+                b = w * _exp(-(d0 * d0 + d1 * d1 + d2 * d2) * inv)
+                c[q] += b
+                cb = -2.0 * inv * b
+                g0[q] += cb * d0
+                g1[q] += cb * d1
+                g2[q] += cb * d2
+    for q in range(npts):
+        cq = _tanh(c[q] - offset)
+        s = 1.0 - cq * cq
+        c[q] = cq
+        g0[q] *= s
+        g1[q] *= s
+    if dim == 3:
+        for q in range(npts):
+            g2[q] *= (1.0 - c[q] * c[q])
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _circle_point(x0, x1, x2, dim, c0, c1, c2, rad, centres, sigma, weights, offset, e):  # pragma: no cover
-    """The prescribed circle/sphere target at one point (see :class:`swarm_env.targets.CircleTarget`):
-    ``p = c + R u``, ``C0 = C(p)``, ``grad C0 = (R / r) (I - u u^T) grad C(p)``, distance ``|r - R|``;
-    in 2D the tangent ``perp(-u) = (u_y, -u_x)``, in 3D none (zero).
-
-    Returns ``(C0, grad C0 (3), p (3), distance, tangent (3))``, the third components 0 in 2D.
+@njit(**FLAGS, inline="always")
+def _sense_env(points, e, field_at_points, circle, centre, radius, centres, sigma, weights, offset,
+               c_out, grad_out, level, level_grad, nearest, distance, tangent):  # pragma: no cover
+    """What the agents of env ``e`` sense: the field at ``points`` (if ``field_at_points``) and,
+    if ``circle``, the prescribed circle/sphere target of :class:`swarm_env.targets.CircleTarget`:
+    ``p = c + R u`` with ``u = (x - c) / r``, ``C0 = C(p)``,
+    ``grad C0 = (R / r) (I - u u^T) grad C(p)``, distance ``|r - R|``, in 2D the tangent
+    ``perp(-u) = (u_y, -u_x)`` and in 3D none (zero). One :func:`_field_points` call covers the
+    points and their targets. ``centre`` is ``(E, dim)``, ``radius`` ``(E,)``; the outputs not asked
+    for are not written.
     """
-    u0 = x0 - c0
-    u1 = x1 - c1
-    u2 = x2 - c2 if dim == 3 else 0.0
-    r = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-    if r > 1e-12:
-        u0 /= r
-        u1 /= r
-        u2 /= r
-        ratio = rad / r
-    else:  # the projection of the centre is undefined: pick the first axis, zero gradient
-        u0, u1, u2 = 1.0, 0.0, 0.0
-        ratio = 0.0
-    p0 = c0 + rad * u0
-    p1 = c1 + rad * u1
-    p2 = c2 + rad * u2
-    c, g0, g1, g2 = _field_point(p0, p1, p2, dim, centres, sigma, weights, offset, e)
-    gu = g0 * u0 + g1 * u1 + g2 * u2
-    lg0 = ratio * (g0 - gu * u0)
-    lg1 = ratio * (g1 - gu * u1)
-    lg2 = ratio * (g2 - gu * u2)
-    if dim == 2:
-        return c, lg0, lg1, 0.0, p0, p1, 0.0, abs(r - rad), u1, -u0, 0.0
-    return c, lg0, lg1, lg2, p0, p1, p2, abs(r - rad), 0.0, 0.0, 0.0
+    n, dim = points.shape[1], points.shape[2]
+    first = 0 if field_at_points else n  # scratch columns: [points | targets]
+    last = 2 * n if circle else n
+    buf = np.zeros((11, 2 * n))  # one allocation for all the scratch rows
+    px, py, pz, f, g0, g1, g2 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
+    ux, uy, uz, ratio = buf[7], buf[8], buf[9], buf[10]
+    for q in range(n):
+        px[q] = points[e, q, 0]
+        py[q] = points[e, q, 1]
+        if dim == 3:
+            pz[q] = points[e, q, 2]
+    if circle:
+        rad = radius[e]
+        for q in range(n):
+            a0 = px[q] - centre[e, 0]
+            a1 = py[q] - centre[e, 1]
+            a2 = pz[q] - centre[e, 2] if dim == 3 else 0.0
+            r = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+            if r > 1e-12:
+                ux[q], uy[q], uz[q], ratio[q] = a0 / r, a1 / r, a2 / r, rad / r
+            else:  # the projection of the centre is undefined: pick the first axis, zero gradient
+                ux[q], uy[q], uz[q], ratio[q] = 1.0, 0.0, 0.0, 0.0
+            distance[e, q] = abs(r - rad)
+            px[n + q] = centre[e, 0] + rad * ux[q]
+            py[n + q] = centre[e, 1] + rad * uy[q]
+            pz[n + q] = centre[e, 2] + rad * uz[q] if dim == 3 else 0.0
+    _field_points(px[first:last], py[first:last], pz[first:last], last - first, dim, centres, sigma, weights,
+                  offset, e, f[first:last], g0[first:last], g1[first:last], g2[first:last])
+    if field_at_points:
+        for q in range(n):
+            c_out[e, q] = f[q]
+            grad_out[e, q, 0] = g0[q]
+            grad_out[e, q, 1] = g1[q]
+            if dim == 3:
+                grad_out[e, q, 2] = g2[q]
+    if circle:
+        for q in range(n):
+            t = n + q
+            gu = g0[t] * ux[q] + g1[t] * uy[q] + (g2[t] * uz[q] if dim == 3 else 0.0)
+            level[e, q] = f[t]
+            level_grad[e, q, 0] = ratio[q] * (g0[t] - gu * ux[q])
+            level_grad[e, q, 1] = ratio[q] * (g1[t] - gu * uy[q])
+            nearest[e, q, 0] = px[t]
+            nearest[e, q, 1] = py[t]
+            if dim == 2:
+                tangent[e, q, 0] = uy[q]
+                tangent[e, q, 1] = -ux[q]
+            else:
+                level_grad[e, q, 2] = ratio[q] * (g2[t] - gu * uz[q])
+                nearest[e, q, 2] = pz[t]
+                tangent[e, q, 0] = 0.0
+                tangent[e, q, 1] = 0.0
+                tangent[e, q, 2] = 0.0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**FLAGS, inline="always")
 def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside):  # pragma: no cover
     """First-order kinematics of env ``e``: for each living agent clip ``|v|`` to ``v_max`` and
     take ``x <- x + dt v`` (forward Euler); flag those now farther than ``sqrt(r2max)`` from the
@@ -143,7 +263,7 @@ def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, cl
 CELL_LIST_THRESHOLD = 256
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**FLAGS, inline="always")
 def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: no cover - compiled
     """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
     first; padded slots get ``inf`` distance and index 0.
@@ -271,7 +391,7 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
             dist_out[e, i, s] = math.sqrt(best_d[s])
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**FLAGS, inline="always")
 def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, dt, progress_speed,
                 progress_band, min_distance, w_error, w_progress, w_collision,
                 error, progress, collision, total):  # pragma: no cover
@@ -296,7 +416,7 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
         total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**FLAGS, inline="always")
 def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
               prox_idx, prox_mask, k, curve_nearest, curve_tangent, offsets):  # pragma: no cover
     """Write the observation of every agent of env ``e`` (layout of :mod:`swarm_env.observations`);
@@ -343,36 +463,18 @@ def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, 
 # Each loops one of the functions above over every env (``prange``: parallel in the parallel build).
 
 def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
-    """The field of :func:`_field_point` at every point of every env."""
-    n_env, n_pts, dim = points.shape
-    for e in prange(n_env):
-        for k in range(n_pts):
-            x2 = points[e, k, 2] if dim == 3 else 0.0
-            c, g0, g1, g2 = _field_point(points[e, k, 0], points[e, k, 1], x2, dim, centres, sigma, weights, offset, e)
-            c_out[e, k] = c
-            grad_out[e, k, 0] = g0
-            grad_out[e, k, 1] = g1
-            if dim == 3:
-                grad_out[e, k, 2] = g2
+    """The field of :func:`_field_points` at every point of every env."""
+    for e in prange(points.shape[0]):
+        _sense_env(points, e, True, False, points[:, 0], weights[:, 0], centres, sigma, weights, offset,
+                   c_out, grad_out, c_out, grad_out, grad_out, c_out, grad_out)
 
 
 def _circle_target(points, centre, radius, centres, sigma, weights, offset,
                    level, level_grad, nearest, distance, tangent):  # pragma: no cover - compiled
-    """:func:`_circle_point` at every point of every env."""
-    n_env, n_pts, dim = points.shape
-    for e in prange(n_env):
-        c2 = centre[e, 2] if dim == 3 else 0.0
-        for k in range(n_pts):
-            x2 = points[e, k, 2] if dim == 3 else 0.0
-            (level[e, k], lg0, lg1, lg2, p0, p1, p2, distance[e, k], t0, t1, t2) = _circle_point(
-                points[e, k, 0], points[e, k, 1], x2, dim, centre[e, 0], centre[e, 1], c2, radius[e],
-                centres, sigma, weights, offset, e,
-            )
-            level_grad[e, k, 0], level_grad[e, k, 1] = lg0, lg1
-            nearest[e, k, 0], nearest[e, k, 1] = p0, p1
-            tangent[e, k, 0], tangent[e, k, 1] = t0, t1
-            if dim == 3:
-                level_grad[e, k, 2], nearest[e, k, 2], tangent[e, k, 2] = lg2, p2, t2
+    """The circle/sphere target of :func:`_sense_env` at every point of every env."""
+    for e in prange(points.shape[0]):
+        _sense_env(points, e, False, True, centre, radius, centres, sigma, weights, offset,
+                   level, level_grad, level, level_grad, nearest, distance, tangent)
 
 
 def _nearest_k(positions, alive, radius, idx_out, dist_out):  # pragma: no cover - compiled
@@ -416,7 +518,7 @@ def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
                        distance, tangent, relative_error, prox_idx, prox_dist, prox_mask,
                        error, progress, collision, total, obs):  # pragma: no cover - compiled
     """A whole step of a bump field with a circle/sphere target, one env at a time, in one pass:
-    :func:`_euler_env`, then :func:`_field_point` and :func:`_circle_point` at every agent,
+    :func:`_euler_env`, then :func:`_sense_env` (the field and the target) at every agent,
     :func:`_nearest_k_env`, :func:`_reward_env` and :func:`_fill_env`, the same functions the
     batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
 
@@ -433,22 +535,10 @@ def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
         for i in range(n):
             if outside[e, i]:
                 alive[e, i] = False
-        cc2 = target_centre[e, 2] if dim == 3 else 0.0
-        rad = target_radius[e]
+        _sense_env(positions, e, True, True, target_centre, target_radius, centres, sigma, weights, offset,
+                   c, grad_c, level, level_grad, nearest, distance, tangent)
         for i in range(n):
-            x2 = positions[e, i, 2] if dim == 3 else 0.0
-            c[e, i], g0, g1, g2 = _field_point(positions[e, i, 0], positions[e, i, 1], x2, dim, centres, sigma, weights, offset, e)
-            (level[e, i], lg0, lg1, lg2, p0, p1, p2, distance[e, i], t0, t1, t2) = _circle_point(
-                positions[e, i, 0], positions[e, i, 1], x2, dim, target_centre[e, 0], target_centre[e, 1], cc2,
-                rad, centres, sigma, weights, offset, e,
-            )
-            grad_c[e, i, 0], grad_c[e, i, 1] = g0, g1
-            level_grad[e, i, 0], level_grad[e, i, 1] = lg0, lg1
-            nearest[e, i, 0], nearest[e, i, 1] = p0, p1
-            tangent[e, i, 0], tangent[e, i, 1] = t0, t1
-            if dim == 3:
-                grad_c[e, i, 2], level_grad[e, i, 2], nearest[e, i, 2], tangent[e, i, 2] = g2, lg2, p2, t2
-            relative_error[e, i] = distance[e, i] / rad
+            relative_error[e, i] = distance[e, i] / target_radius[e]
         _nearest_k_env(positions, alive, e, sensing_radius, prox_idx, prox_dist)
         for i in range(n):
             for s in range(k):
@@ -459,20 +549,20 @@ def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
                   prox_idx, prox_mask, obs_k, nearest, tangent, offsets)
 
 
-_reward_terms_serial = njit(cache=True, nogil=True)(_reward_terms)
-_reward_terms_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_reward_terms, "_parallel"))
-_euler_step_serial = njit(cache=True, nogil=True)(_euler_step)
-_euler_step_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_euler_step, "_parallel"))
-_fill_observation_serial = njit(cache=True, nogil=True)(_fill_observation)
-_fill_observation_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_fill_observation, "_parallel"))
-_bump_field_serial = njit(cache=True, nogil=True, fastmath=True)(_bump_field)
-_bump_field_parallel = njit(cache=True, nogil=True, fastmath=True, parallel=True)(_renamed(_bump_field, "_parallel"))
-_circle_target_serial = njit(cache=True, nogil=True)(_circle_target)
-_circle_target_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_circle_target, "_parallel"))
-_nearest_k_serial = njit(cache=True, nogil=True)(_nearest_k)
-_nearest_k_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_nearest_k, "_parallel"))
-_circle_world_step_serial = njit(cache=True, nogil=True)(_circle_world_step)
-_circle_world_step_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_circle_world_step, "_parallel"))
+_reward_terms_serial = njit(**FLAGS)(_reward_terms)
+_reward_terms_parallel = njit(**FLAGS, parallel=True)(_renamed(_reward_terms, "_parallel"))
+_euler_step_serial = njit(**FLAGS)(_euler_step)
+_euler_step_parallel = njit(**FLAGS, parallel=True)(_renamed(_euler_step, "_parallel"))
+_fill_observation_serial = njit(**FLAGS)(_fill_observation)
+_fill_observation_parallel = njit(**FLAGS, parallel=True)(_renamed(_fill_observation, "_parallel"))
+_bump_field_serial = njit(**FLAGS)(_bump_field)
+_bump_field_parallel = njit(**FLAGS, parallel=True)(_renamed(_bump_field, "_parallel"))
+_circle_target_serial = njit(**FLAGS)(_circle_target)
+_circle_target_parallel = njit(**FLAGS, parallel=True)(_renamed(_circle_target, "_parallel"))
+_nearest_k_serial = njit(**FLAGS)(_nearest_k)
+_nearest_k_parallel = njit(**FLAGS, parallel=True)(_renamed(_nearest_k, "_parallel"))
+_circle_world_step_serial = njit(**FLAGS)(_circle_world_step)
+_circle_world_step_parallel = njit(**FLAGS, parallel=True)(_renamed(_circle_world_step, "_parallel"))
 
 
 def bump_field(points, centres, sigma, weights, offset: float) -> tuple[np.ndarray, np.ndarray]:

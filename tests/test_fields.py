@@ -67,3 +67,43 @@ def test_concentration_batches_independently():
     c, _ = concentration(pts, centres, sigma, weights, 0.75)
     c1, _ = concentration(pts[1:2], centres[1:2], sigma[1:2], weights[1:2], 0.75)
     np.testing.assert_allclose(c[1:2], c1)
+
+
+def test_field_matches_numpy_to_rounding_on_many_points():
+    """The compiled field (its own vectorisable exp and tanh) against numpy's, in 2D and 3D,
+    random widths and heights, near and far from the bumps."""
+    rng = np.random.default_rng(7)
+    for dim in (2, 3):
+        centres = rng.uniform(-1, 1, (3, 5, dim))
+        sigma = rng.uniform(0.3, 1.5, (3, 5))
+        weights = rng.uniform(0.2, 2.0, (3, 5))
+        pts = rng.normal(0.0, 2.0, (3, 41, dim)) * rng.choice([0.1, 1.0, 10.0], (3, 41, 1))
+        c, grad = concentration(pts, centres, sigma, weights, 0.75)
+        diff = pts[:, :, None, :] - centres[:, None, :, :]
+        bumps = weights[:, None, :] * np.exp(-np.sum(diff**2, axis=-1) / sigma[:, None, :] ** 2)
+        ref_c = np.tanh(bumps.sum(axis=-1) - 0.75)
+        ref_grad = (1 - ref_c**2)[..., None] * np.sum(
+            bumps[..., None] * (-2 * diff / sigma[:, None, :, None] ** 2), axis=2
+        )
+        np.testing.assert_allclose(c, ref_c, rtol=0, atol=2e-15)
+        np.testing.assert_allclose(grad, ref_grad, rtol=1e-13, atol=1e-15)
+
+
+def test_compiled_exp_and_tanh_are_within_an_ulp_or_two():
+    from numba import njit
+
+    from swarm_env.kernels import _exp, _tanh
+
+    @njit
+    def both(x, e, t):
+        for i in range(x.shape[0]):
+            e[i] = _exp(x[i])
+            t[i] = _tanh(x[i])
+
+    x = np.concatenate([np.linspace(-708, 709, 20001), np.random.default_rng(0).normal(0, 3, 20000), [0.0, -0.0, 1e-300]])
+    e, t = np.empty_like(x), np.empty_like(x)
+    both(x, e, t)
+    assert np.max(np.abs(e - np.exp(x)) / np.exp(x)) <= 2.3e-16  # 1 ulp
+    assert np.max(np.abs(t - np.tanh(x))) <= 4.5e-16
+    big = np.abs(x) > 1e-15  # below that the absolute error allows a zero
+    assert np.all(np.abs(t) <= 1.0) and np.all(np.sign(t[big]) == np.sign(np.tanh(x[big])))
