@@ -11,21 +11,23 @@ serial (small batches, where thread start-up dominates) and parallel over envs, 
 from __future__ import annotations
 
 import math
-import os
 import types
 
-import numba
 import numpy as np
 from llvmlite import ir as llvm_ir
 from numba import njit, prange
 from numba import types as nb_types
 from numba.extending import intrinsic
 
-# OpenMP's worker threads spin while they wait; on a shared 2-core machine that made the parallel
-# kernels 50x slower than serial ones. The workqueue layer sleeps instead. A user's own
-# NUMBA_THREADING_LAYER still wins.
-if "NUMBA_THREADING_LAYER" not in os.environ:
-    numba.config.THREADING_LAYER = "workqueue"
+# Threading layer: numba's default (TBB if installed, else OpenMP, else workqueue). The step is one
+# parallel region (the fused kernel), and on the 2-core machine of the README OpenMP ran it at
+# 2.2 ms at E = 1024 with a spread of a few percent, workqueue at 2.4-3.9 ms; under PPO with
+# torch in the same process OpenMP was also ahead (220k against 191k agent-steps/s at E = 256).
+# The earlier choice of workqueue dated from a step of six parallel regions, where OpenMP's
+# spinning threads hurt on a loaded machine; the staged path (fault scenarios) still has several
+# regions and is about 2x slower under OpenMP when other processes compete for the cores. Set
+# NUMBA_THREADING_LAYER=workqueue for a machine that is always shared.
+
 
 def _renamed(fn, suffix: str):
     """A copy of ``fn`` under another name. numba's on-disk cache is keyed by the function's
