@@ -156,7 +156,7 @@ def _field_points(px, py, pz, npts, dim, centres, sigma, weights, offset, e, c, 
             g2[q] *= (1.0 - c[q] * c[q])
 
 
-@njit(**FLAGS, inline="always")
+@njit(**FLAGS)
 def _sense_env(points, e, field_at_points, circle, centre, radius, centres, sigma, weights, offset,
                c_out, grad_out, level, level_grad, nearest, distance, tangent):  # pragma: no cover
     """What the agents of env ``e`` sense: the field at ``points`` (if ``field_at_points``) and,
@@ -222,7 +222,7 @@ def _sense_env(points, e, field_at_points, circle, centre, radius, centres, sigm
                 tangent[e, q, 2] = 0.0
 
 
-@njit(**FLAGS, inline="always")
+@njit(**FLAGS)
 def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside):  # pragma: no cover
     """First-order kinematics of env ``e``: for each living agent clip ``|v|`` to ``v_max`` and
     take ``x <- x + dt v`` (forward Euler); flag those now farther than ``sqrt(r2max)`` from the
@@ -265,7 +265,7 @@ def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, cl
 CELL_LIST_THRESHOLD = 256
 
 
-@njit(**FLAGS, inline="always")
+@njit(**FLAGS)
 def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: no cover - compiled
     """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
     first; padded slots get ``inf`` distance and index 0.
@@ -393,7 +393,7 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
             dist_out[e, i, s] = math.sqrt(best_d[s])
 
 
-@njit(**FLAGS, inline="always")
+@njit(**FLAGS)
 def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, dt, progress_speed,
                 progress_band, min_distance, w_error, w_progress, w_collision,
                 error, progress, collision, total):  # pragma: no cover
@@ -418,7 +418,7 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
         total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i]
 
 
-@njit(**FLAGS, inline="always")
+@njit(**FLAGS)
 def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
               prox_idx, prox_mask, k, curve_nearest, curve_tangent, offsets):  # pragma: no cover
     """Write the observation of every agent of env ``e`` (layout of :mod:`swarm_env.observations`);
