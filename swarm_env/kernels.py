@@ -350,10 +350,9 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
                             for d in range(dim):
                                 diff = sorted_pos[p, d] - positions[e, i, d]
                                 d2 += diff * diff
-                            if j != i and d2 <= r2:
-                                cand_d[n_cand] = d2
-                                cand_j[n_cand] = j
-                                n_cand += 1
+                            cand_d[n_cand] = d2  # appended without a branch, kept if close
+                            cand_j[n_cand] = j
+                            n_cand += 1 if (j != i) & (d2 <= r2) else 0
         elif alive[e, i]:
             x0 = positions[e, i, 0]
             x1 = positions[e, i, 1]
@@ -369,11 +368,11 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
                     a1 = positions[e, j, 1] - x1
                     a2 = positions[e, j, 2] - x2
                     cand_d[j] = a0 * a0 + a1 * a1 + a2 * a2
-            for j in range(n):  # compacted in place: n_cand <= j
-                if cand_d[j] <= r2 and j != i and alive[e, j]:
-                    cand_d[n_cand] = cand_d[j]
-                    cand_j[n_cand] = j
-                    n_cand += 1
+            for j in range(n):  # compacted in place (n_cand <= j), without a branch to mispredict
+                ok = (cand_d[j] <= r2) & (j != i) & alive[e, j]
+                cand_d[n_cand] = cand_d[j]
+                cand_j[n_cand] = j
+                n_cand += 1 if ok else 0
         # keep the k best by insertion into a short sorted list, ordered by (d2, j): ties go to
         # the lower index whatever order the candidates came in
         for q in range(n_cand):
