@@ -511,10 +511,8 @@ def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive
                     error, progress, collision, total)
 
 
-def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
-                       centres, sigma, weights, offset, target_centre, target_radius, sensing_radius,
-                       old_tangent, progress_speed, progress_band, min_distance, w_error, w_progress,
-                       w_collision, link_idx, link_mask, obs_k, offsets,
+def _circle_world_step(positions, velocity, alive, params, centres, sigma, weights, target_centre, target_radius,
+                       old_tangent, link_idx, link_mask, obs_k, offsets,
                        was_alive, displacement, clipped, outside, c, grad_c, level, level_grad, nearest,
                        distance, tangent, relative_error, prox_idx, prox_dist, prox_mask,
                        error, progress, collision, total, obs):  # pragma: no cover - compiled
@@ -522,10 +520,14 @@ def _circle_world_step(positions, velocity, alive, v_max, dt, domain_radius,
     :func:`_euler_env`, then :func:`_sense_env` (the field and the target) at every agent,
     :func:`_nearest_k_env`, :func:`_reward_env` and :func:`_fill_env`, the same functions the
     batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
+    ``params`` holds the scalars in the order of :func:`step_params`.
 
     Where an agent left (``outside``), the links must be rebuilt and the observations refilled:
     the ``link_*`` blocks here used the links from before the step.
     """
+    (v_max, dt, domain_radius, offset, sensing_radius, progress_speed, progress_band, min_distance,
+     w_error, w_progress, w_collision) = (params[0], params[1], params[2], params[3], params[4], params[5],
+                                          params[6], params[7], params[8], params[9], params[10])
     n_env, n, dim = positions.shape
     k = prox_idx.shape[2]
     r2max = domain_radius * domain_radius
@@ -662,43 +664,41 @@ def reward_terms(displacement, tangent, relative_error, nearest_distance, alive,
     return tuple(out)
 
 
-def circle_world_step(positions, velocity, alive, cfg, field_args, target_centre, target_radius,
-                      old_tangent, link_idx, link_mask, obs_k: int, offsets, obs_size: int) -> dict:
-    """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
-    place. ``field_args`` is ``(centres, sigma, weights, offset)`` at the new time.
+def step_params(cfg) -> np.ndarray:
+    """The scalars of a step of :func:`_circle_world_step` from a ``WorldConfig``, as one array
+    (one argument to pass instead of eleven)."""
+    return np.array([
+        cfg.v_max, cfg.dt, cfg.domain_radius, 0.0, cfg.sensing_radius, cfg.progress_speed,
+        cfg.progress_band, cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision,
+    ], dtype=np.float64)
 
-    Returns the step's arrays by name.
+
+def circle_world_step(positions, velocity, alive, params, field_arrays, target_centre, target_radius,
+                      old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int) -> dict:
+    """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
+    place. ``params`` comes from :func:`step_params` with the field's offset in slot 3;
+    ``field_arrays`` is ``(centres, sigma, weights)`` at the new time; ``k`` proximity slots are
+    searched, the first ``obs_k`` observed.
+
+    Returns the step's arrays by name (views of a few blocks: fewer allocations at small batches).
     """
     e, n, dim = positions.shape
-    k = max(cfg.proximity_k, 1)
-    out = {
-        "was_alive": np.empty((e, n), np.bool_),
-        "displacement": np.empty((e, n, dim)),
-        "clipped": np.empty((e, n), np.bool_),
-        "outside": np.empty((e, n), np.bool_),
-        "c": np.empty((e, n)),
-        "grad_c": np.empty((e, n, dim)),
-        "level": np.empty((e, n)),
-        "level_grad": np.empty((e, n, dim)),
-        "nearest": np.empty((e, n, dim)),
-        "distance": np.empty((e, n)),
-        "tangent": np.empty((e, n, dim)),
-        "relative_error": np.empty((e, n)),
-        "prox_idx": np.empty((e, n, k), np.int64),
-        "prox_dist": np.empty((e, n, k)),
-        "prox_mask": np.empty((e, n, k), np.bool_),
-        "error": np.empty((e, n)),
-        "progress": np.empty((e, n)),
-        "collision": np.empty((e, n)),
-        "total": np.empty((e, n)),
-        "obs": np.empty((e, n, obs_size), np.float32),
-    }
-    centres, sigma, weights, offset = field_args
+    flags = np.empty((3, e, n), np.bool_)
+    scalars = np.empty((8, e, n))
+    vectors = np.empty((5, e, n, dim))
+    out = dict(zip(("was_alive", "clipped", "outside"), flags))
+    out.update(zip(("c", "level", "distance", "relative_error", "error", "progress", "collision", "total"), scalars))
+    out.update(zip(("displacement", "grad_c", "level_grad", "nearest", "tangent"), vectors))
+    out["prox_idx"] = np.empty((e, n, k), np.int64)
+    out["prox_dist"] = np.empty((e, n, k))
+    out["prox_mask"] = np.empty((e, n, k), np.bool_)
+    out["obs"] = np.empty((e, n, obs_size), np.float32)
+    o = out
     _pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
-        positions, velocity, alive, float(cfg.v_max), float(cfg.dt), float(cfg.domain_radius),
-        centres, sigma, weights, float(offset), target_centre, target_radius, float(cfg.sensing_radius),
-        old_tangent, float(cfg.progress_speed), float(cfg.progress_band), float(cfg.min_distance),
-        float(cfg.w_error), float(cfg.w_progress), float(cfg.w_collision), link_idx, link_mask,
-        obs_k, offsets, *out.values(),
+        positions, velocity, alive, params, *field_arrays, target_centre, target_radius,
+        old_tangent, link_idx, link_mask, obs_k, offsets,
+        o["was_alive"], o["displacement"], o["clipped"], o["outside"], o["c"], o["grad_c"], o["level"],
+        o["level_grad"], o["nearest"], o["distance"], o["tangent"], o["relative_error"], o["prox_idx"],
+        o["prox_dist"], o["prox_mask"], o["error"], o["progress"], o["collision"], o["total"], o["obs"],
     )
     return out

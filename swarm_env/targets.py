@@ -95,7 +95,14 @@ class CircleTarget:
         return len(self.centre)
 
     def radius_at(self, t: np.ndarray) -> np.ndarray:
-        """Radius ``R0 + v0 t`` at times ``t`` ``(E,)``."""
+        """Radius ``R0 + v0 t`` at times ``t`` ``(E,)`` (read-only when the circle does not grow)."""
+        if self.expansion_speed == 0:
+            cache = self._static_centres
+            key = ("radius", t.shape[0])
+            if key not in cache:
+                cache[key] = np.full(t.shape[0], float(self.radius))
+                cache[key].flags.writeable = False
+            return cache[key]
         return self.radius + self.expansion_speed * t
 
     def scale(self, t: np.ndarray) -> np.ndarray:
@@ -105,7 +112,7 @@ class CircleTarget:
     def centre_at(self, field: BumpField, t: np.ndarray) -> np.ndarray:
         """Centre ``(E, dim)`` at times ``t``: it moves with the field's frame."""
         if isinstance(field.motion, StaticField):
-            cache = self._static_centres  # one contiguous (E, dim) array per batch size
+            cache = self._static_centres  # one contiguous (E, dim) array per batch size (and radii)
             if t.shape[0] not in cache:
                 cache[t.shape[0]] = np.tile(self._centre, (t.shape[0], 1))
             return cache[t.shape[0]]

@@ -22,7 +22,7 @@ from swarm_env.config import WorldConfig
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
-from swarm_env.kernels import circle_world_step, euler_step, fill_observation
+from swarm_env.kernels import circle_world_step, euler_step, fill_observation, step_params
 from swarm_env.observations import block_offsets, build_observation, gather, layout_size, observation_layout
 from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
 from swarm_env.topology import links, n_links, proximity
@@ -240,12 +240,13 @@ class World:
         field = self.field
         if self._links is None:
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
+        params = step_params(cfg)  # every step: reward weights may change while the world runs
+        params[3] = field.offset
         k = cfg.proximity_k
         out = circle_world_step(
-            self.positions, velocity, self.alive, cfg,
-            (field.centres_at(t_new), field.sigma, field.weights, field.offset),
+            self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
             self.target.centre_at(field, t_new), self.target.radius_at(t_new),
-            self.sensing.sample.tangent, self._links[0], self._links[1], k, self._offsets, self.obs_size,
+            self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets, self.obs_size,
         )
         self.t[:] = t_new
         self.steps += 1

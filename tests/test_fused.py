@@ -52,6 +52,9 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
         for key in ("prox_idx", "prox_dist", "prox_mask", "relative_error", "link_idx", "link_mask"):
             np.testing.assert_array_equal(getattr(fused.sensing, key), getattr(staged.sensing, key))
         left += int(a.terminated.sum())
+        if t == 60:  # live reward fields change mid-run (as set_attr does): both paths follow
+            for w in (fused, staged):
+                w.config.w_error, w.config.w_progress, w.config.min_distance = 2.0, 0.5, 0.2
     for key, value in fused.metrics().items():
         np.testing.assert_array_equal(value, staged.metrics()[key])
     if "domain_radius" in overrides:
