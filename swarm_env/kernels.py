@@ -39,8 +39,10 @@ def _renamed(fn, suffix: str):
     return copy
 
 
-#: Below this many (env, point) pairs the serial kernel runs.
-PARALLEL_THRESHOLD = 4096
+#: Below this many (env, point) pairs, or with one env, the serial build runs. The fused step
+#: gained from two threads from E = 4 envs of 25 agents up (32 against 37 us; 158 against 311 us
+#: at E = 64), so the bar is low.
+PARALLEL_THRESHOLD = 128
 
 
 #: Every kernel is compiled with these flags: ``contract`` lets the compiler fuse ``a * b + c``

@@ -86,3 +86,23 @@ def test_snapshot_restore_after_fused_step() -> None:
     w.step(-np.ones(w.positions.shape))
     w.restore(snap)
     np.testing.assert_array_equal(w.observe(), obs_then)
+
+
+@pytest.mark.parametrize("scenario", ["paper_2d_swarm", "paper_2d_swarm_noisy", "paper_3d_surface"])
+def test_parallel_and_serial_builds_agree(scenario: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The same seed gives the same trajectory whether the envs run on one thread or several."""
+    from swarm_env import kernels
+
+    runs = []
+    for threshold in (10**12, 0):
+        monkeypatch.setattr(kernels, "PARALLEL_THRESHOLD", threshold)
+        w = World(make_config(scenario), 6)
+        w.reset(seed=1)
+        rng = np.random.default_rng(2)
+        obs = []
+        for _ in range(40):
+            w.step(rng.normal(0.0, 3.0, w.positions.shape))
+            obs.append(w.observe())
+        runs.append((w.positions.copy(), np.stack(obs)))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])
