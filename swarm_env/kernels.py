@@ -322,7 +322,7 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
             if not alive[e, i]:
                 order[n_live] = i
                 n_live += 1
-        seen = np.empty(27, np.int64)
+        seen = np.full(size, -1, np.int64)  # seen[h] == i: bucket h already scanned for agent i
     else:
         visit = np.arange(n)
     for v in range(n):
@@ -332,20 +332,15 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
             best_i[s] = 0
         n_cand = 0
         if alive[e, i] and cells:
-            n_seen = 0
             reach2 = 1 if dim == 3 else 0
             for a in range(-1, 2):
                 for b in range(-1, 2):
                     for c in range(-reach2, reach2 + 1):
                         h = (((cell[i, 0] + a) * 73856093) ^ ((cell[i, 1] + b) * 19349663)
                              ^ ((cell[i, 2] + c) * 83492791)) & mask
-                        repeat = False  # two cubes may share a bucket: scan it once
-                        for q in range(n_seen):
-                            repeat = repeat or seen[q] == h
-                        if repeat:
+                        if seen[h] == i:  # two cubes may share a bucket: scan it once
                             continue
-                        seen[n_seen] = h
-                        n_seen += 1
+                        seen[h] = i
                         for p in range(start[h], start[h + 1]):
                             j = order[p]
                             d2 = 0.0
