@@ -1,13 +1,23 @@
-"""Compiled inner loops (numba) for the costs of a step: the field at many points, the circle or
-sphere target, and the k-nearest search of small swarms.
+"""Compiled inner loops (numba): the whole step of the common scenarios, and each of its stages.
 
-Each kernel is the only implementation of what it computes: :func:`swarm_env.fields.concentration`,
-:meth:`swarm_env.targets.CircleTarget.evaluate` and :func:`swarm_env.topology.proximity` call them,
-and the field equation itself is :func:`_field_point`, inlined into the others. Each is compiled twice from the same source,
-serial (small batches, where thread start-up dominates) and parallel over envs, and cached on disk
-(``cache=True``) so only the first run on a machine pays the compile time.
+| function | computes | paper |
+| --- | --- | --- |
+| :func:`_field_points` | ``C`` and ``grad C`` at a batch of points | eqs. (confunction), (concfunction) |
+| :func:`_sense_env` | the field at the agents and the circle/sphere target (``C0``, ``grad C0``, nearest point, distance, tangent) | Sections II and V |
+| :func:`_euler_env` | the speed clip and the forward-Euler step | first-order kinematics of every law |
+| :func:`_nearest_k_env` | the k nearest agents within the sensing radius (all pairs, or a cell list) | |
+| :func:`_reward_env` | the reward terms of :mod:`swarm_env.rewards` | |
+| :func:`_fill_env` | the observation of :mod:`swarm_env.observations` | |
+| :func:`_circle_world_step` | all of the above for one env after another: the fused step | |
+
+Each per-env function above is the only implementation of what it computes. The batch kernels
+(``_bump_field``, ``_circle_target``, ``_nearest_k``, ``_euler_step``, ``_reward_terms``,
+``_fill_observation``) loop one of them over the envs for the stage-by-stage path (fault
+scenarios, the curve and level-set targets); :func:`_circle_world_step` calls them all per env.
+Each kernel is compiled twice from the same source, serial (small batches) and parallel over envs
+(``prange``), and cached on disk (``cache=True``), so only the first run on a machine pays the
+compile time (about 11 s for the serial builds, 20 s more for the parallel ones).
 """
-
 from __future__ import annotations
 
 import math

@@ -67,6 +67,13 @@ class StepResult:
 class World:
     """``num_envs`` independent copies of one scenario, stepped together.
 
+    For a bump field with a circle or sphere target and no faults (every paper scenario but the
+    curve) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
+    other scenarios go stage by stage. Both use the same compiled functions and give the same
+    numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
+    ``sensing`` are new every step; ``observe()`` hands out the step's observation once and builds
+    a fresh copy on later calls.
+
     Attributes:
         positions: ``(E, N, dim)`` agent positions in the world frame.
         alive: ``(E, N)`` agents still in the episode.
