@@ -520,18 +520,25 @@ def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive
 
 def _circle_world_step(positions, velocity, alive, params, centres, sigma, weights, target_centre, target_radius,
                        old_tangent, link_idx, link_mask, obs_k, offsets,
-                       was_alive, displacement, clipped, outside, c, grad_c, level, level_grad, nearest,
-                       distance, tangent, relative_error, prox_idx, prox_dist, prox_mask,
-                       error, progress, collision, total, obs):  # pragma: no cover - compiled
+                       flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs):  # pragma: no cover - compiled
     """A whole step of a bump field with a circle/sphere target, one env at a time, in one pass:
     :func:`_euler_env`, then :func:`_sense_env` (the field and the target) at every agent,
     :func:`_nearest_k_env`, :func:`_reward_env` and :func:`_fill_env`, the same functions the
     batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
     ``params`` holds the scalars in the order of :func:`step_params`.
 
+    The outputs come in blocks (fewer arguments to pass): ``flags`` ``(3, E, N)`` is
+    ``was_alive, clipped, outside``; ``scalars`` ``(8, E, N)`` is ``c, level, distance,
+    relative_error, error, progress, collision, total``; ``vectors`` ``(5, E, N, dim)`` is
+    ``displacement, grad_c, level_grad, nearest, tangent`` (:data:`STEP_BLOCKS`).
+
     Where an agent left (``outside``), the links must be rebuilt and the observations refilled:
     the ``link_*`` blocks here used the links from before the step.
     """
+    was_alive, clipped, outside = flags[0], flags[1], flags[2]
+    c, level, distance, relative_error = scalars[0], scalars[1], scalars[2], scalars[3]
+    error, progress, collision, total = scalars[4], scalars[5], scalars[6], scalars[7]
+    displacement, grad_c, level_grad, nearest, tangent = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
     (v_max, dt, domain_radius, offset, sensing_radius, progress_speed, progress_band, min_distance,
      w_error, w_progress, w_collision) = (params[0], params[1], params[2], params[3], params[4], params[5],
                                           params[6], params[7], params[8], params[9], params[10])
@@ -680,32 +687,34 @@ def step_params(cfg) -> np.ndarray:
     ], dtype=np.float64)
 
 
+#: The names of the rows of the output blocks of :func:`_circle_world_step`.
+STEP_BLOCKS = (
+    ("was_alive", "clipped", "outside"),
+    ("c", "level", "distance", "relative_error", "error", "progress", "collision", "total"),
+    ("displacement", "grad_c", "level_grad", "nearest", "tangent"),
+)
+
+
 def circle_world_step(positions, velocity, alive, params, field_arrays, target_centre, target_radius,
-                      old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int) -> dict:
+                      old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int) -> tuple:
     """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
     place. ``params`` comes from :func:`step_params` with the field's offset in slot 3;
     ``field_arrays`` is ``(centres, sigma, weights)`` at the new time; ``k`` proximity slots are
     searched, the first ``obs_k`` observed.
 
-    Returns the step's arrays by name (views of a few blocks: fewer allocations at small batches).
+    Returns ``(flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs)``: the blocks of
+    :data:`STEP_BLOCKS` (each row a C-contiguous array) and the other outputs.
     """
     e, n, dim = positions.shape
     flags = np.empty((3, e, n), np.bool_)
     scalars = np.empty((8, e, n))
     vectors = np.empty((5, e, n, dim))
-    out = dict(zip(("was_alive", "clipped", "outside"), flags))
-    out.update(zip(("c", "level", "distance", "relative_error", "error", "progress", "collision", "total"), scalars))
-    out.update(zip(("displacement", "grad_c", "level_grad", "nearest", "tangent"), vectors))
-    out["prox_idx"] = np.empty((e, n, k), np.int64)
-    out["prox_dist"] = np.empty((e, n, k))
-    out["prox_mask"] = np.empty((e, n, k), np.bool_)
-    out["obs"] = np.empty((e, n, obs_size), np.float32)
-    o = out
+    prox_idx = np.empty((e, n, k), np.int64)
+    prox_dist = np.empty((e, n, k))
+    prox_mask = np.empty((e, n, k), np.bool_)
+    obs = np.empty((e, n, obs_size), np.float32)
     _pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
         positions, velocity, alive, params, *field_arrays, target_centre, target_radius,
-        old_tangent, link_idx, link_mask, obs_k, offsets,
-        o["was_alive"], o["displacement"], o["clipped"], o["outside"], o["c"], o["grad_c"], o["level"],
-        o["level_grad"], o["nearest"], o["distance"], o["tangent"], o["relative_error"], o["prox_idx"],
-        o["prox_dist"], o["prox_mask"], o["error"], o["progress"], o["collision"], o["total"], o["obs"],
+        old_tangent, link_idx, link_mask, obs_k, offsets, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs,
     )
-    return out
+    return flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs

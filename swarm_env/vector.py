@@ -250,7 +250,8 @@ def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: 
 
     ``normal`` is the frame of :func:`encode_observation` (None: the world frame).
     """
-    a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0) * action_scale
+    # clip to the action space [-1, 1] (maximum/minimum: np.clip's overhead on small arrays is 3x)
+    a = np.minimum(np.maximum(np.asarray(actions, dtype=np.float64), -1.0), 1.0) * action_scale
     if normal is None:
         return a
     n = normal
@@ -374,10 +375,12 @@ class BoundaryVecEnv(VecEnv):
         # slots with nothing to report share EMPTY_INFO; the others get a dict of their own
         infos: list[dict[str, Any]] = [EMPTY_INFO] * self.num_envs
         # phantom slots (removed in an earlier step): masked, zero reward
-        for i in np.flatnonzero(~was_alive.reshape(-1)):
-            infos[i] = {"masked": True}
-        for i in np.flatnonzero(terminated):
-            infos[i] = {"terminal_observation": obs[i].copy(), "TimeLimit.truncated": False}
+        if not was_alive.all():
+            for i in np.flatnonzero(~was_alive.reshape(-1)):
+                infos[i] = {"masked": True}
+        if terminated.any():
+            for i in np.flatnonzero(terminated):
+                infos[i] = {"terminal_observation": obs[i].copy(), "TimeLimit.truncated": False}
         if env_done.any():
             alive_now = self.world.alive.reshape(-1)
             timeout = np.repeat(result.truncated, n) & alive_now

@@ -250,39 +250,37 @@ class World:
         params = step_params(cfg)  # every step: reward weights may change while the world runs
         params[3] = field.offset
         k = cfg.proximity_k
-        out = circle_world_step(
+        flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs = circle_world_step(
             self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
             self.target.centre_at(field, t_new), self.target.radius_at(t_new),
             self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets, self.obs_size,
         )
+        _, clipped, outside = flags  # rows as in swarm_env.kernels.STEP_BLOCKS
+        c, level, distance, relative_error, error, progress, collision, total = scalars
+        _, grad_c, level_grad, nearest, tangent = vectors
         self.t[:] = t_new
         self.steps += 1
         self._fresh[:] = False
-        obs = out["obs"]
-        if out["outside"].any():  # agents left: links close around them, and the observations are refilled
+        if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
+            prox_idx, prox_mask = prox_idx[..., :k], prox_mask[..., :k]
+        if outside.any():  # agents left: links close around them, and the observations are refilled
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
             fill_observation(
-                obs, self.positions, self.alive, out["c"], out["grad_c"], out["level"], out["level_grad"],
-                self._links[0], self._links[1], out["prox_idx"][..., :k], out["prox_mask"][..., :k],
-                out["nearest"], out["tangent"], self._offsets,
+                obs, self.positions, self.alive, c, grad_c, level, level_grad, self._links[0], self._links[1],
+                prox_idx, prox_mask, nearest, tangent, self._offsets,
             )
-        sample = TargetSample(
-            level=out["level"], level_grad=out["level_grad"], nearest=out["nearest"],
-            distance=out["distance"], tangent=out["tangent"],
-        )
+        sample = TargetSample(level=level, level_grad=level_grad, nearest=nearest, distance=distance, tangent=tangent)
         self.sensing = Sensing(
-            c=out["c"], grad_c=out["grad_c"], sensed_c=out["c"], sensed_grad_c=out["grad_c"],
-            sample=sample, relative_error=out["relative_error"],
+            c=c, grad_c=grad_c, sensed_c=c, sensed_grad_c=grad_c, sample=sample, relative_error=relative_error,
             link_idx=self._links[0], link_mask=self._links[1],
-            prox_idx=out["prox_idx"][..., :k], prox_dist=out["prox_dist"], prox_mask=out["prox_mask"][..., :k],
-            observation=obs,
+            prox_idx=prox_idx, prox_dist=prox_dist, prox_mask=prox_mask, observation=obs,
         )
         return StepResult(
-            rewards=out["total"],
-            terms={"error": out["error"], "progress": out["progress"], "collision": out["collision"]},
-            terminated=out["outside"],
+            rewards=total,
+            terms={"error": error, "progress": progress, "collision": collision},
+            terminated=outside,
             truncated=self.steps >= cfg.max_cycles,
-            speed_clipped=out["clipped"],
+            speed_clipped=clipped,
             failed=self._no_failures,
         )
 
