@@ -282,21 +282,27 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
     """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
     first; padded slots get ``inf`` distance and index 0.
 
-    Up to :data:`CELL_LIST_THRESHOLD` agents, all pairs: for each agent the squared distances to
-    all agents first (a branch-free loop the compiler vectorises), then those within radius. Above it,
-    a cell list: agents are binned into cubes of side ``radius`` (a hash table of ``2 N`` or more
-    buckets, so the domain may be unbounded), and each agent looks only in the 3^dim cubes around
-    its own, which hold every agent within ``radius``. Cost O(N) at a fixed density, O(N^2) only
-    if everyone crowds into a few cubes.
+    Up to :data:`CELL_LIST_THRESHOLD` agents, all pairs, each pair once: for agent ``i`` the squared
+    distances to the agents after it (a branch-free loop the compiler vectorises), and each pair
+    within radius goes into both agents' lists. Above it, a cell list: agents are binned into cubes
+    of side ``radius`` (a hash table of ``2 N`` or more buckets, so the domain may be unbounded),
+    and each agent looks only in the 3^dim cubes around its own, which hold every agent within
+    ``radius``. Cost O(N) at a fixed density, O(N^2) only if everyone crowds into a few cubes.
+
+    Candidates within radius are compacted without branches, then kept by insertion into the
+    agent's sorted list, ordered by ``(d2, j)``: ties go to the lower index, whatever the order the
+    candidates came in, so both searches give the same lists.
     """
     n = positions.shape[1]
     dim = positions.shape[2]
     k = idx_out.shape[2]
     r2 = radius * radius
-    best_d = np.empty(k)
-    best_i = np.empty(k, np.int64)
-    cand_d = np.empty(n)  # this agent's candidates within radius (each agent at most once)
+    cand_d = np.empty(n)  # one agent's candidates within radius (each agent at most once)
     cand_j = np.empty(n, np.int64)
+    for i in range(n):
+        for s in range(k):
+            dist_out[e, i, s] = np.inf  # squared distances until the end
+            idx_out[e, i, s] = 0
     cells = n > CELL_LIST_THRESHOLD
     if cells:
         size = 1
@@ -327,21 +333,18 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
         for p in range(n_live):
             for d in range(dim):
                 sorted_pos[p, d] = positions[e, order[p], d]
-        visit = order  # agents in bucket order (neighbours' buckets stay in cache), then the dead
-        for i in range(n):
-            if not alive[e, i]:
-                order[n_live] = i
-                n_live += 1
         seen = np.full(size, -1, np.int64)  # seen[h] == i: bucket h already scanned for agent i
+        sides = 1  # each agent gathers all its own candidates
     else:
-        visit = np.arange(n)
-    for v in range(n):
-        i = visit[v]
-        for s in range(k):
-            best_d[s] = np.inf
-            best_i[s] = 0
+        n_live = n
+        order = np.arange(n)
+        sides = 2  # each pair is met once and enters both lists
+    for v in range(n_live):  # agents in bucket order: the neighbours' buckets stay in cache
+        i = order[v]
+        if not alive[e, i]:
+            continue
         n_cand = 0
-        if alive[e, i] and cells:
+        if cells:
             reach2 = 1 if dim == 3 else 0
             for a in range(-1, 2):
                 for b in range(-1, 2):
@@ -360,43 +363,43 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
                             cand_d[n_cand] = d2  # appended without a branch, kept if close
                             cand_j[n_cand] = j
                             n_cand += 1 if (j != i) & (d2 <= r2) else 0
-        elif alive[e, i]:
+        else:
             x0 = positions[e, i, 0]
             x1 = positions[e, i, 1]
             if dim == 2:
-                for j in range(n):
+                for j in range(i + 1, n):
                     a0 = positions[e, j, 0] - x0
                     a1 = positions[e, j, 1] - x1
                     cand_d[j] = a0 * a0 + a1 * a1
             else:
                 x2 = positions[e, i, 2]
-                for j in range(n):
+                for j in range(i + 1, n):
                     a0 = positions[e, j, 0] - x0
                     a1 = positions[e, j, 1] - x1
                     a2 = positions[e, j, 2] - x2
                     cand_d[j] = a0 * a0 + a1 * a1 + a2 * a2
-            for j in range(n):  # compacted in place (n_cand <= j), without a branch to mispredict
-                ok = (cand_d[j] <= r2) & (j != i) & alive[e, j]
+            for j in range(i + 1, n):  # compacted in place (n_cand <= j), without a branch
+                ok = (cand_d[j] <= r2) & alive[e, j]
                 cand_d[n_cand] = cand_d[j]
                 cand_j[n_cand] = j
                 n_cand += 1 if ok else 0
-        # keep the k best by insertion into a short sorted list, ordered by (d2, j): ties go to
-        # the lower index whatever order the candidates came in
         for q in range(n_cand):
             d2 = cand_d[q]
-            j = cand_j[q]
-            if d2 > best_d[k - 1] or (d2 == best_d[k - 1] and j >= best_i[k - 1]):
-                continue
-            s = k - 1
-            while s > 0 and (best_d[s - 1] > d2 or (best_d[s - 1] == d2 and best_i[s - 1] > j)):
-                best_d[s] = best_d[s - 1]
-                best_i[s] = best_i[s - 1]
-                s -= 1
-            best_d[s] = d2
-            best_i[s] = j
+            for side in range(sides):
+                a = i if side == 0 else cand_j[q]  # whose list
+                b = cand_j[q] if side == 0 else i  # who enters it
+                if d2 > dist_out[e, a, k - 1] or (d2 == dist_out[e, a, k - 1] and b >= idx_out[e, a, k - 1]):
+                    continue
+                s = k - 1
+                while s > 0 and (dist_out[e, a, s - 1] > d2 or (dist_out[e, a, s - 1] == d2 and idx_out[e, a, s - 1] > b)):
+                    dist_out[e, a, s] = dist_out[e, a, s - 1]
+                    idx_out[e, a, s] = idx_out[e, a, s - 1]
+                    s -= 1
+                dist_out[e, a, s] = d2
+                idx_out[e, a, s] = b
+    for i in range(n):
         for s in range(k):
-            idx_out[e, i, s] = best_i[s]
-            dist_out[e, i, s] = math.sqrt(best_d[s])
+            dist_out[e, i, s] = math.sqrt(dist_out[e, i, s])
 
 
 @njit(**FLAGS)
