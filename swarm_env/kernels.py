@@ -522,8 +522,9 @@ def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive
 
 
 def _circle_world_step(positions, velocity, alive, params, centres, sigma, weights, target_centre, target_radius,
-                       old_tangent, link_idx, link_mask, obs_k, offsets,
-                       flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs):  # pragma: no cover - compiled
+                       old_tangent, link_idx, link_mask, obs_k, offsets, noise_c, noise_g,
+                       flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g,
+                       obs):  # pragma: no cover - compiled
     """A whole step of a bump field with a circle/sphere target, one env at a time, in one pass:
     :func:`_euler_env`, then :func:`_sense_env` (the field and the target) at every agent,
     :func:`_nearest_k_env`, :func:`_reward_env` and :func:`_fill_env`, the same functions the
@@ -534,6 +535,11 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
     ``was_alive, clipped, outside``; ``scalars`` ``(8, E, N)`` is ``c, level, distance,
     relative_error, error, progress, collision, total``; ``vectors`` ``(5, E, N, dim)`` is
     ``displacement, grad_c, level_grad, nearest, tangent`` (:data:`STEP_BLOCKS`).
+
+    Sensor noise (:func:`swarm_env.faults.sensor_noise`, drawn beforehand): ``sensed_c = c +
+    noise_c`` where ``noise_c`` has the shape of ``c``, and the same for the gradient; without
+    noise, pass a zero-size ``noise_*`` and ``sensed_*`` the very arrays ``c`` and ``grad_c``
+    (the observation reads the sensed values, the rewards the true ones).
 
     Where an agent left (``outside``), the links must be rebuilt and the observations refilled:
     the ``link_*`` blocks here used the links from before the step.
@@ -565,7 +571,14 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
                 prox_mask[e, i, s] = prox_dist[e, i, s] <= sensing_radius
         _reward_env(displacement, old_tangent, relative_error, prox_dist, was_alive, e, dt, progress_speed,
                     progress_band, min_distance, w_error, w_progress, w_collision, error, progress, collision, total)
-        _fill_env(obs, e, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
+        if noise_c.size:
+            for i in range(n):
+                sensed_c[e, i] = c[e, i] + noise_c[e, i]
+        if noise_g.size:
+            for i in range(n):
+                for d in range(dim):
+                    sensed_g[e, i, d] = grad_c[e, i, d] + noise_g[e, i, d]
+        _fill_env(obs, e, positions, alive, sensed_c, sensed_g, level, level_grad, link_idx, link_mask,
                   prox_idx, prox_mask, obs_k, nearest, tangent, offsets)
 
 
@@ -699,14 +712,17 @@ STEP_BLOCKS = (
 
 
 def circle_world_step(positions, velocity, alive, params, field_arrays, target_centre, target_radius,
-                      old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int) -> tuple:
+                      old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int,
+                      noise_c=None, noise_g=None) -> tuple:
     """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
     place. ``params`` comes from :func:`step_params` with the field's offset in slot 3;
     ``field_arrays`` is ``(centres, sigma, weights)`` at the new time; ``k`` proximity slots are
-    searched, the first ``obs_k`` observed.
+    searched, the first ``obs_k`` observed; ``noise_c`` ``(E, N)`` and ``noise_g`` ``(E, N, dim)``
+    (or None) are added to what the agents observe.
 
-    Returns ``(flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs)``: the blocks of
-    :data:`STEP_BLOCKS` (each row a C-contiguous array) and the other outputs.
+    Returns ``(flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs)``:
+    the blocks of :data:`STEP_BLOCKS` (each row a C-contiguous array) and the other outputs
+    (``sensed_*`` are ``c`` and ``grad_c`` themselves without noise).
     """
     e, n, dim = positions.shape
     flags = np.empty((3, e, n), np.bool_)
@@ -716,8 +732,16 @@ def circle_world_step(positions, velocity, alive, params, field_arrays, target_c
     prox_dist = np.empty((e, n, k))
     prox_mask = np.empty((e, n, k), np.bool_)
     obs = np.empty((e, n, obs_size), np.float32)
+    sensed_c = scalars[0] if noise_c is None else np.empty((e, n))
+    sensed_g = vectors[1] if noise_g is None else np.empty((e, n, dim))
     _pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
         positions, velocity, alive, params, *field_arrays, target_centre, target_radius,
-        old_tangent, link_idx, link_mask, obs_k, offsets, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs,
+        old_tangent, link_idx, link_mask, obs_k, offsets,
+        _NO_NOISE_C if noise_c is None else noise_c, _NO_NOISE_G if noise_g is None else noise_g,
+        flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs,
     )
-    return flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs
+    return flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs
+
+
+_NO_NOISE_C = np.zeros((0, 0))
+_NO_NOISE_G = np.zeros((0, 0, 0))

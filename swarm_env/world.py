@@ -67,8 +67,8 @@ class StepResult:
 class World:
     """``num_envs`` independent copies of one scenario, stepped together.
 
-    For a bump field with a circle or sphere target and no faults (every paper scenario but the
-    curve) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
+    For a bump field with a circle or sphere target and no faults but sensor noise (every paper
+    scenario but the curve) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
     other scenarios go stage by stage. Both use the same compiled functions and give the same
     numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
     ``sensing`` are new every step; ``observe()`` hands out the step's observation once and builds
@@ -118,8 +118,6 @@ class World:
             isinstance(self.field, BumpField)
             and isinstance(self.target, CircleTarget)
             and self.messages is None
-            and config.noise_c == 0
-            and config.noise_grad == 0
             and config.actuation_lag == 0
             and not config.failure_schedule
             and config.failure_rate == 0
@@ -239,7 +237,7 @@ class World:
         )
 
     def _fused_step(self, velocity: np.ndarray) -> StepResult:
-        """The step above for a bump field, a circle or sphere target and no faults, as one
+        """The step above for a bump field, a circle or sphere target and no faults but sensor noise, as one
         compiled pass per env (:func:`swarm_env.kernels.circle_world_step`); the same functions
         of :mod:`swarm_env.kernels` as the staged path, so the same numbers."""
         cfg = self.config
@@ -250,10 +248,15 @@ class World:
         params = step_params(cfg)  # every step: reward weights may change while the world runs
         params[3] = field.offset
         k = cfg.proximity_k
-        flags, scalars, vectors, prox_idx, prox_dist, prox_mask, obs = circle_world_step(
+        # sensor noise drawn as swarm_env.faults.sensor_noise draws it (same order and shapes)
+        shape = self.positions.shape
+        noise_c = self.rng.normal(0.0, cfg.noise_c, shape[:2]) if cfg.noise_c > 0 else None
+        noise_g = self.rng.normal(0.0, cfg.noise_grad, shape) if cfg.noise_grad > 0 else None
+        flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs = circle_world_step(
             self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
             self.target.centre_at(field, t_new), self.target.radius_at(t_new),
             self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets, self.obs_size,
+            noise_c, noise_g,
         )
         _, clipped, outside = flags  # rows as in swarm_env.kernels.STEP_BLOCKS
         c, level, distance, relative_error, error, progress, collision, total = scalars
@@ -266,12 +269,12 @@ class World:
         if outside.any():  # agents left: links close around them, and the observations are refilled
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
             fill_observation(
-                obs, self.positions, self.alive, c, grad_c, level, level_grad, self._links[0], self._links[1],
-                prox_idx, prox_mask, nearest, tangent, self._offsets,
+                obs, self.positions, self.alive, sensed_c, sensed_g, level, level_grad, self._links[0],
+                self._links[1], prox_idx, prox_mask, nearest, tangent, self._offsets,
             )
         sample = TargetSample(level=level, level_grad=level_grad, nearest=nearest, distance=distance, tangent=tangent)
         self.sensing = Sensing(
-            c=c, grad_c=grad_c, sensed_c=c, sensed_grad_c=grad_c, sample=sample, relative_error=relative_error,
+            c=c, grad_c=grad_c, sensed_c=sensed_c, sensed_grad_c=sensed_g, sample=sample, relative_error=relative_error,
             link_idx=self._links[0], link_mask=self._links[1],
             prox_idx=prox_idx, prox_dist=prox_dist, prox_mask=prox_mask, observation=obs,
         )
