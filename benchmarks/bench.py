@@ -19,6 +19,7 @@ the optional ``bench`` extra (``pip install -e ".[bench]"``); a missing peer is 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import platform
@@ -33,7 +34,11 @@ import numpy as np
 
 
 def _rate(fn: Callable[[], None], work: float, min_time: float) -> float:
-    """Units of ``work`` per second of ``fn``, timed for at least ``min_time`` seconds."""
+    """Units of ``work`` per second of ``fn``, timed for at least ``min_time`` seconds.
+
+    The garbage left by the previous measurement (ours or a peer's) is collected first, so that
+    neither side pays for the other's; collection during the timing stays in the figure."""
+    gc.collect()
     fn()  # warm up (compilation, caches)
     calls, start = 0, time.perf_counter()
     while True:
