@@ -522,7 +522,7 @@ def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive
 
 
 def _circle_world_step(positions, velocity, alive, params, centres, sigma, weights, target_centre, target_radius,
-                       old_tangent, link_idx, link_mask, obs_k, offsets, noise_c, noise_g,
+                       old_tangent, link_idx, link_mask, obs_k, offsets, noise_c, noise_g, fail_pre,
                        flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g,
                        obs):  # pragma: no cover - compiled
     """A whole step of a bump field with a circle/sphere target, one env at a time, in one pass:
@@ -531,20 +531,23 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
     batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
     ``params`` holds the scalars in the order of :func:`step_params`.
 
-    The outputs come in blocks (fewer arguments to pass): ``flags`` ``(3, E, N)`` is
-    ``was_alive, clipped, outside``; ``scalars`` ``(8, E, N)`` is ``c, level, distance,
+    The outputs come in blocks (fewer arguments to pass): ``flags`` ``(4, E, N)`` is
+    ``was_alive, clipped, outside, failed``; ``scalars`` ``(8, E, N)`` is ``c, level, distance,
     relative_error, error, progress, collision, total``; ``vectors`` ``(5, E, N, dim)`` is
     ``displacement, grad_c, level_grad, nearest, tangent`` (:data:`STEP_BLOCKS`).
 
     Sensor noise (:func:`swarm_env.faults.sensor_noise`, drawn beforehand): ``sensed_c = c +
     noise_c`` where ``noise_c`` has the shape of ``c``, and the same for the gradient; without
     noise, pass a zero-size ``noise_*`` and ``sensed_*`` the very arrays ``c`` and ``grad_c``
-    (the observation reads the sensed values, the rewards the true ones).
+    (the observation reads the sensed values, the rewards the true ones). Failures
+    (:func:`swarm_env.faults.failures`, drawn beforehand for every agent): ``fail_pre`` ``(E, N)``
+    marks the agents that fail this step if they are alive and still inside the domain; they are
+    removed like those that leave it. Without failures ``fail_pre`` has size zero.
 
     Where an agent left (``outside``), the links must be rebuilt and the observations refilled:
     the ``link_*`` blocks here used the links from before the step.
     """
-    was_alive, clipped, outside = flags[0], flags[1], flags[2]
+    was_alive, clipped, outside, failed = flags[0], flags[1], flags[2], flags[3]
     c, level, distance, relative_error = scalars[0], scalars[1], scalars[2], scalars[3]
     error, progress, collision, total = scalars[4], scalars[5], scalars[6], scalars[7]
     displacement, grad_c, level_grad, nearest, tangent = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
@@ -559,6 +562,8 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
             was_alive[e, i] = alive[e, i]
         _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside)
         for i in range(n):
+            failed[e, i] = fail_pre.size > 0 and fail_pre[e, i] and alive[e, i] and not outside[e, i]
+            outside[e, i] = outside[e, i] or failed[e, i]
             if outside[e, i]:
                 alive[e, i] = False
         _sense_env(positions, e, True, True, target_centre, target_radius, centres, sigma, weights, offset,
@@ -705,7 +710,7 @@ def step_params(cfg) -> np.ndarray:
 
 #: The names of the rows of the output blocks of :func:`_circle_world_step`.
 STEP_BLOCKS = (
-    ("was_alive", "clipped", "outside"),
+    ("was_alive", "clipped", "outside", "failed"),
     ("c", "level", "distance", "relative_error", "error", "progress", "collision", "total"),
     ("displacement", "grad_c", "level_grad", "nearest", "tangent"),
 )
@@ -713,19 +718,20 @@ STEP_BLOCKS = (
 
 def circle_world_step(positions, velocity, alive, params, field_arrays, target_centre, target_radius,
                       old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int,
-                      noise_c=None, noise_g=None) -> tuple:
+                      noise_c=None, noise_g=None, fail_pre=None) -> tuple:
     """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
     place. ``params`` comes from :func:`step_params` with the field's offset in slot 3;
     ``field_arrays`` is ``(centres, sigma, weights)`` at the new time; ``k`` proximity slots are
     searched, the first ``obs_k`` observed; ``noise_c`` ``(E, N)`` and ``noise_g`` ``(E, N, dim)``
-    (or None) are added to what the agents observe.
+    (or None) are added to what the agents observe; ``fail_pre`` ``(E, N)`` (or None) marks the
+    agents that fail this step.
 
     Returns ``(flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs)``:
     the blocks of :data:`STEP_BLOCKS` (each row a C-contiguous array) and the other outputs
     (``sensed_*`` are ``c`` and ``grad_c`` themselves without noise).
     """
     e, n, dim = positions.shape
-    flags = np.empty((3, e, n), np.bool_)
+    flags = np.empty((4, e, n), np.bool_)
     scalars = np.empty((8, e, n))
     vectors = np.empty((5, e, n, dim))
     prox_idx = np.empty((e, n, k), np.int64)
@@ -738,6 +744,7 @@ def circle_world_step(positions, velocity, alive, params, field_arrays, target_c
         positions, velocity, alive, params, *field_arrays, target_centre, target_radius,
         old_tangent, link_idx, link_mask, obs_k, offsets,
         _NO_NOISE_C if noise_c is None else noise_c, _NO_NOISE_G if noise_g is None else noise_g,
+        _NO_FAILURES if fail_pre is None else fail_pre,
         flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs,
     )
     return flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs
@@ -745,3 +752,4 @@ def circle_world_step(positions, velocity, alive, params, field_arrays, target_c
 
 _NO_NOISE_C = np.zeros((0, 0))
 _NO_NOISE_G = np.zeros((0, 0, 0))
+_NO_FAILURES = np.zeros((0, 0), np.bool_)

@@ -67,8 +67,8 @@ class StepResult:
 class World:
     """``num_envs`` independent copies of one scenario, stepped together.
 
-    For a bump field with a circle or sphere target and no faults but sensor noise (every paper
-    scenario but the curve) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
+    For a bump field with a circle or sphere target and no message loss (every paper scenario but
+    the curve) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
     other scenarios go stage by stage. Both use the same compiled functions and give the same
     numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
     ``sensing`` are new every step; ``observe()`` hands out the step's observation once and builds
@@ -118,9 +118,6 @@ class World:
             isinstance(self.field, BumpField)
             and isinstance(self.target, CircleTarget)
             and self.messages is None
-            and config.actuation_lag == 0
-            and not config.failure_schedule
-            and config.failure_rate == 0
         )
 
     # ------------------------------------------------------------------ reset and step
@@ -192,22 +189,18 @@ class World:
         velocity = self.check_actions(actions)
         if self.sensing is None:
             raise RuntimeError("step() before reset(): call reset() first")
-        if self.fused and self._fusable:
-            return self._fused_step(velocity)
         cfg = self.config
-        old_tangent = self.sensing.sample.tangent
+        clipped_command = None
         if cfg.actuation_lag > 0:
-            # the command is clipped to v_max, then the actual velocity lags behind it
-            speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
-            command = velocity * np.minimum(1.0, cfg.v_max / np.maximum(speed, 1e-300))
-            self.velocity = np.where(self.alive[..., None], faults.actuator_lag(self.velocity, command, cfg.dt, cfg.actuation_lag), 0.0)
-            velocity = self.velocity
-            clipped_command = (speed[..., 0] > cfg.v_max) & self.alive
+            velocity, clipped_command = self._lag(velocity)
+        if self.fused and self._fusable:
+            return self._fused_step(velocity, clipped_command)
+        old_tangent = self.sensing.sample.tangent
         # clip |v| to v_max and take the forward-Euler step (compiled: swarm_env.kernels.euler_step)
         displacement, clipped, outside = euler_step(
             self.positions, velocity, self.alive, cfg.v_max, cfg.dt, cfg.domain_radius
         )
-        if cfg.actuation_lag > 0:
+        if clipped_command is not None:
             clipped = clipped_command
         t_before = self.t.copy()
         self.t += cfg.dt
@@ -236,8 +229,19 @@ class World:
             failed=self._no_failures if failed is None else failed,
         )
 
-    def _fused_step(self, velocity: np.ndarray) -> StepResult:
-        """The step above for a bump field, a circle or sphere target and no faults but sensor noise, as one
+    def _lag(self, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The actuator lag (:func:`swarm_env.faults.actuator_lag`): the command is clipped to
+        ``v_max``, then the actual velocity lags behind it. Returns the actual velocity and which
+        commands were clipped."""
+        cfg = self.config
+        speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
+        command = velocity * np.minimum(1.0, cfg.v_max / np.maximum(speed, 1e-300))
+        lagged = faults.actuator_lag(self.velocity, command, cfg.dt, cfg.actuation_lag)
+        self.velocity = np.where(self.alive[..., None], lagged, 0.0)
+        return self.velocity, (speed[..., 0] > cfg.v_max) & self.alive
+
+    def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None = None) -> StepResult:
+        """The step above for a bump field, a circle or sphere target and no message loss, as one
         compiled pass per env (:func:`swarm_env.kernels.circle_world_step`); the same functions
         of :mod:`swarm_env.kernels` as the staged path, so the same numbers."""
         cfg = self.config
@@ -248,17 +252,22 @@ class World:
         params = step_params(cfg)  # every step: reward weights may change while the world runs
         params[3] = field.offset
         k = cfg.proximity_k
-        # sensor noise drawn as swarm_env.faults.sensor_noise draws it (same order and shapes)
+        # the draws of the staged path, in its order: failures, then sensor noise
+        # (swarm_env.faults.failures draws for every agent; the kernel masks out the dead)
         shape = self.positions.shape
+        fail_pre = None
+        if cfg.failure_schedule or cfg.failure_rate > 0:
+            everyone = np.ones(shape[:2], dtype=bool)
+            fail_pre = faults.failures(self.rng, everyone, self.t, t_new, cfg.failure_schedule, cfg.failure_rate, cfg.dt)
         noise_c = self.rng.normal(0.0, cfg.noise_c, shape[:2]) if cfg.noise_c > 0 else None
         noise_g = self.rng.normal(0.0, cfg.noise_grad, shape) if cfg.noise_grad > 0 else None
         flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs = circle_world_step(
             self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
             self.target.centre_at(field, t_new), self.target.radius_at(t_new),
             self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets, self.obs_size,
-            noise_c, noise_g,
+            noise_c, noise_g, fail_pre,
         )
-        _, clipped, outside = flags  # rows as in swarm_env.kernels.STEP_BLOCKS
+        _, clipped, outside, failed = flags  # rows as in swarm_env.kernels.STEP_BLOCKS
         c, level, distance, relative_error, error, progress, collision, total = scalars
         _, grad_c, level_grad, nearest, tangent = vectors
         self.t[:] = t_new
@@ -283,8 +292,8 @@ class World:
             terms={"error": error, "progress": progress, "collision": collision},
             terminated=outside,
             truncated=self.steps >= cfg.max_cycles,
-            speed_clipped=clipped,
-            failed=self._no_failures,
+            speed_clipped=clipped if clipped_command is None else clipped_command,
+            failed=self._no_failures if fail_pre is None else failed,
         )
 
     # ------------------------------------------------------------------ sensing

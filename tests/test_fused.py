@@ -20,6 +20,10 @@ FUSABLE = [
     ("paper_2d_swarm_noisy", {"domain_radius": 2.25}),
     ("paper_2d_swarm_noisy", {"noise_grad": 0.0}),
     ("paper_3d_surface", {"noise_grad": 0.1}),
+    ("paper_2d_swarm_failures", {}),
+    ("paper_2d_swarm_failures", {"failure_rate": 2.0, "noise_c": 0.01, "domain_radius": 2.25}),
+    ("paper_2d_swarm_lag", {}),
+    ("paper_3d_surface", {"failure_rate": 1.0, "actuation_lag": 0.03}),
 ]
 
 
@@ -52,6 +56,8 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
             np.testing.assert_array_equal(a.terms[key], b.terms[key])
         np.testing.assert_array_equal(a.terminated, b.terminated)
         np.testing.assert_array_equal(a.speed_clipped, b.speed_clipped)
+        np.testing.assert_array_equal(a.failed, b.failed)
+        np.testing.assert_array_equal(fused.velocity, staged.velocity)
         for key in ("prox_idx", "prox_dist", "prox_mask", "relative_error", "link_idx", "link_mask", "sensed_c", "sensed_grad_c"):
             np.testing.assert_array_equal(getattr(fused.sensing, key), getattr(staged.sensing, key))
         left += int(a.terminated.sum())
@@ -65,7 +71,7 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
 
 
 def test_faults_take_the_staged_path() -> None:
-    for scenario in ("paper_2d_swarm_failures", "paper_2d_swarm_lossy", "paper_2d_swarm_lag", "paper_3d_curve", "random_field_2d"):
+    for scenario in ("paper_2d_swarm_lossy", "paper_3d_curve", "random_field_2d"):
         assert not World(make_config(scenario), 1)._fusable, scenario
 
 
