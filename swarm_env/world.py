@@ -67,8 +67,8 @@ class StepResult:
 class World:
     """``num_envs`` independent copies of one scenario, stepped together.
 
-    For a bump field with a circle or sphere target and no message loss (every paper scenario but
-    the curve) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
+    For a bump field with a circle or sphere target (every paper scenario but the curve, faults
+    included) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
     other scenarios go stage by stage. Both use the same compiled functions and give the same
     numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
     ``sensing`` are new every step; ``observe()`` hands out the step's observation once and builds
@@ -114,11 +114,7 @@ class World:
         #: Take the fused step (one compiled pass per env) where the scenario allows it; set False
         #: to force the stage-by-stage path, which gives the same numbers (tests compare them).
         self.fused = True
-        self._fusable = (
-            isinstance(self.field, BumpField)
-            and isinstance(self.target, CircleTarget)
-            and self.messages is None
-        )
+        self._fusable = isinstance(self.field, BumpField) and isinstance(self.target, CircleTarget)
 
     # ------------------------------------------------------------------ reset and step
     def seed(self, seed: int | None) -> None:
@@ -241,7 +237,7 @@ class World:
         return self.velocity, (speed[..., 0] > cfg.v_max) & self.alive
 
     def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None = None) -> StepResult:
-        """The step above for a bump field, a circle or sphere target and no message loss, as one
+        """The step above for a bump field and a circle or sphere target, as one
         compiled pass per env (:func:`swarm_env.kernels.circle_world_step`); the same functions
         of :mod:`swarm_env.kernels` as the staged path, so the same numbers."""
         cfg = self.config
@@ -272,7 +268,6 @@ class World:
         _, grad_c, level_grad, nearest, tangent = vectors
         self.t[:] = t_new
         self.steps += 1
-        self._fresh[:] = False
         if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
             prox_idx, prox_mask = prox_idx[..., :k], prox_mask[..., :k]
         if outside.any():  # agents left: links close around them, and the observations are refilled
@@ -285,8 +280,10 @@ class World:
         self.sensing = Sensing(
             c=c, grad_c=grad_c, sensed_c=sensed_c, sensed_grad_c=sensed_g, sample=sample, relative_error=relative_error,
             link_idx=self._links[0], link_mask=self._links[1],
-            prox_idx=prox_idx, prox_dist=prox_dist, prox_mask=prox_mask, observation=obs,
+            prox_idx=prox_idx, prox_dist=prox_dist, prox_mask=prox_mask,
         )
+        self._update_messages(sensed_c)
+        self.sensing.observation = self._received(obs)
         return StepResult(
             rewards=total,
             terms={"error": error, "progress": progress, "collision": collision},
@@ -320,6 +317,11 @@ class World:
             prox_dist=prox_dist,
             prox_mask=prox_mask[..., :k],
         )
+        self._update_messages(sensed_c)
+
+    def _update_messages(self, sensed_c: np.ndarray) -> None:
+        """Lossy links (:class:`swarm_env.faults.MessageBuffer`): what each link delivers this
+        step, after sensing (the buffer's draws come after the noise's)."""
         if self.messages is not None:
             idx, mask = self._links
             rel = (gather(self.positions, idx) - self.positions[:, :, None, :]) * mask[..., None]
@@ -327,6 +329,16 @@ class World:
                 self.rng, rel, gather(sensed_c, idx) * mask, np.where(mask, idx, -1), self._fresh
             )
         self._fresh[:] = False
+
+    def _received(self, obs: np.ndarray) -> np.ndarray:
+        """With lossy links, the link blocks of ``obs`` hold the last received values and their age."""
+        if self.messages is not None:
+            e, n = self.num_envs, self.n_agents
+            live = self.alive[..., None]
+            obs[..., self.layout["link_rel"]] = (self.messages.rel.reshape(e, n, -1) * live).astype(np.float32)
+            obs[..., self.layout["link_C"]] = self.messages.c * live
+            obs[..., self.layout["link_age"]] = self.messages.age * live
+        return obs
 
     def observe(self) -> np.ndarray:
         """Every agent's observation, ``(E, N, D)`` float32 (see :mod:`swarm_env.observations`)."""
@@ -354,13 +366,7 @@ class World:
             offsets=self._offsets,
             size=self.obs_size,
         )
-        if self.messages is not None:  # lost messages: the last received values, and their age
-            e, n = self.num_envs, self.n_agents
-            live = self.alive[..., None]
-            obs[..., self.layout["link_rel"]] = (self.messages.rel.reshape(e, n, -1) * live).astype(np.float32)
-            obs[..., self.layout["link_C"]] = self.messages.c * live
-            obs[..., self.layout["link_age"]] = self.messages.age * live
-        return obs
+        return self._received(obs)  # lost messages: the last received values, and their age
 
     # ------------------------------------------------------------------ global views
     @property

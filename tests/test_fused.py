@@ -24,6 +24,9 @@ FUSABLE = [
     ("paper_2d_swarm_failures", {"failure_rate": 2.0, "noise_c": 0.01, "domain_radius": 2.25}),
     ("paper_2d_swarm_lag", {}),
     ("paper_3d_surface", {"failure_rate": 1.0, "actuation_lag": 0.03}),
+    ("paper_2d_swarm_lossy", {}),
+    ("paper_2d_swarm_lossy", {"failure_rate": 2.0, "noise_c": 0.01, "actuation_lag": 0.05}),
+    ("paper_3d_surface", {"message_loss": 0.4, "domain_radius": 1.3}),
 ]
 
 
@@ -71,7 +74,7 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
 
 
 def test_faults_take_the_staged_path() -> None:
-    for scenario in ("paper_2d_swarm_lossy", "paper_3d_curve", "random_field_2d"):
+    for scenario in ("paper_3d_curve", "random_field_2d"):
         assert not World(make_config(scenario), 1)._fusable, scenario
 
 
