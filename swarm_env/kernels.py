@@ -12,8 +12,8 @@
 
 Each per-env function above is the only implementation of what it computes. The batch kernels
 (``_bump_field``, ``_circle_target``, ``_nearest_k``, ``_euler_step``, ``_reward_terms``,
-``_fill_observation``) loop one of them over the envs for the stage-by-stage path (fault
-scenarios, the curve and level-set targets); :func:`_circle_world_step` calls them all per env.
+``_fill_observation``) loop one of them over the envs for the stage-by-stage path (the curve and
+level-set targets, and resets); :func:`_circle_world_step` calls them all per env.
 Each kernel is compiled twice from the same source, serial (small batches) and parallel over envs
 (``prange``), and cached on disk (``cache=True``), so only the first run on a machine pays the
 compile time (about 11 s for the serial builds, 20 s more for the parallel ones).
@@ -34,8 +34,8 @@ from numba.extending import intrinsic
 # 2.2 ms at E = 1024 with a spread of a few percent, workqueue at 2.4-3.9 ms; under PPO with
 # torch in the same process OpenMP was also ahead (220k against 191k agent-steps/s at E = 256).
 # The earlier choice of workqueue dated from a step of six parallel regions, where OpenMP's
-# spinning threads hurt on a loaded machine; the staged path (fault scenarios) still has several
-# regions and is about 2x slower under OpenMP when other processes compete for the cores. Set
+# spinning threads hurt on a loaded machine; the staged path (curve and level-set targets) still
+# has several regions and is about 2x slower under OpenMP when other processes compete. Set
 # NUMBA_THREADING_LAYER=workqueue for a machine that is always shared.
 
 
