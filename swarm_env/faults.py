@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from swarm_env.kernels import messages
+
 
 def sensor_noise(
     rng: np.random.Generator, c: np.ndarray, grad_c: np.ndarray, std_c: float, std_grad: float
@@ -74,18 +76,16 @@ class MessageBuffer:
     def update(
         self,
         rng: np.random.Generator,
-        rel: np.ndarray,
-        c: np.ndarray,
-        source: np.ndarray,
-        fresh_envs: np.ndarray | None = None,
+        positions: np.ndarray,
+        link_idx: np.ndarray,
+        link_mask: np.ndarray,
+        sensed_c: np.ndarray,
+        fresh_envs: np.ndarray,
     ) -> None:
-        """Receive this step's messages ``rel`` ``(E, N, L, dim)`` and ``c`` ``(E, N, L)`` from
-        the agents ``source`` ``(E, N, L)``; ``fresh_envs`` (bool ``(E,)``) receive everything."""
-        arrived = rng.random(c.shape) >= self.loss
-        arrived |= source != self.source
-        if fresh_envs is not None:
-            arrived |= fresh_envs[:, None, None]
-        self.rel = np.where(arrived[..., None], rel, self.rel)
-        self.c = np.where(arrived, c, self.c)
-        self.age = np.where(arrived, 0.0, self.age + 1.0)
-        self.source = source.copy()
+        """Receive this step's messages over the links ``link_idx`` ``(E, N, L)`` (valid where
+        ``link_mask``): each carries the linked agent's position relative to the receiver and its
+        ``sensed_c``; ``fresh_envs`` (bool ``(E,)``) receive everything. One uniform draw per link
+        from ``rng``, then a compiled pass (:func:`swarm_env.kernels.messages`)."""
+        draws = rng.random(self.c.shape)
+        messages(positions, link_idx, link_mask, sensed_c, draws, self.loss, fresh_envs,
+                 self.rel, self.c, self.age, self.source)

@@ -470,6 +470,30 @@ def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, 
                 out[e, i, o_pmask + slot] = 1.0 if live else 0.0
 
 
+@njit(**FLAGS)
+def _messages_env(positions, link_idx, link_mask, sensed_c, draws, loss, fresh, e,
+                  rel, c, age, source):  # pragma: no cover - compiled
+    """Lossy links of env ``e`` (:class:`swarm_env.faults.MessageBuffer`): link ``l`` of agent
+    ``i`` carries the linked agent's position relative to ``i`` and its sensed ``C`` (zero on a
+    dead link, whose source is -1); it arrives if ``draws >= loss``, if its source changed
+    (re-linking) or if the env is ``fresh``. An arrived message resets its age to 0, others age
+    by one step."""
+    n, n_links, dim = link_idx.shape[1], link_idx.shape[2], positions.shape[2]
+    for i in range(n):
+        for slot in range(n_links):
+            j = link_idx[e, i, slot]
+            m = 1.0 if link_mask[e, i, slot] else 0.0
+            src = j if link_mask[e, i, slot] else -1
+            if draws[e, i, slot] >= loss or src != source[e, i, slot] or fresh[e]:
+                for d in range(dim):
+                    rel[e, i, slot, d] = (positions[e, j, d] - positions[e, i, d]) * m
+                c[e, i, slot] = sensed_c[e, j] * m
+                age[e, i, slot] = 0.0
+            else:
+                age[e, i, slot] += 1.0
+            source[e, i, slot] = src
+
+
 # ---------------------------------------------------------------------------- batch kernels
 # Each loops one of the functions above over every env (``prange``: parallel in the parallel build).
 
@@ -519,6 +543,12 @@ def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive
         _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, dt, progress_speed,
                     progress_band, min_distance, w_error, w_progress, w_collision,
                     error, progress, collision, total)
+
+
+def _messages(positions, link_idx, link_mask, sensed_c, draws, loss, fresh, rel, c, age, source):  # pragma: no cover
+    """:func:`_messages_env` for every env."""
+    for e in prange(positions.shape[0]):
+        _messages_env(positions, link_idx, link_mask, sensed_c, draws, loss, fresh, e, rel, c, age, source)
 
 
 def _circle_world_step(positions, velocity, alive, params, centres, sigma, weights, target_centre, target_radius,
@@ -599,6 +629,8 @@ _circle_target_serial = njit(**FLAGS)(_circle_target)
 _circle_target_parallel = njit(**FLAGS, parallel=True)(_renamed(_circle_target, "_parallel"))
 _nearest_k_serial = njit(**FLAGS)(_nearest_k)
 _nearest_k_parallel = njit(**FLAGS, parallel=True)(_renamed(_nearest_k, "_parallel"))
+_messages_serial = njit(**FLAGS)(_messages)
+_messages_parallel = njit(**FLAGS, parallel=True)(_renamed(_messages, "_parallel"))
 _circle_world_step_serial = njit(**FLAGS)(_circle_world_step)
 _circle_world_step_parallel = njit(**FLAGS, parallel=True)(_renamed(_circle_world_step, "_parallel"))
 
@@ -683,6 +715,16 @@ def fill_observation(out, positions, alive, c, grad_c, level, level_grad, link_i
         np.ascontiguousarray(link_idx), np.ascontiguousarray(link_mask),
         np.ascontiguousarray(prox_idx), np.ascontiguousarray(prox_mask),
         curve_nearest, curve_tangent, offsets,
+    )
+
+
+def messages(positions, link_idx, link_mask, sensed_c, draws, loss: float, fresh, rel, c, age, source) -> None:
+    """Update the message buffers ``rel, c, age, source`` in place by :func:`_messages_env`."""
+    e, n, _ = positions.shape
+    _pick(_messages_serial, _messages_parallel, e, n)(
+        positions, np.ascontiguousarray(link_idx), np.ascontiguousarray(link_mask),
+        np.ascontiguousarray(sensed_c, dtype=np.float64), draws, float(loss), np.ascontiguousarray(fresh),
+        rel, c, age, source,
     )
 
 

@@ -23,7 +23,7 @@ from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
 from swarm_env.kernels import circle_world_step, euler_step, fill_observation, step_params
-from swarm_env.observations import block_offsets, build_observation, gather, layout_size, observation_layout
+from swarm_env.observations import block_offsets, build_observation, layout_size, observation_layout
 from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
 from swarm_env.topology import links, n_links, proximity
 
@@ -323,11 +323,7 @@ class World:
         """Lossy links (:class:`swarm_env.faults.MessageBuffer`): what each link delivers this
         step, after sensing (the buffer's draws come after the noise's)."""
         if self.messages is not None:
-            idx, mask = self._links
-            rel = (gather(self.positions, idx) - self.positions[:, :, None, :]) * mask[..., None]
-            self.messages.update(
-                self.rng, rel, gather(sensed_c, idx) * mask, np.where(mask, idx, -1), self._fresh
-            )
+            self.messages.update(self.rng, self.positions, self._links[0], self._links[1], sensed_c, self._fresh)
         self._fresh[:] = False
 
     def _received(self, obs: np.ndarray) -> np.ndarray:

@@ -143,3 +143,36 @@ def test_ring_closes_and_respreads_after_failures():
     assert r["alive"] == 20
     assert r["gap_after_failure"] > 3  # five neighbours gone: a gap of about six spacings
     assert r["respread_time"] < 1.0 and r["mean_error"] < 0.05
+
+
+def test_message_buffer_matches_its_numpy_formulation():
+    """The compiled buffer update against the array formulation it replaced, on random links."""
+    from swarm_env.faults import MessageBuffer
+    from swarm_env.topology import links
+
+    rng = np.random.default_rng(0)
+    e, n, dim, loss = 3, 9, 2, 0.4
+    buf = MessageBuffer((e, n, 4), dim, loss)
+    ref_rel, ref_c, ref_age = np.zeros((e, n, 4, dim)), np.zeros((e, n, 4)), np.zeros((e, n, 4))
+    ref_source = np.full((e, n, 4), -1)
+    rows = np.arange(e)[:, None, None]
+    for step in range(40):
+        positions = rng.normal(size=(e, n, dim))
+        alive = rng.random((e, n)) > 0.2
+        idx, mask = links("ring", alive, None)
+        sensed = rng.normal(size=(e, n))
+        fresh = rng.random(e) < 0.1
+        buf.update(np.random.default_rng(step), positions, idx, mask, sensed, fresh)
+        rel = (positions[rows, idx] - positions[:, :, None, :]) * mask[..., None]
+        c = sensed[rows, idx] * mask
+        source = np.where(mask, idx, -1)
+        arrived = (np.random.default_rng(step).random(c.shape) >= loss) | (source != ref_source) | fresh[:, None, None]
+        ref_rel = np.where(arrived[..., None], rel, ref_rel)
+        ref_c = np.where(arrived, c, ref_c)
+        ref_age = np.where(arrived, 0.0, ref_age + 1.0)
+        ref_source = source
+        np.testing.assert_array_equal(buf.rel, ref_rel)
+        np.testing.assert_array_equal(buf.c, ref_c)
+        np.testing.assert_array_equal(buf.age, ref_age)
+        np.testing.assert_array_equal(buf.source, ref_source)
+    assert ref_age.max() >= 2  # messages were lost, several steps in a row
