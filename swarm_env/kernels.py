@@ -8,6 +8,7 @@
 | :func:`_nearest_k_env` | the k nearest agents within the sensing radius (all pairs, or a cell list) | |
 | :func:`_reward_env` | the reward terms of :mod:`swarm_env.rewards` | |
 | :func:`_fill_env` | the observation of :mod:`swarm_env.observations` | |
+| :func:`_messages_env` | the lossy-link buffer of :class:`swarm_env.faults.MessageBuffer` | |
 | :func:`_circle_world_step` | all of the above for one env after another: the fused step | |
 
 Each per-env function above is the only implementation of what it computes. The batch kernels
