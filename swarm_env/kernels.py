@@ -278,6 +278,12 @@ def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, cl
 CELL_LIST_THRESHOLD = 256
 
 
+@njit(**FLAGS, inline="always")
+def _cell_bucket(cx, cy, cz, mask):  # pragma: no cover - compiled
+    """The hash-table bucket of the cell ``(cx, cy, cz)`` (``mask`` = table size - 1)."""
+    return ((cx * 73856093) ^ (cy * 19349663) ^ (cz * 83492791)) & mask
+
+
 @njit(**FLAGS)
 def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: no cover - compiled
     """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
@@ -319,7 +325,7 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
             if alive[e, i]:
                 for d in range(dim):
                     cell[i, d] = np.int64(math.floor(positions[e, i, d] * inv))
-                h = ((cell[i, 0] * 73856093) ^ (cell[i, 1] * 19349663) ^ (cell[i, 2] * 83492791)) & mask
+                h = _cell_bucket(cell[i, 0], cell[i, 1], cell[i, 2], mask)
                 bucket[i] = h
                 start[h + 1] += 1
         for h in range(size):
@@ -350,8 +356,7 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
             for a in range(-1, 2):
                 for b in range(-1, 2):
                     for c in range(-reach2, reach2 + 1):
-                        h = (((cell[i, 0] + a) * 73856093) ^ ((cell[i, 1] + b) * 19349663)
-                             ^ ((cell[i, 2] + c) * 83492791)) & mask
+                        h = _cell_bucket(cell[i, 0] + a, cell[i, 1] + b, cell[i, 2] + c, mask)
                         if seen[h] == i:  # two cubes may share a bucket: scan it once
                             continue
                         seen[h] = i

@@ -73,7 +73,7 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
         assert left > 0, "the scenario was meant to remove agents"
 
 
-def test_faults_take_the_staged_path() -> None:
+def test_curve_and_level_set_targets_take_the_staged_path() -> None:
     for scenario in ("paper_3d_curve", "random_field_2d"):
         assert not World(make_config(scenario), 1)._fusable, scenario
 
