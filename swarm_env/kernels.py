@@ -236,6 +236,16 @@ def _sense_env(points, e, field_at_points, circle, centre, radius, centres, sigm
 
 
 @njit(**FLAGS)
+def all_finite(values) -> bool:  # pragma: no cover - compiled
+    """True if no entry of the float array ``values`` is NaN or infinite (one pass, no temporary:
+    ``np.isfinite(a).all()`` costs a microsecond of numpy overhead on a small array)."""
+    for x in values.flat:
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@njit(**FLAGS)
 def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside):  # pragma: no cover
     """First-order kinematics of env ``e``: for each living agent clip ``|v|`` to ``v_max`` and
     take ``x <- x + dt v`` (forward Euler); flag those now farther than ``sqrt(r2max)`` from the
@@ -559,13 +569,15 @@ def _messages(positions, link_idx, link_mask, sensed_c, draws, loss, fresh, rel,
 
 def _circle_world_step(positions, velocity, alive, params, centres, sigma, weights, target_centre, target_radius,
                        old_tangent, link_idx, link_mask, obs_k, offsets, noise_c, noise_g, fail_pre,
-                       flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g,
-                       obs):  # pragma: no cover - compiled
+                       t, steps, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c,
+                       sensed_g, obs):  # pragma: no cover - compiled
     """A whole step of a bump field with a circle/sphere target, one env at a time, in one pass:
     :func:`_euler_env`, then :func:`_sense_env` (the field and the target) at every agent,
     :func:`_nearest_k_env`, :func:`_reward_env` and :func:`_fill_env`, the same functions the
     batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
-    ``params`` holds the scalars in the order of :func:`step_params`.
+    ``params`` holds the scalars in the order of :func:`step_params`. The clock advances here too:
+    ``t += dt`` and ``steps += 1`` per env, ``truncated = steps >= max_cycles``. Returns the number
+    of agents removed (left the domain or failed) over all envs.
 
     The outputs come in blocks (fewer arguments to pass): ``flags`` ``(4, E, N)`` is
     ``was_alive, clipped, outside, failed``; ``scalars`` ``(8, E, N)`` is ``c, level, distance,
@@ -588,11 +600,13 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
     error, progress, collision, total = scalars[4], scalars[5], scalars[6], scalars[7]
     displacement, grad_c, level_grad, nearest, tangent = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
     (v_max, dt, domain_radius, offset, sensing_radius, progress_speed, progress_band, min_distance,
-     w_error, w_progress, w_collision) = (params[0], params[1], params[2], params[3], params[4], params[5],
-                                          params[6], params[7], params[8], params[9], params[10])
+     w_error, w_progress, w_collision, max_cycles) = (params[0], params[1], params[2], params[3], params[4],
+                                                      params[5], params[6], params[7], params[8], params[9],
+                                                      params[10], params[11])
     n_env, n, dim = positions.shape
     k = prox_idx.shape[2]
     r2max = domain_radius * domain_radius
+    removed = 0
     for e in prange(n_env):
         for i in range(n):
             was_alive[e, i] = alive[e, i]
@@ -602,6 +616,10 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
             outside[e, i] = outside[e, i] or failed[e, i]
             if outside[e, i]:
                 alive[e, i] = False
+                removed += 1
+        t[e] += dt
+        steps[e] += 1
+        truncated[e] = steps[e] >= max_cycles
         _sense_env(positions, e, True, True, target_centre, target_radius, centres, sigma, weights, offset,
                    c, grad_c, level, level_grad, nearest, distance, tangent)
         for i in range(n):
@@ -621,6 +639,7 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
                     sensed_g[e, i, d] = grad_c[e, i, d] + noise_g[e, i, d]
         _fill_env(obs, e, positions, alive, sensed_c, sensed_g, level, level_grad, link_idx, link_mask,
                   prox_idx, prox_mask, obs_k, nearest, tangent, offsets)
+    return removed
 
 
 _reward_terms_serial = njit(**FLAGS)(_reward_terms)
@@ -749,10 +768,10 @@ def reward_terms(displacement, tangent, relative_error, nearest_distance, alive,
 
 def step_params(cfg) -> np.ndarray:
     """The scalars of a step of :func:`_circle_world_step` from a ``WorldConfig``, as one array
-    (one argument to pass instead of eleven)."""
+    (one argument to pass instead of twelve)."""
     return np.array([
         cfg.v_max, cfg.dt, cfg.domain_radius, 0.0, cfg.sensing_radius, cfg.progress_speed,
-        cfg.progress_band, cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision,
+        cfg.progress_band, cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision, cfg.max_cycles,
     ], dtype=np.float64)
 
 
@@ -766,17 +785,18 @@ STEP_BLOCKS = (
 
 def circle_world_step(positions, velocity, alive, params, field_arrays, target_centre, target_radius,
                       old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int,
-                      noise_c=None, noise_g=None, fail_pre=None) -> tuple:
+                      noise_c=None, noise_g=None, fail_pre=None, clock=None) -> tuple:
     """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
-    place. ``params`` comes from :func:`step_params` with the field's offset in slot 3;
+    place, and so are ``clock = (t, steps)`` (``(E,)`` each) if given. ``params`` comes from :func:`step_params` with the field's offset in slot 3;
     ``field_arrays`` is ``(centres, sigma, weights)`` at the new time; ``k`` proximity slots are
     searched, the first ``obs_k`` observed; ``noise_c`` ``(E, N)`` and ``noise_g`` ``(E, N, dim)``
     (or None) are added to what the agents observe; ``fail_pre`` ``(E, N)`` (or None) marks the
     agents that fail this step.
 
-    Returns ``(flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs)``:
-    the blocks of :data:`STEP_BLOCKS` (each row a C-contiguous array) and the other outputs
-    (``sensed_*`` are ``c`` and ``grad_c`` themselves without noise).
+    Returns ``(removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c,
+    sensed_g, obs)``: the number of agents removed, the envs at ``max_cycles``, the blocks of
+    :data:`STEP_BLOCKS` (each row a C-contiguous array) and the other outputs (``sensed_*`` are
+    ``c`` and ``grad_c`` themselves without noise).
     """
     e, n, dim = positions.shape
     flags = np.empty((4, e, n), np.bool_)
@@ -788,14 +808,16 @@ def circle_world_step(positions, velocity, alive, params, field_arrays, target_c
     obs = np.empty((e, n, obs_size), np.float32)
     sensed_c = scalars[0] if noise_c is None else np.empty((e, n))
     sensed_g = vectors[1] if noise_g is None else np.empty((e, n, dim))
-    _pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
+    t, steps = (np.zeros(e), np.zeros(e, np.int64)) if clock is None else clock
+    truncated = np.empty(e, np.bool_)
+    removed = _pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
         positions, velocity, alive, params, *field_arrays, target_centre, target_radius,
         old_tangent, link_idx, link_mask, obs_k, offsets,
         _NO_NOISE_C if noise_c is None else noise_c, _NO_NOISE_G if noise_g is None else noise_g,
         _NO_FAILURES if fail_pre is None else fail_pre,
-        flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs,
+        t, steps, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs,
     )
-    return flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs
+    return removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs
 
 
 _NO_NOISE_C = np.zeros((0, 0))

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from swarm_env.config import WorldConfig
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
-from swarm_env.kernels import circle_world_step, euler_step, fill_observation, step_params
+from swarm_env.kernels import all_finite, circle_world_step, euler_step, fill_observation, step_params
 from swarm_env.observations import block_offsets, build_observation, layout_size, observation_layout
 from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
 from swarm_env.topology import links, n_links, proximity
@@ -62,6 +63,45 @@ class StepResult:
     truncated: np.ndarray
     speed_clipped: np.ndarray
     failed: np.ndarray
+
+
+class _Rows:
+    """The fused step's results as rows of the kernel's output blocks
+    (:data:`swarm_env.kernels.STEP_BLOCKS`), each sliced when first read: most are not read every
+    step, and at N = 25 the 17 views would cost a sixth of a step."""
+
+    def __init__(self, flags: np.ndarray, scalars: np.ndarray, vectors: np.ndarray) -> None:
+        self._flags, self._scalars, self._vectors = flags, scalars, vectors
+
+
+class _FusedSample(_Rows, TargetSample):
+    """:class:`TargetSample` of a fused step (circle or sphere target: no curve parameter)."""
+
+    parameter = None
+    level = cached_property(lambda self: self._scalars[1])
+    distance = cached_property(lambda self: self._scalars[2])
+    level_grad = cached_property(lambda self: self._vectors[2])
+    nearest = cached_property(lambda self: self._vectors[3])
+    tangent = cached_property(lambda self: self._vectors[4])
+
+
+class _FusedSensing(_Rows, Sensing):
+    """:class:`Sensing` of a fused step; ``sensed_*``, links, proximity and the observation are
+    plain attributes."""
+
+    c = cached_property(lambda self: self._scalars[0])
+    grad_c = cached_property(lambda self: self._vectors[1])
+    relative_error = cached_property(lambda self: self._scalars[3])
+    sample = cached_property(lambda self: _FusedSample(self._flags, self._scalars, self._vectors))
+
+
+class _FusedStepResult(_Rows, StepResult):
+    """:class:`StepResult` of a fused step; ``rewards``, ``terminated`` and ``truncated`` are plain
+    attributes."""
+
+    terms = cached_property(lambda self: {"error": self._scalars[4], "progress": self._scalars[5], "collision": self._scalars[6]})
+    speed_clipped = cached_property(lambda self: self._flags[1] if self._clipped is None else self._clipped)
+    failed = cached_property(lambda self: self._no_failures if self._no_failures is not None else self._flags[3])
 
 
 class World:
@@ -167,7 +207,7 @@ class World:
             if arr.dtype.kind not in "fiu":
                 raise InvalidActionError(f"actions must be real numbers (a float array), got dtype {arr.dtype}")
             arr = arr.astype(np.float64)
-        if not np.isfinite(arr).all():
+        if not all_finite(arr):
             bad = ~np.isfinite(arr).all(axis=-1) & self.alive
             if bad.any():
                 e, i = np.argwhere(bad)[0]
@@ -257,41 +297,34 @@ class World:
             fail_pre = faults.failures(self.rng, everyone, self.t, t_new, cfg.failure_schedule, cfg.failure_rate, cfg.dt)
         noise_c = self.rng.normal(0.0, cfg.noise_c, shape[:2]) if cfg.noise_c > 0 else None
         noise_g = self.rng.normal(0.0, cfg.noise_grad, shape) if cfg.noise_grad > 0 else None
-        flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs = circle_world_step(
-            self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
-            self.target.centre_at(field, t_new), self.target.radius_at(t_new),
-            self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets, self.obs_size,
-            noise_c, noise_g, fail_pre,
-        )
-        _, clipped, outside, failed = flags  # rows as in swarm_env.kernels.STEP_BLOCKS
-        c, level, distance, relative_error, error, progress, collision, total = scalars
-        _, grad_c, level_grad, nearest, tangent = vectors
-        self.t[:] = t_new
-        self.steps += 1
+        removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs = (
+            circle_world_step(
+                self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
+                self.target.centre_at(field, t_new), self.target.radius_at(t_new),
+                self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
+                self.obs_size, noise_c, noise_g, fail_pre, (self.t, self.steps),
+            )
+        )  # the kernel advances self.t and self.steps too
         if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
             prox_idx, prox_mask = prox_idx[..., :k], prox_mask[..., :k]
-        if outside.any():  # agents left: links close around them, and the observations are refilled
+        sensing = self.sensing = _FusedSensing(flags, scalars, vectors)
+        if removed:  # agents left: links close around them, and the observations are refilled
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
             fill_observation(
-                obs, self.positions, self.alive, sensed_c, sensed_g, level, level_grad, self._links[0],
-                self._links[1], prox_idx, prox_mask, nearest, tangent, self._offsets,
+                obs, self.positions, self.alive, sensed_c, sensed_g, sensing.sample.level, sensing.sample.level_grad,
+                self._links[0], self._links[1], prox_idx, prox_mask, sensing.sample.nearest, sensing.sample.tangent,
+                self._offsets,
             )
-        sample = TargetSample(level=level, level_grad=level_grad, nearest=nearest, distance=distance, tangent=tangent)
-        self.sensing = Sensing(
-            c=c, grad_c=grad_c, sensed_c=sensed_c, sensed_grad_c=sensed_g, sample=sample, relative_error=relative_error,
-            link_idx=self._links[0], link_mask=self._links[1],
-            prox_idx=prox_idx, prox_dist=prox_dist, prox_mask=prox_mask,
-        )
+        sensing.sensed_c, sensing.sensed_grad_c = sensed_c, sensed_g
+        sensing.link_idx, sensing.link_mask = self._links
+        sensing.prox_idx, sensing.prox_dist, sensing.prox_mask = prox_idx, prox_dist, prox_mask
         self._update_messages(sensed_c)
-        self.sensing.observation = self._received(obs)
-        return StepResult(
-            rewards=total,
-            terms={"error": error, "progress": progress, "collision": collision},
-            terminated=outside,
-            truncated=self.steps >= cfg.max_cycles,
-            speed_clipped=clipped if clipped_command is None else clipped_command,
-            failed=self._no_failures if fail_pre is None else failed,
-        )
+        sensing.observation = self._received(obs)
+        result = _FusedStepResult(flags, scalars, vectors)
+        result.rewards, result.terminated, result.truncated = scalars[7], flags[2], truncated
+        result._clipped = clipped_command
+        result._no_failures = self._no_failures if fail_pre is None else None
+        return result
 
     # ------------------------------------------------------------------ sensing
     def _sense(self) -> None:
