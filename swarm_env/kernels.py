@@ -72,6 +72,16 @@ def _bits_to_float(typingctx, bits):  # pragma: no cover - compiled
     return nb_types.float64(nb_types.int64), codegen
 
 
+@intrinsic
+def _float_to_bits(typingctx, x):  # pragma: no cover - compiled
+    """The 64 bits of a float64 as an int64 (an LLVM bitcast): for ``x >= 0`` they sort as ``x`` does."""
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], llvm_ir.IntType(64))
+
+    return nb_types.int64(nb_types.float64), codegen
+
+
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01  # ln 2 split in two (Cody and Waite) for an exact reduction
 _LN2_LO = 1.90821492927058770002e-10
@@ -294,6 +304,19 @@ def _cell_bucket(cx, cy, cz, mask):  # pragma: no cover - compiled
     return ((cx * 73856093) ^ (cy * 19349663) ^ (cz * 83492791)) & mask
 
 
+_NO_KEY = np.iinfo(np.int64).max  # an empty slot of a neighbour list
+
+
+@njit(**FLAGS, inline="always")
+def _keep(best, a, key, k):  # pragma: no cover - compiled
+    """Offer ``key`` to the sorted list ``best[a, :k]`` of the ``k`` smallest keys so far."""
+    if key < best[a, k - 1]:  # mostly false once the list is full: a branch that predicts well
+        for s in range(k):  # then sorted insertion without branches: min/max down the list
+            lo = min(best[a, s], key)
+            key = max(best[a, s], key)
+            best[a, s] = lo
+
+
 @njit(**FLAGS)
 def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: no cover - compiled
     """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
@@ -306,20 +329,24 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
     and each agent looks only in the 3^dim cubes around its own, which hold every agent within
     ``radius``. Cost O(N) at a fixed density, O(N^2) only if everyone crowds into a few cubes.
 
-    Candidates within radius are compacted without branches, then kept by insertion into the
-    agent's sorted list, ordered by ``(d2, j)``: ties go to the lower index, whatever the order the
-    candidates came in, so both searches give the same lists.
+    Candidates within radius are compacted without branches and offered to the agent's list as one
+    int64 key each: the bits of the squared distance (which sort as the distance does) with the
+    low ``B`` bits replaced by the neighbour's index, ``B`` the bits an index of ``N`` needs. Ties,
+    and distances equal to within ``2^(B - 52)`` relative (``2^-38`` at ``N = 10^4``), go to the lower
+    index, whatever order the candidates came in, so both searches give the same lists. The
+    distances reported are computed afresh from the positions.
     """
     n = positions.shape[1]
     dim = positions.shape[2]
     k = idx_out.shape[2]
     r2 = radius * radius
+    shift = 1
+    while (1 << shift) < n:
+        shift += 1
+    low = (np.int64(1) << shift) - 1
     cand_d = np.empty(n)  # one agent's candidates within radius (each agent at most once)
     cand_j = np.empty(n, np.int64)
-    for i in range(n):
-        for s in range(k):
-            dist_out[e, i, s] = np.inf  # squared distances until the end
-            idx_out[e, i, s] = 0
+    best = np.full((n, k), _NO_KEY, np.int64)
     cells = n > CELL_LIST_THRESHOLD
     if cells:
         size = 1
@@ -351,11 +378,9 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
             for d in range(dim):
                 sorted_pos[p, d] = positions[e, order[p], d]
         seen = np.full(size, -1, np.int64)  # seen[h] == i: bucket h already scanned for agent i
-        sides = 1  # each agent gathers all its own candidates
     else:
         n_live = n
         order = np.arange(n)
-        sides = 2  # each pair is met once and enters both lists
     for v in range(n_live):  # agents in bucket order: the neighbours' buckets stay in cache
         i = order[v]
         if not alive[e, i]:
@@ -379,6 +404,8 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
                             cand_d[n_cand] = d2  # appended without a branch, kept if close
                             cand_j[n_cand] = j
                             n_cand += 1 if (j != i) & (d2 <= r2) else 0
+            for q in range(n_cand):  # each agent gathers all its own candidates
+                _keep(best, i, (_float_to_bits(cand_d[q]) & ~low) | cand_j[q], k)
         else:
             x0 = positions[e, i, 0]
             x1 = positions[e, i, 1]
@@ -399,23 +426,24 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
                 cand_d[n_cand] = cand_d[j]
                 cand_j[n_cand] = j
                 n_cand += 1 if ok else 0
-        for q in range(n_cand):
-            d2 = cand_d[q]
-            for side in range(sides):
-                a = i if side == 0 else cand_j[q]  # whose list
-                b = cand_j[q] if side == 0 else i  # who enters it
-                if d2 > dist_out[e, a, k - 1] or (d2 == dist_out[e, a, k - 1] and b >= idx_out[e, a, k - 1]):
-                    continue
-                s = k - 1
-                while s > 0 and (dist_out[e, a, s - 1] > d2 or (dist_out[e, a, s - 1] == d2 and idx_out[e, a, s - 1] > b)):
-                    dist_out[e, a, s] = dist_out[e, a, s - 1]
-                    idx_out[e, a, s] = idx_out[e, a, s - 1]
-                    s -= 1
-                dist_out[e, a, s] = d2
-                idx_out[e, a, s] = b
+            for q in range(n_cand):  # each pair is met once and enters both lists
+                key = _float_to_bits(cand_d[q]) & ~low
+                _keep(best, i, key | cand_j[q], k)
+                _keep(best, cand_j[q], key | i, k)
     for i in range(n):
         for s in range(k):
-            dist_out[e, i, s] = math.sqrt(dist_out[e, i, s])
+            key = best[i, s]
+            if key == _NO_KEY:
+                idx_out[e, i, s] = 0
+                dist_out[e, i, s] = np.inf
+            else:
+                j = key & low
+                d2 = 0.0
+                for d in range(dim):
+                    diff = positions[e, j, d] - positions[e, i, d]
+                    d2 += diff * diff
+                idx_out[e, i, s] = j
+                dist_out[e, i, s] = math.sqrt(d2)
 
 
 @njit(**FLAGS)

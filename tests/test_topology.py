@@ -107,3 +107,18 @@ def test_cell_list_keeps_neighbours_across_cell_edges():
     n = xs.size
     np.testing.assert_array_equal(idx[0, :n, 0], np.arange(n) + n)
     np.testing.assert_allclose(dist[0, :, 0], 2e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [30, 300])
+def test_near_ties_go_to_the_lower_index_in_both_searches(n):
+    """Distances equal up to rounding (a lattice, here 1 ulp apart) are ordered by index, so the
+    lists do not depend on rounding noise; the distances reported are the true ones."""
+    pos = np.full((1, n, 2), 50.0)
+    pos[0, :, 0] += np.arange(n) * 10.0  # everyone far apart ...
+    pos[0, 5] = [0.0, 0.0]  # ... but agent 5, with neighbours 7 at 0.1 + 1 ulp and 9 at 0.1
+    pos[0, 7] = [np.nextafter(0.1, 1.0), 0.0]
+    pos[0, 9] = [0.1, 0.0]
+    alive = np.ones((1, n), bool)
+    idx, dist, mask = proximity(pos, alive, 2, 0.5)
+    assert list(idx[0, 5]) == [7, 9] and mask[0, 5].all()
+    assert dist[0, 5, 0] == np.nextafter(0.1, 1.0) and dist[0, 5, 1] == 0.1
