@@ -317,6 +317,22 @@ def _keep(best, a, key, k):  # pragma: no cover - compiled
             best[a, s] = lo
 
 
+@njit(**FLAGS, inline="always")
+def _gather(sorted_pos, order, positions, e, i, r2, p0, p1, cand_d, cand_j, n_cand):  # pragma: no cover
+    """Append the agents ``order[p0:p1]`` within ``sqrt(r2)`` of agent ``i`` (not ``i`` itself) to
+    the candidates, without a branch; returns the new count."""
+    for p in range(p0, p1):
+        j = order[p]
+        d2 = 0.0
+        for d in range(sorted_pos.shape[1]):
+            diff = sorted_pos[p, d] - positions[e, i, d]
+            d2 += diff * diff
+        cand_d[n_cand] = d2  # appended in any case, kept if close
+        cand_j[n_cand] = j
+        n_cand += 1 if (j != i) & (d2 <= r2) else 0
+    return n_cand
+
+
 @njit(**FLAGS)
 def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: no cover - compiled
     """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
@@ -325,9 +341,10 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
     Up to :data:`CELL_LIST_THRESHOLD` agents, all pairs, each pair once: for agent ``i`` the squared
     distances to the agents after it (a branch-free loop the compiler vectorises), and each pair
     within radius goes into both agents' lists. Above it, a cell list: agents are binned into cubes
-    of side ``radius`` (a hash table of ``2 N`` or more buckets, so the domain may be unbounded),
-    and each agent looks only in the 3^dim cubes around its own, which hold every agent within
-    ``radius``. Cost O(N) at a fixed density, O(N^2) only if everyone crowds into a few cubes.
+    of side ``radius`` and each agent looks only in the 3^dim cubes around its own, which hold
+    every agent within ``radius``. The cubes are a dense grid over the agents' bounding box when it
+    has at most ``4 N + 64`` of them (then the three cubes of a row are one run of the sorted
+    agents), else a hash table of ``2 N`` or more buckets (so the domain may be unbounded). Cost O(N) at a fixed density, O(N^2) only if everyone crowds into a few cubes.
 
     Candidates within radius are compacted without branches and offered to the agent's list as one
     int64 key each: the bits of the squared distance (which sort as the distance does) with the
@@ -349,20 +366,41 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
     best = np.full((n, k), _NO_KEY, np.int64)
     cells = n > CELL_LIST_THRESHOLD
     if cells:
-        size = 1
-        while size < 2 * n:
-            size *= 2
-        mask = size - 1
         inv = 1.0 / radius
         cell = np.zeros((n, 3), np.int64)
+        lo = np.full(3, np.iinfo(np.int64).max, np.int64)
+        hi = np.full(3, np.iinfo(np.int64).min, np.int64)
+        for i in range(n):
+            if alive[e, i]:
+                for d in range(dim):
+                    cell[i, d] = np.int64(math.floor(positions[e, i, d] * inv))
+                for d in range(3):
+                    lo[d] = min(lo[d], cell[i, d])
+                    hi[d] = max(hi[d], cell[i, d])
+        # a dense grid over the agents' bounding box if it has at most 4 N + 64 cubes (rows of
+        # cubes are then contiguous), else a hash table of 2 N or more buckets
+        span = 1
+        for d in range(3):
+            if hi[d] >= lo[d] and span <= 4 * n + 64:
+                span *= min(hi[d] - lo[d] + 1, 4 * n + 65)
+        dense = span <= 4 * n + 64
+        gx, gy = hi[0] - lo[0] + 1, hi[1] - lo[1] + 1
+        if dense:
+            size = span
+        else:
+            size = 1
+            while size < 2 * n:
+                size *= 2
+        mask = size - 1
         start = np.zeros(size + 1, np.int64)
         order = np.empty(n, np.int64)
         bucket = np.empty(n, np.int64)
         for i in range(n):
             if alive[e, i]:
-                for d in range(dim):
-                    cell[i, d] = np.int64(math.floor(positions[e, i, d] * inv))
-                h = _cell_bucket(cell[i, 0], cell[i, 1], cell[i, 2], mask)
+                if dense:
+                    h = ((cell[i, 2] - lo[2]) * gy + cell[i, 1] - lo[1]) * gx + cell[i, 0] - lo[0]
+                else:
+                    h = _cell_bucket(cell[i, 0], cell[i, 1], cell[i, 2], mask)
                 bucket[i] = h
                 start[h + 1] += 1
         for h in range(size):
@@ -377,7 +415,7 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
         for p in range(n_live):
             for d in range(dim):
                 sorted_pos[p, d] = positions[e, order[p], d]
-        seen = np.full(size, -1, np.int64)  # seen[h] == i: bucket h already scanned for agent i
+        seen = np.full(0 if dense else size, -1, np.int64)  # seen[h] == i: bucket h scanned for agent i
     else:
         n_live = n
         order = np.arange(n)
@@ -388,22 +426,27 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
         n_cand = 0
         if cells:
             reach2 = 1 if dim == 3 else 0
-            for a in range(-1, 2):
+            if dense:  # the cubes x - 1 .. x + 1 of a row are one range of the sorted agents
+                x_lo, x_hi = max(cell[i, 0] - 1, lo[0]) - lo[0], min(cell[i, 0] + 1, hi[0]) - lo[0]
                 for b in range(-1, 2):
+                    y = cell[i, 1] + b
                     for c in range(-reach2, reach2 + 1):
-                        h = _cell_bucket(cell[i, 0] + a, cell[i, 1] + b, cell[i, 2] + c, mask)
-                        if seen[h] == i:  # two cubes may share a bucket: scan it once
+                        z = cell[i, 2] + c
+                        if y < lo[1] or y > hi[1] or z < lo[2] or z > hi[2]:
                             continue
-                        seen[h] = i
-                        for p in range(start[h], start[h + 1]):
-                            j = order[p]
-                            d2 = 0.0
-                            for d in range(dim):
-                                diff = sorted_pos[p, d] - positions[e, i, d]
-                                d2 += diff * diff
-                            cand_d[n_cand] = d2  # appended without a branch, kept if close
-                            cand_j[n_cand] = j
-                            n_cand += 1 if (j != i) & (d2 <= r2) else 0
+                        row = ((z - lo[2]) * gy + y - lo[1]) * gx
+                        n_cand = _gather(sorted_pos, order, positions, e, i, r2, start[row + x_lo],
+                                         start[row + x_hi + 1], cand_d, cand_j, n_cand)
+            else:
+                for a in range(-1, 2):
+                    for b in range(-1, 2):
+                        for c in range(-reach2, reach2 + 1):
+                            h = _cell_bucket(cell[i, 0] + a, cell[i, 1] + b, cell[i, 2] + c, mask)
+                            if seen[h] == i:  # two cubes may share a bucket: scan it once
+                                continue
+                            seen[h] = i
+                            n_cand = _gather(sorted_pos, order, positions, e, i, r2, start[h], start[h + 1],
+                                             cand_d, cand_j, n_cand)
             for q in range(n_cand):  # each agent gathers all its own candidates
                 _keep(best, i, (_float_to_bits(cand_d[q]) & ~low) | cand_j[q], k)
         else:

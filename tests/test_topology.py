@@ -73,16 +73,21 @@ def _brute_knn(pos, alive, k, radius):
     return result
 
 
-@pytest.mark.parametrize(("n", "dim"), [(30, 2), (256, 3), (257, 2), (400, 2), (400, 3)])
-def test_proximity_matches_brute_force(n, dim):
+@pytest.mark.parametrize(("n", "dim", "far"), [(30, 2, True), (256, 3, True), (257, 2, True), (400, 2, True),
+                                              (400, 3, True), (400, 2, False), (400, 3, False)])
+def test_proximity_matches_brute_force(n, dim, far):
     """All pairs (n <= CELL_LIST_THRESHOLD) and the cell list above it against a plain sort, ties
-    included."""
+    included; with an agent far away (the cell list hashes its cubes) and without (a dense grid)."""
     assert CELL_LIST_THRESHOLD == 256
     rng = np.random.default_rng(n + dim)
     pos = rng.uniform(0, 3, (2, n, dim))
-    pos[:, :3] = 20.0  # agent 2 sees 0 and 1 at exactly the same distance, 0.25, on either side
-    pos[:, 0, 0], pos[:, 1, 0] = 20.25, 19.75
-    pos[:, 3] = -1e3  # far from everyone, in another cell of the hash table
+    # agent 2 sees 0 and 1 at exactly the same distance, 0.25, on either side, and no one else
+    # within it; far: agent 3 so far away that the bounding box is too large for a dense grid
+    x = 20.0 if far else 3.5
+    pos[:, :3] = x
+    pos[:, 0, 0], pos[:, 1, 0] = x + 0.25, x - 0.25
+    if far:
+        pos[:, 3] = -1e3
     alive = rng.random((2, n)) > 0.1
     alive[:, :3] = True
     idx, dist, mask = proximity(pos, alive, 4, 0.4)
