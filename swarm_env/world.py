@@ -318,8 +318,10 @@ class World:
         sensing.sensed_c, sensing.sensed_grad_c = sensed_c, sensed_g
         sensing.link_idx, sensing.link_mask = self._links
         sensing.prox_idx, sensing.prox_dist, sensing.prox_mask = prox_idx, prox_dist, prox_mask
-        self._update_messages(sensed_c)
-        sensing.observation = self._received(obs)
+        if self.messages is not None:
+            self._update_messages(sensed_c)
+            obs = self._received(obs)
+        sensing.observation = obs
         result = _FusedStepResult(flags, scalars, vectors)
         result.rewards, result.terminated, result.truncated = scalars[7], flags[2], truncated
         result._clipped = clipped_command
@@ -357,7 +359,7 @@ class World:
         step, after sensing (the buffer's draws come after the noise's)."""
         if self.messages is not None:
             self.messages.update(self.rng, self.positions, self._links[0], self._links[1], sensed_c, self._fresh)
-        self._fresh[:] = False
+            self._fresh[:] = False
 
     def _received(self, obs: np.ndarray) -> np.ndarray:
         """With lossy links, the link blocks of ``obs`` hold the last received values and their age."""
