@@ -531,6 +531,11 @@ def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, 
             for q in range(out.shape[2]):
                 out[e, i, q] = 0.0
             continue
+        # the agent's own position in locals: the compiler cannot tell that the stores to ``out``
+        # leave ``positions`` alone, and would reload it after each one
+        x0 = positions[e, i, 0]
+        x1 = positions[e, i, 1]
+        x2 = positions[e, i, 2] if dim == 3 else 0.0
         out[e, i, o_c] = c[e, i]
         out[e, i, o_c0] = level[e, i]
         for d in range(dim):
@@ -538,11 +543,18 @@ def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, 
             out[e, i, o_gc0 + d] = level_grad[e, i, d]
         if o_lrel >= 0:
             for slot in range(n_links):
-                j = link_idx[e, i, slot]
+                j = link_idx[e, i, slot]  # a valid index even where the slot is empty
                 live = link_mask[e, i, slot]
-                for d in range(dim):
-                    out[e, i, o_lrel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
-                out[e, i, o_lc + slot] = c[e, j] if live else 0.0
+                q = o_lrel + slot * dim
+                r0 = positions[e, j, 0] - x0  # loaded in any case, so that the choices below are
+                r1 = positions[e, j, 1] - x1  # selects, not branches (the masks are irregular)
+                cj = c[e, j]
+                out[e, i, q] = r0 if live else 0.0
+                out[e, i, q + 1] = r1 if live else 0.0
+                if dim == 3:
+                    r2 = positions[e, j, 2] - x2
+                    out[e, i, q + 2] = r2 if live else 0.0
+                out[e, i, o_lc + slot] = cj if live else 0.0
                 out[e, i, o_lmask + slot] = 1.0 if live else 0.0
         if o_coff >= 0:
             for d in range(dim):
@@ -552,8 +564,14 @@ def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, 
             for slot in range(k):
                 j = prox_idx[e, i, slot]
                 live = prox_mask[e, i, slot]
-                for d in range(dim):
-                    out[e, i, o_prel + slot * dim + d] = positions[e, j, d] - positions[e, i, d] if live else 0.0
+                q = o_prel + slot * dim
+                r0 = positions[e, j, 0] - x0
+                r1 = positions[e, j, 1] - x1
+                out[e, i, q] = r0 if live else 0.0
+                out[e, i, q + 1] = r1 if live else 0.0
+                if dim == 3:
+                    r2 = positions[e, j, 2] - x2
+                    out[e, i, q + 2] = r2 if live else 0.0
                 out[e, i, o_pmask + slot] = 1.0 if live else 0.0
 
 
