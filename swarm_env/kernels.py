@@ -309,12 +309,13 @@ _NO_KEY = np.iinfo(np.int64).max  # an empty slot of a neighbour list
 
 @njit(**FLAGS, inline="always")
 def _keep(best, a, key, k):  # pragma: no cover - compiled
-    """Offer ``key`` to the sorted list ``best[a, :k]`` of the ``k`` smallest keys so far."""
-    if key < best[a, k - 1]:  # mostly false once the list is full: a branch that predicts well
-        for s in range(k):  # then sorted insertion without branches: min/max down the list
-            lo = min(best[a, s], key)
-            key = max(best[a, s], key)
-            best[a, s] = lo
+    """Offer ``key`` to the sorted list ``best[a, :k]`` of the ``k`` smallest keys so far, without a
+    branch: min/max down the list. (A test against the last entry first, skipping the rest, was
+    5-15% slower at 10-20 candidates per agent, where it mispredicts; faster only at about 80.)"""
+    for s in range(k):
+        lo = min(best[a, s], key)
+        key = max(best[a, s], key)
+        best[a, s] = lo
 
 
 @njit(**FLAGS, inline="always")
