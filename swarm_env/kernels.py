@@ -256,6 +256,25 @@ def all_finite(values) -> bool:  # pragma: no cover - compiled
 
 
 @njit(**FLAGS)
+def _clip_scale(actions, scale, out):  # pragma: no cover - compiled
+    """``out = clip(actions, -1, 1) * scale`` in one pass; NaN stays NaN (for the world's check)."""
+    flat = out.reshape(-1)
+    for q, x in enumerate(actions.flat):
+        flat[q] = (x if x != x else min(max(x, -1.0), 1.0)) * scale
+
+
+def clip_scale(actions, scale: float) -> np.ndarray:
+    """``clip(actions, -1, 1) * scale`` as a new float64 array of the same shape, by
+    :func:`_clip_scale`."""
+    actions = np.asarray(actions)
+    if actions.dtype not in (np.float32, np.float64):
+        actions = actions.astype(np.float64)  # one compiled version per dtype: keep to two
+    out = np.empty(actions.shape)
+    _clip_scale(actions, float(scale), out)
+    return out
+
+
+@njit(**FLAGS)
 def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside):  # pragma: no cover
     """First-order kinematics of env ``e``: for each living agent clip ``|v|`` to ``v_max`` and
     take ``x <- x + dt v`` (forward Euler); flag those now farther than ``sqrt(r2max)`` from the

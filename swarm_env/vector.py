@@ -105,6 +105,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn, tile_images
 
 from swarm_env.config import WorldConfig
+from swarm_env.kernels import clip_scale
 from swarm_env.scenarios import make_config
 from swarm_env.world import World
 
@@ -250,8 +251,7 @@ def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: 
 
     ``normal`` is the frame of :func:`encode_observation` (None: the world frame).
     """
-    # clip to the action space [-1, 1] (maximum/minimum: np.clip's overhead on small arrays is 3x)
-    a = np.minimum(np.maximum(np.asarray(actions, dtype=np.float64), -1.0), 1.0) * action_scale
+    a = clip_scale(actions, action_scale)  # to the action space [-1, 1], in one compiled pass
     if normal is None:
         return a
     n = normal
@@ -368,17 +368,22 @@ class BoundaryVecEnv(VecEnv):
         result = self.world.step(velocity)
         obs = self._observe()
         rewards = result.rewards.astype(np.float32).reshape(-1)
-        env_done = result.truncated | ~self.world.alive.any(axis=1)
         terminated = result.terminated.reshape(-1)
-        ended = np.repeat(env_done, n)
-        dones = terminated | ended
+        anyone_left = terminated.any()
+        # an env ends at max_cycles or when its last agent goes (envs start every step with agents)
+        env_done = result.truncated | ~self.world.alive.any(axis=1) if anyone_left else result.truncated
+        if env_done.any():
+            ended = np.repeat(env_done, n)
+            dones = terminated | ended
+        else:
+            ended, dones = None, terminated.copy()
         # slots with nothing to report share EMPTY_INFO; the others get a dict of their own
         infos: list[dict[str, Any]] = [EMPTY_INFO] * self.num_envs
         # phantom slots (removed in an earlier step): masked, zero reward
         if not was_alive.all():
             for i in np.flatnonzero(~was_alive.reshape(-1)):
                 infos[i] = {"masked": True}
-        if terminated.any():
+        if anyone_left:
             for i in np.flatnonzero(terminated):
                 infos[i] = {"terminal_observation": obs[i].copy(), "TimeLimit.truncated": False}
         if env_done.any():
