@@ -301,3 +301,17 @@ def test_slots_with_nothing_to_report_share_a_read_only_empty_info():
     assert dones.all()
     assert all(info is not EMPTY_INFO and "terminal_observation" in info for info in infos)
     assert any(info.get("masked") for info in infos)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64, np.int64])
+def test_world_frame_actions_are_clipped_to_the_box_and_scaled(dtype):
+    """decode_action in the world frame: clip(a, -1, 1) * scale, NaN passed on for the world to
+    reject by name."""
+    rng = np.random.default_rng(3)
+    raw = (rng.normal(0.0, 2.0, (4, 6, 2)) * (10 if dtype is np.int64 else 1)).astype(dtype)
+    got = decode_action(raw, None, 0.7)
+    assert got.dtype == np.float64 and got.shape == raw.shape
+    np.testing.assert_array_equal(got, np.clip(raw.astype(np.float64), -1.0, 1.0) * 0.7)
+    if dtype is not np.int64:
+        raw[1, 2, 0] = np.nan
+        assert np.isnan(decode_action(raw, None, 0.7)[1, 2, 0])
