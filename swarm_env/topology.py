@@ -136,8 +136,9 @@ def links(topology: str, alive: np.ndarray, grid_shape: tuple[int, int] | None) 
 def proximity(
     positions: np.ndarray, alive: np.ndarray, k: int, radius: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The ``k`` nearest living agents within ``radius`` of each agent, nearest first (ties to
-    the lower index).
+    """The ``k`` nearest living agents within ``radius`` of each agent, nearest first; ties, and
+    distances that differ only by rounding (within ``2^(B - 52)`` relative, ``B`` the bits of an
+    index of ``N``: ``2^-38`` at ``N = 10^4``), go to the lower index.
 
     Returns indices ``(E, N, k)``, distances ``(E, N, k)`` (``inf`` where padded) and the mask.
     """

@@ -68,7 +68,7 @@ class StepResult:
 class _Rows:
     """The fused step's results as rows of the kernel's output blocks
     (:data:`swarm_env.kernels.STEP_BLOCKS`), each sliced when first read: most are not read every
-    step, and at N = 25 the 17 views would cost a sixth of a step."""
+    step, and at N = 25 the 17 views would cost about 2 us, a tenth of a step."""
 
     def __init__(self, flags: np.ndarray, scalars: np.ndarray, vectors: np.ndarray) -> None:
         self._flags, self._scalars, self._vectors = flags, scalars, vectors
