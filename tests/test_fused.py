@@ -33,7 +33,7 @@ FUSABLE = [
 def _pair(scenario: str, overrides: dict, num_envs: int = 3) -> tuple[World, World]:
     worlds = []
     for fused in (True, False):
-        w = World(make_config(scenario, **overrides), num_envs)
+        w = World(make_config(scenario, **{"max_cycles": 100, **overrides}), num_envs)  # truncated from step 100
         w.fused = fused
         w.reset(seed=4)
         worlds.append(w)
@@ -61,8 +61,14 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
         np.testing.assert_array_equal(a.speed_clipped, b.speed_clipped)
         np.testing.assert_array_equal(a.failed, b.failed)
         np.testing.assert_array_equal(fused.velocity, staged.velocity)
-        for key in ("prox_idx", "prox_dist", "prox_mask", "relative_error", "link_idx", "link_mask", "sensed_c", "sensed_grad_c"):
+        np.testing.assert_array_equal(a.truncated, b.truncated)
+        np.testing.assert_array_equal(fused.t, staged.t)
+        np.testing.assert_array_equal(fused.steps, staged.steps)
+        for key in ("prox_idx", "prox_dist", "prox_mask", "relative_error", "link_idx", "link_mask", "sensed_c",
+                    "sensed_grad_c", "c", "grad_c"):
             np.testing.assert_array_equal(getattr(fused.sensing, key), getattr(staged.sensing, key))
+        for key in ("level", "level_grad", "nearest", "distance", "tangent"):
+            np.testing.assert_array_equal(getattr(fused.sensing.sample, key), getattr(staged.sensing.sample, key))
         left += int(a.terminated.sum())
         if t == 60:  # live reward fields change mid-run (as set_attr does): both paths follow
             for w in (fused, staged):
@@ -71,6 +77,21 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
         np.testing.assert_array_equal(value, staged.metrics()[key])
     if "domain_radius" in overrides:
         assert left > 0, "the scenario was meant to remove agents"
+
+
+def test_step_results_are_new_arrays_every_step() -> None:
+    """What a step returned is not overwritten by the next one (the results are sliced from blocks
+    the kernel allocates afresh)."""
+    w = World(make_config("paper_2d_swarm"), 2)
+    w.reset(seed=0)
+    first = w.step(np.ones(w.positions.shape))
+    kept = {"rewards": first.rewards.copy(), "c": w.sensing.c.copy(), "tangent": w.sensing.sample.tangent.copy()}
+    sensing = w.sensing
+    w.step(-3.0 * np.ones(w.positions.shape))
+    np.testing.assert_array_equal(first.rewards, kept["rewards"])
+    np.testing.assert_array_equal(sensing.c, kept["c"])
+    np.testing.assert_array_equal(sensing.sample.tangent, kept["tangent"])
+    assert not np.array_equal(w.sensing.c, kept["c"])
 
 
 def test_curve_and_level_set_targets_take_the_staged_path() -> None:
