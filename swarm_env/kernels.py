@@ -619,8 +619,28 @@ def _messages_env(positions, link_idx, link_mask, sensed_c, draws, loss, fresh, 
             source[e, i, slot] = src
 
 
+@njit(**FLAGS)
+def _received_env(obs, e, alive, rel, c, age, o_rel, o_c, o_age):  # pragma: no cover - compiled
+    """Write the message buffer of env ``e`` into the link blocks of its observations (starting at
+    ``o_rel``, ``o_c``, ``o_age``): the last received relative positions, ``C`` and ages; zero for
+    dead agents."""
+    n_links, dim = rel.shape[2], rel.shape[3]
+    for i in range(rel.shape[1]):
+        live = alive[e, i]
+        for slot in range(n_links):
+            for d in range(dim):
+                obs[e, i, o_rel + slot * dim + d] = rel[e, i, slot, d] if live else 0.0
+            obs[e, i, o_c + slot] = c[e, i, slot] if live else 0.0
+            obs[e, i, o_age + slot] = age[e, i, slot] if live else 0.0
+
+
 # ---------------------------------------------------------------------------- batch kernels
 # Each loops one of the functions above over every env (``prange``: parallel in the parallel build).
+
+def _received(obs, alive, rel, c, age, o_rel, o_c, o_age):  # pragma: no cover - compiled
+    for e in prange(obs.shape[0]):
+        _received_env(obs, e, alive, rel, c, age, o_rel, o_c, o_age)
+
 
 def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
     """The field of :func:`_field_points` at every point of every env."""
@@ -765,6 +785,8 @@ _nearest_k_serial = njit(**FLAGS)(_nearest_k)
 _nearest_k_parallel = njit(**FLAGS, parallel=True)(_renamed(_nearest_k, "_parallel"))
 _messages_serial = njit(**FLAGS)(_messages)
 _messages_parallel = njit(**FLAGS, parallel=True)(_renamed(_messages, "_parallel"))
+_received_serial = njit(**FLAGS)(_received)
+_received_parallel = njit(**FLAGS, parallel=True)(_renamed(_received, "_parallel"))
 _circle_world_step_serial = njit(**FLAGS)(_circle_world_step)
 _circle_world_step_parallel = njit(**FLAGS, parallel=True)(_renamed(_circle_world_step, "_parallel"))
 
@@ -860,6 +882,13 @@ def messages(positions, link_idx, link_mask, sensed_c, draws, loss: float, fresh
         np.ascontiguousarray(sensed_c, dtype=np.float64), draws, float(loss), np.ascontiguousarray(fresh),
         rel, c, age, source,
     )
+
+
+def received(obs, alive, rel, c, age, o_rel: int, o_c: int, o_age: int) -> None:
+    """Write the message buffers ``rel, c, age`` into the link blocks of ``obs`` in place, by
+    :func:`_received_env`."""
+    e, n, _ = obs.shape
+    _pick(_received_serial, _received_parallel, e, n)(obs, alive, rel, c, age, o_rel, o_c, o_age)
 
 
 def reward_terms(displacement, tangent, relative_error, nearest_distance, alive, cfg):

@@ -23,7 +23,7 @@ from swarm_env.config import WorldConfig
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
-from swarm_env.kernels import all_finite, circle_world_step, euler_step, fill_observation, step_params
+from swarm_env.kernels import all_finite, circle_world_step, euler_step, fill_observation, received, step_params
 from swarm_env.observations import block_offsets, build_observation, layout_size, observation_layout
 from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
 from swarm_env.topology import links, n_links, proximity
@@ -364,11 +364,9 @@ class World:
     def _received(self, obs: np.ndarray) -> np.ndarray:
         """With lossy links, the link blocks of ``obs`` hold the last received values and their age."""
         if self.messages is not None:
-            e, n = self.num_envs, self.n_agents
-            live = self.alive[..., None]
-            obs[..., self.layout["link_rel"]] = (self.messages.rel.reshape(e, n, -1) * live).astype(np.float32)
-            obs[..., self.layout["link_C"]] = self.messages.c * live
-            obs[..., self.layout["link_age"]] = self.messages.age * live
+            m, layout = self.messages, self.layout
+            received(obs, self.alive, m.rel, m.c, m.age,
+                     layout["link_rel"].start, layout["link_C"].start, layout["link_age"].start)
         return obs
 
     def observe(self) -> np.ndarray:

@@ -176,3 +176,21 @@ def test_message_buffer_matches_its_numpy_formulation():
         np.testing.assert_array_equal(buf.age, ref_age)
         np.testing.assert_array_equal(buf.source, ref_source)
     assert ref_age.max() >= 2  # messages were lost, several steps in a row
+
+
+@pytest.mark.parametrize("scenario", ["paper_2d_swarm_lossy", "paper_3d_surface"])
+def test_received_link_blocks_match_their_numpy_formulation(scenario):
+    """The link blocks a lossy world observes are the buffer's values (zero for dead agents), as
+    the array formulation the compiled pass replaced writes them."""
+    w = World(make_config(scenario, message_loss=0.5, failure_rate=2.0, domain_radius=2.25), 3)
+    w.reset(seed=2)
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        w.step(rng.normal(0.0, 2.0, w.positions.shape))
+        obs = w.observe()
+        m, live = w.messages, w.alive[..., None]
+        e, n = w.alive.shape
+        np.testing.assert_array_equal(obs[..., w.layout["link_rel"]], (m.rel.reshape(e, n, -1) * live).astype(np.float32))
+        np.testing.assert_array_equal(obs[..., w.layout["link_C"]], (m.c * live).astype(np.float32))
+        np.testing.assert_array_equal(obs[..., w.layout["link_age"]], (m.age * live).astype(np.float32))
+    assert not w.alive.all() and m.age.max() >= 2  # agents failed and messages were lost
