@@ -359,8 +359,9 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
     first; padded slots get ``inf`` distance and index 0.
 
     Up to :data:`CELL_LIST_THRESHOLD` agents, all pairs, each pair once: for agent ``i`` the squared
-    distances to the agents after it (a branch-free loop the compiler vectorises), and each pair
-    within radius goes into both agents' lists. Above it, a cell list: agents are binned into cubes
+    distances to the agents after it, compacted as they are computed (one loop; a separate
+    vectorised distance loop was slower at these lengths), and each pair within radius goes into
+    both agents' lists. Above it, a cell list: agents are binned into cubes
     of side ``radius`` and each agent looks only in the 3^dim cubes around its own, which hold
     every agent within ``radius``. The cubes are a dense grid over the agents' bounding box when it
     has at most ``4 N + 64`` of them (then the three cubes of a row are one run of the sorted
@@ -476,19 +477,20 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
                 for j in range(i + 1, n):
                     a0 = positions[e, j, 0] - x0
                     a1 = positions[e, j, 1] - x1
-                    cand_d[j] = a0 * a0 + a1 * a1
+                    d2 = a0 * a0 + a1 * a1
+                    cand_d[n_cand] = d2  # appended in any case, kept (no branch) if close and alive
+                    cand_j[n_cand] = j
+                    n_cand += 1 if (d2 <= r2) & alive[e, j] else 0
             else:
                 x2 = positions[e, i, 2]
                 for j in range(i + 1, n):
                     a0 = positions[e, j, 0] - x0
                     a1 = positions[e, j, 1] - x1
                     a2 = positions[e, j, 2] - x2
-                    cand_d[j] = a0 * a0 + a1 * a1 + a2 * a2
-            for j in range(i + 1, n):  # compacted in place (n_cand <= j), without a branch
-                ok = (cand_d[j] <= r2) & alive[e, j]
-                cand_d[n_cand] = cand_d[j]
-                cand_j[n_cand] = j
-                n_cand += 1 if ok else 0
+                    d2 = a0 * a0 + a1 * a1 + a2 * a2
+                    cand_d[n_cand] = d2
+                    cand_j[n_cand] = j
+                    n_cand += 1 if (d2 <= r2) & alive[e, j] else 0
             for q in range(n_cand):  # each pair is met once and enters both lists
                 key = _float_to_bits(cand_d[q]) & ~low
                 _keep(best, i, key | cand_j[q], k)
