@@ -708,9 +708,7 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
     batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
     ``params`` holds the scalars in the order of :func:`step_params`. The clock advances here too:
     ``t += dt`` and ``steps += 1`` per env, ``truncated = steps >= max_cycles``. Returns the number
-    of agents removed (left the domain or failed) over all envs. With ``params[12]`` nonzero the
-    pass only senses, at the current positions and time (what a reset needs): no Euler step, no
-    removal, no clock; ``velocity`` is not read then and the rewards are meaningless.
+    of agents removed (left the domain or failed) over all envs.
 
     The outputs come in blocks (fewer arguments to pass): ``flags`` ``(4, E, N)`` is
     ``was_alive, clipped, outside, failed``; ``scalars`` ``(8, E, N)`` is ``c, level, distance,
@@ -736,7 +734,6 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
      w_error, w_progress, w_collision, max_cycles) = (params[0], params[1], params[2], params[3], params[4],
                                                       params[5], params[6], params[7], params[8], params[9],
                                                       params[10], params[11])
-    sense_only = params[12] != 0.0
     n_env, n, dim = positions.shape
     k = prox_idx.shape[2]
     r2max = domain_radius * domain_radius
@@ -744,21 +741,15 @@ def _circle_world_step(positions, velocity, alive, params, centres, sigma, weigh
     for e in prange(n_env):
         for i in range(n):
             was_alive[e, i] = alive[e, i]
-        if sense_only:  # sensing at the current positions (after a reset): nothing moves or ends
-            for i in range(n):
-                clipped[e, i] = outside[e, i] = failed[e, i] = False
-                for d in range(dim):
-                    displacement[e, i, d] = 0.0
-        else:
-            _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside)
-            for i in range(n):
-                failed[e, i] = fail_pre.size > 0 and fail_pre[e, i] and alive[e, i] and not outside[e, i]
-                outside[e, i] = outside[e, i] or failed[e, i]
-                if outside[e, i]:
-                    alive[e, i] = False
-                    removed += 1
-            t[e] += dt
-            steps[e] += 1
+        _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside)
+        for i in range(n):
+            failed[e, i] = fail_pre.size > 0 and fail_pre[e, i] and alive[e, i] and not outside[e, i]
+            outside[e, i] = outside[e, i] or failed[e, i]
+            if outside[e, i]:
+                alive[e, i] = False
+                removed += 1
+        t[e] += dt
+        steps[e] += 1
         truncated[e] = steps[e] >= max_cycles
         _sense_env(positions, e, True, True, target_centre, target_radius, centres, sigma, weights, offset,
                    c, grad_c, level, level_grad, nearest, distance, tangent)
@@ -917,10 +908,10 @@ def reward_terms(displacement, tangent, relative_error, nearest_distance, alive,
 
 def step_params(cfg) -> np.ndarray:
     """The scalars of a step of :func:`_circle_world_step` from a ``WorldConfig``, as one array
-    (one argument to pass instead of twelve; the last slot, 0, is the sense-only flag)."""
+    (one argument to pass instead of twelve)."""
     return np.array([
         cfg.v_max, cfg.dt, cfg.domain_radius, 0.0, cfg.sensing_radius, cfg.progress_speed,
-        cfg.progress_band, cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision, cfg.max_cycles, 0.0,
+        cfg.progress_band, cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision, cfg.max_cycles,
     ], dtype=np.float64)
 
 

@@ -276,27 +276,23 @@ class World:
         self.velocity = np.where(self.alive[..., None], lagged, 0.0)
         return self.velocity, (speed[..., 0] > cfg.v_max) & self.alive
 
-    def _fused_step(
-        self, velocity: np.ndarray, clipped_command: np.ndarray | None = None, sense_only: bool = False
-    ) -> StepResult:
+    def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None = None) -> StepResult:
         """The step above for a bump field and a circle or sphere target, as one
         compiled pass per env (:func:`swarm_env.kernels.circle_world_step`); the same functions
-        of :mod:`swarm_env.kernels` as the staged path, so the same numbers. ``sense_only``: the
-        sensing of :meth:`_sense` instead (after a reset: nothing moves, the clock stands still)."""
+        of :mod:`swarm_env.kernels` as the staged path, so the same numbers."""
         cfg = self.config
-        t_new = self.t if sense_only else self.t + cfg.dt
+        t_new = self.t + cfg.dt
         field = self.field
         if self._links is None:
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
         params = step_params(cfg)  # every step: reward weights may change while the world runs
         params[3] = field.offset
-        params[12] = 1.0 if sense_only else 0.0
         k = cfg.proximity_k
         # the draws of the staged path, in its order: failures, then sensor noise
         # (swarm_env.faults.failures draws for every agent; the kernel masks out the dead)
         shape = self.positions.shape
         fail_pre = None
-        if not sense_only and (cfg.failure_schedule or cfg.failure_rate > 0):
+        if cfg.failure_schedule or cfg.failure_rate > 0:
             everyone = np.ones(shape[:2], dtype=bool)
             fail_pre = faults.failures(self.rng, everyone, self.t, t_new, cfg.failure_schedule, cfg.failure_rate, cfg.dt)
         noise_c = self.rng.normal(0.0, cfg.noise_c, shape[:2]) if cfg.noise_c > 0 else None
@@ -305,8 +301,7 @@ class World:
             circle_world_step(
                 self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
                 self.target.centre_at(field, t_new), self.target.radius_at(t_new),
-                self.velocity if sense_only else self.sensing.sample.tangent, self._links[0], self._links[1],
-                max(k, 1), k, self._offsets,
+                self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
                 self.obs_size, noise_c, noise_g, fail_pre, (self.t, self.steps),
             )
         )  # the kernel advances self.t and self.steps too
@@ -335,10 +330,6 @@ class World:
 
     # ------------------------------------------------------------------ sensing
     def _sense(self) -> None:
-        """What the agents sense at the current positions and time (after a reset)."""
-        if self.fused and self._fusable:  # the fused pass, sensing only: no staged kernels to compile
-            self._fused_step(self.velocity, sense_only=True)
-            return
         cfg = self.config
         c, grad_c = self.field.evaluate(self.positions, self.t)
         sample = self.target.evaluate(self.field, self.positions, self.t)
