@@ -40,20 +40,35 @@ def _pair(scenario: str, overrides: dict, num_envs: int = 3) -> tuple[World, Wor
     return worlds[0], worlds[1]
 
 
+def _same_sensing(fused: World, staged: World) -> None:
+    """The state, the clock, every row of the sensing and the observation agree to the bit."""
+    for key in ("positions", "alive", "t", "steps"):
+        np.testing.assert_array_equal(getattr(fused, key), getattr(staged, key))
+    np.testing.assert_array_equal(fused.observe(), staged.observe())
+    for key in ("prox_idx", "prox_dist", "prox_mask", "relative_error", "link_idx", "link_mask", "sensed_c",
+                "sensed_grad_c", "c", "grad_c"):
+        np.testing.assert_array_equal(getattr(fused.sensing, key), getattr(staged.sensing, key))
+    for key in ("level", "level_grad", "nearest", "distance", "tangent"):
+        np.testing.assert_array_equal(getattr(fused.sensing.sample, key), getattr(staged.sensing.sample, key))
+
+
 @pytest.mark.parametrize(("scenario", "overrides"), FUSABLE)
 def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
     fused, staged = _pair(scenario, overrides)
     assert fused._fusable, "the scenario should take the fused path"
+    _same_sensing(fused, staged)
     rng = np.random.default_rng(0)
     left = 0
     for t in range(120):
+        if t == 80:  # a partial reset mid-run, as the vector env does
+            for w in (fused, staged):
+                w.reset(envs=[1])
+            _same_sensing(fused, staged)
         actions = rng.normal(0.0, 4.0, fused.positions.shape)
         if t % 40 == 7:
             actions *= 30.0  # speed clipping
         a, b = fused.step(actions), staged.step(actions.copy())
-        np.testing.assert_array_equal(fused.positions, staged.positions)
-        np.testing.assert_array_equal(fused.alive, staged.alive)
-        np.testing.assert_array_equal(fused.observe(), staged.observe())
+        _same_sensing(fused, staged)
         np.testing.assert_array_equal(a.rewards, b.rewards)
         for key in ("error", "progress", "collision"):
             np.testing.assert_array_equal(a.terms[key], b.terms[key])
@@ -62,13 +77,6 @@ def test_fused_step_equals_staged(scenario: str, overrides: dict) -> None:
         np.testing.assert_array_equal(a.failed, b.failed)
         np.testing.assert_array_equal(fused.velocity, staged.velocity)
         np.testing.assert_array_equal(a.truncated, b.truncated)
-        np.testing.assert_array_equal(fused.t, staged.t)
-        np.testing.assert_array_equal(fused.steps, staged.steps)
-        for key in ("prox_idx", "prox_dist", "prox_mask", "relative_error", "link_idx", "link_mask", "sensed_c",
-                    "sensed_grad_c", "c", "grad_c"):
-            np.testing.assert_array_equal(getattr(fused.sensing, key), getattr(staged.sensing, key))
-        for key in ("level", "level_grad", "nearest", "distance", "tangent"):
-            np.testing.assert_array_equal(getattr(fused.sensing.sample, key), getattr(staged.sensing.sample, key))
         left += int(a.terminated.sum())
         if t == 60:  # live reward fields change mid-run (as set_attr does): both paths follow
             for w in (fused, staged):
