@@ -56,12 +56,6 @@ def layout_size(layout: dict[str, slice]) -> int:
     return max(s.stop for s in layout.values())
 
 
-def gather(values: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``values[e, idx[e, i, l]]`` for ``values`` shaped ``(E, N, ...)`` and ``idx`` ``(E, N, L)``."""
-    e = values.shape[0]
-    return values[np.arange(e)[:, None, None], idx]
-
-
 BLOCKS = ("C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask",
           "curve_offset", "curve_tangent", "proximity_rel", "proximity_mask")
 
