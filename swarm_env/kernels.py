@@ -9,11 +9,12 @@
 | :func:`_reward_env` | the reward terms of :mod:`swarm_env.rewards` | |
 | :func:`_fill_env` | the observation of :mod:`swarm_env.observations` | |
 | :func:`_messages_env` | the lossy-link buffer of :class:`swarm_env.faults.MessageBuffer` | |
+| :func:`_received_env` | that buffer written into the link blocks of the observation | |
 | :func:`_circle_world_step` | all of the above for one env after another: the fused step | |
 
 Each per-env function above is the only implementation of what it computes. The batch kernels
 (``_bump_field``, ``_circle_target``, ``_nearest_k``, ``_euler_step``, ``_reward_terms``,
-``_fill_observation``) loop one of them over the envs for the stage-by-stage path (the curve and
+``_fill_observation``, ``_messages``, ``_received``) loop one of them over the envs for the stage-by-stage path (the curve and
 level-set targets, and resets); :func:`_circle_world_step` calls them all per env.
 Each kernel is compiled twice from the same source, serial (small batches) and parallel over envs
 (``prange``), and cached on disk (``cache=True``), so only the first run on a machine pays the
@@ -365,7 +366,8 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
     of side ``radius`` and each agent looks only in the 3^dim cubes around its own, which hold
     every agent within ``radius``. The cubes are a dense grid over the agents' bounding box when it
     has at most ``4 N + 64`` of them (then the three cubes of a row are one run of the sorted
-    agents), else a hash table of ``2 N`` or more buckets (so the domain may be unbounded). Cost O(N) at a fixed density, O(N^2) only if everyone crowds into a few cubes.
+    agents), else a hash table of ``2 N`` or more buckets (so the domain may be unbounded). Cost
+    O(N) at a fixed density, O(N^2) only if everyone crowds into a few cubes.
 
     Candidates within radius are compacted without branches and offered to the agent's list as one
     int64 key each: the bits of the squared distance (which sort as the distance does) with the
@@ -640,6 +642,7 @@ def _received_env(obs, e, alive, rel, c, age, o_rel, o_c, o_age):  # pragma: no 
 # Each loops one of the functions above over every env (``prange``: parallel in the parallel build).
 
 def _received(obs, alive, rel, c, age, o_rel, o_c, o_age):  # pragma: no cover - compiled
+    """:func:`_received_env` for every env."""
     for e in prange(obs.shape[0]):
         _received_env(obs, e, alive, rel, c, age, o_rel, o_c, o_age)
 
@@ -925,9 +928,10 @@ STEP_BLOCKS = (
 
 def circle_world_step(positions, velocity, alive, params, field_arrays, target_centre, target_radius,
                       old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int,
-                      noise_c=None, noise_g=None, fail_pre=None, clock=None) -> tuple:
-    """One fused step by :func:`_circle_world_step`; ``positions`` and ``alive`` are updated in
-    place, and so are ``clock = (t, steps)`` (``(E,)`` each) if given. ``params`` comes from :func:`step_params` with the field's offset in slot 3;
+                      noise_c, noise_g, fail_pre, t, steps) -> tuple:
+    """One fused step by :func:`_circle_world_step`; ``positions``, ``alive`` and the clock ``t``
+    and ``steps`` (``(E,)`` each) are updated in place. ``params`` comes from :func:`step_params`
+    with the field's offset in slot 3;
     ``field_arrays`` is ``(centres, sigma, weights)`` at the new time; ``k`` proximity slots are
     searched, the first ``obs_k`` observed; ``noise_c`` ``(E, N)`` and ``noise_g`` ``(E, N, dim)``
     (or None) are added to what the agents observe; ``fail_pre`` ``(E, N)`` (or None) marks the
@@ -948,7 +952,6 @@ def circle_world_step(positions, velocity, alive, params, field_arrays, target_c
     obs = np.empty((e, n, obs_size), np.float32)
     sensed_c = scalars[0] if noise_c is None else np.empty((e, n))
     sensed_g = vectors[1] if noise_g is None else np.empty((e, n, dim))
-    t, steps = (np.zeros(e), np.zeros(e, np.int64)) if clock is None else clock
     truncated = np.empty(e, np.bool_)
     removed = _pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
         positions, velocity, alive, params, *field_arrays, target_centre, target_radius,

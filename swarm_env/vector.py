@@ -372,11 +372,9 @@ class BoundaryVecEnv(VecEnv):
         anyone_left = terminated.any()
         # an env ends at max_cycles or when its last agent goes (envs start every step with agents)
         env_done = result.truncated | ~self.world.alive.any(axis=1) if anyone_left else result.truncated
-        if env_done.any():
-            ended = np.repeat(env_done, n)
-            dones = terminated | ended
-        else:
-            ended, dones = None, terminated.copy()
+        any_ended = bool(env_done.any())
+        ended = np.repeat(env_done, n) if any_ended else None
+        dones = terminated | ended if any_ended else terminated.copy()
         # slots with nothing to report share EMPTY_INFO; the others get a dict of their own
         infos: list[dict[str, Any]] = [EMPTY_INFO] * self.num_envs
         # phantom slots (removed in an earlier step): masked, zero reward
@@ -386,7 +384,7 @@ class BoundaryVecEnv(VecEnv):
         if anyone_left:
             for i in np.flatnonzero(terminated):
                 infos[i] = {"terminal_observation": obs[i].copy(), "TimeLimit.truncated": False}
-        if env_done.any():
+        if any_ended:
             alive_now = self.world.alive.reshape(-1)
             timeout = np.repeat(result.truncated, n) & alive_now
             for i in np.flatnonzero(ended & ~terminated):

@@ -302,7 +302,7 @@ class World:
                 self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
                 self.target.centre_at(field, t_new), self.target.radius_at(t_new),
                 self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
-                self.obs_size, noise_c, noise_g, fail_pre, (self.t, self.steps),
+                self.obs_size, noise_c, noise_g, fail_pre, self.t, self.steps,
             )
         )  # the kernel advances self.t and self.steps too
         if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
