@@ -74,6 +74,7 @@ import numpy as np
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
+from swarm_env.config import WorldConfig
 from swarm_env.render import RenderingMixin
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World
@@ -136,7 +137,7 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
     def reset(self, seed: int | None = None, options: dict | None = None):
         """Start an episode. ``options={"start_positions": array (N, dim)}`` places the agents;
         other keys are ignored with a warning (PettingZoo's checkers pass arbitrary options)."""
-        start = _start_option(options, self.config.n_agents, self.config.dim)
+        start = _start_option(options, self.config)
         self.world.reset(seed=seed, positions=None if start is None else start[None])
         self._set_agents(list(self.possible_agents))
         obs = self.world.observe()[0]
@@ -166,7 +167,7 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
         except (ValueError, TypeError):
             stacked = None
         ok = stacked is not None and stacked.shape == (len(self.agents), dim) and stacked.dtype != bool
-        ok = ok and not any(getattr(v, "dtype", None) == np.bool_ for v in values)
+        ok = ok and not any(_holds_bool(v) for v in values)
         ok = ok and (np.issubdtype(stacked.dtype, np.floating) or np.issubdtype(stacked.dtype, np.integer))
         if not ok or not np.isfinite(stacked).all():
             for name in self.agents:  # find the culprit and name it
@@ -190,6 +191,8 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
             raise InvalidActionError(f"action of {agent} must have shape ({dim},), got {a.shape}")
         if a.dtype == bool or not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)):
             raise InvalidActionError(f"action of {agent} must be real numbers, got dtype {a.dtype}")
+        if _holds_bool(action):  # a list with a bool in it converts to numbers: reject it like a bool array
+            raise InvalidActionError(f"action of {agent} must be real numbers, not bools, got {action!r}")
         if not np.isfinite(a).all():
             raise InvalidActionError(f"action of {agent} must be finite, got {a.tolist()}")
 
@@ -266,23 +269,45 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
 
 
 
-def _start_option(options: dict | None, n: int, dim: int) -> np.ndarray | None:
+def _holds_bool(action: Any) -> bool:
+    """True if ``action`` is a bool array, or a list or tuple holding a bool (which numpy would
+    silently turn into 0 or 1)."""
+    if isinstance(action, np.ndarray):
+        return action.dtype == np.bool_
+    if isinstance(action, (list, tuple)):
+        return any(isinstance(x, (bool, np.bool_)) or _holds_bool(x) for x in action)
+    return False
+
+
+def _start_option(options: dict | None, config: WorldConfig) -> np.ndarray | None:
     """The validated ``start_positions`` reset option, or None."""
-    if not options:
+    if options is None:
         return None
     if not isinstance(options, dict):
-        raise ValueError(f"options must be a dict, got {type(options).__name__}")
-    unknown = sorted(k for k in options if k != "start_positions")
+        raise ValueError(f"options must be None or a dict, got {options!r} ({type(options).__name__})")
+    unknown = sorted((k for k in options if k != "start_positions"), key=str)
     if unknown:
         warnings.warn(f"reset() ignores unknown option(s) {unknown}; known: ['start_positions']", stacklevel=3)
     if "start_positions" not in options:
         return None
+    n, dim, radius = config.n_agents, config.dim, config.domain_radius
     try:
         start = np.asarray(options["start_positions"], dtype=float)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"options['start_positions'] must be numbers of shape ({n}, {dim}): {exc}") from exc
-    if start.shape != (n, dim) or not np.isfinite(start).all():
-        raise ValueError(f"options['start_positions'] must be a finite array of shape ({n}, {dim}), got {start.shape}")
+    if start.shape != (n, dim):
+        raise ValueError(f"options['start_positions'] must be an array of shape ({n}, {dim}), got shape {start.shape}")
+    finite = np.isfinite(start).all(axis=1)
+    if not finite.all():
+        i = int(np.argmin(finite))
+        raise ValueError(f"options['start_positions'] must be finite; row {i} (agent {i}) is {start[i].tolist()}")
+    outside = np.sum(start * start, axis=1) > radius * radius
+    if outside.any():
+        i = int(np.argmax(outside))
+        raise ValueError(
+            f"options['start_positions'] must lie within domain_radius ({radius!r}) of the origin; row {i} is at "
+            f"distance {np.linalg.norm(start[i]):.6g}, so agent {i} would be terminated on the first step"
+        )
     return start
 
 
@@ -296,8 +321,15 @@ class _CheckedAEC(parallel_to_aec_wrapper):
     rejected at the agent that sent it, before the wrapper stores anything."""
 
     def step(self, action):
+        if not hasattr(self, "agent_selection"):
+            raise InvalidActionError("step() before reset(): call reset() before step()")
         agent = self.agent_selection
-        if not (self.terminations.get(agent, False) or self.truncations.get(agent, False)):
+        if self.terminations.get(agent, False) or self.truncations.get(agent, False):
+            if action is not None:
+                raise InvalidActionError(
+                    f"agent {agent!r} is done (terminated or truncated): its action must be None, got {action!r}"
+                )
+        else:
             self.env.check_action(agent, action)
         super().step(action)
 

@@ -19,10 +19,10 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from swarm_env.boundary_v0 import _start_option
+from swarm_env.boundary_v0 import _holds_bool, _start_option
 from swarm_env.render import RenderingMixin
 from swarm_env.scenarios import make_config
-from swarm_env.world import World
+from swarm_env.world import InvalidActionError, World
 
 
 class CentralEnv(RenderingMixin, gymnasium.Env):
@@ -54,8 +54,8 @@ class CentralEnv(RenderingMixin, gymnasium.Env):
         return info
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        start = _start_option(options, self.config)  # checked first: a bad option changes nothing
         super().reset(seed=seed)
-        start = _start_option(options, self.config.n_agents, self.config.dim)
         # the world keeps its own generator; gymnasium's seeding reseeds it
         self.world.reset(
             seed=None if seed is None else int(self.np_random.integers(2**63 - 1)),
@@ -69,6 +69,8 @@ class CentralEnv(RenderingMixin, gymnasium.Env):
             raise ValueError("the episode is over (terminated or truncated): call reset() before step()")
         a = np.asarray(action)
         n, dim = self.config.n_agents, self.config.dim
+        if a.dtype != bool and _holds_bool(action):  # numpy would turn the bools into numbers
+            raise InvalidActionError(f"action must be real numbers, not bools, got {action!r}")
         if a.shape != (n * dim,):
             raise ValueError(f"action must have shape ({n * dim},) (agents * dim), got {a.shape}")
         result = self.world.step(a.reshape(1, n, dim))

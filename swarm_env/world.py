@@ -50,6 +50,12 @@ class Sensing:
     prox_mask: np.ndarray
     observation: np.ndarray | None = None  # filled by the fused step; handed out once by observe()
 
+    @property
+    def target_tangent(self) -> np.ndarray:
+        """``sample.tangent``: the boundary's tangent at the nearest points (the next step's
+        progress reward is measured along it)."""
+        return self.sample.tangent
+
 
 @dataclass
 class StepResult:
@@ -93,6 +99,8 @@ class _FusedSensing(_Rows, Sensing):
     grad_c = cached_property(lambda self: self._vectors[1])
     relative_error = cached_property(lambda self: self._scalars[3])
     sample = cached_property(lambda self: _FusedSample(self._flags, self._scalars, self._vectors))
+    # read by every fused step: the row itself, without building ``sample`` (about 1.3 us at N = 25)
+    target_tangent = property(lambda self: self._vectors[4])
 
 
 class _FusedStepResult(_Rows, StepResult):
@@ -122,8 +130,12 @@ class World:
     """
 
     def __init__(self, config: WorldConfig, num_envs: int = 1) -> None:
+        if not isinstance(config, WorldConfig):
+            raise TypeError(
+                f"World needs a WorldConfig (build one with make_config(name, **overrides)), got {config!r}"
+            )
         config.validate()
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
         self.config = config
         self.num_envs = int(num_envs)
@@ -168,13 +180,14 @@ class World:
     ) -> None:
         """Reset all envs, or only the indices (or boolean mask) ``envs``.
 
-        ``positions`` ``(len(envs), N, dim)`` overrides the scenario's start.
+        ``positions`` ``(len(envs), N, dim)`` overrides the scenario's start. Bad arguments raise
+        ``ValueError`` before anything changes.
         """
+        idx = self._env_indices(envs)
+        if positions is not None:
+            positions = self._check_positions(positions, idx.size)
         if seed is not None:
             self.seed(seed)
-        idx = np.arange(self.num_envs) if envs is None else np.asarray(envs)
-        if idx.dtype == bool:
-            idx = np.flatnonzero(idx)
         if idx.size == 0:
             return
         resample_field(self.config, self.field, self.rng, idx)
@@ -187,6 +200,50 @@ class World:
         self.steps[idx] = 0
         self._links = None
         self._sense()
+
+    def _env_indices(self, envs: np.ndarray | None) -> np.ndarray:
+        """``envs`` of :meth:`reset` as an index array: None (all), indices, or a boolean mask."""
+        n = self.num_envs
+        if envs is None:
+            return np.arange(n)
+        idx = np.asarray(envs)
+        if idx.dtype == bool:
+            if idx.shape != (n,):
+                raise ValueError(f"envs as a boolean mask must have shape ({n},), one flag per env, got shape {idx.shape}")
+            return np.flatnonzero(idx)
+        if idx.size == 0:
+            return idx
+        if idx.dtype.kind not in "iu" or idx.ndim > 1:
+            raise ValueError(f"envs must be None, env indices (ints) or a boolean mask of {n} flags, got {envs!r}")
+        if idx.min() < 0 or idx.max() >= n:
+            raise ValueError(f"envs must be indices of envs 0..{n - 1}, got {idx.tolist()}")
+        return idx
+
+    def _check_positions(self, positions: np.ndarray, count: int) -> np.ndarray:
+        """``positions`` of :meth:`reset` for ``count`` envs: real, finite, inside ``domain_radius``."""
+        expected = (count, self.n_agents, self.dim)
+        try:
+            arr = np.asarray(positions)
+        except Exception as exc:  # ragged lists and the like
+            raise ValueError(f"positions must be an array of shape {expected}: {exc}") from exc
+        if arr.dtype.kind not in "fiu":
+            raise ValueError(f"positions must be real numbers (a float array), got dtype {arr.dtype}")
+        try:
+            arr = np.broadcast_to(arr.astype(np.float64), expected)
+        except ValueError:
+            raise ValueError(f"positions must have shape {expected} (envs reset, agents, dim), got {arr.shape}") from None
+        if not np.isfinite(arr).all():
+            e, i = np.argwhere(~np.isfinite(arr).all(axis=-1))[0]
+            raise ValueError(f"positions must be finite; env {e}, agent {i} has {arr[e, i].tolist()} (NaN or inf)")
+        radius = self.config.domain_radius
+        outside = np.sum(arr * arr, axis=-1) > radius * radius
+        if outside.any():
+            e, i = np.argwhere(outside)[0]
+            raise ValueError(
+                f"positions must lie within domain_radius ({radius!r}) of the origin; env {e}, agent {i} at "
+                f"{arr[e, i].tolist()} would be terminated on the first step"
+            )
+        return arr
 
     def check_actions(self, actions: np.ndarray) -> np.ndarray:
         """Validate a velocity array ``(E, N, dim)`` and return it as float64.
@@ -231,7 +288,7 @@ class World:
             velocity, clipped_command = self._lag(velocity)
         if self.fused and self._fusable:
             return self._fused_step(velocity, clipped_command)
-        old_tangent = self.sensing.sample.tangent
+        old_tangent = self.sensing.target_tangent
         # clip |v| to v_max and take the forward-Euler step (compiled: swarm_env.kernels.euler_step)
         displacement, clipped, outside = euler_step(
             self.positions, velocity, self.alive, cfg.v_max, cfg.dt, cfg.domain_radius
@@ -270,8 +327,15 @@ class World:
         ``v_max``, then the actual velocity lags behind it. Returns the actual velocity and which
         commands were clipped."""
         cfg = self.config
-        speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
-        command = velocity * np.minimum(1.0, cfg.v_max / np.maximum(speed, 1e-300))
+        with np.errstate(over="ignore"):
+            speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
+        ratio = cfg.v_max / np.maximum(speed, 1e-300)
+        if not all_finite(speed):  # |v| overflows (or a dead agent's is NaN): scale by max |v_d| first
+            big = np.abs(velocity).max(axis=-1, keepdims=True)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                scaled = (cfg.v_max / big) / np.linalg.norm(velocity / big, axis=-1, keepdims=True)
+            ratio = np.where(np.isinf(speed), scaled, ratio)
+        command = velocity * np.minimum(1.0, ratio)
         lagged = faults.actuator_lag(self.velocity, command, cfg.dt, cfg.actuation_lag)
         self.velocity = np.where(self.alive[..., None], lagged, 0.0)
         return self.velocity, (speed[..., 0] > cfg.v_max) & self.alive
@@ -301,7 +365,7 @@ class World:
             circle_world_step(
                 self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
                 self.target.centre_at(field, t_new), self.target.radius_at(t_new),
-                self.sensing.sample.tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
+                self.sensing.target_tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
                 self.obs_size, noise_c, noise_g, fail_pre, self.t, self.steps,
             )
         )  # the kernel advances self.t and self.steps too
@@ -405,6 +469,8 @@ class World:
     def state(self) -> np.ndarray:
         """Global state ``(E, N * (dim + 1) + 1)`` float32: positions (zero for dead agents),
         alive flags, and time; for centralised critics."""
+        if self.sensing is None:
+            raise RuntimeError("state() before reset(): call reset() first")
         pos = np.where(self.alive[..., None], self.positions, 0.0).reshape(self.num_envs, -1)
         return np.concatenate([pos, self.alive.astype(float), self.t[:, None]], axis=1).astype(np.float32)
 
@@ -420,6 +486,8 @@ class World:
         | ``alive`` | living agents |
         """
         s = self.sensing
+        if s is None:
+            raise RuntimeError("metrics() before reset(): call reset() first")
         alive = self.alive
         count = alive.sum(axis=1)
         err = np.where(alive, s.relative_error, 0.0)
