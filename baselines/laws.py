@@ -27,6 +27,7 @@ Not in the paper (the tuned setting of :mod:`baselines.policies`; each says why)
 | :func:`tangential_projection` | remove the part of a force across the boundary |
 | :func:`contact_slide` | separate a pair stacked across the boundary |
 | :func:`collision_governor` | cap the closing speed so one Euler step keeps a safe gap |
+| :func:`law_stability_bound` | the forward-Euler bound of the internal forces and the goal gains together |
 
 Departures from the paper's literal text (each cited where it is made; see
 ``/work/shared/PAPER_NOTES.md``): the goal term descends ``P`` (item 1; eqs. (eqxy) and
@@ -36,6 +37,8 @@ the law (item 3).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -343,3 +346,19 @@ def surface_stability_bound(
         + 16.0 * w02 / h_r**4
     )
     return float("inf") if lam == 0 else 2.0 / lam
+
+
+def law_stability_bound(internal_bound: float, *rates: float) -> float:
+    """The forward-Euler bound of a whole law (not in the paper): ``dt < 2 / (2 / internal_bound
+    + sum(rates))``.
+
+    ``internal_bound`` is the bound of the internal forces alone (:func:`ring_stability_bound`,
+    :func:`surface_stability_bound`), whose largest decay rate is ``2 / internal_bound``; ``rates``
+    are the decay rates of the linear goal terms, ``k_n`` of :func:`goal_newton` and ``k_c`` of
+    :func:`curve_pull`. The largest rate of a sum of such terms is at most the sum of their largest
+    rates, so this bound is sufficient (it is exact when the slowest directions coincide). The
+    descent goal of :func:`goal_descent` has the rate ``2 k_p abs(g)^2``, which depends on the
+    field, and is not included.
+    """
+    total = (0.0 if math.isinf(internal_bound) else 2.0 / internal_bound) + sum(rates)
+    return float("inf") if total == 0 else 2.0 / total

@@ -122,6 +122,21 @@ def _choice(name: str, value: Any, options: tuple[str, ...]) -> Any:
     return value
 
 
+def _number(name: str, value: Any, low: float = 0.0, strict: bool = False, optional: bool = False) -> float | None:
+    """``value`` as a float, checked to be a finite number ``>= low`` (``> low`` if ``strict``);
+    ``None`` passes if ``optional``. A NaN would pass every comparison of the law's checks."""
+    if value is None and optional:
+        return None
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if ok:
+        value = float(value)
+        ok = np.isfinite(value) and (value > low if strict else value >= low)
+    if not ok:
+        bound = f"> {low:g}" if strict else f">= {low:g}"
+        raise ValueError(f"{name} must be {'None or ' if optional else ''}a finite number {bound}, got {value!r}")
+    return value
+
+
 def env_layout(env: Any) -> dict[str, slice]:
     """The observation layout of a PettingZoo env, a :class:`~swarm_env.world.World`, or anything
     with ``obs_layout`` (or ``layout``)."""
@@ -156,10 +171,22 @@ class BatchPolicy:
 
     def __call__(self, observations: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """``{agent: action}`` for ``{agent: observation}``: one batched call over the agents."""
+        if not isinstance(observations, Mapping):
+            raise TypeError(
+                f"observations must be a dict {{agent: observation}}, got {type(observations).__name__} "
+                "(use act_batch for an array)"
+            )
         agents = list(observations)
         if not agents:
             return {}
-        actions = self.act_batch(np.stack([np.asarray(observations[a]) for a in agents]))
+        arrays = [np.asarray(observations[a]) for a in agents]
+        for a, x in zip(agents, arrays):
+            if x.ndim != 1 or x.shape != arrays[0].shape:
+                raise ValueError(
+                    f"observation of agent {a!r} has shape {x.shape}; every agent's must be a vector "
+                    f"of one size (agent {agents[0]!r}'s has shape {arrays[0].shape})"
+                )
+        actions = self.act_batch(np.stack(arrays))
         return {a: actions[i].astype(np.float32) for i, a in enumerate(agents)}
 
 
@@ -225,23 +252,23 @@ class LawPolicy(ObservationPolicy):
             return setting_value(setting, name, given)
 
         self.setting = setting
-        self.dt = dt
+        self.dt = _number("dt", dt, strict=True, optional=True)
         self.curve = "curve_offset" in self.layout
-        self.k_p = float(value("k_p", k_p))
-        self.k_n = float(value("k_n", k_n))
+        self.k_p = _number("k_p", value("k_p", k_p))
+        self.k_n = _number("k_n", value("k_n", k_n))
         self.goal_gradient = _choice("goal_gradient", value("goal_gradient", goal_gradient), GRADIENTS)
-        self.goal_speed = value("goal_speed", goal_speed)
-        self.omega = float(omega)
+        self.goal_speed = _number("goal_speed", value("goal_speed", goal_speed), optional=True)
+        self.omega = _number("omega", omega, low=-np.inf)  # the sign chooses the direction of travel
         self.tangent = _choice("tangent", value("tangent", tangent), GRADIENTS)
-        self.k_c = float(value("k_c", k_c))
-        self.band = value("band", band)
+        self.k_c = _number("k_c", value("k_c", k_c))
+        self.band = _number("band", value("band", band), optional=True)
         self.sparsing = bool(sparsing)
-        self.cr = float(value("cr", cr))
-        self.lr, self.cutoff = float(lr), float(cutoff)
+        self.cr = _number("cr", value("cr", cr))
+        self.lr, self.cutoff = _number("lr", lr, strict=True), _number("cutoff", cutoff, strict=True)
         self.sparsing_mode = _choice("sparsing_mode", value("sparsing_mode", sparsing_mode), SPARSING_MODES)
-        self.contact_radius = float(value("contact_radius", contact_radius))
-        self.safe_distance = value("safe_distance", safe_distance)
-        self.max_speed = value("max_speed", max_speed)
+        self.contact_radius = _number("contact_radius", value("contact_radius", contact_radius))
+        self.safe_distance = _number("safe_distance", value("safe_distance", safe_distance), optional=True)
+        self.max_speed = _number("max_speed", value("max_speed", max_speed), optional=True)
         if self.sparsing and "proximity_rel" not in self.layout:
             raise ValueError("sparsing needs proximity observations (proximity_k > 0 in the env)")
 
@@ -345,6 +372,30 @@ class LawPolicy(ObservationPolicy):
         velocity = self.internal_force(obs) + self.goal_and_travel(obs) + self.sparsing_velocity(obs)
         return self.govern(obs, laws.saturate(velocity, self.max_speed))
 
+    def _check_time_step(self, internal_bound: float, internal: str) -> None:
+        """Refuse a ``dt`` at or above the forward-Euler bound of the internal forces
+        (``internal_bound``; ``internal`` names its formula) or of the whole law
+        (:func:`baselines.laws.law_stability_bound`: the internal forces plus the goal's ``k_n``
+        and, on a curve, the pull ``k_c``). Sets ``internal_bound`` and ``stability_bound``."""
+        self.internal_bound = internal_bound
+        rates = [self.k_n] + ([self.k_c] if self.curve else [])
+        self.stability_bound = laws.law_stability_bound(internal_bound, *rates)
+        if self.dt is None:
+            return
+        at = 1.0 - 1e-12  # a dt equal to a bound up to rounding is at the bound
+        if self.dt >= internal_bound * at:
+            raise ValueError(
+                f"dt = {self.dt} is at or above the forward-Euler stability bound of the {internal} "
+                f"= {internal_bound:.6g}; use a smaller dt or a larger h"
+            )
+        if self.dt >= self.stability_bound * at:
+            raise ValueError(
+                f"dt = {self.dt} is at or above the forward-Euler stability bound of the whole law, "
+                f"dt < 2 / (2 / {internal_bound:.6g} + k_n{' + k_c' if self.curve else ''}) = {self.stability_bound:.6g} "
+                f"(internal forces' bound {internal_bound:.6g}, k_n = {self.k_n}"
+                f"{f', k_c = {self.k_c}' if self.curve else ''}); use a smaller dt or smaller gains"
+            )
+
     def _link_count(self) -> int:
         if "link_mask" not in self.layout:
             return 0
@@ -364,7 +415,7 @@ class GradientTangentPolicy(LawPolicy):
     | ``sparsing`` | False | add eq. (4) over the proximity neighbours (``paper_2d_sparsing``) |
     | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.3 | ``Cr``, ``lr`` and the cutoff ``R`` of eq. (4) |
     | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | see the module table |
-    | ``dt`` | None | the env's time step (for the governor) |
+    | ``dt`` | None | the env's time step (for the governor); at or above ``2 / k_n`` (:func:`baselines.laws.law_stability_bound`) it is a ``ValueError`` |
 
     The paper integrates eq. (1) with Runge-Kutta; the env steps forward Euler (PAPER_NOTES
     item 9).
@@ -400,6 +451,7 @@ class GradientTangentPolicy(LawPolicy):
             sparsing_mode=sparsing_mode, contact_radius=contact_radius, safe_distance=safe_distance,
             max_speed=max_speed,
         )
+        self._check_time_step(float("inf"), "internal forces (none)")
 
 
 class SnakePolicy(LawPolicy):
@@ -424,7 +476,7 @@ class SnakePolicy(LawPolicy):
     | ``sparsing`` | True | eq. (4) is part of eq. (eqdisc2) |
     | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.3 | ``Cr``, ``lr``, ``R`` |
     | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | module table |
-    | ``dt`` | None | the env's time step; at or above ``h^4 / (8 beta + 2 alpha h^2)`` it is a ``ValueError`` |
+    | ``dt`` | None | the env's time step; at or above ``h^4 / (8 beta + 2 alpha h^2)``, or the bound of the whole law with the goal gains (:func:`baselines.laws.law_stability_bound`), it is a ``ValueError`` |
     """
 
     def __init__(
@@ -464,18 +516,14 @@ class SnakePolicy(LawPolicy):
         if self._link_count() != 4:
             raise ValueError(f"SnakePolicy needs the ring topology (4 links per agent), this env has {self._link_count()}")
         h = (CURVE_H if self.curve else RING_H) if h is None else h
-        if h <= 0:
-            raise ValueError(f"h must be positive, got {h}")
-        self.alpha, self.beta, self.h = float(alpha), float(beta), float(h)
+        self.alpha, self.beta = _number("alpha", alpha), _number("beta", beta)
+        self.h = _number("h", h, strict=True)
         # on the curve the spacing term fights the figure-eight's crossing (measured): off there
-        self.k_s = float(0.0 if (k_s is None and self.curve) else setting_value(setting, "k_s", k_s))
-        self.stability_bound = laws.ring_stability_bound(self.alpha, self.beta, self.h)
-        if dt is not None and dt >= self.stability_bound:
-            raise ValueError(
-                f"dt = {dt} is at or above the forward-Euler stability bound of the ring snake, "
-                f"dt < h^4 / (8 beta + 2 alpha h^2) = {self.stability_bound:.6g} "
-                f"(h = {self.h}, alpha = {self.alpha}, beta = {self.beta}); use a smaller dt or a larger h"
-            )
+        self.k_s = _number("k_s", 0.0 if (k_s is None and self.curve) else setting_value(setting, "k_s", k_s))
+        self._check_time_step(
+            laws.ring_stability_bound(self.alpha, self.beta, self.h),
+            f"ring snake, dt < h^4 / (8 beta + 2 alpha h^2) (h = {self.h}, alpha = {self.alpha}, beta = {self.beta})",
+        )
 
     def internal_force(self, obs: np.ndarray) -> np.ndarray:
         """``alpha/h^2 D2 - beta/h^4 D4`` (+ ``k_s`` spacing) from the observed ring links."""
@@ -505,7 +553,7 @@ class SurfaceSnakePolicy(LawPolicy):
     | ``sparsing`` | True | eq. (4) over the proximity neighbours |
     | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.05 | the cutoff is below the grid's tightest spacing (about 0.06 near the poles) |
     | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | module table |
-    | ``dt`` | None | at or above :func:`baselines.laws.surface_stability_bound` it is a ``ValueError`` |
+    | ``dt`` | None | at or above :func:`baselines.laws.surface_stability_bound`, or the bound of the whole law (:func:`baselines.laws.law_stability_bound`), it is a ``ValueError`` |
     """
 
     def __init__(
@@ -544,18 +592,15 @@ class SurfaceSnakePolicy(LawPolicy):
         )
         if self._link_count() != 12:
             raise ValueError(f"SurfaceSnakePolicy needs the grid topology (12 links per agent), this env has {self._link_count()}")
-        if h_s <= 0 or h_r <= 0:
-            raise ValueError(f"h_s and h_r must be positive, got {h_s}, {h_r}")
-        self.weights = {"w10": float(w10), "w01": float(w01), "w11": float(w11), "w20": float(w20), "w02": float(w02)}
-        self.h_s, self.h_r = float(h_s), float(h_r)
-        self.stability_bound = laws.surface_stability_bound(**self.weights, h_s=self.h_s, h_r=self.h_r)
-        if dt is not None and dt >= self.stability_bound:
-            raise ValueError(
-                f"dt = {dt} is at or above the forward-Euler stability bound of the surface snake, "
-                f"dt < 2 / lambda_max = {self.stability_bound:.6g} "
-                f"(lambda_max = 4 w10/h_s^2 + 4 w01/h_r^2 + 32 w11/(h_s^2 h_r^2) + 16 w20/h_s^4 + 16 w02/h_r^4, "
-                f"h_s = {self.h_s}, h_r = {self.h_r}, {self.weights})"
-            )
+        weights = {"w10": w10, "w01": w01, "w11": w11, "w20": w20, "w02": w02}
+        self.weights = {name: _number(name, w) for name, w in weights.items()}
+        self.h_s, self.h_r = _number("h_s", h_s, strict=True), _number("h_r", h_r, strict=True)
+        self._check_time_step(
+            laws.surface_stability_bound(**self.weights, h_s=self.h_s, h_r=self.h_r),
+            "surface snake, dt < 2 / lambda_max "
+            f"(lambda_max = 4 w10/h_s^2 + 4 w01/h_r^2 + 32 w11/(h_s^2 h_r^2) + 16 w20/h_s^4 + 16 w02/h_r^4, "
+            f"h_s = {self.h_s}, h_r = {self.h_r}, {self.weights})",
+        )
 
     def internal_force(self, obs: np.ndarray) -> np.ndarray:
         """Eq. (ELtemp)'s internal terms from the observed grid links."""
@@ -568,7 +613,9 @@ class RandomPolicy(ObservationPolicy):
 
     def __init__(self, layout: Mapping[str, slice], dim: int, *, v_max: float, seed: int | None = 0) -> None:
         super().__init__(layout, dim)
-        self.v_max = float(v_max)
+        self.v_max = _number("v_max", v_max, strict=True)
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+            raise ValueError(f"seed must be None or a non-negative int, got {seed!r}")
         self.rng = np.random.default_rng(seed)
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:

@@ -258,15 +258,16 @@ def all_finite(values) -> bool:  # pragma: no cover - compiled
 
 @njit(**FLAGS)
 def _clip_scale(actions, scale, out):  # pragma: no cover - compiled
-    """``out = clip(actions, -1, 1) * scale`` in one pass; NaN stays NaN (for the world's check)."""
+    """``out = clip(actions, -1, 1) * scale`` in one pass; NaN and infinities pass unclipped (an
+    infinite command is an error to report, not a full-speed one to execute)."""
     flat = out.reshape(-1)
     for q, x in enumerate(actions.flat):
-        flat[q] = (x if x != x else min(max(x, -1.0), 1.0)) * scale
+        flat[q] = (min(max(x, -1.0), 1.0) if math.isfinite(x) else x) * scale
 
 
 def clip_scale(actions, scale: float) -> np.ndarray:
     """``clip(actions, -1, 1) * scale`` as a new float64 array of the same shape, by
-    :func:`_clip_scale`."""
+    :func:`_clip_scale` (non-finite entries are passed on, not clipped)."""
     actions = np.asarray(actions)
     if actions.dtype not in (np.float32, np.float64):
         actions = actions.astype(np.float64)  # one compiled version per dtype: keep to two

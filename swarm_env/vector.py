@@ -46,6 +46,11 @@ heading. The frame is built from the agent's own sensing only (no absolute posit
 
 Where ``grad(C - C0)`` vanishes (far from every bump) ``n`` falls back to the x axis.
 
+The gradient frame has no ``link_age`` block: with message loss the agents see the last values
+received, without their age, so the layout is the same with and without faults and a policy
+trained on ``paper_2d_swarm`` runs unchanged on the fault scenarios (as in ``docs/rl/faults``).
+Use the world frame to observe the age.
+
 ## Episode end and autoreset (SB3's contract)
 An env's episode ends when it reaches ``max_cycles`` (truncation) or when all its agents have
 been removed. It is reset inside the same ``step_wait``: the returned observation of its slots is
@@ -96,6 +101,7 @@ next reset). ``env_method(name)`` calls the method once and repeats the result p
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -105,9 +111,9 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn, tile_images
 
 from swarm_env.config import WorldConfig
-from swarm_env.kernels import clip_scale
+from swarm_env.kernels import all_finite, clip_scale
 from swarm_env.scenarios import make_config
-from swarm_env.world import World
+from swarm_env.world import InvalidActionError, World
 
 FRAMES = ("world", "gradient")
 DEFAULT_ACTION_SCALE = 5.0
@@ -337,6 +343,8 @@ class BoundaryVecEnv(VecEnv):
         once per slot. ``None`` draws a fresh seed, as SB3's base class does."""
         if seed is None:
             seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
+        elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be None or a non-negative int, got {seed!r}")
         self._pending_seed = int(seed)
         return [self._pending_seed] * self.num_envs
 
@@ -352,6 +360,8 @@ class BoundaryVecEnv(VecEnv):
 
     # ------------------------------------------------------------------ stepping
     def step_async(self, actions: np.ndarray) -> None:
+        if actions is None:
+            raise InvalidActionError(f"actions must be an array of shape ({self.num_envs}, {self.config.dim}) (slots, dim), got None")
         self._actions = actions
 
     def step_wait(self) -> VecEnvStepReturn:
@@ -361,9 +371,18 @@ class BoundaryVecEnv(VecEnv):
         actions = np.asarray(self._actions)
         self._actions = None
         if actions.shape != (e * n, dim):
-            raise ValueError(f"actions must have shape ({e * n}, {dim}) (slots, dim), got {actions.shape}")
+            raise InvalidActionError(f"actions must have shape ({e * n}, {dim}) (slots, dim), got {actions.shape}")
+        if actions.dtype.kind not in "fiu":
+            raise InvalidActionError(f"actions must be real numbers (a float array), got dtype {actions.dtype}")
         normal = self._normal
         velocity = decode_action(actions.reshape(e, n, dim), normal, self.action_scale)
+        if not all_finite(velocity):  # NaN and inf are not clipped: name the first living slot
+            bad = ~np.isfinite(actions).all(axis=-1) & self.world.alive.reshape(-1)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise InvalidActionError(
+                    f"actions must be finite; slot {i} (env {i // n}, agent {i % n}) has {actions[i].tolist()}"
+                )
         was_alive = self.world.alive.copy()
         result = self.world.step(velocity)
         obs = self._observe()
@@ -425,8 +444,8 @@ class BoundaryVecEnv(VecEnv):
                 f"all {self.num_envs} slots share one world: set_attr({attr_name!r}) needs indices=None (all slots)"
             )
         if attr_name in LIVE_FIELDS:
+            dataclasses.replace(self.config, **{attr_name: value}).validate()  # a bad value changes nothing
             setattr(self.config, attr_name, value)
-            self.config.validate()
             return
         if hasattr(self.config, attr_name):
             raise AttributeError(

@@ -248,9 +248,68 @@ def test_ring_stability_bound_raises() -> None:
         make_policy("snake", world, h=0.05)
     with pytest.raises(ValueError, match=f"{bound:.6g}"):
         SnakePolicy(world.layout, 2, h=0.05, dt=bound)
-    SnakePolicy(world.layout, 2, h=0.05, dt=0.99 * bound)  # just below: fine
+    SnakePolicy(world.layout, 2, h=0.05, k_n=0, dt=0.99 * bound)  # just below (no goal gain): fine
     with pytest.raises(ValueError, match="stability bound"):
         make_policy("snake", world, h=1.0 / 25)  # PAPER_NOTES item 3: h = 1/N is unstable
+
+
+def test_whole_law_stability_bound_counts_the_goal_gains() -> None:
+    """Below the internal forces' bound, the goal's k_n (and the curve pull k_c) can still make
+    forward Euler unstable: the whole law's bound 2 / (2 / internal + k_n + k_c) is checked."""
+    assert laws.law_stability_bound(float("inf"), 40.0) == pytest.approx(2 / 40)
+    assert laws.law_stability_bound(0.1, 40.0, 50.0) == pytest.approx(2 / (20 + 90))
+    assert laws.law_stability_bound(float("inf")) == float("inf")
+    single = _world("paper_2d_single")
+    make_policy("gradient-tangent", single, dt=0.049)  # k_n = 40: just below 2 / 40
+    with pytest.raises(ValueError, match="whole law.*k_n = 40"):
+        make_policy("gradient-tangent", single, dt=0.05)
+    ring = _world("paper_2d_swarm")
+    with pytest.raises(ValueError, match="whole law"):  # internal bound 0.1, whole law 2 / 60
+        make_policy("snake", ring, dt=0.05)
+    curve = _world("paper_3d_curve")
+    pol = make_policy("snake", curve)
+    assert pol.stability_bound == pytest.approx(2 / (2 / pol.internal_bound + 40 + 50))
+    with pytest.raises(ValueError, match="k_c = 50"):
+        make_policy("snake", curve, dt=0.03)
+    # the bound itself, up to rounding, is refused (h = 0.1 gives 0.10000000000000002)
+    with pytest.raises(ValueError, match="ring snake"):
+        SnakePolicy(ring.layout, 2, k_n=0, dt=0.1)
+
+
+@pytest.mark.parametrize(
+    "name, constants",
+    [
+        ("snake", {"h": float("nan")}),
+        ("snake", {"alpha": float("nan")}),
+        ("snake", {"dt": float("nan")}),
+        ("snake", {"dt": -1.0}),
+        ("snake", {"max_speed": float("nan")}),
+        ("snake", {"k_n": -1.0}),
+        ("gradient-tangent", {"omega": float("inf")}),
+        ("gradient-tangent", {"cutoff": 0.0}),
+        ("random", {"seed": -1}),
+    ],
+)
+def test_constants_that_are_not_finite_numbers_are_refused(name, constants) -> None:
+    world = _world("paper_2d_swarm" if name == "snake" else "paper_2d_sparsing")
+    key = next(iter(constants))
+    with pytest.raises(ValueError, match=key):
+        make_policy(name, world, **constants)
+
+
+def test_dict_form_names_the_agent_with_a_bad_observation() -> None:
+    world = _world("paper_2d_swarm")
+    pol = make_policy("snake", world)
+    obs = world.observe()[0]
+    good = {f"agent_{i}": obs[i] for i in range(len(obs))}
+    assert set(pol(good)) == set(good)
+    ragged = dict(good, agent_3=obs[3][:-1])
+    with pytest.raises(ValueError, match="agent 'agent_3' has shape"):
+        pol(ragged)
+    with pytest.raises(ValueError, match="agent 'agent_0' has shape \\(\\)"):
+        pol(dict(good, agent_0=1.0))
+    with pytest.raises(TypeError, match="must be a dict"):
+        pol(list(good.values()))
 
 
 def test_surface_stability_bound_raises() -> None:
@@ -378,6 +437,51 @@ def test_sparsing_keeps_min_distance() -> None:
     _, err, closest = _run_with_min_pair(world, make_policy("gradient-tangent", world, sparsing=True), 300)
     assert closest >= world.config.min_distance
     assert err[-100:].max() < 0.05
+
+
+@pytest.mark.parametrize("name", ["gradient-tangent", "gradient-tangent-faithful"])
+def test_gradient_tangent_travels_along_the_env_tangent(name: str) -> None:
+    """Eq. (1) with its default omega travels the paper's way round the circle, the direction the
+    env's tangent (and its progress reward) points: from the paper's start, over 100 steps the
+    mean speed along that tangent is well above half of omega; the tuned law, on the boundary,
+    earns nearly the full progress reward."""
+    env = swarm_env.parallel_env("paper_2d_single")
+    obs, _ = env.reset(seed=0)
+    pol = make_policy(name, env)
+    along, progress = [], []
+    for _ in range(100):
+        tangent = env.world.sensing.sample.tangent[0, 0].copy()
+        x = env.positions[0].copy()
+        obs, _, _, _, info = env.step(pol(obs))
+        along.append((env.positions[0] - x) @ tangent / env.config.dt)
+        progress.append(info["agent_0"]["reward_progress"])
+    assert np.mean(along) > 0.5 * abs(pol.omega)
+    if name == "gradient-tangent":
+        assert np.mean(progress[50:]) > 0.9
+
+
+def test_tuned_contact_push_slides_a_stacked_pair_apart() -> None:
+    """The tuned law's contact behaviour (module table: closer than ``contact_radius`` the full push
+    acts, with a slide apart): two agents 0.08 apart, one just inside the circle and one just
+    outside on the same radius, get opposite tangential commands (the one whose neighbour lies
+    on the ``grad(C - C0)`` side forward, the other backward), and within three steps they are
+    apart along the boundary, the inner one behind."""
+    env = swarm_env.parallel_env("paper_2d_sparsing", n_agents=2, start_points=((0.3, 0.5), (0.35, 0.5)))
+    pol = make_policy("gradient-tangent", env, sparsing=True)
+    for angle in (0.0, 1.0, 2.5, -2.0):
+        u = np.array([np.cos(angle), np.sin(angle)])
+        obs, _ = env.reset(seed=0, options={"start_positions": [1.96 * u, 2.04 * u]})
+        tangent = env.world.sensing.sample.tangent[0]
+        actions = pol(obs)
+        along = [actions[a] @ tangent[i] for i, a in enumerate(["agent_0", "agent_1"])]
+        normal = obs["agent_1"][env.obs_layout["grad_C"]] - obs["agent_1"][env.obs_layout["grad_C0"]]
+        assert normal @ (env.positions[0] - env.positions[1]) > 0  # agent 1 sees agent 0 on the normal side
+        assert along[1] > pol.omega and along[0] < 0, (angle, along)
+        for _ in range(3):
+            obs, *_ = env.step(pol(obs))
+        p = env.world.positions[0]
+        behind = np.angle(np.exp(1j * (np.arctan2(p[0, 1], p[0, 0]) - np.arctan2(p[1, 1], p[1, 0]))))
+        assert 2.0 * behind > pol.contact_radius, (angle, behind)  # arc on the radius-2 circle
 
 
 def _law_for(scenario: str) -> str:

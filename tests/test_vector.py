@@ -8,7 +8,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 import swarm_env
 from swarm_env.vector import BoundaryVecEnv, decode_action, encode_observation, frame_layout
-from swarm_env.world import World
+from swarm_env.world import InvalidActionError, World
 
 E, N = 3, 6
 
@@ -123,7 +123,14 @@ def test_env_whose_agents_all_left_resets_in_the_same_step():
     assert dones[env0].all() and not dones[N:].any()
     assert env.world.steps[0] == 0 and env.world.steps[1] > 0
     assert obs[env0].any(axis=1).all()  # the new episode's observations
-    assert env.episode_metrics["env_index"].tolist() == [0]
+    # the ended episode's metrics are taken before the reset: nobody left alive, no error to
+    # average; the fresh episode has all its agents back
+    final = env.episode_metrics
+    assert final["env_index"].tolist() == [0]
+    assert final["alive"].tolist() == [0] and final["collisions"].tolist() == [0]
+    assert np.isnan(final["mean_relative_error"][0]) and np.isinf(final["min_pair_distance"][0])
+    now = env.metrics()
+    assert now["alive"][0] == N and np.isfinite(now["mean_relative_error"][0])
 
 
 def test_seeding_is_deterministic_and_applies_at_the_next_reset():
@@ -147,6 +154,9 @@ def test_seeding_is_deterministic_and_applies_at_the_next_reset():
     assert not np.array_equal(a, c)
     # without a pending seed, reset continues the generator
     assert not np.array_equal(env.reset(), a)
+    for bad in (-1, 1.5, "7", True):
+        with pytest.raises(ValueError, match="seed must be"):
+            env.seed(bad)
 
 
 def test_get_set_attr_env_method_and_is_wrapped():
@@ -171,6 +181,11 @@ def test_get_set_attr_env_method_and_is_wrapped():
         env.set_attr("w_error", 1.0, indices=[0])
     with pytest.raises(AttributeError, match="cannot change"):
         env.set_attr("n_agents", 3)
+    for name, value in (("min_distance", -1.0), ("w_error", np.nan), ("start_jitter", "x")):
+        kept = getattr(env.config, name)
+        with pytest.raises((ValueError, TypeError), match=name):
+            env.set_attr(name, value)
+        assert getattr(env.config, name) == kept  # a refused value changes nothing
     env.set_attr("my_tag", "x")
     assert env.get_attr("my_tag", [0, 1]) == ["x", "x"]
 
@@ -184,6 +199,19 @@ def test_bad_actions_and_step_order():
         env.step(np.zeros((E, 2), dtype=np.float32))
     with pytest.raises(ValueError, match="finite"):
         env.step(np.full((E * N, 2), np.nan, dtype=np.float32))
+    before = env.world.snapshot()
+    for bad in (np.inf, -np.inf):  # not clipped to a full-speed command: an error naming the slot
+        a = np.zeros((E * N, 2), dtype=np.float32)
+        a[N + 3, 1] = bad
+        with pytest.raises(InvalidActionError, match=rf"finite; slot {N + 3} \(env 1, agent 3\)"):
+            env.step(a)
+    for dtype in (bool, complex, str):
+        with pytest.raises(InvalidActionError, match="real numbers"):
+            env.step(np.zeros((E * N, 2), dtype=dtype))
+    with pytest.raises(InvalidActionError, match="got None"):
+        env.step(None)
+    np.testing.assert_array_equal(env.world.positions, before["positions"])
+    assert (env.world.steps == before["steps"]).all()
     with pytest.raises(ValueError, match="frame"):
         BoundaryVecEnv("paper_2d_swarm", num_envs=1, frame="polar")
     with pytest.raises(ValueError, match="2D"):
@@ -210,6 +238,23 @@ def test_gradient_frame_actions_move_along_normal_and_tangent():
     assert (env.world.sensing.relative_error < 0.01).all() and (rewards > 0).all()
 
 
+def test_gradient_frame_link_dc_is_the_neighbours_c_minus_the_agents_own():
+    """``link_dC`` of the gradient frame: each linked agent's sensed C minus the agent's own,
+    masked, at the reset and after steps."""
+    env = small("gradient", start_jitter=0.05)
+    env.seed(1)
+    obs = env.reset()
+    rng = np.random.default_rng(0)
+    rows = np.arange(E)[:, None, None]
+    for _ in range(3):
+        s = env.world.sensing
+        c = s.sensed_c
+        expected = ((c[rows, s.link_idx] - c[..., None]) * s.link_mask).reshape(E * N, -1)
+        np.testing.assert_allclose(obs[:, env.obs_layout["link_dC"]], expected, atol=1e-6)
+        assert np.abs(expected).max() > 1e-3  # neighbours sense a different C
+        obs, *_ = env.step(rng.uniform(-1, 1, (E * N, 2)).astype(np.float32))
+
+
 def test_under_vecmonitor_and_vecnormalize():
     env = VecNormalize(VecMonitor(small(max_cycles=5)), gamma=0.99)
     obs = env.reset()
@@ -226,14 +271,25 @@ def test_under_vecmonitor_and_vecnormalize():
     assert env.unwrapped.get_attr("frame", 0) == ["world"]
 
 
-def test_ppo_learns_a_few_steps_on_it():
+def test_ppo_trains_on_it_and_updates_its_policy():
+    """A smoke test that PPO runs on the vec env (two rollouts, finished episodes with non-zero
+    returns reported) and that its updates change the policy and value networks and leave them
+    finite."""
+    import torch
     from stable_baselines3 import PPO
 
     env = VecNormalize(VecMonitor(small("gradient", max_cycles=8)))
     model = PPO("MlpPolicy", env, n_steps=8, batch_size=48, n_epochs=1, seed=0, device="cpu")
+    before = {k: v.clone() for k, v in model.policy.state_dict().items()}
     model.learn(2 * 8 * E * N)
     assert model.num_timesteps == 2 * 8 * E * N
     assert len(model.ep_info_buffer) > 0
+    after = model.policy.state_dict()
+    assert all(torch.isfinite(v).all() for v in after.values())
+    for name in ("action_net.weight", "value_net.weight"):
+        assert not torch.equal(before[name], after[name]), name
+    returns = np.array([info["r"] for info in model.ep_info_buffer])  # VecMonitor's, unnormalised
+    assert np.isfinite(returns).all() and np.abs(returns).max() > 0
 
 
 def test_supersuit_path():
@@ -313,5 +369,6 @@ def test_world_frame_actions_are_clipped_to_the_box_and_scaled(dtype):
     assert got.dtype == np.float64 and got.shape == raw.shape
     np.testing.assert_array_equal(got, np.clip(raw.astype(np.float64), -1.0, 1.0) * 0.7)
     if dtype is not np.int64:
-        raw[1, 2, 0] = np.nan
-        assert np.isnan(decode_action(raw, None, 0.7)[1, 2, 0])
+        raw[1, 2, 0], raw[2, 3, 1], raw[3, 0, 0] = np.nan, np.inf, -np.inf
+        got = decode_action(raw, None, 0.7)
+        assert np.isnan(got[1, 2, 0]) and got[2, 3, 1] == np.inf and got[3, 0, 0] == -np.inf
