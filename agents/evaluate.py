@@ -258,6 +258,8 @@ def evaluate(
         raise ValueError("policies must name at least one policy")
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1):
+        raise ValueError(f"steps must be a positive int or None (the scenario's max_cycles), got {steps!r}")
     config = make_config(scenario, **overrides)
     rows, results = [], {}
     for spec in policies:
@@ -270,7 +272,8 @@ def evaluate(
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         changed = {k: v for k, v in overrides.items()}
-        header = f"# {config.name}: {episodes} episodes of {config.max_cycles} steps, seed {seed}" + (
+        length = config.max_cycles if steps is None else steps
+        header = f"# {config.name}: {episodes} episodes of {length} steps, seed {seed}" + (
             f", overrides {json.dumps(changed, default=str)}" if changed else ""
         )
         write_tables(rows, out, header, episodes)
@@ -303,20 +306,53 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     return result
 
 
+def parsed_overrides(parser: argparse.ArgumentParser, flag: str, items: Sequence[str]) -> dict[str, Any]:
+    """:func:`parse_overrides` of a ``KEY=VALUE`` option; a malformed item exits like argparse."""
+    try:
+        return parse_overrides(items)
+    except ValueError as exc:
+        parser.error(f"argument {flag}: {exc}")
+
+
+def policy_spec_problem(spec: str) -> str | None:
+    """Why ``spec`` (see :func:`agents.policies.make_any_policy`) cannot name a policy, or None;
+    checks names and that a run directory holds a ``config.json``, without loading anything."""
+    from agents.policies import LEARNED_PREFIXES
+
+    prefix, sep, rest = spec.partition(":")
+    if sep and prefix in (*LEARNED_PREFIXES, "rllib"):
+        if not rest:
+            return f"{spec!r} needs a run directory after the colon, e.g. {prefix}:runs/{prefix}"
+        if not (Path(rest) / "config.json").is_file():
+            return f"{spec!r}: no config.json in {rest!r} (is it a training output directory?)"
+        return None
+    from baselines import POLICY_NAMES
+
+    if spec not in POLICY_NAMES:
+        learned = ", ".join(f"{p}:DIR" for p in (*LEARNED_PREFIXES, "rllib"))
+        return f"unknown policy {spec!r}; expected one of: {', '.join(POLICY_NAMES)}, {learned}"
+    return None
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from swarm_env.cli import non_negative_int, positive_int
+    from swarm_env.scenarios import list_scenarios
+
     p = argparse.ArgumentParser(prog="swarm-env eval", description="Compare policies on the same seeds.")
-    p.add_argument("--scenario", default="paper_2d_swarm")
+    p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
     p.add_argument(
         "--policies",
         default="snake,random",
         help="comma-separated: snake, snake-faithful, gradient-tangent, random, ppo:DIR, rllib:DIR (with the rllib extra), ...",
     )
-    p.add_argument("--episodes", type=int, default=8)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--steps", type=int, default=None, help="steps per episode (default: the scenario's max_cycles)")
+    p.add_argument("--episodes", type=positive_int, default=8)
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument(
+        "--steps", type=positive_int, default=None, help="steps per episode (default: the scenario's max_cycles)"
+    )
     p.add_argument("--out", default="eval_out")
     p.add_argument("--no-plots", action="store_true")
-    p.add_argument("--threads", type=int, default=1, help="torch and numba threads")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch and numba threads")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. start_jitter=0.05")
     return p
 
@@ -325,9 +361,23 @@ def main(argv: list[str] | None = None) -> int:
     """``swarm-env eval``: print the Markdown table and write the files into ``--out``."""
     from agents.train import set_threads
 
-    args = build_parser().parse_args(argv)
-    set_threads(args.threads)
+    parser = build_parser()
+    args = parser.parse_args(argv)
     policies = [p.strip() for p in args.policies.split(",") if p.strip()]
+    if not policies:
+        parser.error(f"argument --policies: expected at least one policy name, got {args.policies!r}")
+    for spec in policies:
+        problem = policy_spec_problem(spec)
+        if problem:
+            parser.error(f"argument --policies: {problem}")
+    overrides = parsed_overrides(parser, "--override", args.override)
+    try:
+        make_config(args.scenario, **overrides)
+    except (ValueError, TypeError) as exc:
+        parser.error(f"argument --override: {exc}")
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        parser.error(f"argument --out: {args.out!r} exists and is not a directory")
+    set_threads(args.threads)
     evaluate(
         args.scenario,
         policies,
@@ -336,7 +386,7 @@ def main(argv: list[str] | None = None) -> int:
         out=args.out,
         steps=args.steps,
         plots=not args.no_plots,
-        **parse_overrides(args.override),
+        **overrides,
     )
     print((Path(args.out) / "results.md").read_text())
     return 0

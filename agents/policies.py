@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from baselines.policies import BatchPolicy
-from swarm_env.vector import decode_action, encode_observation
+from swarm_env.vector import FRAMES, decode_action, encode_observation, frame_layout
 
 LEARNED_PREFIXES = ("ppo", "sac")
 
@@ -34,6 +34,9 @@ class LearnedPolicy(BatchPolicy):
     ``VecNormalize`` statistics, takes the model's deterministic action and turns it into a
     world-frame velocity, exactly as :class:`swarm_env.vector.BoundaryVecEnv` did in training.
     Dead agents (all-zero observations) get zero velocity.
+
+    The layout is checked against the model (its observation and action sizes) when the policy
+    is built, and every observation against the layout (size, finite real numbers) when it acts.
     """
 
     def __init__(
@@ -49,6 +52,8 @@ class LearnedPolicy(BatchPolicy):
         epsilon: float = 1e-8,
         deterministic: bool = True,
     ) -> None:
+        if frame not in FRAMES:
+            raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
         self.model = model
         self.layout = dict(world_layout)
         self.frame = frame
@@ -58,6 +63,49 @@ class LearnedPolicy(BatchPolicy):
         self.clip_obs = float(clip_obs)
         self.epsilon = float(epsilon)
         self.deterministic = deterministic
+        self.obs_size = max(s.stop for s in self.layout.values())
+        self.dim = self.layout["grad_C"].stop - self.layout["grad_C"].start
+        if frame == "gradient" and self.dim != 2:
+            raise ValueError(f"the gradient frame is 2D only, but this layout is {self.dim}D (grad_C has size {self.dim})")
+        self.feature_size = max(s.stop for s in frame_layout(self.layout, frame).values())
+        self._check_model()
+
+    def _check_model(self) -> None:
+        """The model's observation and action sizes, and the statistics', against the layout."""
+        space = getattr(self.model, "observation_space", None)
+        if space is not None and space.shape[-1:] != (self.feature_size,):
+            raise ValueError(
+                f"the model takes observations of shape {space.shape} in the {self.frame} frame, but this layout "
+                f"(size {self.obs_size}: {', '.join(self.layout)}) gives {self.feature_size}: "
+                "it is not the layout the model was trained on"
+            )
+        action_space = getattr(self.model, "action_space", None)
+        expected = 2 if self.frame == "gradient" else self.dim
+        if action_space is not None and action_space.shape != (expected,):
+            raise ValueError(
+                f"the model's actions have shape {action_space.shape}, expected ({expected},) for a "
+                f"{self.dim}D layout in the {self.frame} frame"
+            )
+        for name, stat in (("obs_mean", self.obs_mean), ("obs_var", self.obs_var)):
+            if stat is not None and np.shape(stat) != (self.feature_size,):
+                raise ValueError(f"{name} must have shape ({self.feature_size},), got {np.shape(stat)}")
+
+    def check(self, obs: np.ndarray) -> np.ndarray:
+        """``obs`` as float32, or ``ValueError`` naming what is wrong with it."""
+        obs = np.asarray(obs)
+        if obs.ndim == 0 or obs.shape[-1] != self.obs_size:
+            raise ValueError(f"observations must end in size {self.obs_size} (the env's layout), got shape {obs.shape}")
+        if obs.dtype.kind not in "iuf":
+            raise ValueError(f"observations must be real numbers, got dtype {obs.dtype}")
+        obs = obs.astype(np.float32)
+        bad = ~np.isfinite(obs)
+        if bad.any():
+            where = tuple(int(i) for i in np.argwhere(bad)[0])
+            raise ValueError(
+                f"observations must be finite, got {int(bad.sum())} NaN or infinite value(s) of {obs.size} "
+                f"(first at index {where}, value {obs[where]})"
+            )
+        return obs
 
     def normalise(self, obs: np.ndarray) -> np.ndarray:
         """``VecNormalize``'s observation transform with the saved statistics."""
@@ -67,7 +115,7 @@ class LearnedPolicy(BatchPolicy):
         return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
-        obs = np.asarray(obs, dtype=np.float32)
+        obs = self.check(obs)
         alive = np.any(obs != 0, axis=-1)
         features, normal = encode_observation(obs, self.layout, self.frame, alive)
         flat = self.normalise(features.reshape(-1, features.shape[-1]))
@@ -98,14 +146,42 @@ def model_files(directory: str | Path, which: str = "best") -> tuple[Path, Path]
     return d / "model.zip", d / "vecnormalize.pkl"
 
 
+def trained_layout(config: Mapping[str, Any]) -> dict[str, slice]:
+    """The observation layout of the world a run (its ``config.json``) was trained on."""
+    from agents.train import _world_overrides
+    from swarm_env.scenarios import make_config
+    from swarm_env.world import World
+
+    return World(make_config(config["scenario"], **_world_overrides(dict(config))), num_envs=1).layout
+
+
+def check_layout(directory: str | Path, config: Mapping[str, Any], world_layout: Mapping[str, slice]) -> None:
+    """``ValueError`` unless ``world_layout`` is the layout the run in ``directory`` was trained on."""
+    expected, given = trained_layout(config), dict(world_layout)
+    if given == expected:
+        return
+
+    def show(layout: Mapping[str, slice]) -> str:
+        return f"size {max(s.stop for s in layout.values())}: " + ", ".join(
+            f"{k}[{s.stop - s.start}]" for k, s in layout.items()
+        )
+
+    raise ValueError(
+        f"{directory} was trained on {config['scenario']!r}, whose observations are ({show(expected)}); the "
+        f"layout given is ({show(given)}): use a scenario with the same observation layout"
+    )
+
+
 def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which: str = "best") -> LearnedPolicy:
-    """The learned policy of a training run in ``directory`` (see :func:`model_files`)."""
+    """The learned policy of a training run in ``directory`` (see :func:`model_files`) for an env
+    with ``world_layout``, which must be the layout the run was trained on."""
     import pickle
 
     from stable_baselines3 import PPO, SAC
 
     config = run_config(directory)
     model_path, norm_path = model_files(directory, which)
+    check_layout(directory, config, world_layout)
     algo = {"ppo": PPO, "sac": SAC}[config["algo"]]
     model = algo.load(model_path, device="cpu")
     kwargs: dict[str, Any] = {}

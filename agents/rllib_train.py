@@ -280,8 +280,9 @@ def _world_layout(env: Any, config: Mapping[str, Any]) -> dict[str, slice]:
 
 
 def module_path(directory: str | Path) -> Path:
-    """Where the shared ``RLModule`` sits inside a run's checkpoint."""
-    return Path(directory) / CHECKPOINT_DIR / "learner_group" / "learner" / "rl_module" / POLICY_ID
+    """Where the shared ``RLModule`` sits inside a run's checkpoint, as an absolute path (Ray
+    reads a relative one as a URI without a scheme and fails)."""
+    return Path(directory).resolve() / CHECKPOINT_DIR / "learner_group" / "learner" / "rl_module" / POLICY_ID
 
 
 def load_rllib_policy(directory: str | Path, env: Any = None) -> RLlibPolicy:
@@ -484,29 +485,38 @@ def _policy_kwargs(config: Mapping[str, Any]) -> dict[str, Any]:
 # ---------------------------------------------------------------------------- command line
 def build_parser() -> argparse.ArgumentParser:
     from agents.evaluate import add_key_value_option
+    from swarm_env.cli import non_negative_int, positive_float, positive_int
+    from swarm_env.scenarios import list_scenarios
 
     p = argparse.ArgumentParser(
         prog="swarm-env train --backend rllib", description="Train PPO with a policy shared by all agents (Ray RLlib)."
     )
     p.add_argument("--backend", choices=("rllib",), default="rllib", help=argparse.SUPPRESS)
-    p.add_argument("--scenario", default="paper_2d_swarm")
-    p.add_argument("--total-steps", type=int, default=None, help="agent-steps in all")
-    p.add_argument("--iterations", type=int, default=None, help="training iterations (default: until --total-steps)")
+    p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
+    p.add_argument("--total-steps", type=positive_int, default=None, help="agent-steps in all")
     p.add_argument(
-        "--num-env-runners", type=int, default=0, help="remote sampling actors, one CPU each (0: in the driver)"
+        "--iterations", type=positive_int, default=None, help="training iterations (default: until --total-steps)"
     )
-    p.add_argument("--num-envs-per-env-runner", type=int, default=1)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--num-env-runners",
+        type=non_negative_int,
+        default=0,
+        help="remote sampling actors, one CPU each (0: in the driver)",
+    )
+    p.add_argument("--num-envs-per-env-runner", type=positive_int, default=1)
+    p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--out", default="runs/rllib")
-    p.add_argument("--eval-every", type=int, default=None, help="held-out evaluation every this many agent-steps")
-    p.add_argument("--eval-episodes", type=int, default=4)
-    p.add_argument("--eval-steps", type=int, default=None, help="steps per evaluation episode")
+    p.add_argument(
+        "--eval-every", type=positive_int, default=None, help="held-out evaluation every this many agent-steps"
+    )
+    p.add_argument("--eval-episodes", type=positive_int, default=4)
+    p.add_argument("--eval-steps", type=positive_int, default=None, help="steps per evaluation episode")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
     p.add_argument("--frame", choices=("world", "gradient"), default=None)
-    p.add_argument("--action-scale", type=float, default=None)
+    p.add_argument("--action-scale", type=positive_float, default=None)
     p.add_argument("--ray-address", default=None, help="cluster to join (default: $RAY_ADDRESS, else a local Ray)")
-    p.add_argument("--num-cpus", type=int, default=None, help="CPUs of a local Ray (default: all)")
-    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--num-cpus", type=positive_int, default=None, help="CPUs of a local Ray (default: all)")
+    p.add_argument("--threads", type=positive_int, default=1)
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. num_epochs=10")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. n_agents=10")
     p.add_argument("--quiet", action="store_true")
@@ -517,9 +527,13 @@ def main(argv: list[str] | None = None) -> int:
     """``swarm-env train --backend rllib``: train, then print the final held-out evaluation."""
     import sys
 
-    from agents.evaluate import parse_overrides
+    from agents.evaluate import parsed_overrides
 
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    hp = parsed_overrides(parser, "--hp", args.hp)
+    eval_overrides = parsed_overrides(parser, "--eval-override", args.eval_override)
+    overrides = parsed_overrides(parser, "--override", args.override)
     try:
         import ray.rllib  # noqa: F401
     except ImportError:
@@ -536,18 +550,18 @@ def main(argv: list[str] | None = None) -> int:
         seed=args.seed,
         out=args.out,
         num_envs_per_env_runner=args.num_envs_per_env_runner,
-        hyperparams=parse_overrides(args.hp),
+        hyperparams=hp,
         frame=args.frame,
         action_scale=args.action_scale,
         eval_every=args.eval_every,
         eval_episodes=args.eval_episodes,
         eval_steps=args.eval_steps,
-        eval_overrides=parse_overrides(args.eval_override),
+        eval_overrides=eval_overrides,
         ray_address=args.ray_address,
         num_cpus=args.num_cpus,
         threads=args.threads,
         verbose=not args.quiet,
-        **parse_overrides(args.override),
+        **overrides,
     )
     print(json.dumps({"out": str(args.out), "final_evaluation": _jsonable(final)}, indent=2))
     return 0

@@ -48,7 +48,7 @@ actions on any machine: the policy is a plain MLP on CPU and the normalisation i
   approach), ``gae_lambda = 0.95``, ``clip_range = 0.2``, ``ent_coef = 0``; learning rate
   ``3e-4`` decaying linearly to 0, which with the best-checkpoint selection guards against the
   late collapse seen in early trials; ``log_std_init = -1`` (initial action noise 0.37, i.e. a
-  speed noise of about 2: exploring, yet not throwing the swarm out of the domain); a 64 x 64
+  speed noise of about 3 at the action scale 8: exploring, yet not throwing the swarm out of the domain); a 64 x 64
   tanh MLP for the actor and the critic.
 - **SAC** (``algo="sac"``): the same network, ``batch_size = 1024``, ``learning_starts = 10 000``,
   ``train_freq = 1`` vec-step with ``gradient_steps = 2``; it sees ``E * N`` transitions a step,
@@ -162,6 +162,19 @@ def build_config(
     """The JSON-able description of a run (what ``config.json`` holds)."""
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    counts = {
+        "total_steps": total_steps,
+        "num_envs": num_envs,
+        "eval_every": eval_every,
+        "eval_episodes": eval_episodes,
+        "checkpoint_every": checkpoint_every,
+        "threads": threads,
+        **({} if eval_steps is None else {"eval_steps": eval_steps}),
+    }
+    for name, value in counts.items():
+        check_count(name, value)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative int, got {seed!r}")
     overrides = {**DEFAULT_WORLD_OVERRIDES, **env_overrides}
     world = make_config(scenario, **overrides)  # validates scenario and keywords now
     hp = dict(PPO_DEFAULTS if algo == "ppo" else SAC_DEFAULTS)
@@ -192,6 +205,12 @@ def build_config(
         "threads": int(threads),
         "versions": _versions(),
     }
+
+
+def check_count(name: str, value: Any) -> None:
+    """Raise ``ValueError`` unless ``value`` is an int >= 1."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name} must be a positive int, got {value!r}")
 
 
 def _jsonable(value: Any) -> Any:
@@ -445,10 +464,14 @@ def train(
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    set_threads(threads)
     if resume is not None:
+        from agents.policies import run_config
+
+        check_count("total_steps", total_steps)
         resume = Path(resume)
-        config = json.loads((resume / "config.json").read_text())
+        config = run_config(resume)
+        if _latest_checkpoint(resume) is None:
+            raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
         config["total_steps"] = int(total_steps)
         out = resume if out is None else out
     else:
@@ -468,6 +491,7 @@ def train(
             eval_steps,
             eval_overrides,
         )
+    set_threads(threads)
     out = Path(f"runs/{config['algo']}" if out is None else out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(config, indent=2))
@@ -476,10 +500,7 @@ def train(
     tb = str(out / "tb")
     best_score, last_eval = -np.inf, 0
     if resume is not None:
-        found = _latest_checkpoint(resume)
-        if found is None:
-            raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
-        model_path, norm_path = found
+        model_path, norm_path = _latest_checkpoint(resume)
         venv = VecNormalize.load(str(norm_path), venv) if norm_path.is_file() else VecNormalize(venv, gamma=gamma)
         algo_cls = {"ppo": PPO, "sac": SAC}[config["algo"]]
         model = algo_cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb)
@@ -526,6 +547,8 @@ def train(
 
 def build_parser() -> argparse.ArgumentParser:
     from agents.evaluate import add_key_value_option
+    from swarm_env.cli import existing_dir, non_negative_int, positive_float, positive_int
+    from swarm_env.scenarios import list_scenarios
 
     p = argparse.ArgumentParser(prog="swarm-env train", description="Train a policy shared by all agents (SB3).")
     p.add_argument(
@@ -534,20 +557,22 @@ def build_parser() -> argparse.ArgumentParser:
         default="sb3",
         help="sb3 (this parser) or rllib (see swarm-env train --backend rllib -h)",
     )
-    p.add_argument("--scenario", default="paper_2d_swarm")
+    p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
     p.add_argument("--algo", choices=ALGOS, default="ppo")
-    p.add_argument("--total-steps", type=int, default=20_000_000, help="agent-steps in all")
-    p.add_argument("--num-envs", type=int, default=8, help="worlds stepped together (slots = worlds x agents)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--total-steps", type=positive_int, default=20_000_000, help="agent-steps in all")
+    p.add_argument(
+        "--num-envs", type=positive_int, default=8, help="worlds stepped together (slots = worlds x agents)"
+    )
+    p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--out", default=None, help="output directory (default runs/<algo>, or the --resume directory)")
-    p.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
-    p.add_argument("--eval-every", type=int, default=1_000_000)
-    p.add_argument("--eval-episodes", type=int, default=4)
-    p.add_argument("--eval-steps", type=int, default=None, help="steps per evaluation episode")
-    p.add_argument("--checkpoint-every", type=int, default=2_000_000)
+    p.add_argument("--resume", type=existing_dir, default=None, metavar="DIR", help="continue the run in DIR")
+    p.add_argument("--eval-every", type=positive_int, default=1_000_000)
+    p.add_argument("--eval-episodes", type=positive_int, default=4)
+    p.add_argument("--eval-steps", type=positive_int, default=None, help="steps per evaluation episode")
+    p.add_argument("--checkpoint-every", type=positive_int, default=2_000_000)
     p.add_argument("--frame", choices=("world", "gradient"), default=None)
-    p.add_argument("--action-scale", type=float, default=None)
-    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--action-scale", type=positive_float, default=None)
+    p.add_argument("--threads", type=positive_int, default=1)
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
@@ -555,10 +580,40 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+    """What the types of :func:`build_parser` cannot check alone, before anything runs or is
+    written (exits like argparse); returns the parsed ``--hp``, ``--override`` and
+    ``--eval-override`` dicts."""
+    from agents.evaluate import parsed_overrides
+
+    parsed = {
+        key: parsed_overrides(parser, flag, getattr(args, key))
+        for key, flag in (("hp", "--hp"), ("override", "--override"), ("eval_override", "--eval-override"))
+    }
+    if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
+        parser.error(f"argument --out: {args.out!r} exists and is not a directory")
+    if args.resume is not None:
+        resume = Path(args.resume)
+        if not (resume / "config.json").is_file():
+            parser.error(f"argument --resume: no config.json in {args.resume!r}: is it a training output directory?")
+        if _latest_checkpoint(resume) is None:
+            parser.error(f"argument --resume: nothing to resume in {args.resume!r}: no checkpoint and no model.zip")
+        return parsed  # the run's config.json wins over the other settings
+    valid = PPO_DEFAULTS if args.algo == "ppo" else SAC_DEFAULTS
+    unknown = sorted(set(parsed["hp"]) - set(valid))
+    if unknown:
+        parser.error(f"argument --hp: unknown hyper-parameter(s) {unknown} for {args.algo}; expected: {sorted(valid)}")
+    overrides = {**DEFAULT_WORLD_OVERRIDES, **parsed["override"]}
+    for flag, fields in (("--override", overrides), ("--eval-override", {**overrides, **parsed["eval_override"]})):
+        try:
+            make_config(args.scenario, **fields)
+        except (ValueError, TypeError) as exc:
+            parser.error(f"argument {flag}: {exc}")
+    return parsed
+
+
 def main(argv: list[str] | None = None) -> int:
     """``swarm-env train``: train, then print the final held-out evaluation."""
-    from agents.evaluate import parse_overrides
-
     # `--backend rllib` hands the rest of the command line to agents.rllib_train
     backend = argparse.ArgumentParser(add_help=False)
     backend.add_argument("--backend", choices=BACKENDS, default="sb3")
@@ -567,7 +622,9 @@ def main(argv: list[str] | None = None) -> int:
         from agents.rllib_train import main as rllib_main
 
         return rllib_main(argv)
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    parsed = check_args(parser, args)
     env_kwargs = {}
     if args.frame is not None:
         env_kwargs["frame"] = args.frame
@@ -582,16 +639,16 @@ def main(argv: list[str] | None = None) -> int:
         seed=args.seed,
         out=out,
         resume=args.resume,
-        hyperparams=parse_overrides(args.hp),
+        hyperparams=parsed["hp"],
         env_kwargs=env_kwargs,
         eval_every=args.eval_every,
         eval_episodes=args.eval_episodes,
         eval_steps=args.eval_steps,
-        eval_overrides=parse_overrides(args.eval_override),
+        eval_overrides=parsed["eval_override"],
         checkpoint_every=args.checkpoint_every,
         threads=args.threads,
         progress_bar=not args.no_progress_bar,
-        **parse_overrides(args.override),
+        **parsed["override"],
     )
     print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))
     return 0

@@ -256,9 +256,11 @@ def table(results: dict) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from swarm_env.cli import positive_int
+
     parser = argparse.ArgumentParser(prog="swarm-env bench", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short runs, small batches, one repeat")
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=positive_int, default=5)
     parser.add_argument("--out", default="results/bench.json")
     parser.add_argument("--skip-ppo", action="store_true")
     args = parser.parse_args(argv)

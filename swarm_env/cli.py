@@ -8,12 +8,17 @@
 | ``swarm-env train ...`` | train an RL policy (``agents.train``) |
 | ``swarm-env eval ...`` | compare policies on the same seeds (``agents.evaluate``) |
 | ``swarm-env bench ...`` | speed against peers (``benchmarks/bench.py``) |
+
+Bad flags exit like argparse (code 2, the flag named) before any work: the argparse types here
+(:func:`positive_int`, :func:`non_negative_int`, :func:`positive_float`, :func:`existing_dir`)
+are shared by every subcommand's parser.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 from pathlib import Path
 
@@ -22,6 +27,78 @@ import numpy as np
 from swarm_env.scenarios import describe, list_scenarios, make_config
 
 SIMPLE_POLICIES = ("zero", "random")
+
+
+# ---------------------------------------------------------------------------- argparse types
+def positive_int(text: str) -> int:
+    """argparse type: an int >= 1 (a count)."""
+    value = _int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive int (>= 1), got {text!r}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    """argparse type: an int >= 0 (a seed, or a count where 0 means "the default")."""
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative int (>= 0), got {text!r}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
+
+
+def existing_dir(text: str) -> str:
+    """argparse type: the path of an existing directory (returned as given)."""
+    if not Path(text).is_dir():
+        raise argparse.ArgumentTypeError(f"expected an existing directory, got {text!r} ({_missing(Path(text))})")
+    return text
+
+
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an int, got {text!r}") from None
+
+
+def _missing(path: Path) -> str:
+    return "not a directory" if path.exists() else "no such directory"
+
+
+def image_formats() -> list[str]:
+    """File extensions ``savefig`` can write (without the dot)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return sorted(FigureCanvasBase.get_supported_filetypes())
+
+
+def _check_demo(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """``demo``'s ``--out`` and ``--policy``, before anything runs."""
+    out = Path(args.out)
+    suffix = out.suffix.lower().lstrip(".")
+    if out.is_dir():
+        parser.error(f"argument --out: expected an image file path, got the directory {args.out!r}")
+    if suffix == "gif":
+        parser.error(f"argument --out: the GIF is written beside the image as <name>.gif; give an image path such as {out.with_suffix('.png')}")
+    if suffix and suffix not in image_formats():
+        parser.error(f"argument --out: unsupported image format {out.suffix!r}; expected one of: {', '.join(image_formats())}")
+    if out.parent.exists() and not out.parent.is_dir():
+        parser.error(f"argument --out: {out.parent} is not a directory")
+    from baselines import POLICY_NAMES
+
+    names = list(dict.fromkeys((*SIMPLE_POLICIES, *POLICY_NAMES)))
+    if args.policy not in names:
+        parser.error(f"argument --policy: unknown policy {args.policy!r}; expected one of: {', '.join(names)}")
 
 
 def _scenarios(_: argparse.Namespace) -> int:
@@ -54,7 +131,10 @@ def _demo(args: argparse.Namespace) -> int:
     config = make_config(args.scenario, **({"max_cycles": args.steps} if args.steps else {}))
     world = World(config, num_envs=1)
     world.reset(seed=args.seed)
-    act = _policy_for(args.policy, world, args.seed)
+    try:
+        act = _policy_for(args.policy, world, args.seed)
+    except (ValueError, TypeError) as exc:  # e.g. a law that does not fit the scenario
+        args.parser.error(f"argument --policy: {exc}")
     renderer = Renderer(world)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -102,10 +182,10 @@ def main(argv: list[str] | None = None) -> int:
     demo.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
     demo.add_argument("--policy", default="snake", help="zero, random, or a baselines name (snake, gradient-tangent, ...)")
     demo.add_argument("--out", default="demo/swarm.png", help="PNG path; the GIF is written beside it")
-    demo.add_argument("--steps", type=int, default=300, help="steps to run (0: the scenario's max_cycles)")
-    demo.add_argument("--frames", type=int, default=50, help="frames in the GIF")
-    demo.add_argument("--seed", type=int, default=0)
-    demo.set_defaults(func=_demo)
+    demo.add_argument("--steps", type=non_negative_int, default=300, help="steps to run (0: the scenario's max_cycles)")
+    demo.add_argument("--frames", type=positive_int, default=50, help="frames in the GIF")
+    demo.add_argument("--seed", type=non_negative_int, default=0)
+    demo.set_defaults(func=_demo, parser=demo)
     for name, module, text in (
         ("reproduce", "baselines.reproduce", "reproduce the paper's figures and claims"),
         ("train", "agents.train", "train an RL policy"),
@@ -118,6 +198,8 @@ def main(argv: list[str] | None = None) -> int:
         ns = parser.parse_args(argv[:1])
         return _delegate(ns.module, argv[1:])
     args = parser.parse_args(argv)
+    if args.command == "demo":
+        _check_demo(args.parser, args)
     return int(args.func(args))
 
 

@@ -252,6 +252,16 @@ def test_checkpoint_restores_and_computes_the_same_actions(run_dir):
         algo.stop()
 
 
+def test_policy_loads_from_a_relative_path(run_dir, monkeypatch):
+    """`swarm-env eval --policies rllib:runs/rllib` passes a relative directory; Ray's
+    checkpoint reader takes a relative path for a URI without a scheme unless it is resolved."""
+    monkeypatch.chdir(run_dir.parent)
+    world = World(swarm_env.make_config("paper_2d_swarm", n_agents=5), num_envs=1)
+    world.reset(seed=3)
+    relative = rllib_train.load_rllib_policy(run_dir.name).act_batch(world.observe())
+    np.testing.assert_array_equal(relative, rllib_train.load_rllib_policy(run_dir).act_batch(world.observe()))
+
+
 def test_loaded_policy_acts_as_the_module_did_in_the_training_env(run_dir):
     """The world policy == the module's mean action on the adapter's observation, decoded by the adapter."""
     import torch
