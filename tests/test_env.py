@@ -12,14 +12,23 @@ from swarm_env import World, make_config
 
 
 def test_forward_euler_step_and_speed_clip():
+    """x <- x + dt v below the speed limit (unflagged), |v| cut to v_max above it (flagged)."""
     env = swarm_env.parallel_env("paper_2d_single", v_max=2.0, dt=0.01)
     env.reset(seed=0)
     x0 = env.positions.copy()
-    env.step({"agent_0": np.array([1.0, -0.5])})
+    _, _, _, _, info = env.step({"agent_0": np.array([1.0, -0.5])})
     np.testing.assert_allclose(env.positions - x0, [[0.01, -0.005]])
+    assert not info["agent_0"]["speed_clipped"]
+    # |v| = 1.5 lies between sqrt(v_max) and v_max: below the limit, so not clipped (a clip that
+    # compared |v|^2 with v_max instead of v_max^2 would cut it to |v| = sqrt(2))
+    x1 = env.positions.copy()
+    _, _, _, _, info = env.step({"agent_0": np.array([0.9, 1.2])})
+    assert not info["agent_0"]["speed_clipped"]
+    np.testing.assert_allclose(env.positions - x1, [[0.009, 0.012]], rtol=1e-12)
+    x2 = env.positions.copy()
     _, _, _, _, info = env.step({"agent_0": np.array([30.0, 40.0])})  # |v| = 50 -> 2
     assert info["agent_0"]["speed_clipped"]
-    np.testing.assert_allclose(np.linalg.norm(env.positions - x0 - [0.01, -0.005]), 0.02)
+    np.testing.assert_allclose(env.positions - x2, [[0.012, 0.016]], rtol=1e-12)  # 2 * (0.6, 0.8) * dt
 
 
 def test_leaving_the_domain_terminates_that_agent_only():
@@ -73,6 +82,20 @@ def test_progress_counts_only_near_the_boundary_and_along_the_tangent():
     assert info["agent_0"]["reward_progress"] == 0.0
 
 
+@pytest.mark.parametrize("start", [[2.0, 0.0], [0.0, 2.0], [-np.sqrt(2.0), -np.sqrt(2.0)]])
+def test_progress_is_negative_against_the_tangent_and_clipped_at_minus_one(start):
+    """Travelling backwards along the boundary costs: -1 at progress_speed, -1 (clipped) faster,
+    -0.5 at half of it; +1 the other way (rewards.py: clip(v_t / progress_speed, -1, 1) * gate)."""
+    env = swarm_env.parallel_env("paper_2d_single", progress_speed=2.0, progress_band=0.05)
+    x = np.array(start)
+    clockwise = np.array([x[1], -x[0]]) / np.linalg.norm(x)  # the tangent's direction on the circle
+    for speed, expected in ((2.0, 1.0), (-2.0, -1.0), (-6.0, -1.0), (-1.0, -0.5)):
+        env.reset(options={"start_positions": [start]})
+        np.testing.assert_allclose(env.world.sensing.sample.tangent[0, 0], clockwise, atol=1e-9)
+        _, _, _, _, info = env.step({"agent_0": speed * clockwise})
+        assert info["agent_0"]["reward_progress"] == pytest.approx(expected, abs=0.02), speed
+
+
 def test_collision_term_and_metrics():
     env = swarm_env.parallel_env("paper_2d_sparsing", min_distance=0.06)
     env.reset(seed=0)  # starts 0.05 apart
@@ -113,29 +136,44 @@ def test_same_seed_same_trajectory(scenario):
 
 
 def test_same_trajectory_across_processes():
+    """Two fresh interpreters print the same trajectory for seed 11; a different seed or
+    different actions print a different one (so the output does depend on them)."""
     code = (
         "import numpy as np, swarm_env\n"
-        "e = swarm_env.parallel_env('random_field_2d', start_jitter=0.05)\n"
-        "e.reset(seed=11)\n"
-        "for _ in range(50): e.step({a: np.full(2, 0.5) for a in e.agents})\n"
-        "print(repr(e.world.positions.sum()))\n"
+        "def run(seed, speed):\n"
+        "    e = swarm_env.parallel_env('random_field_2d', start_jitter=0.05)\n"
+        "    obs, _ = e.reset(seed=seed)\n"
+        "    for _ in range(50): obs, *_ = e.step({a: np.full(2, speed) for a in e.agents})\n"
+        "    return repr((e.world.positions.sum(), float(sum(o.sum() for o in obs.values()))))\n"
+        "print(run(11, 0.5)); print(run(12, 0.5)); print(run(11, 0.6))\n"
     )
     runs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout for _ in range(2)}
     assert len(runs) == 1
+    same, other_seed, other_actions = runs.pop().splitlines()
+    assert other_seed != same and other_actions != same
 
 
 def test_batched_world_envs_are_independent():
-    cfg = make_config("random_field_2d")
+    """Changing the actions of env 2 changes env 2 only: the other envs' positions, observations
+    and rewards are those of a run where env 2 had the original actions."""
+    cfg = make_config("random_field_2d", start_jitter=0.05)
     w = World(cfg, num_envs=4)
     w.reset(seed=5)
     assert not np.allclose(w.field.centres[0], w.field.centres[1])
     w1 = World(cfg, num_envs=4)
     w1.reset(seed=5)
-    acts = np.random.default_rng(0).normal(size=(4, 25, 2))
-    w.step(acts)
-    w1.reset(seed=5)
-    w1.step(acts)
-    np.testing.assert_array_equal(w.positions, w1.positions)
+    rng = np.random.default_rng(0)
+    others = [0, 1, 3]
+    for _ in range(10):
+        acts = rng.normal(size=(4, 25, 2))
+        changed = acts.copy()
+        changed[2] = rng.normal(size=(25, 2))
+        r = w.step(acts)
+        r1 = w1.step(changed)
+        np.testing.assert_array_equal(w.positions[others], w1.positions[others])
+        np.testing.assert_array_equal(w.observe()[others], w1.observe()[others])
+        np.testing.assert_array_equal(r.rewards[others], r1.rewards[others])
+    assert np.abs(w.positions[2] - w1.positions[2]).min() > 0  # env 2 itself did change
 
 
 def test_partial_reset_touches_only_those_envs():
@@ -170,6 +208,26 @@ def test_obs_layout_slices_read_the_right_values():
     np.testing.assert_allclose(rel[2], pos[4] - pos[3], atol=1e-6)  # i+1
     np.testing.assert_allclose(rel[0], pos[1] - pos[3], atol=1e-6)  # i-2
     assert set(lay) >= {"C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask", "proximity_rel", "proximity_mask"}
+
+
+@pytest.mark.parametrize("scenario", ["paper_2d_swarm", "paper_2d_swarm_noisy", "paper_3d_surface"])
+def test_link_c_is_the_linked_agents_sensed_c(scenario):
+    """Each link slot's ``link_C`` is the sensed C of the agent at the other end (zero where the
+    link is dead), at the reset and after steps, also after agents were removed and the ring closed."""
+    env = swarm_env.parallel_env(scenario, failure_schedule=((0.02, 1), (0.03, 5)))
+    obs, _ = env.reset(seed=0)
+    lay = env.obs_layout
+    rng = np.random.default_rng(0)
+    for _ in range(4):
+        s = env.world.sensing
+        idx = [int(a.split("_")[1]) for a in env.agents]
+        seen = np.stack([obs[a][lay["link_C"]] for a in env.agents])
+        expected = (s.sensed_c[0][s.link_idx[0]] * s.link_mask[0])[idx]
+        np.testing.assert_allclose(seen, expected, rtol=1e-6, atol=1e-7)
+        own = np.stack([obs[a][lay["C"]] for a in env.agents])
+        assert np.abs(seen - own).max() > 1e-3, "neighbours' C must differ from the agent's own somewhere"
+        obs, *_ = env.step({a: rng.uniform(-1, 1, env.config.dim) for a in env.agents})
+    assert not env.world.alive[0, [1, 5]].any() and env.world.sensing.link_mask[0].any()
 
 
 def test_cli_scenarios_and_demo(tmp_path):

@@ -51,6 +51,24 @@ def test_scheduled_failures_remove_agents_and_the_ring_closes():
     assert list(links[5]) == [1, 2, 6, 7]
 
 
+def test_failed_agents_leave_agents_in_their_failure_step():
+    """With agent 1 failing at t = 0.02 and agent 4 at t = 0.05, each is terminated (flagged
+    ``failed``) in exactly that step and leaves ``agents``; every step ``agents`` lists exactly
+    the world's living agents, and the others are neither terminated nor flagged."""
+    env = swarm_env.parallel_env("paper_2d_swarm", n_agents=5, failure_schedule=((0.02, 1), (0.05, 4)))
+    env.reset(seed=0)
+    fails_at = {2: "agent_1", 5: "agent_4"}
+    for step in range(1, 8):
+        acting = list(env.agents)
+        _, _, term, _, info = env.step(_zero(env))
+        assert set(term) == set(acting)
+        assert [a for a in acting if term[a]] == ([fails_at[step]] if step in fails_at else [])
+        if step in fails_at:
+            assert info[fails_at[step]]["failed"]
+        assert env.agents == [f"agent_{i}" for i in np.flatnonzero(env.world.alive[0])]
+    assert env.agents == ["agent_0", "agent_2", "agent_3"]
+
+
 def test_failure_rate_kills_about_the_expected_number():
     w = World(make_config("paper_2d_swarm", failure_rate=2.0, max_cycles=10**6), num_envs=40)
     w.reset(seed=0)
@@ -101,6 +119,19 @@ def test_actuator_lag_is_first_order():
     np.testing.assert_allclose(env.positions - x0, [[0.01 * 0.2, 0.0]])  # v = 0.2 after one step
 
 
+def test_actuator_lag_shorter_than_dt_reaches_the_command_without_overshoot():
+    """tau < dt: the gain min(1, dt / tau) is 1, so the actual velocity is the command from the
+    first step on, each step's displacement exactly dt * command (no overshoot, no oscillation)."""
+    env = swarm_env.parallel_env("paper_2d_single", actuation_lag=0.004, dt=0.01)
+    env.reset(seed=0)
+    command = np.array([1.0, -0.5])
+    for _ in range(3):
+        x = env.positions.copy()
+        env.step({"agent_0": command})
+        np.testing.assert_allclose(env.positions - x, [0.01 * command], rtol=1e-12)
+    np.testing.assert_allclose(env.world.velocity[0, 0], command, rtol=1e-12)
+
+
 @pytest.mark.parametrize("kwargs,match", [
     ({"message_loss": 1.0}, "message_loss"),
     ({"noise_c": -0.1}, "noise_c"),
@@ -111,21 +142,43 @@ def test_bad_fault_options(kwargs, match):
         make_config("paper_2d_swarm", **kwargs)
 
 
-@pytest.mark.parametrize("scenario", ["paper_2d_swarm_noisy", "paper_2d_swarm_failures", "paper_2d_swarm_lossy", "paper_2d_swarm_lag"])
+#: Each fault scenario's own fault, switched off.
+FAULT_OFF = {
+    "paper_2d_swarm_noisy": {"noise_c": 0.0, "noise_grad": 0.0},
+    "paper_2d_swarm_failures": {"failure_schedule": ()},
+    "paper_2d_swarm_lossy": {"message_loss": 0.0},
+    "paper_2d_swarm_lag": {"actuation_lag": 0.0},
+}
+
+
+@pytest.mark.parametrize("scenario", sorted(FAULT_OFF))
 def test_fault_scenarios_run_deterministically(scenario):
-    def run(seed):
-        env = swarm_env.parallel_env(scenario, failure_rate=0.5, max_cycles=400)
-        env.reset(seed=seed)
-        rng = np.random.default_rng(seed)
-        total = 0.0
+    """The same seed gives the same rewards, positions and observations (faults and random
+    failures included); another seed does not; and switching the scenario's own fault off
+    changes the observations (the fault acts)."""
+
+    def run(seed, failure_rate=0.1, **overrides):
+        env = swarm_env.parallel_env(scenario, failure_rate=failure_rate, max_cycles=400, **overrides)
+        obs, _ = env.reset(seed=seed)
+        rng = np.random.default_rng(100)  # the same actions whatever the env's seed
+        total, seen = 0.0, []
+        blocks = [env.obs_layout[name] for name in ("C", "grad_C", "link_rel", "link_C", "proximity_rel")]
         while env.agents:
-            _, r, *_ = env.step({a: rng.normal(size=2) for a in env.agents})
+            seen += [np.sum([obs[a][b] for a in env.agents], axis=0) for b in blocks]
+            obs, r, *_ = env.step({a: rng.normal(size=2) for a in env.agents})
             total += sum(r.values())
-        return total, env.world.positions.copy()
+        return total, env.world.positions.copy(), np.concatenate(seen), int(env.world.alive.sum())
 
     a, b = run(2), run(2)
-    assert a[0] == b[0]
+    assert a[0] == b[0] and a[3] == b[3]
     np.testing.assert_array_equal(a[1], b[1])
+    np.testing.assert_array_equal(a[2], b[2])
+    assert 0 < a[3] < 25  # the random failures happened, not to everyone
+    other = run(3)  # the seed drives the faults' draws
+    assert a[0] != other[0] and np.abs(a[2] - other[2]).max() > 1e-3
+    # without random failures the fault is the only difference (the actions do not depend on it)
+    on, off = run(2, failure_rate=0.0), run(2, failure_rate=0.0, **FAULT_OFF[scenario])
+    assert on[2].shape == off[2].shape and np.abs(on[2] - off[2]).max() > 1e-3
 
 
 @pytest.mark.parametrize("scenario", ["paper_2d_swarm_noisy", "paper_2d_swarm_lossy", "paper_2d_swarm_lag"])

@@ -25,12 +25,18 @@ def _run(env, steps=20):
 
 
 def test_envs_pickle_and_continue_identically():
+    """A pickled copy (pickle and cloudpickle) continues exactly as the original env does from
+    the same state: same observations, including the lossy links' random draws."""
     env = swarm_env.parallel_env("paper_2d_swarm_lossy")
     env.reset(seed=3)
     _run(env, 5)
-    for dumps, loads in ((cloudpickle.dumps, cloudpickle.loads), (pickle.dumps, pickle.loads)):
-        copy = loads(dumps(env))
-        np.testing.assert_array_equal(_run(copy), _run(loads(dumps(env))))
+    copies = [loads(dumps(env)) for dumps, loads in ((cloudpickle.dumps, cloudpickle.loads), (pickle.dumps, pickle.loads))]
+    original = _run(env)
+    ages = original[..., env.obs_layout["link_age"]]
+    assert ages.max() >= 2 and (ages == 0).any()  # messages were lost and received: the generator ran
+    for copy in copies:
+        assert copy.world is not env.world
+        np.testing.assert_array_equal(_run(copy), original)
 
 
 def test_central_env_under_subproc_vec_env():

@@ -73,12 +73,32 @@ def _brute_knn(pos, alive, k, radius):
     return result
 
 
-@pytest.mark.parametrize(("n", "dim", "far"), [(30, 2, True), (256, 3, True), (257, 2, True), (400, 2, True),
-                                              (400, 3, True), (400, 2, False), (400, 3, False)])
+#: Agent counts of the brute-force comparison: all pairs (up to the threshold, the largest such
+#: case at it) and the cell list (just above it, and well above).
+BRUTE_FORCE_CASES = [
+    (30, 2, True), (CELL_LIST_THRESHOLD, 3, True), (CELL_LIST_THRESHOLD + 1, 2, True),
+    (400, 2, True), (400, 3, True), (400, 2, False), (400, 3, False),
+]
+
+
+def test_brute_force_cases_cover_both_searches():
+    """The cases below run both searches: some at or below CELL_LIST_THRESHOLD (all pairs), the
+    cell list above it in 2D and 3D, with and without a far agent (so a threshold moved past
+    the cases' sizes shows up here instead of leaving the cell list untested)."""
+    below = {(dim, far) for n, dim, far in BRUTE_FORCE_CASES if n <= CELL_LIST_THRESHOLD}
+    above = {(dim, far) for n, dim, far in BRUTE_FORCE_CASES if n > CELL_LIST_THRESHOLD}
+    assert below and above >= {(2, True), (3, True), (2, False), (3, False)}
+    sizes = {n for n, _, _ in BRUTE_FORCE_CASES}
+    assert {CELL_LIST_THRESHOLD, CELL_LIST_THRESHOLD + 1} <= sizes  # both sides of the switch
+    lo, hi = NEAR_TIE_SIZES
+    assert lo <= CELL_LIST_THRESHOLD < hi  # the near-tie test runs each search once
+    assert CELL_EDGE_AGENTS > CELL_LIST_THRESHOLD  # the cell-edge test runs the cell list
+
+
+@pytest.mark.parametrize(("n", "dim", "far"), BRUTE_FORCE_CASES)
 def test_proximity_matches_brute_force(n, dim, far):
     """All pairs (n <= CELL_LIST_THRESHOLD) and the cell list above it against a plain sort, ties
     included; with an agent far away (the cell list hashes its cubes) and without (a dense grid)."""
-    assert CELL_LIST_THRESHOLD == 256
     rng = np.random.default_rng(n + dim)
     pos = rng.uniform(0, 3, (2, n, dim))
     # agent 2 sees 0 and 1 at exactly the same distance, 0.25, on either side, and no one else
@@ -101,12 +121,18 @@ def test_proximity_matches_brute_force(n, dim, far):
     assert mask[:, 2, :2].all() and list(idx[0, 2, :2]) == [0, 1]
 
 
+#: Agents in :func:`test_cell_list_keeps_neighbours_across_cell_edges` (twins included).
+CELL_EDGE_AGENTS = 800
+
+
 def test_cell_list_keeps_neighbours_across_cell_edges():
     """Pairs straddling a cube edge (and negative coordinates) are found."""
     r = 0.5
-    xs = np.arange(-200, 200) * r - 1e-9  # just below every multiple of r (800 agents: cells)
+    half = CELL_EDGE_AGENTS // 4
+    xs = np.arange(-half, half) * r - 1e-9  # just below every multiple of r (800 agents: cells)
     pos = np.stack([xs, np.zeros_like(xs)], axis=-1)
     pos = np.concatenate([pos, pos + [2e-9, 0.0]])[None]  # a twin just across each edge
+    assert pos.shape[1] == CELL_EDGE_AGENTS
     alive = np.ones(pos.shape[:2], bool)
     idx, dist, mask = proximity(pos, alive, 1, r)
     n = xs.size
@@ -114,7 +140,11 @@ def test_cell_list_keeps_neighbours_across_cell_edges():
     np.testing.assert_allclose(dist[0, :, 0], 2e-9, atol=1e-12)
 
 
-@pytest.mark.parametrize("n", [30, 300])
+#: Agent counts of the near-tie test: one at or below the cell-list threshold, one above.
+NEAR_TIE_SIZES = (30, 300)
+
+
+@pytest.mark.parametrize("n", NEAR_TIE_SIZES)
 def test_near_ties_go_to_the_lower_index_in_both_searches(n):
     """Distances equal up to rounding (a lattice, here 1 ulp apart) are ordered by index, so the
     lists do not depend on rounding noise; the distances reported are the true ones."""
