@@ -29,7 +29,8 @@ unknown or finished agent raise ``ValueError`` and leave the env unchanged.
 | --- | --- | --- |
 | ``C``, ``grad_C`` | 1, dim | concentration and its gradient at the agent |
 | ``C0``, ``grad_C0`` | 1, dim | target level and its gradient at the agent |
-| ``link_rel``, ``link_C``, ``link_mask`` | L * dim, L, L | ring (L = 4: ``i-2, i-1, i+1, i+2``) or grid (L = 12) neighbours: relative position, their ``C``, live flag |
+| ``link_rel``, ``link_C``, ``link_mask`` | L * dim, L, L | with links only (not topology ``none``): ring (L = 4: ``i-2, i-1, i+1, i+2``) or grid (L = 12) neighbours: relative position, their ``C``, live flag |
+| ``link_age`` | L | with message loss only: age in steps of each link's last message |
 | ``curve_offset``, ``curve_tangent`` | dim, dim | curve targets only: vector to and tangent of the nearest curve point |
 | ``proximity_rel``, ``proximity_mask`` | k * dim, k | the k nearest agents within ``sensing_radius``, zero-padded |
 
