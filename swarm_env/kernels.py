@@ -249,11 +249,15 @@ def _sense_env(points, e, field_at_points, circle, centre, radius, centres, sigm
 @njit(**FLAGS)
 def all_finite(values) -> bool:  # pragma: no cover - compiled
     """True if no entry of the float array ``values`` is NaN or infinite (one pass, no temporary:
-    ``np.isfinite(a).all()`` costs a microsecond of numpy overhead on a small array)."""
-    for x in values.flat:
-        if not math.isfinite(x):
-            return False
-    return True
+    ``np.isfinite(a).all()`` costs a microsecond of numpy overhead on a small array). ``x - x`` is
+    0 for a finite ``x`` and NaN otherwise; without an early exit the loop vectorises (4 us
+    instead of 23 for the actions of E = 1024 envs of 25 agents)."""
+    flat = values.ravel()
+    ok = True
+    for q in range(flat.size):
+        x = flat[q]
+        ok &= (x - x) == 0.0
+    return ok
 
 
 @njit(**FLAGS)

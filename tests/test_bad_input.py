@@ -120,3 +120,20 @@ def test_bad_reset_option():
         env.reset(options={"start_positions": [[0.0, 0.0, 0.0]]})
     obs, _ = env.reset(options={"start_positions": [[1.0, 1.0]]})
     np.testing.assert_allclose(env.positions, [[1.0, 1.0]])
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_all_finite_finds_one_bad_entry_anywhere(dtype, bad):
+    """The compiled check behind every action check: one NaN or infinity in any place, in a
+    contiguous array or a strided view, is found; the largest finite values pass."""
+    from swarm_env.kernels import all_finite
+
+    values = np.full((7, 5, 3), np.finfo(dtype).max, dtype=dtype)
+    values[::2] *= -1
+    assert all_finite(values) and all_finite(values[:, ::2])
+    for where in [(0, 0, 0), (3, 2, 1), (6, 4, 2)]:
+        probe = values.copy()
+        probe[where] = bad
+        assert not all_finite(probe)
+        assert all_finite(probe[:, ::2]) == (where[1] % 2 == 1)
