@@ -67,6 +67,7 @@ figures from ``env.metrics()``.
 
 from __future__ import annotations
 
+import operator
 import warnings
 from typing import Any
 
@@ -168,7 +169,11 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
         except (ValueError, TypeError):
             stacked = None
         ok = stacked is not None and stacked.shape == (len(self.agents), dim) and stacked.dtype != bool
-        ok = ok and not any(_holds_bool(v) for v in values)
+        if ok:  # a bool array, or a list holding bools, stacks with numbers into numbers: look for them
+            if set(map(type, values)) == {np.ndarray}:
+                ok = _BOOL not in set(map(_DTYPE, values))
+            else:
+                ok = not any(map(_holds_bool, values))
         ok = ok and (np.issubdtype(stacked.dtype, np.floating) or np.issubdtype(stacked.dtype, np.integer))
         if not ok or not np.isfinite(stacked).all():
             for name in self.agents:  # find the culprit and name it
@@ -268,6 +273,9 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
             return self._living_idx
         return np.array([self._index[a] for a in agents], dtype=np.int64)
 
+
+
+_BOOL, _DTYPE = np.dtype(bool), operator.attrgetter("dtype")
 
 
 def _holds_bool(action: Any) -> bool:
