@@ -153,6 +153,17 @@ class WorldConfig:
     named_agent: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
 
+    def __setattr__(self, name: str, value: Any) -> None:
+        # every assignment is counted (``changes``), so that a world can keep what it derives from
+        # the config (the step's parameters) until the config changes
+        object.__setattr__(self, name, value)
+        object.__setattr__(self, "_changes", self.__dict__.get("_changes", 0) + 1)
+
+    @property
+    def changes(self) -> int:
+        """How many assignments this config has seen (its fields set at construction included)."""
+        return self.__dict__.get("_changes", 0)
+
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first inconsistent parameter and what it must be."""
         self._validate_types()

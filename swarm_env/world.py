@@ -162,6 +162,7 @@ class World:
         self._no_failures.flags.writeable = False
         self.rng = np.random.default_rng()
         self._links: tuple[np.ndarray, np.ndarray] | None = None
+        self._params, self._params_for, self._params_changes = None, None, -1  # step_params(config), cached
         self.sensing: Sensing | None = None
         #: Take the fused step (one compiled pass per env) where the scenario allows it; set False
         #: to force the stage-by-stage path, which gives the same numbers (tests compare them).
@@ -349,7 +350,9 @@ class World:
         field = self.field
         if self._links is None:
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
-        params = step_params(cfg)  # every step: reward weights may change while the world runs
+        if cfg is not self._params_for or cfg.changes != self._params_changes:  # reward weights may change
+            self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
+        params = self._params
         params[3] = field.offset
         k = cfg.proximity_k
         # the draws of the staged path, in its order: failures, then sensor noise

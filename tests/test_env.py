@@ -63,6 +63,24 @@ def test_reward_is_the_weighted_sum_of_its_terms():
         assert i["reward_error"] == pytest.approx(-i["relative_error"])
 
 
+@pytest.mark.parametrize("fused", [True, False])
+def test_reward_weights_changed_on_a_running_world_act_from_the_next_step(fused):
+    """The fused step keeps the config's parameters between steps: a change of the config (here
+    an assignment to a reward weight and to v_max) must reach the very next step."""
+    world = World(make_config("paper_2d_swarm"), num_envs=2)
+    world.fused = fused
+    world.reset(seed=0)
+    actions = np.full((2, 25, 2), 30.0)
+    first = world.step(actions)
+    world.config.w_error, world.config.v_max = 4.0, 1.0
+    before = world.positions.copy()
+    second = world.step(actions)
+    np.testing.assert_allclose(second.rewards, 4 * second.terms["error"] + 0.05 * second.terms["progress"]
+                               + second.terms["collision"], rtol=1e-12)
+    assert not np.allclose(first.rewards, second.rewards)
+    np.testing.assert_allclose(np.linalg.norm(world.positions - before, axis=-1), world.config.dt * 1.0, rtol=1e-12)
+
+
 def test_relative_error_on_the_circle():
     env = swarm_env.parallel_env("paper_2d_single")
     env.reset(options={"start_positions": [[0.0, 2.2]]})
