@@ -27,6 +27,25 @@ from swarm_env.vector import FRAMES, decode_action, encode_observation, frame_la
 LEARNED_PREFIXES = ("ppo", "sac")
 
 
+def checked_observations(obs: np.ndarray, obs_size: int) -> np.ndarray:
+    """World observations ``(..., obs_size)`` as float32, or ``ValueError`` naming what is wrong
+    (size, dtype, the first NaN or infinity): the check of every learned policy's ``act_batch``."""
+    obs = np.asarray(obs)
+    if obs.ndim == 0 or obs.shape[-1] != obs_size:
+        raise ValueError(f"observations must end in size {obs_size} (the env's layout), got shape {obs.shape}")
+    if obs.dtype.kind not in "iuf":
+        raise ValueError(f"observations must be real numbers, got dtype {obs.dtype}")
+    obs = obs.astype(np.float32)
+    bad = ~np.isfinite(obs)
+    if bad.any():
+        where = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(
+            f"observations must be finite, got {int(bad.sum())} NaN or infinite value(s) of {obs.size} "
+            f"(first at index {where}, value {obs[where]})"
+        )
+    return obs
+
+
 class LearnedPolicy(BatchPolicy):
     """A trained SB3 model with its observation normalisation and frame, as a world policy.
 
@@ -92,20 +111,7 @@ class LearnedPolicy(BatchPolicy):
 
     def check(self, obs: np.ndarray) -> np.ndarray:
         """``obs`` as float32, or ``ValueError`` naming what is wrong with it."""
-        obs = np.asarray(obs)
-        if obs.ndim == 0 or obs.shape[-1] != self.obs_size:
-            raise ValueError(f"observations must end in size {self.obs_size} (the env's layout), got shape {obs.shape}")
-        if obs.dtype.kind not in "iuf":
-            raise ValueError(f"observations must be real numbers, got dtype {obs.dtype}")
-        obs = obs.astype(np.float32)
-        bad = ~np.isfinite(obs)
-        if bad.any():
-            where = tuple(int(i) for i in np.argwhere(bad)[0])
-            raise ValueError(
-                f"observations must be finite, got {int(bad.sum())} NaN or infinite value(s) of {obs.size} "
-                f"(first at index {where}, value {obs[where]})"
-            )
-        return obs
+        return checked_observations(obs, self.obs_size)
 
     def normalise(self, obs: np.ndarray) -> np.ndarray:
         """``VecNormalize``'s observation transform with the saved statistics."""

@@ -234,6 +234,7 @@ class RLlibPolicy(BatchPolicy):
     ) -> None:
         self.module = module
         self.layout = dict(world_layout)
+        self.obs_size = max(s.stop for s in self.layout.values())
         self.frame = frame
         self.action_scale = float(action_scale)
 
@@ -248,9 +249,10 @@ class RLlibPolicy(BatchPolicy):
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         """World observations ``(..., D)`` -> world-frame velocities ``(..., dim)``."""
+        from agents.policies import checked_observations
         from swarm_env.vector import decode_action, encode_observation
 
-        obs = np.asarray(obs, dtype=np.float32)
+        obs = checked_observations(obs, self.obs_size)
         alive = np.any(obs != 0, axis=-1)
         if self.frame is None:
             features, normal = obs, None

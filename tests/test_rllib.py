@@ -262,6 +262,18 @@ def test_policy_loads_from_a_relative_path(run_dir, monkeypatch):
     np.testing.assert_array_equal(relative, rllib_train.load_rllib_policy(run_dir).act_batch(world.observe()))
 
 
+def test_policy_refuses_observations_of_another_size_or_not_finite(run_dir):
+    policy = rllib_train.load_rllib_policy(run_dir)
+    world = World(swarm_env.make_config("paper_2d_swarm", n_agents=5), num_envs=1)
+    world.reset(seed=3)
+    obs = world.observe()
+    with pytest.raises(ValueError, match=f"must end in size {obs.shape[-1]}"):
+        policy.act_batch(obs[..., :-1])
+    obs[0, 2, 1] = np.nan
+    with pytest.raises(ValueError, match="finite.*index \\(0, 2, 1\\)"):
+        policy.act_batch(obs)
+
+
 def test_loaded_policy_acts_as_the_module_did_in_the_training_env(run_dir):
     """The world policy == the module's mean action on the adapter's observation, decoded by the adapter."""
     import torch
