@@ -71,6 +71,7 @@ from typing import Any
 
 import numpy as np
 
+from swarm_env.config import check_seed
 from swarm_env.scenarios import make_config
 
 ALGOS = ("ppo", "sac")
@@ -173,8 +174,7 @@ def build_config(
     }
     for name, value in counts.items():
         check_count(name, value)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative int, got {seed!r}")
+    check_seed(seed, optional=False)
     overrides = {**DEFAULT_WORLD_OVERRIDES, **env_overrides}
     world = make_config(scenario, **overrides)  # validates scenario and keywords now
     hp = dict(PPO_DEFAULTS if algo == "ppo" else SAC_DEFAULTS)

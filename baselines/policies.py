@@ -64,6 +64,7 @@ from typing import Any
 import numpy as np
 
 from baselines import laws
+from swarm_env.config import check_seed
 
 SETTINGS = ("faithful", "tuned")
 #: The constants each setting chooses; see the module table.
@@ -614,9 +615,7 @@ class RandomPolicy(ObservationPolicy):
     def __init__(self, layout: Mapping[str, slice], dim: int, *, v_max: float, seed: int | None = 0) -> None:
         super().__init__(layout, dim)
         self.v_max = _number("v_max", v_max, strict=True)
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
-            raise ValueError(f"seed must be None or a non-negative int, got {seed!r}")
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(check_seed(seed))
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         obs = self.check(obs)

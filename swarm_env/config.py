@@ -68,6 +68,16 @@ def _is_real(value: Any) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
+def check_seed(seed: Any, optional: bool = True) -> int | None:
+    """``seed`` as an int, or ``ValueError`` unless it is a non-negative int (numpy ints too, not
+    bools) or, if ``optional``, None: the one check of every seed the package takes."""
+    if seed is None and optional:
+        return None
+    if not (_is_int(seed) and seed >= 0):
+        raise ValueError(f"seed must be {'None or ' if optional else ''}a non-negative int, got {_got(seed)}")
+    return int(seed)
+
+
 def _got(value: Any) -> str:
     """``repr(value)``, with its type for what could pass for a number (``'5' (str)``, ``True (bool)``)."""
     return f"{value!r} ({type(value).__name__})" if isinstance(value, (str, bytes, bool)) else repr(value)

@@ -110,7 +110,7 @@ import gymnasium
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn, tile_images
 
-from swarm_env.config import WorldConfig
+from swarm_env.config import WorldConfig, check_seed
 from swarm_env.kernels import all_finite, clip_scale
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World
@@ -343,9 +343,7 @@ class BoundaryVecEnv(VecEnv):
         once per slot. ``None`` draws a fresh seed, as SB3's base class does."""
         if seed is None:
             seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))
-        elif isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be None or a non-negative int, got {seed!r}")
-        self._pending_seed = int(seed)
+        self._pending_seed = check_seed(seed, optional=False)
         return [self._pending_seed] * self.num_envs
 
     def reset(self) -> np.ndarray:

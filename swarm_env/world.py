@@ -19,7 +19,7 @@ from functools import cached_property
 import numpy as np
 
 from swarm_env import faults, rewards
-from swarm_env.config import WorldConfig
+from swarm_env.config import WorldConfig, check_seed
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
@@ -172,9 +172,7 @@ class World:
     # ------------------------------------------------------------------ reset and step
     def seed(self, seed: int | None) -> None:
         """Reseed the world's generator (start jitter, random fields, faults)."""
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
-            raise ValueError(f"seed must be None or a non-negative int, got {seed!r}")
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(check_seed(seed))
 
     def reset(
         self, seed: int | None = None, envs: np.ndarray | None = None, positions: np.ndarray | None = None
