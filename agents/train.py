@@ -118,7 +118,7 @@ def set_threads(threads: int) -> None:
     """
     import torch
 
-    threads = max(1, int(threads))
+    check_count("threads", threads)
     torch.set_num_threads(threads)
     try:
         import numba

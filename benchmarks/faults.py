@@ -14,6 +14,7 @@ import numpy as np
 
 from baselines import make_policy
 from swarm_env import World, make_config
+from swarm_env.cli import non_negative_int, positive_int
 
 FAULT_SCENARIOS = ("paper_2d_swarm", "paper_2d_swarm_noisy", "paper_2d_swarm_lossy", "paper_2d_swarm_lag", "paper_2d_swarm_failures")
 
@@ -57,8 +58,8 @@ def run(scenario: str, steps: int = 1000, seed: int = 0, policy: str = "snake", 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=1000)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--steps", type=positive_int, default=1000)
+    parser.add_argument("--seed", type=non_negative_int, default=0)
     args = parser.parse_args(argv)
     print("| scenario | mean error (t >= 1) | max error | agents left | closest pair | respread after failures |")
     print("| --- | --- | --- | --- | --- | --- |")

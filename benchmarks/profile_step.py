@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from swarm_env import World, kernels, make_config
+from swarm_env.cli import positive_int
 from swarm_env.vector import BoundaryVecEnv
 
 
@@ -115,8 +116,8 @@ def profile(scenario: str = "paper_2d_swarm", num_envs: int = 1024, repeats: int
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.profile_step", description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", default="paper_2d_swarm")
-    parser.add_argument("--envs", type=int, default=1024)
-    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--envs", type=positive_int, default=1024)
+    parser.add_argument("--repeats", type=positive_int, default=7)
     args = parser.parse_args(argv)
     rows = profile(args.scenario, args.envs, args.repeats)
     print(f"{args.scenario}, E = {args.envs}: ns per agent-step (fastest of {args.repeats})\n")

@@ -25,6 +25,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from swarm_env.cli import non_negative_int, positive_int
+
 SCENARIO = "paper_2d_swarm"
 
 
@@ -207,16 +209,16 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m benchmarks.rllib_bench", description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="what", required=True)
     t = sub.add_parser("throughput", help="RLlib sampling agent-steps/s with K env runners")
-    t.add_argument("--runners", type=int, nargs="+", default=[1, 2])
-    t.add_argument("--steps", type=int, default=10_000, help="agent-steps per runner per round")
-    t.add_argument("--rounds", type=int, default=3)
-    t.add_argument("--num-cpus", type=int, default=os.cpu_count() or 2)
+    t.add_argument("--runners", type=non_negative_int, nargs="+", default=[1, 2])
+    t.add_argument("--steps", type=positive_int, default=10_000, help="agent-steps per runner per round")
+    t.add_argument("--rounds", type=positive_int, default=3)
+    t.add_argument("--num-cpus", type=positive_int, default=os.cpu_count() or 2)
     c = sub.add_parser("curve", help="learning curve: RLlib PPO vs SB3 PPO, same budget")
-    c.add_argument("--steps", type=int, default=200_000, help="agent-steps per backend")
-    c.add_argument("--eval-every", type=int, default=50_000)
-    c.add_argument("--eval-episodes", type=int, default=2)
-    c.add_argument("--runners", type=int, default=0, help="RLlib env runners (0: sample in the driver)")
-    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--steps", type=positive_int, default=200_000, help="agent-steps per backend")
+    c.add_argument("--eval-every", type=positive_int, default=50_000)
+    c.add_argument("--eval-episodes", type=positive_int, default=2)
+    c.add_argument("--runners", type=non_negative_int, default=0, help="RLlib env runners (0: sample in the driver)")
+    c.add_argument("--seed", type=non_negative_int, default=0)
     c.add_argument("--out", default="bench_out/rllib_curve")
     args = p.parse_args(argv)
     if args.what == "throughput":

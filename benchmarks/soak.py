@@ -12,6 +12,7 @@ import tracemalloc
 import numpy as np
 
 from swarm_env import World, list_scenarios, make_config
+from swarm_env.cli import positive_int
 
 FAULTS = {"noise_c": 0.01, "noise_grad": 0.05, "failure_rate": 0.02, "message_loss": 0.3, "actuation_lag": 0.05}
 
@@ -48,8 +49,8 @@ def soak(total_steps: int, num_envs: int = 16, seed: int = 0) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=100_000)
-    parser.add_argument("--num-envs", type=int, default=16)
+    parser.add_argument("--steps", type=positive_int, default=100_000)
+    parser.add_argument("--num-envs", type=positive_int, default=16)
     args = parser.parse_args(argv)
     result = soak(args.steps, args.num_envs)
     print(result)

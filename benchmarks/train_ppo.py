@@ -81,17 +81,19 @@ def reference_training(out: str, total_steps: int, seed: int, scenario: str = "p
 
 
 def main(argv: list[str] | None = None) -> int:
+    from swarm_env.cli import non_negative_int, positive_int
+
     p = argparse.ArgumentParser(prog="python -m benchmarks.train_ppo")
     sub = p.add_subparsers(dest="mode", required=True)
     t = sub.add_parser("throughput")
-    t.add_argument("--steps", type=int, default=256_000)
-    t.add_argument("--num-envs", type=int, default=8)
-    t.add_argument("--frame", default="gradient")
-    t.add_argument("--threads", type=int, default=1)
+    t.add_argument("--steps", type=positive_int, default=256_000)
+    t.add_argument("--num-envs", type=positive_int, default=8)
+    t.add_argument("--frame", choices=("world", "gradient"), default="gradient")
+    t.add_argument("--threads", type=positive_int, default=1)
     r = sub.add_parser("train")
     r.add_argument("--out", default="runs/ppo_paper")
-    r.add_argument("--total-steps", type=int, default=15_000_000)
-    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--total-steps", type=positive_int, default=15_000_000)
+    r.add_argument("--seed", type=non_negative_int, default=0)
     r.add_argument("--scenario", default="paper_2d_swarm")
     args = p.parse_args(argv)
     if args.mode == "throughput":
