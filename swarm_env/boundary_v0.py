@@ -76,7 +76,7 @@ import numpy as np
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
-from swarm_env.config import WorldConfig
+from swarm_env.config import WorldConfig, first_bad_point
 from swarm_env.render import RenderingMixin
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World
@@ -306,13 +306,11 @@ def _start_option(options: dict | None, config: WorldConfig) -> np.ndarray | Non
         raise ValueError(f"options['start_positions'] must be numbers of shape ({n}, {dim}): {exc}") from exc
     if start.shape != (n, dim):
         raise ValueError(f"options['start_positions'] must be an array of shape ({n}, {dim}), got shape {start.shape}")
-    finite = np.isfinite(start).all(axis=1)
-    if not finite.all():
-        i = int(np.argmin(finite))
-        raise ValueError(f"options['start_positions'] must be finite; row {i} (agent {i}) is {start[i].tolist()}")
-    outside = np.sum(start * start, axis=1) > radius * radius
-    if outside.any():
-        i = int(np.argmax(outside))
+    bad = first_bad_point(start, radius)
+    if bad is not None:
+        (i,), why = bad
+        if why == "not finite":
+            raise ValueError(f"options['start_positions'] must be finite; row {i} (agent {i}) is {start[i].tolist()}")
         raise ValueError(
             f"options['start_positions'] must lie within domain_radius ({radius!r}) of the origin; row {i} is at "
             f"distance {np.linalg.norm(start[i]):.6g}, so agent {i} would be terminated on the first step"

@@ -78,6 +78,21 @@ def check_seed(seed: Any, optional: bool = True) -> int | None:
     return int(seed)
 
 
+def first_bad_point(points: np.ndarray, radius: float) -> tuple[tuple[int, ...], str] | None:
+    """The first of ``points`` ``(..., dim)`` that is not finite or, if all are, the first farther
+    than ``radius`` from the origin (an agent there is terminated on its first step): its index and
+    ``"not finite"`` or ``"outside"``; None if every point is finite and inside. The check of every
+    start the package takes (``start_points``, ``reset(positions=...)``, the ``start_positions``
+    option); each caller names the offending point in its own terms."""
+    finite = np.isfinite(points).all(axis=-1)
+    if not finite.all():
+        return tuple(int(i) for i in np.argwhere(~finite)[0]), "not finite"
+    outside = np.sum(points * points, axis=-1) > radius * radius
+    if outside.any():
+        return tuple(int(i) for i in np.argwhere(outside)[0]), "outside"
+    return None
+
+
 def _got(value: Any) -> str:
     """``repr(value)``, with its type for what could pass for a number (``'5' (str)``, ``True (bool)``)."""
     return f"{value!r} ({type(value).__name__})" if isinstance(value, (str, bytes, bool)) else repr(value)
@@ -295,13 +310,18 @@ class WorldConfig:
         ):
             raise ValueError(f"start='points' needs {n} start_points of length {dim}, got {points!r}")
         for i, p in enumerate(points):
-            if not all(_is_real(x) and math.isfinite(x) for x in p):
+            if not all(_is_real(x) for x in p):
                 raise ValueError(f"start_points must be finite numbers; point {i} is {p!r}")
-            if sum(float(x) * float(x) for x in p) > self.domain_radius * self.domain_radius:
-                raise ValueError(
-                    f"start_points must lie within domain_radius ({self.domain_radius!r}) of the origin; point {i} "
-                    f"{tuple(p)!r} is at distance {math.hypot(*p):.6g}, so agent {i} would be terminated on the first step"
-                )
+        bad = first_bad_point(np.asarray(points, dtype=float), self.domain_radius)
+        if bad is not None:
+            (i,), why = bad
+            p = points[i]
+            if why == "not finite":
+                raise ValueError(f"start_points must be finite numbers; point {i} is {p!r}")
+            raise ValueError(
+                f"start_points must lie within domain_radius ({self.domain_radius!r}) of the origin; point {i} "
+                f"{tuple(p)!r} is at distance {math.hypot(*p):.6g}, so agent {i} would be terminated on the first step"
+            )
 
 
 CONFIG_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(WorldConfig) if f.name != "extra")

@@ -19,7 +19,7 @@ from functools import cached_property
 import numpy as np
 
 from swarm_env import faults, rewards
-from swarm_env.config import WorldConfig, check_seed
+from swarm_env.config import WorldConfig, check_seed, first_bad_point
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
@@ -231,13 +231,12 @@ class World:
             arr = np.broadcast_to(arr.astype(np.float64), expected)
         except ValueError:
             raise ValueError(f"positions must have shape {expected} (envs reset, agents, dim), got {arr.shape}") from None
-        if not np.isfinite(arr).all():
-            e, i = np.argwhere(~np.isfinite(arr).all(axis=-1))[0]
-            raise ValueError(f"positions must be finite; env {e}, agent {i} has {arr[e, i].tolist()} (NaN or inf)")
         radius = self.config.domain_radius
-        outside = np.sum(arr * arr, axis=-1) > radius * radius
-        if outside.any():
-            e, i = np.argwhere(outside)[0]
+        bad = first_bad_point(arr, radius)
+        if bad is not None:
+            (e, i), why = bad
+            if why == "not finite":
+                raise ValueError(f"positions must be finite; env {e}, agent {i} has {arr[e, i].tolist()} (NaN or inf)")
             raise ValueError(
                 f"positions must lie within domain_radius ({radius!r}) of the origin; env {e}, agent {i} at "
                 f"{arr[e, i].tolist()} would be terminated on the first step"
