@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_env.config import WorldConfig
+from swarm_env.config import WorldConfig, is_int
 from swarm_env.scenarios import make_config
 from swarm_env.world import StepResult, World
 
@@ -258,7 +258,7 @@ def evaluate(
         raise ValueError("policies must name at least one policy")
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1):
+    if steps is not None and not (is_int(steps) and steps >= 1):
         raise ValueError(f"steps must be a positive int or None (the scenario's max_cycles), got {steps!r}")
     config = make_config(scenario, **overrides)
     rows, results = [], {}

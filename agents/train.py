@@ -71,7 +71,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_env.config import check_seed
+from swarm_env.config import check_seed, is_int
 from swarm_env.scenarios import make_config
 
 ALGOS = ("ppo", "sac")
@@ -209,7 +209,7 @@ def build_config(
 
 def check_count(name: str, value: Any) -> None:
     """Raise ``ValueError`` unless ``value`` is an int >= 1."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+    if not (is_int(value) and value >= 1):
         raise ValueError(f"{name} must be a positive int, got {value!r}")
 
 

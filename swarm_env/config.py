@@ -58,12 +58,12 @@ _FLOAT_RULES: dict[str, str] = {
 }
 
 
-def _is_int(value: Any) -> bool:
+def is_int(value: Any) -> bool:
     """An int or numpy int, not a bool."""
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
-def _is_real(value: Any) -> bool:
+def is_real(value: Any) -> bool:
     """A real number (int, float or numpy scalar), not a bool, a string or an array."""
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
@@ -73,7 +73,7 @@ def check_seed(seed: Any, optional: bool = True) -> int | None:
     bools) or, if ``optional``, None: the one check of every seed the package takes."""
     if seed is None and optional:
         return None
-    if not (_is_int(seed) and seed >= 0):
+    if not (is_int(seed) and seed >= 0):
         raise ValueError(f"seed must be {'None or ' if optional else ''}a non-negative int, got {_got(seed)}")
     return int(seed)
 
@@ -220,7 +220,7 @@ class WorldConfig:
         """Every int, float and choice field on its own: type, NaN, infinity, range."""
         for name, low in _INT_FIELDS.items():
             value = getattr(self, name)
-            ok = _is_int(value) and value >= low
+            ok = is_int(value) and value >= low
             if name == "dim":
                 ok, expected = ok and value <= 3, "2 or 3"
             elif name == "named_agent":
@@ -231,7 +231,7 @@ class WorldConfig:
                 raise ValueError(f"{name} must be {expected}, got {_got(value)}")
         for name, rule in _FLOAT_FIELDS.items():
             value = getattr(self, name)
-            ok = _is_real(value) and not math.isnan(value)
+            ok = is_real(value) and not math.isnan(value)
             if ok and rule != "unbounded":
                 ok = math.isfinite(value)
             if ok and rule in ("positive", "unbounded"):
@@ -268,12 +268,12 @@ class WorldConfig:
                 raise ValueError(f"failure_schedule entry {k} must be a (time, agent) pair, got {entry!r}")
             time, agent = entry
             # time 0 would never fire: an agent fails in the first step that reaches its time
-            if not (_is_real(time) and math.isfinite(time) and time > 0):
+            if not (is_real(time) and math.isfinite(time) and time > 0):
                 raise ValueError(
                     f"failure_schedule entry {k}: the time must be a finite number > 0 (the first step "
                     f"ends at t = dt), got {_got(time)}"
                 )
-            if not (_is_int(agent) and 0 <= agent < n):
+            if not (is_int(agent) and 0 <= agent < n):
                 raise ValueError(
                     f"failure_schedule entry {k}: the agent must be an int index 0..{n - 1}, got {_got(agent)}"
                 )
@@ -282,7 +282,7 @@ class WorldConfig:
         """``grid_shape``: None or ``(ns, nr)`` positive ints, with ``ns * nr == n_agents`` where used."""
         shape = self.grid_shape
         if shape is not None and not (
-            isinstance(shape, (tuple, list)) and len(shape) == 2 and all(_is_int(s) and s >= 1 for s in shape)
+            isinstance(shape, (tuple, list)) and len(shape) == 2 and all(is_int(s) and s >= 1 for s in shape)
         ):
             raise ValueError(f"grid_shape must be None or a pair (ns, nr) of positive ints, got {_got(shape)}")
         for what, used in (("topology 'grid'", self.topology == "grid"), ("start 'sphere_grid'", self.start == "sphere_grid")):
@@ -310,7 +310,7 @@ class WorldConfig:
         ):
             raise ValueError(f"start='points' needs {n} start_points of length {dim}, got {points!r}")
         for i, p in enumerate(points):
-            if not all(_is_real(x) for x in p):
+            if not all(is_real(x) for x in p):
                 raise ValueError(f"start_points must be finite numbers; point {i} is {p!r}")
         bad = first_bad_point(np.asarray(points, dtype=float), self.domain_radius)
         if bad is not None:

@@ -24,10 +24,9 @@ overridden (an unknown scenario or keyword is an error listing the valid ones).
 from __future__ import annotations
 
 import dataclasses
-import numbers
 from collections.abc import Callable
 
-from swarm_env.config import CONFIG_FIELDS, WorldConfig
+from swarm_env.config import CONFIG_FIELDS, WorldConfig, is_int
 
 _SCENARIOS: dict[str, Callable[[], WorldConfig]] = {}
 
@@ -236,7 +235,7 @@ def make_config(scenario: str | WorldConfig = "paper_2d_swarm", **overrides) -> 
     if "n_agents" in overrides and config.start == "points" and "start_points" not in overrides:
         n = overrides["n_agents"]
         # only a valid count trims the points; anything else is named by validate() below
-        if isinstance(n, numbers.Integral) and not isinstance(n, bool) and 1 <= n <= len(config.start_points):
+        if is_int(n) and 1 <= n <= len(config.start_points):
             overrides["start_points"] = config.start_points[:n]
     config = dataclasses.replace(config, **overrides)
     config.validate()

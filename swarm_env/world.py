@@ -19,7 +19,7 @@ from functools import cached_property
 import numpy as np
 
 from swarm_env import faults, rewards
-from swarm_env.config import WorldConfig, check_seed, first_bad_point
+from swarm_env.config import WorldConfig, check_seed, first_bad_point, is_int
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
@@ -135,7 +135,7 @@ class World:
                 f"World needs a WorldConfig (build one with make_config(name, **overrides)), got {config!r}"
             )
         config.validate()
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        if not (is_int(num_envs) and num_envs >= 1):
             raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
         self.config = config
         self.num_envs = int(num_envs)
