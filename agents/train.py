@@ -470,7 +470,8 @@ def train(
         check_count("total_steps", total_steps)
         resume = Path(resume)
         config = run_config(resume)
-        if _latest_checkpoint(resume) is None:
+        found = _latest_checkpoint(resume)  # looked up before config.json is rewritten, used below
+        if found is None:
             raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
         config["total_steps"] = int(total_steps)
         out = resume if out is None else out
@@ -500,7 +501,7 @@ def train(
     tb = str(out / "tb")
     best_score, last_eval = -np.inf, 0
     if resume is not None:
-        model_path, norm_path = _latest_checkpoint(resume)
+        model_path, norm_path = found
         venv = VecNormalize.load(str(norm_path), venv) if norm_path.is_file() else VecNormalize(venv, gamma=gamma)
         algo_cls = {"ppo": PPO, "sac": SAC}[config["algo"]]
         model = algo_cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb)
