@@ -56,7 +56,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import json
 import os
 import time
@@ -151,7 +150,7 @@ def build_config(
         "eval_seed": int(seed) + sb3.EVAL_SEED_OFFSET,
         "env_kwargs": env_kwargs,
         "world_overrides": _jsonable(overrides),
-        "world_config": _jsonable(dataclasses.asdict(world)),
+        "world_config": _jsonable(world.flat()),
         "hyperparams": hp,
         "eval_every": None if eval_every is None else int(eval_every),
         "eval_episodes": int(eval_episodes),

@@ -62,7 +62,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import json
 import platform
 import time
@@ -195,7 +194,7 @@ def build_config(
         "eval_seed": int(seed) + EVAL_SEED_OFFSET,
         "env_kwargs": kwargs,
         "world_overrides": _jsonable(overrides),
-        "world_config": _jsonable(dataclasses.asdict(world)),
+        "world_config": _jsonable(world.flat()),
         "hyperparams": hp,
         "eval_every": int(eval_every),
         "eval_episodes": int(eval_episodes),

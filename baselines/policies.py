@@ -660,6 +660,6 @@ def make_policy(name: str, env: Any, **constants: Any) -> ObservationPolicy:
     constants.setdefault("dt", config.dt)
     if base == "gradient-tangent":
         return GradientTangentPolicy(layout, config.dim, setting=setting, **constants)
-    if base == "surface-snake" or (base == "snake" and config.topology == "grid"):
+    if base == "surface-snake" or (base == "snake" and config.topology.kind == "grid"):
         return SurfaceSnakePolicy(layout, config.dim, setting=setting, **constants)
     return SnakePolicy(layout, config.dim, setting=setting, **constants)

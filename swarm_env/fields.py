@@ -13,6 +13,7 @@ so one evaluation serves one environment or thousands.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -152,6 +153,12 @@ class BumpField:
     def frame_offset(self, t: np.ndarray) -> np.ndarray:
         """Displacement ``(E, dim)`` of the frame a prescribed target moves with."""
         return self.motion.frame_offset(t, self.dim)
+
+    def env(self, e: int) -> BumpField:
+        """A one-env view of this batched field (env ``e``)."""
+        return dataclasses.replace(
+            self, centres=self.centres[e : e + 1], sigma=self.sigma[e : e + 1], weights=self.weights[e : e + 1]
+        )
 
     def evaluate(self, points: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``C`` and ``grad C`` at ``points`` ``(E, K, dim)`` and times ``t`` ``(E,)``."""

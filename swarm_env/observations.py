@@ -15,7 +15,10 @@
 | ``proximity_rel`` | k * dim | relative positions of the ``k`` nearest agents within the sensing radius, nearest first |
 | ``proximity_mask`` | k | 1 where that slot holds an agent |
 
-Masked slots are zero. The layout of an env is ``env.obs_layout``: a dict from these names to
+Masked slots are zero. Each block is added by a scenario part (the field ``C``, the target
+``C0`` and the curve blocks, the topology the link blocks, the faults ``link_age``, the sensing
+the proximity blocks; :meth:`swarm_env.scenario.Scenario.observation_layout` orders them as in
+this table, and a part's new block after them). The layout of an env is ``env.obs_layout``: a dict from these names to
 slices of the flat float32 vector, so a policy reads ``obs[..., layout["grad_C"]]``.
 
 The curve fields follow the paper's assumption that "each agent has the position of the boundary"
@@ -27,29 +30,6 @@ from __future__ import annotations
 import numpy as np
 
 from swarm_env.kernels import fill_observation
-from swarm_env.topology import n_links
-
-
-def observation_layout(
-    dim: int, topology: str, proximity_k: int, curve: bool, message_age: bool = False
-) -> dict[str, slice]:
-    """Name -> slice of the flat observation, in the order of the module table."""
-    links = n_links(topology)
-    sizes = [("C", 1), ("grad_C", dim), ("C0", 1), ("grad_C0", dim)]
-    if links:
-        sizes += [("link_rel", links * dim), ("link_C", links), ("link_mask", links)]
-        if message_age:
-            sizes += [("link_age", links)]
-    if curve:
-        sizes += [("curve_offset", dim), ("curve_tangent", dim)]
-    if proximity_k:
-        sizes += [("proximity_rel", proximity_k * dim), ("proximity_mask", proximity_k)]
-    layout: dict[str, slice] = {}
-    start = 0
-    for name, size in sizes:
-        layout[name] = slice(start, start + size)
-        start += size
-    return layout
 
 
 def layout_size(layout: dict[str, slice]) -> int:

@@ -19,11 +19,13 @@ PAPER_NOTES.md item 8: the paper does not define it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
 from swarm_env.fields import BumpField, StaticField
 from swarm_env.kernels import circle_target
+from swarm_env.parts.base import Part, param
 
 _EPS = 1e-12
 
@@ -53,6 +55,40 @@ class TargetSample:
     parameter: np.ndarray | None = None
 
 
+@dataclass(frozen=True)
+class TargetPart(Part):
+    """The base of target kinds: a part (:mod:`swarm_env.parts.base`) that is also what the world
+    asks about the boundary.
+
+    A kind implements :meth:`evaluate` (a :class:`TargetSample` at a batch of points),
+    :meth:`scale` (the boundary's size, for relative error) and :meth:`coordinate` (the place
+    along the boundary, for coverage); it may add observation blocks (:meth:`obs_blocks`) and
+    draw its outline (:meth:`draw`). ``fused`` kinds (the circle and sphere) take the compiled
+    one-pass step with a bump field.
+    """
+
+    family: ClassVar[str] = "target"
+    selector: ClassVar[str | None] = "target"
+    fused: ClassVar[bool] = False
+
+    def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
+        raise NotImplementedError
+
+    def scale(self, t: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def coordinate(self, field: BumpField, sample: TargetSample, t: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def obs_blocks(self, scenario: Any) -> list[tuple[str, int]]:
+        dim = scenario.agents.dim
+        return [("C0", 1), ("grad_C0", dim)]
+
+    def extent(self, t: float) -> float:
+        """How far from the origin a drawing must reach to show the boundary at time ``t``."""
+        return 2.0
+
+
 def _perp(v: np.ndarray) -> np.ndarray:
     """The paper's ``perp(a, b) = (-b, a)``, on the last axis of a 2D array."""
     return np.stack([-v[..., 1], v[..., 0]], axis=-1)
@@ -68,42 +104,57 @@ def _unit(v: np.ndarray, fallback_axis: int = 0) -> tuple[np.ndarray, np.ndarray
 
 
 @dataclass(frozen=True)
-class CircleTarget:
-    """The paper's prescribed circle (2D) or sphere (3D), optionally expanding.
+class CircleTarget(TargetPart):
+    """The paper's prescribed circle (2D), optionally expanding.
 
     ``C0(x) = C(c + R u)`` with ``u = (x - c) / |x - c|`` (Section II: "C0 is the concentration on
     the boundary ... taking x and y on the circle of radius 2"). Its gradient follows from the
     chain rule, ``grad C0 = (R / r) (I - u u^T) grad C(c + R u)``. The radius grows as
-    ``R(t) = radius + expansion_speed * t`` (Section II's expanding boundary, ``v0 = 2``).
+    ``R(t) = target_radius + v0 t`` (Section II's expanding boundary, ``v0 = 2``); ``centre``
+    (None: the origin) moves with the field's frame.
 
     In 2D the tangent is ``perp(-u)``, the direction the paper's law ``perp(grad C)`` travels on a
     field that falls outwards (clockwise here). In 3D a sphere has no preferred tangent: zero.
     """
 
-    radius: float = 2.0
-    centre: tuple[float, ...] = (0.0, 0.0)
-    expansion_speed: float = 0.0
+    kind: ClassVar[str] = "circle"
+    dims: ClassVar[tuple[int, ...]] = (2,)
+    fused: ClassVar[bool] = True
+
+    target_radius: float = param(2.0, "positive")
+    centre: tuple[float, ...] | None = param(None)
+    v0: float = param(0.0, "finite")
 
     def __post_init__(self) -> None:
-        if self.radius <= 0:
-            raise ValueError(f"CircleTarget radius must be positive, got {self.radius}")
-        object.__setattr__(self, "_centre", np.asarray(self.centre, dtype=float))
         object.__setattr__(self, "_static_centres", {})
 
-    @property
-    def dim(self) -> int:
-        return len(self.centre)
+    def _dim_message(self, dim: int) -> str:
+        if self.kind == "circle":
+            return f"target 'circle' lives in 2D, but dim={dim}; use 'sphere' in 3D"
+        return super()._dim_message(dim)
+
+    def validate(self, scenario: Any) -> None:
+        """The radius ``R0 + v0 t`` must stay positive for the whole episode."""
+        super().validate(scenario)
+        horizon = scenario.agents.max_cycles * scenario.agents.dt
+        if self.target_radius + self.v0 * horizon <= 0:
+            raise ValueError(
+                f"v0={self.v0!r} shrinks the target radius R0 + v0 t (R0 = target_radius = {self.target_radius!r}) "
+                f"to zero at t = {self.target_radius / -self.v0:.6g}, before the episode ends at "
+                f"t = max_cycles * dt = {horizon:.6g}; use v0 > {-self.target_radius / horizon:.6g}, "
+                "a larger target_radius, or fewer max_cycles"
+            )
 
     def radius_at(self, t: np.ndarray) -> np.ndarray:
         """Radius ``R0 + v0 t`` at times ``t`` ``(E,)`` (read-only when the circle does not grow)."""
-        if self.expansion_speed == 0:
+        if self.v0 == 0:
             cache = self._static_centres
             key = ("radius", t.shape[0])
             if key not in cache:
-                cache[key] = np.full(t.shape[0], float(self.radius))
+                cache[key] = np.full(t.shape[0], float(self.target_radius))
                 cache[key].flags.writeable = False
             return cache[key]
-        return self.radius + self.expansion_speed * t
+        return self.target_radius + self.v0 * t
 
     def scale(self, t: np.ndarray) -> np.ndarray:
         """The boundary's size for relative error: its radius, ``(E,)``."""
@@ -111,12 +162,13 @@ class CircleTarget:
 
     def centre_at(self, field: BumpField, t: np.ndarray) -> np.ndarray:
         """Centre ``(E, dim)`` at times ``t``: it moves with the field's frame."""
+        centre = np.zeros(field.dim) if self.centre is None else np.asarray(self.centre, dtype=float)
         if isinstance(field.motion, StaticField):
-            cache = self._static_centres  # one contiguous (E, dim) array per batch size (and radii)
+            cache = self._static_centres  # one contiguous (E, dim) array per batch size
             if t.shape[0] not in cache:
-                cache[t.shape[0]] = np.tile(self._centre, (t.shape[0], 1))
+                cache[t.shape[0]] = np.tile(centre, (t.shape[0], 1))
             return cache[t.shape[0]]
-        return self._centre + field.frame_offset(t)
+        return centre + field.frame_offset(t)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         c = self.centre_at(field, t)
@@ -132,7 +184,36 @@ class CircleTarget:
         in 3D the azimuth."""
         rel = sample.nearest - self.centre_at(field, t)[:, None, :]
         angle = np.arctan2(rel[..., 1], rel[..., 0]) / (2 * np.pi)
-        return np.mod(-angle if self.dim == 2 else angle, 1.0)
+        return np.mod(-angle if rel.shape[-1] == 2 else angle, 1.0)
+
+    def extent(self, t: float) -> float:
+        return float(self.target_radius + self.v0 * t)
+
+    def draw(self, ax: Any, world: Any, e: int, extent: float = 0.0) -> None:
+        field, t = world.env_field(e), world.t[e : e + 1]
+        centre, r = self.centre_at(field, t)[0], float(self.radius_at(t)[0])
+        if centre.shape[0] == 2:
+            th = np.linspace(0, 2 * np.pi, 200)
+            ax.plot(centre[0] + r * np.cos(th), centre[1] + r * np.sin(th), "r--", lw=1.2, label="target")
+        else:
+            draw_sphere(ax, centre, r)
+
+
+@dataclass(frozen=True)
+class SphereTarget(CircleTarget):
+    """The paper's sphere (Section V): the circle's construction in 3D, radius ``target_radius``."""
+
+    kind: ClassVar[str] = "sphere"
+    dims: ClassVar[tuple[int, ...]] = (3,)
+
+
+def draw_sphere(ax: Any, centre: np.ndarray, r: float) -> None:
+    """A wireframe sphere on 3D axes."""
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 30), np.linspace(0, np.pi, 15))
+    ax.plot_wireframe(
+        centre[0] + r * np.cos(u) * np.sin(v), centre[1] + r * np.sin(u) * np.sin(v), centre[2] + r * np.cos(v),
+        color="0.7", linewidth=0.3,
+    )
 
 
 def viviani_curve(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -145,7 +226,7 @@ def viviani_curve(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class CurveTarget:
+class CurveTarget(TargetPart):
     """The paper's curve on the sphere (eq. (exquisite)), scaled by ``radius`` about ``centre``.
 
     ``C0(x) = C(p(x))`` where ``p(x) = centre + radius * curve(phi*(x))`` is the nearest point of
@@ -153,19 +234,39 @@ class CurveTarget:
     on a table of ``samples`` points and refined by Newton steps on ``(p - x) . p' = 0``; its
     gradient ``grad phi* = p' / (|p'|^2 + (p - x) . p'')`` gives
     ``grad C0 = (grad C(p) . p') grad phi*``.
+
+    Adds the blocks ``curve_offset`` and ``curve_tangent`` (``dim`` each): the paper assumes "each
+    agent has the position of the boundary" (Section I), and a point on the sphere does not say
+    where a curve on it lies.
     """
 
-    radius: float = 1.0
-    centre: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    samples: int = 512
-    newton_steps: int = 3
+    kind: ClassVar[str] = "curve"
+    dims: ClassVar[tuple[int, ...]] = (3,)
+
+    target_radius: float = param(1.0, "positive")
+    centre: tuple[float, float, float] = param((0.0, 0.0, 0.0))
+    samples: int = param(512, "int>=8")
+    newton_steps: int = param(3, "int>=0")
 
     @property
-    def dim(self) -> int:
-        return 3
+    def radius(self) -> float:
+        return self.target_radius
 
     def scale(self, t: np.ndarray) -> np.ndarray:
         return np.full(t.shape, self.radius)
+
+    def obs_blocks(self, scenario: Any) -> list[tuple[str, int]]:
+        dim = scenario.agents.dim
+        return super().obs_blocks(scenario) + [("curve_offset", dim), ("curve_tangent", dim)]
+
+    def extent(self, t: float) -> float:
+        return float(self.radius)
+
+    def draw(self, ax: Any, world: Any, e: int, extent: float = 0.0) -> None:
+        centre = np.asarray(self.centre, dtype=float) + world.env_field(e).frame_offset(world.t[e : e + 1])[0]
+        draw_sphere(ax, centre, self.radius)
+        curve = centre + self.radius * viviani_curve(np.linspace(0, 2 * np.pi, 300))[0]
+        ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "r-", lw=1.5)
 
     def _table(self) -> tuple[np.ndarray, np.ndarray]:
         phi = np.linspace(0.0, 2 * np.pi, self.samples, endpoint=False)
@@ -205,24 +306,35 @@ class CurveTarget:
 
 
 @dataclass(frozen=True)
-class LevelSetTarget:
+class LevelSetTarget(TargetPart):
     """A plain level set ``C = c0`` of any field (the random-field training task).
 
     ``C0 = c0`` everywhere, so ``grad C0 = 0``. The nearest point is found by ``newton_steps``
     steps of ``x <- x - (C - c0) grad C / |grad C|^2`` (each step at most ``max_step`` long), and
-    the distance is the length of that path's chord. Relative error divides it by ``scale``
-    (default 2, the radius of the paper's circle, so figures compare with the paper scenarios).
-    The tangent is ``perp(grad C) / |grad C|`` in 2D (the paper's direction of travel), zero in 3D.
+    the distance is the length of that path's chord. Relative error divides it by
+    ``level_scale`` (default 2, the radius of the paper's circle, so figures compare with the paper
+    scenarios). The tangent is ``perp(grad C) / |grad C|`` in 2D (the paper's direction of travel),
+    zero in 3D.
     """
 
-    c0: float = 0.0
-    scale_length: float = 2.0
-    newton_steps: int = 3
-    max_step: float = 0.5
-    dim: int = 2
+    kind: ClassVar[str] = "level_set"
+
+    c0: float = param(0.0, "finite")
+    level_scale: float = param(2.0, "positive")
+    newton_steps: int = param(3, "int>=0")
+    max_step: float = param(0.5, "positive")
 
     def scale(self, t: np.ndarray) -> np.ndarray:
-        return np.full(t.shape, self.scale_length)
+        return np.full(t.shape, self.level_scale)
+
+    def draw(self, ax: Any, world: Any, e: int, extent: float = 2.0) -> None:
+        if world.dim != 2:
+            return
+        g = np.linspace(-extent, extent, 120)
+        xx, yy = np.meshgrid(g, g)
+        pts = np.stack([xx.ravel(), yy.ravel()], axis=-1)[None]
+        c, _ = world.env_field(e).evaluate(pts, world.t[e : e + 1])
+        ax.contour(xx, yy, c[0].reshape(xx.shape), levels=[self.c0], colors="r", linestyles="--", linewidths=1.2)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         x = points
@@ -234,7 +346,7 @@ class LevelSetTarget:
             step = step * np.minimum(1.0, self.max_step / np.maximum(length, _EPS))
             x = x - step
         _, g = field.evaluate(x, t)
-        tangent = _unit(_perp(g))[0] if self.dim == 2 else np.zeros_like(x)
+        tangent = _unit(_perp(g))[0] if x.shape[-1] == 2 else np.zeros_like(x)
         return TargetSample(
             level=np.full(points.shape[:-1], self.c0),
             level_grad=np.zeros_like(points),
@@ -246,10 +358,10 @@ class LevelSetTarget:
     def coordinate(self, field: BumpField, sample: TargetSample, t: np.ndarray) -> np.ndarray:
         """In 2D the angle of the nearest point about the mean bump centre, increasing along the
         tangent; in 3D zero (coverage is not defined for 3D level sets)."""
-        if self.dim != 2:
+        if sample.nearest.shape[-1] != 2:
             return np.zeros(sample.distance.shape)
         rel = sample.nearest - field.centres_at(t).mean(axis=1)[:, None, :]
         return np.mod(-np.arctan2(rel[..., 1], rel[..., 0]) / (2 * np.pi), 1.0)
 
 
-Target = CircleTarget | CurveTarget | LevelSetTarget
+Target = TargetPart

@@ -18,19 +18,9 @@ per agent stays flat in N.
 
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
 
 from swarm_env.kernels import nearest_k
-
-TopologyName = Literal["none", "ring", "grid"]
-TOPOLOGIES: tuple[str, ...] = ("none", "ring", "grid")
-
-
-def n_links(topology: str) -> int:
-    """Number of link slots each agent has in ``topology``."""
-    return {"none": 0, "ring": 4, "grid": 12}[topology]
 
 
 def _next_living(alive: np.ndarray, start: np.ndarray, direction: int) -> np.ndarray:
@@ -110,27 +100,13 @@ def grid_links(alive: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return np.stack([f.reshape(e, n) for f in flat], axis=-1)
 
 
-def links(topology: str, alive: np.ndarray, grid_shape: tuple[int, int] | None) -> tuple[np.ndarray, np.ndarray]:
-    """Link indices ``(E, N, L)`` and their validity mask for ``topology``.
-
-    A link is invalid when it points at the agent itself (too few living agents) or at a dead
-    agent (a grid diagonal).
-    """
-    e, n = alive.shape
-    if topology == "none":
-        return np.zeros((e, n, 0), dtype=np.int64), np.zeros((e, n, 0), dtype=bool)
-    if topology == "ring":
-        idx = ring_links(alive)
-    elif topology == "grid":
-        if grid_shape is None:
-            raise ValueError("the grid topology needs grid_shape=(ns, nr)")
-        idx = grid_links(alive, grid_shape)
-    else:
-        raise ValueError(f"unknown topology {topology!r}; expected one of {TOPOLOGIES}")
+def link_mask(idx: np.ndarray, alive: np.ndarray) -> np.ndarray:
+    """Validity of the links ``idx`` ``(E, N, L)``: a link is invalid when it points at the agent
+    itself (too few living agents) or at a dead agent (a grid diagonal), or the agent is dead."""
+    n = alive.shape[1]
     self_idx = np.arange(n)[None, :, None]
     target_alive = np.take_along_axis(np.broadcast_to(alive[:, :, None], idx.shape), idx, axis=1)
-    mask = (idx != self_idx) & target_alive & alive[:, :, None]
-    return idx, mask
+    return (idx != self_idx) & target_alive & alive[:, :, None]
 
 
 def proximity(

@@ -101,7 +101,6 @@ next reset). ``env_method(name)`` calls the method once and repeats the result p
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -442,7 +441,7 @@ class BoundaryVecEnv(VecEnv):
                 f"all {self.num_envs} slots share one world: set_attr({attr_name!r}) needs indices=None (all slots)"
             )
         if attr_name in LIVE_FIELDS:
-            dataclasses.replace(self.config, **{attr_name: value}).validate()  # a bad value changes nothing
+            self.config.replace(**{attr_name: value}).validate()  # a bad value changes nothing
             setattr(self.config, attr_name, value)
             return
         if hasattr(self.config, attr_name):

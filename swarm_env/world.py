@@ -22,11 +22,10 @@ from swarm_env import faults, rewards
 from swarm_env.config import WorldConfig, check_seed, first_bad_point, is_int
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
-from swarm_env.generator import make_field, make_target, resample_field, start_positions
 from swarm_env.kernels import all_finite, circle_world_step, euler_step, fill_observation, received, step_params
-from swarm_env.observations import block_offsets, build_observation, layout_size, observation_layout
-from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
-from swarm_env.topology import links, n_links, proximity
+from swarm_env.observations import BLOCKS, block_offsets, build_observation, layout_size
+from swarm_env.targets import TargetSample
+from swarm_env.topology import proximity
 
 
 class InvalidActionError(ValueError):
@@ -141,15 +140,17 @@ class World:
         self.num_envs = int(num_envs)
         self.n_agents = config.n_agents
         self.dim = config.dim
-        self.field = make_field(config, self.num_envs)
-        self.target = make_target(config)
-        n_link = n_links(config.topology)
-        lossy = config.message_loss > 0 and n_link > 0
-        self.layout = observation_layout(
-            config.dim, config.topology, config.proximity_k, isinstance(self.target, CurveTarget), lossy
-        )
+        self.field = config.field.build(config, self.num_envs)
+        self.target = config.target
+        n_link = config.topology.n_links
+        lossy = config.faults.lossy and n_link > 0
+        self.layout = config.observation_layout()
         self.obs_size = layout_size(self.layout)
         self._offsets = block_offsets(self.layout)
+        known = set(BLOCKS)
+        self._observing_parts = [
+            part for part in config.parts().values() if any(b not in known for b, _ in part.obs_blocks(config))
+        ]
         shape = (self.num_envs, self.n_agents)
         self.positions = np.zeros(shape + (self.dim,))
         self.alive = np.zeros(shape, dtype=bool)
@@ -167,7 +168,7 @@ class World:
         #: Take the fused step (one compiled pass per env) where the scenario allows it; set False
         #: to force the stage-by-stage path, which gives the same numbers (tests compare them).
         self.fused = True
-        self._fusable = isinstance(self.field, BumpField) and isinstance(self.target, CircleTarget)
+        self._fusable = isinstance(self.field, BumpField) and self.target.fused
 
     # ------------------------------------------------------------------ reset and step
     def seed(self, seed: int | None) -> None:
@@ -189,8 +190,8 @@ class World:
             self.seed(seed)
         if idx.size == 0:
             return
-        resample_field(self.config, self.field, self.rng, idx)
-        start = start_positions(self.config, self.field, self.rng, idx)
+        self.config.field.resample(self.field, self.rng, idx)
+        start = self.config.start.positions(self.config, self.field, self.rng, idx)
         self.positions[idx] = start if positions is None else positions
         self.alive[idx] = True
         self.velocity[idx] = 0.0
@@ -346,7 +347,7 @@ class World:
         t_new = self.t + cfg.dt
         field = self.field
         if self._links is None:
-            self._links = links(cfg.topology, self.alive, cfg.grid_shape)
+            self._links = cfg.topology.links(self.alive)
         if cfg is not self._params_for or cfg.changes != self._params_changes:  # reward weights may change
             self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
         params = self._params
@@ -373,7 +374,7 @@ class World:
             prox_idx, prox_mask = prox_idx[..., :k], prox_mask[..., :k]
         sensing = self.sensing = _FusedSensing(flags, scalars, vectors)
         if removed:  # agents left: links close around them, and the observations are refilled
-            self._links = links(cfg.topology, self.alive, cfg.grid_shape)
+            self._links = cfg.topology.links(self.alive)
             fill_observation(
                 obs, self.positions, self.alive, sensed_c, sensed_g, sensing.sample.level, sensing.sample.level_grad,
                 self._links[0], self._links[1], prox_idx, prox_mask, sensing.sample.nearest, sensing.sample.tangent,
@@ -398,7 +399,7 @@ class World:
         c, grad_c = self.field.evaluate(self.positions, self.t)
         sample = self.target.evaluate(self.field, self.positions, self.t)
         if self._links is None:
-            self._links = links(cfg.topology, self.alive, cfg.grid_shape)
+            self._links = cfg.topology.links(self.alive)
         # k >= 1 even without proximity observations: the collision term needs the nearest distance
         prox_idx, prox_dist, prox_mask = proximity(self.positions, self.alive, max(cfg.proximity_k, 1), cfg.sensing_radius)
         k = cfg.proximity_k
@@ -440,8 +441,8 @@ class World:
             raise RuntimeError("observe() before reset(): call reset() first")
         if s.observation is not None:  # the fused step's, handed out once (the caller owns it)
             obs, s.observation = s.observation, None
-            return obs
-        curve = isinstance(self.target, CurveTarget)
+            return self._part_blocks(obs)
+        curve = "curve_offset" in self.layout
         obs = build_observation(
             self.layout,
             positions=self.positions,
@@ -459,7 +460,19 @@ class World:
             offsets=self._offsets,
             size=self.obs_size,
         )
-        return self._received(obs)  # lost messages: the last received values, and their age
+        return self._part_blocks(self._received(obs))  # lost messages: the last received values, and their age
+
+    def _part_blocks(self, obs: np.ndarray) -> np.ndarray:
+        """The blocks that parts add beyond those the compiled fill knows
+        (:meth:`swarm_env.parts.base.Part.observe`), zero for dead agents."""
+        for part in self._observing_parts:
+            for name, values in part.observe(self).items():
+                obs[..., self.layout[name]] = np.where(self.alive[..., None], values, 0.0)
+        return obs
+
+    def env_field(self, e: int) -> BumpField:
+        """A one-env view of the field of env ``e`` (for drawing and analysis)."""
+        return self.field.env(e)
 
     # ------------------------------------------------------------------ global views
     @property

@@ -486,7 +486,7 @@ def test_tuned_contact_push_slides_a_stacked_pair_apart() -> None:
 
 def _law_for(scenario: str) -> str:
     cfg = make_config(scenario)
-    return "gradient-tangent" if cfg.topology == "none" else "snake"
+    return "gradient-tangent" if cfg.topology.kind == "none" else "snake"
 
 
 @pytest.mark.parametrize("scenario", list_scenarios())

@@ -201,7 +201,7 @@ def test_ring_closes_and_respreads_after_failures():
 def test_message_buffer_matches_its_numpy_formulation():
     """The compiled buffer update against the array formulation it replaced, on random links."""
     from swarm_env.faults import MessageBuffer
-    from swarm_env.topology import links
+    from swarm_env.parts import RingLinks
 
     rng = np.random.default_rng(0)
     e, n, dim, loss = 3, 9, 2, 0.4
@@ -212,7 +212,7 @@ def test_message_buffer_matches_its_numpy_formulation():
     for step in range(40):
         positions = rng.normal(size=(e, n, dim))
         alive = rng.random((e, n)) > 0.2
-        idx, mask = links("ring", alive, None)
+        idx, mask = RingLinks().links(alive)
         sensed = rng.normal(size=(e, n))
         fresh = rng.random(e) < 0.1
         buf.update(np.random.default_rng(step), positions, idx, mask, sensed, fresh)

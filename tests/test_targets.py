@@ -20,7 +20,7 @@ def _fd_grad(fn, x, eps=1e-6):
     "dim,target,amplitude",
     [
         (2, CircleTarget(2.0, (0.0, 0.0)), 0.0),
-        (2, CircleTarget(2.0, (0.0, 0.0), expansion_speed=2.0), 0.0),
+        (2, CircleTarget(2.0, (0.0, 0.0), v0=2.0), 0.0),
         (2, CircleTarget(2.0, (0.0, 0.0)), 0.15),
         (3, CircleTarget(1.0, (0.0, 0.0, 0.0)), 0.1),
         (3, CurveTarget(), 0.0),
@@ -66,7 +66,7 @@ def test_circle_moves_with_the_translating_field():
 
 
 def test_expanding_circle_radius():
-    target = CircleTarget(2.0, (0.0, 0.0), expansion_speed=2.0)
+    target = CircleTarget(2.0, (0.0, 0.0), v0=2.0)
     np.testing.assert_allclose(target.radius_at(np.array([0.0, 1.5])), [2.0, 5.0])
 
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from swarm_env.kernels import CELL_LIST_THRESHOLD
-from swarm_env.topology import grid_links, links, proximity, ring_links
+from swarm_env.parts import GridLinks, RingLinks
+from swarm_env.topology import grid_links, proximity, ring_links
 
 
 def _ring_reference(alive_row):
@@ -50,13 +51,13 @@ def test_grid_links_on_full_grid_and_with_a_dead_agent():
     g2 = grid_links(alive, (ns, nr))[0]
     assert g2[i, 2] == ((s + 2) % ns) * nr + r
     assert g2[i, 3] == ((s + 3) % ns) * nr + r
-    idx, mask = links("grid", alive, (ns, nr))
+    idx, mask = GridLinks(grid_shape=(ns, nr)).links(alive)
     assert not mask[0, (s + 1) * nr + r].any()  # a dead agent has no live links
 
 
 def test_links_mask_self_links_when_too_few_agents():
     alive = np.array([[True, False, False]])
-    _, mask = links("ring", alive, None)
+    _, mask = RingLinks().links(alive)
     assert not mask[0, 0].any()
 
 

@@ -21,8 +21,8 @@ NAN, INF = math.nan, math.inf
     "name,value",
     [
         ("A0", NAN), ("A0", INF), ("offset", NAN), ("offset", -INF), ("start_radius", NAN), ("start_angle", INF),
-        ("c0", NAN), ("w_error", NAN), ("w_progress", INF), ("w_collision", NAN),
-        ("target_radius", INF), ("level_scale", 0.0), ("level_scale", INF), ("level_scale", NAN),
+("w_error", NAN), ("w_progress", INF), ("w_collision", NAN),
+        ("target_radius", INF),
         ("progress_speed", 0.0), ("progress_speed", INF), ("progress_band", 0.0), ("progress_band", NAN),
         ("start_jitter", -0.1), ("start_jitter", NAN), ("start_jitter", INF),
         ("v_max", INF), ("sigma", INF), ("v0", NAN), ("v0", INF),
@@ -36,6 +36,31 @@ def test_float_fields_must_be_real_and_finite(name, value):
         make_config("paper_2d_swarm", **{name: value})
 
 
+@pytest.mark.parametrize(
+    "name,value", [("c0", NAN), ("level_scale", 0.0), ("level_scale", INF), ("level_scale", NAN), ("n_bumps", 0),
+                   ("n_bumps", -1), ("n_bumps", 2.0)],
+)
+def test_fields_of_the_random_field_task(name, value):
+    with pytest.raises(ValueError, match=f"^{name} must be"):
+        make_config("random_field_2d", **{name: value})
+
+
+@pytest.mark.parametrize(
+    "scenario,name,kind",
+    [("paper_2d_swarm", "c0", "target='level_set'"), ("paper_2d_swarm", "n_bumps", "field_kind='random'"),
+     ("paper_2d_swarm", "grid_shape", "topology='grid'"), ("paper_3d_surface", "start_points", "start='points'")],
+)
+def test_a_keyword_of_a_part_the_scenario_does_not_use_names_that_part(scenario, name, kind):
+    """Leftover keywords are errors (not silently ignored): the message names the kind that has it."""
+    with pytest.raises(TypeError, match=f"^{name!r} is a parameter of .* pass {kind} to use it"):
+        make_config(scenario, **{name: 1})
+
+
+def test_an_unknown_keyword_lists_the_valid_ones():
+    with pytest.raises(TypeError, match=r"^unknown keyword\(s\) 'radius' for scenario 'paper_2d_swarm'; valid keywords: .*target_radius"):
+        make_config("paper_2d_swarm", radius=3.0)
+
+
 def test_min_distance_must_be_finite_even_with_unlimited_sensing():
     with pytest.raises(ValueError, match="^min_distance must be"):
         make_config("paper_2d_swarm", sensing_radius=INF, min_distance=INF)
@@ -46,7 +71,6 @@ def test_min_distance_must_be_finite_even_with_unlimited_sensing():
     [
         ("n_agents", "5"), ("n_agents", True), ("dim", 2.0), ("max_cycles", True),
         ("proximity_k", 2.5), ("proximity_k", "4"), ("named_agent", 1.5), ("named_agent", True),
-        ("n_bumps", 0), ("n_bumps", -1), ("n_bumps", 2.0),
     ],
 )
 def test_int_fields_must_be_ints_in_range(name, value):
@@ -146,13 +170,14 @@ def test_a_start_ring_outside_the_domain_is_rejected():
         {"domain_radius": INF},  # no boundary
         {"sensing_radius": INF},  # unlimited range
         {"v_max": 50, "dt": 1, "max_cycles": 5},  # ints for floats
-        {"failure_schedule": [[0.05, 3]], "grid_shape": None},  # JSON lists, as the CLIs pass them
+        {"failure_schedule": [[0.05, 3]]},  # JSON lists, as the CLIs pass them
+        {"grid_shape": [5, 25], "topology": "grid"},
     ],
 )
 def test_valid_edge_values_still_run(overrides):
-    world = World(make_config("paper_2d_swarm", **overrides))
+    world = World(make_config("paper_3d_surface" if "grid_shape" in overrides else "paper_2d_swarm", **overrides))
     world.reset(seed=0)
-    world.step(np.zeros((1, 25, 2)))
+    world.step(np.zeros(world.positions.shape))
     assert np.isfinite(world.observe()).all()
 
 

@@ -1,0 +1,138 @@
+"""What every scenario part is: a small typed, frozen object that validates itself and says what
+it adds to the world.
+
+A scenario (:class:`swarm_env.scenario.Scenario`) is composed of one part of each family:
+
+| family | selector keyword | kinds (built in) | what a part of it adds |
+| --- | --- | --- | --- |
+| ``agents`` | | one | number, dimension, time step, speed limit, domain |
+| ``field`` | ``field_kind`` | ``paper``, ``random`` | the concentration ``C`` (its runtime field), what a reset draws |
+| ``target`` | ``target`` | ``circle``, ``sphere``, ``curve``, ``level_set`` | ``C0``, the true distance, observation blocks (``curve_*``), its outline in a drawing, a fused step if it has one |
+| ``start`` | ``start`` | ``points``, ``ring``, ``sphere_grid``, ``curve``, ``random_ring`` | the start positions |
+| ``topology`` | ``topology`` | ``none``, ``ring``, ``grid`` | the links, their observation blocks, their lines in a drawing |
+| ``sensing`` | | one | the ``k`` nearest agents within the sensing radius, and their blocks |
+| ``faults`` | | one | sensor noise, failures, message loss (and its ``link_age`` block), actuator lag |
+| ``reward`` | | one | the reward weights and shaping |
+
+Every dataclass field of a part is also a flat keyword of ``make_config`` / ``parallel_env``
+(``target_radius=3`` sets the target's), and the selector keyword swaps the part for another kind
+(``target="level_set"``). A new kind is a subclass with a new ``kind``: defining the class
+registers it, so a scenario with a new target shape is one new file (README, "Adding a scenario").
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+
+from swarm_env.checks import got, is_int, is_real
+
+#: The families in the order a scenario lists them (and validates them).
+FAMILIES: dict[str, type[Part]] = {}
+#: family -> kind -> part class.
+KINDS: dict[str, dict[str, type[Part]]] = {}
+
+_FLOAT_RULES: dict[str, str] = {
+    "finite": "a finite number",
+    "positive": "a positive finite number",
+    "non-negative": "a finite number >= 0",
+    "unbounded": "a positive number (inf: no limit)",
+}
+
+
+def param(default: Any, rule: str | None = None, **kwargs: Any) -> Any:
+    """A part's field with its rule: ``"finite"``, ``"positive"``, ``"non-negative"``,
+    ``"unbounded"`` (positive, ``inf`` allowed) for reals (ints accepted, bools and strings not),
+    ``"int>=N"`` for ints (numpy ints too, not bools); None: the part checks it itself."""
+    return dataclasses.field(default=default, metadata={"rule": rule}, **kwargs)
+
+
+def check_value(name: str, value: Any, rule: str) -> None:
+    """``ValueError`` naming ``name`` and what it must be, unless ``value`` obeys ``rule``."""
+    if rule.startswith("int>="):
+        low = int(rule[5:])
+        if not (is_int(value) and value >= low):
+            expected = "a positive int" if low == 1 else f"an int >= {low}"
+            raise ValueError(f"{name} must be {expected}, got {got(value)}")
+        return
+    ok = is_real(value) and not math.isnan(value)
+    if ok and rule != "unbounded":
+        ok = math.isfinite(value)
+    if ok and rule in ("positive", "unbounded"):
+        ok = value > 0
+    elif ok and rule == "non-negative":
+        ok = value >= 0
+    if not ok:
+        raise ValueError(f"{name} must be {_FLOAT_RULES[rule]}, got {got(value)}")
+
+
+@dataclasses.dataclass(frozen=True)
+class Part:
+    """The base of every part. Subclasses are frozen dataclasses.
+
+    Class attributes:
+        family: the family (set once, on the family's base class).
+        selector: the flat keyword that picks a kind of this family (None: one kind only).
+        kind: the name of this kind; a subclass that sets it is registered under it.
+        dims: the dimensions it lives in.
+    """
+
+    family: ClassVar[str] = ""
+    selector: ClassVar[str | None] = None
+    kind: ClassVar[str] = ""
+    dims: ClassVar[tuple[int, ...]] = (2, 3)
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "family" in cls.__dict__:
+            FAMILIES[cls.family] = cls
+            KINDS.setdefault(cls.family, {})
+        if "kind" in cls.__dict__ and cls.kind:
+            KINDS[cls.family][cls.kind] = cls
+
+    # ------------------------------------------------------------------ parameters
+    @classmethod
+    def params(cls) -> tuple[str, ...]:
+        """The flat keywords of this kind: its dataclass fields."""
+        return tuple(f.name for f in dataclasses.fields(cls) if f.init)
+
+    def check_fields(self) -> None:
+        """Each field on its own against its rule (type, NaN, infinity, range)."""
+        for f in dataclasses.fields(self):
+            rule = f.metadata.get("rule")
+            if rule is not None:
+                check_value(f.name, getattr(self, f.name), rule)
+
+    def validate(self, scenario: Any) -> None:
+        """Rules that involve the rest of the scenario (``ValueError`` naming the parameter).
+        The base checks the dimension; subclasses add theirs and call it."""
+        dim = scenario.agents.dim
+        if dim not in self.dims:
+            raise ValueError(self._dim_message(dim))
+
+    def _dim_message(self, dim: int) -> str:
+        lives = " or ".join(f"{d}D" for d in self.dims)
+        return f"{self.selector or self.family} {self.kind!r} lives in {lives}, but dim={dim}"
+
+    # ------------------------------------------------------------------ what it adds
+    def obs_blocks(self, scenario: Any) -> list[tuple[str, int]]:
+        """The observation blocks this part adds: ``(name, size)`` pairs."""
+        return []
+
+    def observe(self, world: Any) -> dict[str, np.ndarray]:
+        """Values ``(E, N, size)`` of the blocks of :meth:`obs_blocks` that the compiled fill of
+        :mod:`swarm_env.observations` does not know (a user's new block); zero for dead agents is
+        applied by the world."""
+        return {}
+
+    def draw(self, ax: Any, world: Any, e: int, extent: float = 2.0) -> None:
+        """Draw what this part shows of env ``e`` (the target's outline, the links) on ``ax``, whose
+        2D view spans ``[-extent, extent]``."""
+
+    def describe(self) -> str:
+        """One line: kind and parameters."""
+        values = ", ".join(f"{k}={getattr(self, k)!r}" for k in self.params())
+        return f"{self.kind or self.family}({values})"

@@ -1,0 +1,99 @@
+"""Field parts: which concentration ``C`` the agents sense, and what a reset draws.
+
+| kind | ``C`` |
+| --- | --- |
+| ``paper`` | the paper's four bumps, eqs. (confunction) / (concfunction) |
+| ``random`` | ``n_bumps`` random bumps, drawn again at every reset |
+
+Both may move: ``A0`` translates the field as in Section IV and eq. (initsp); ``field_motion``
+takes any :class:`swarm_env.fields.FieldMotion`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, ClassVar
+
+import numpy as np
+
+from swarm_env.checks import got
+from swarm_env.fields import BumpField, FieldMotion, RandomBumpGenerator, paper_field, paper_translation
+from swarm_env.parts.base import Part, param
+
+
+@dataclasses.dataclass(frozen=True)
+class FieldPart(Part):
+    """The base of field kinds: ``C = tanh(F - offset)``, bump widths scaled by ``sigma``."""
+
+    family: ClassVar[str] = "field"
+    selector: ClassVar[str | None] = "field_kind"
+
+    sigma: float = param(1.0, "positive")
+    offset: float = param(0.75, "finite")
+    A0: float = param(0.0, "finite")
+    field_motion: FieldMotion | None = param(None)
+
+    def validate(self, scenario: Any) -> None:
+        super().validate(scenario)
+        motion = self.field_motion
+        if motion is not None and not (
+            callable(getattr(motion, "centre_offsets", None)) and callable(getattr(motion, "frame_offset", None))
+        ):
+            raise ValueError(
+                "field_motion must be None or a swarm_env.fields.FieldMotion (with methods "
+                f"centre_offsets(t, n_bumps, dim) and frame_offset(t, dim)), got {got(motion)}"
+            )
+
+    def motion(self, dim: int) -> FieldMotion | None:
+        if self.field_motion is None and self.A0 != 0.0:
+            return paper_translation(self.A0, dim)
+        return self.field_motion
+
+    def build(self, scenario: Any, num_envs: int) -> BumpField:
+        """The runtime field of ``num_envs`` envs."""
+        raise NotImplementedError
+
+    def resample(self, field: BumpField, rng: np.random.Generator, envs: np.ndarray) -> None:
+        """Draw what a reset of ``envs`` draws (nothing for a fixed field)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PaperField(FieldPart):
+    """The paper's four unit bumps (eq. (confunction) in 2D, (concfunction) in 3D)."""
+
+    kind: ClassVar[str] = "paper"
+
+    def build(self, scenario: Any, num_envs: int) -> BumpField:
+        dim = scenario.agents.dim
+        field = paper_field(dim, num_envs, self.motion(dim))
+        field.sigma = field.sigma * self.sigma
+        field.offset = self.offset
+        return field
+
+
+@dataclasses.dataclass(frozen=True)
+class RandomField(FieldPart):
+    """``n_bumps`` random Gaussian bumps (:class:`swarm_env.fields.RandomBumpGenerator`), drawn
+    again at every reset (not in the paper; for training)."""
+
+    kind: ClassVar[str] = "random"
+
+    n_bumps: int = param(4, "int>=1")
+
+    def build(self, scenario: Any, num_envs: int) -> BumpField:
+        dim = scenario.agents.dim
+        field = paper_field(dim, num_envs, self.motion(dim))
+        m = self.n_bumps
+        field.centres = np.zeros((num_envs, m, dim))
+        field.sigma = np.ones((num_envs, m)) * self.sigma
+        field.weights = np.ones((num_envs, m))
+        field.offset = self.offset
+        return field
+
+    def resample(self, field: BumpField, rng: np.random.Generator, envs: np.ndarray) -> None:
+        if envs.size == 0:
+            return
+        centres, sigma, weights = RandomBumpGenerator(n_bumps=self.n_bumps).sample(rng, envs.size, field.dim)
+        field.centres[envs] = centres
+        field.sigma[envs] = sigma * self.sigma
+        field.weights[envs] = weights

@@ -1,0 +1,211 @@
+"""A scenario: one part of each family (:mod:`swarm_env.parts`), composed.
+
+| attribute | family | default kind (the paper's 2D swarm, Section IV) |
+| --- | --- | --- |
+| ``agents`` | :class:`~swarm_env.parts.agents.Agents` | 25 agents in 2D, ``dt = 0.01``, ``v_max = 50`` |
+| ``field`` | :mod:`swarm_env.parts.field` | ``paper`` |
+| ``target`` | :mod:`swarm_env.targets` | ``circle`` of radius 2 |
+| ``start`` | :mod:`swarm_env.parts.start` | ``ring`` of radius 0.4 |
+| ``topology`` | :mod:`swarm_env.parts.topology` | ``ring`` |
+| ``sensing`` | :class:`~swarm_env.parts.sensing.Proximity` | 4 nearest within 0.5 |
+| ``faults`` | :class:`~swarm_env.parts.faults.Faults` | none |
+| ``reward`` | :class:`~swarm_env.parts.reward.Reward` | ``w_error = 1``, ``w_progress = 0.05``, ``w_collision = 1`` |
+
+Flat keywords. Every field of every part is a keyword of :meth:`Scenario.replace` (and so of
+``make_config``, ``parallel_env``, ``vector_env``): ``n_agents=10`` goes to the agents,
+``target_radius=3`` to the target. The selectors ``field_kind``, ``target``, ``start`` and
+``topology`` swap a part for another kind, keeping the fields the two share
+(``target="level_set", c0=0.1``). A keyword no kind has is a ``TypeError`` listing the valid
+ones; a keyword of a kind the scenario does not use is a ``TypeError`` naming the kind it belongs to.
+Reading works the same way: ``scenario.v_max``, ``scenario.field_kind``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from swarm_env.parts import (
+    FAMILIES,
+    KINDS,
+    Agents,
+    Faults,
+    FieldPart,
+    PaperField,
+    Part,
+    Proximity,
+    Reward,
+    RingLinks,
+    RingStart,
+    StartPart,
+    TopologyPart,
+)
+from swarm_env.targets import CircleTarget, TargetPart
+
+#: The part slots of a scenario, in the order they are validated.
+SLOTS: tuple[str, ...] = ("agents", "sensing", "reward", "faults", "target", "topology", "field", "start")
+#: Selector keyword -> slot.
+SELECTORS: dict[str, str] = {"field_kind": "field", "target": "target", "start": "start", "topology": "topology"}
+#: Order of the observation blocks the compiled fill knows; other blocks follow, in part order.
+BLOCK_ORDER: tuple[str, ...] = (
+    "C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask", "link_age",
+    "curve_offset", "curve_tangent", "proximity_rel", "proximity_mask",
+)
+
+
+def _kinds_of(slot: str) -> dict[str, type[Part]]:
+    return KINDS[_family_of(slot)]
+
+
+def _family_of(slot: str) -> str:
+    return {"sensing": "sensing"}.get(slot, slot)
+
+
+def flat_keywords() -> tuple[str, ...]:
+    """Every flat keyword: ``name``, the selectors, and the fields of every registered kind."""
+    names = ["name", *SELECTORS]
+    for slot in SLOTS:
+        for cls in [FAMILIES[_family_of(slot)], *_kinds_of(slot).values()]:
+            names += [p for p in cls.params() if p not in names]
+    return tuple(names)
+
+
+@dataclasses.dataclass(eq=False)
+class Scenario:
+    """A world's whole configuration: a name and one part per slot (see the module table).
+
+    Parts are frozen; :meth:`replace` returns a new scenario. Assigning a flat name
+    (``scenario.w_error = 2``) swaps in a part with that value, so a world built on this scenario
+    acts on it from its next step; ``changes`` counts such assignments.
+    """
+
+    name: str = "custom"
+    agents: Agents = dataclasses.field(default_factory=Agents)
+    field: FieldPart = dataclasses.field(default_factory=PaperField)
+    target: TargetPart = dataclasses.field(default_factory=CircleTarget)
+    start: StartPart = dataclasses.field(default_factory=RingStart)
+    topology: TopologyPart = dataclasses.field(default_factory=RingLinks)
+    sensing: Proximity = dataclasses.field(default_factory=Proximity)
+    faults: Faults = dataclasses.field(default_factory=Faults)
+    reward: Reward = dataclasses.field(default_factory=Reward)
+
+    # ------------------------------------------------------------------ flat view
+    def __getattr__(self, name: str) -> Any:
+        # only called when normal lookup fails: a flat name of one of the parts
+        if name.startswith("_"):
+            raise AttributeError(name)
+        parts = self.__dict__
+        if name in SELECTORS:
+            return parts[SELECTORS[name]].kind
+        for slot in SLOTS:
+            part = parts.get(slot)
+            if part is not None and name in part.params():
+                return getattr(part, name)
+        raise AttributeError(f"{type(self).__name__} has no part with a parameter {name!r}")
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in SLOTS or name == "name" or name.startswith("_"):
+            object.__setattr__(self, name, value)
+        else:
+            for slot in self._slots_of(name):
+                object.__setattr__(self, slot, dataclasses.replace(self.__dict__[slot], **{name: value}))
+        object.__setattr__(self, "_changes", self.__dict__.get("_changes", 0) + 1)
+
+    @property
+    def changes(self) -> int:
+        """How many assignments this scenario has seen (its fields set at construction included)."""
+        return self.__dict__.get("_changes", 0)
+
+    def parts(self) -> dict[str, Part]:
+        """Slot -> part, in :data:`SLOTS` order."""
+        return {slot: getattr(self, slot) for slot in SLOTS}
+
+    def _slots_of(self, name: str) -> list[str]:
+        """The slots whose current part has the field ``name`` (``grid_shape`` may be two: the grid
+        topology's and the grid start's); ``TypeError`` if none has it."""
+        slots = [slot for slot in SLOTS if name in getattr(self, slot).params()]
+        if slots:
+            return slots
+        for slot in SLOTS:
+            owners = [kind for kind, cls in _kinds_of(slot).items() if name in cls.params()]
+            if owners:
+                selector = next(s for s, sl in SELECTORS.items() if sl == slot)
+                raise TypeError(
+                    f"{name!r} is a parameter of {selector} {' / '.join(map(repr, owners))}, but scenario "
+                    f"{self.name!r} has {selector} {getattr(self, slot).kind!r}; pass {selector}={owners[0]!r} to use it"
+                )
+        raise TypeError(
+            f"unknown keyword(s) {name!r} for scenario {self.name!r}; valid keywords: {', '.join(flat_keywords())}"
+        )
+
+    # ------------------------------------------------------------------ overrides
+    def replace(self, **overrides: Any) -> Scenario:
+        """A new scenario with the flat ``overrides`` applied (not validated: see :meth:`validate`)."""
+        valid = flat_keywords()
+        unknown = sorted(set(overrides) - set(valid))
+        if unknown:
+            raise TypeError(
+                f"unknown keyword(s) {', '.join(map(repr, unknown))} for scenario {self.name!r}; "
+                f"valid keywords: {', '.join(valid)}"
+            )
+        parts: dict[str, Any] = self.parts()
+        name = overrides.pop("name", self.name)
+        for selector, slot in SELECTORS.items():
+            if selector in overrides:
+                kind = overrides.pop(selector)
+                kinds = _kinds_of(slot)
+                if not (isinstance(kind, str) and kind in kinds):
+                    raise ValueError(f"{selector} must be one of {tuple(kinds)}, got {kind!r}")
+                old, cls = parts[slot], kinds[kind]
+                if type(old) is not cls:
+                    carried = {p: getattr(old, p) for p in cls.params() if p in old.params()}
+                    parts[slot] = cls(**carried)
+        new = Scenario(name=name, **parts)
+        by_slot: dict[str, dict[str, Any]] = {}
+        for key, value in overrides.items():
+            for slot in new._slots_of(key):
+                by_slot.setdefault(slot, {})[key] = value
+        for slot, values in by_slot.items():
+            object.__setattr__(new, slot, dataclasses.replace(getattr(new, slot), **values))
+        return new
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first inconsistent parameter and what it must be: each
+        part's own fields first, then the rules that involve the rest of the scenario."""
+        for slot in SLOTS:
+            part, family = getattr(self, slot), FAMILIES[_family_of(slot)]
+            if not isinstance(part, family):
+                raise ValueError(f"the {slot} of a scenario must be a {family.__module__}.{family.__name__}, got {part!r}")
+            part.check_fields()
+        for slot in SLOTS:
+            getattr(self, slot).validate(self)
+
+    # ------------------------------------------------------------------ what the parts add
+    def observation_layout(self) -> dict[str, slice]:
+        """Name -> slice of the flat observation: the blocks of every part, those the compiled fill
+        knows in :data:`BLOCK_ORDER`, then the others in part order."""
+        blocks = [("C", 1), ("grad_C", self.agents.dim)]
+        for slot in SLOTS:
+            blocks += getattr(self, slot).obs_blocks(self)
+        rank = {name: i for i, name in enumerate(BLOCK_ORDER)}
+        blocks.sort(key=lambda b: rank.get(b[0], len(rank)))  # stable: new blocks keep part order
+        layout, start = {}, 0
+        for block, size in blocks:
+            if block in layout:
+                raise ValueError(f"two parts of scenario {self.name!r} add the observation block {block!r}")
+            layout[block] = slice(start, start + size)
+            start += size
+        return layout
+
+    def flat(self) -> dict[str, Any]:
+        """The scenario as flat keywords: ``name``, the selectors' kinds and every part's fields,
+        so that ``make_config(s.name, **s.flat())`` rebuilds it (what run directories record)."""
+        out: dict[str, Any] = {"name": self.name}
+        out.update({selector: getattr(self, slot).kind for selector, slot in SELECTORS.items()})
+        for part in self.parts().values():
+            out.update({p: getattr(part, p) for p in part.params()})
+        return out
+
+    def describe(self) -> str:
+        """One line per part."""
+        return "\n".join(f"{slot}: {part.describe()}" for slot, part in self.parts().items())
