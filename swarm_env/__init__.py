@@ -10,19 +10,22 @@ import gymnasium
 import pettingzoo
 
 from swarm_env.boundary_v0 import env, parallel_env, raw_env
-from swarm_env.scenarios import list_scenarios, make_config
+from swarm_env.scenario import Scenario
+from swarm_env.scenarios import list_scenarios, make_config, register_scenario
 from swarm_env.world import InvalidActionError, World
 
 __version__ = "0.1.0"
 
 __all__ = [
     "InvalidActionError",
+    "Scenario",
     "World",
     "env",
     "list_scenarios",
     "make_config",
     "parallel_env",
     "raw_env",
+    "register_scenario",
     "vector_env",
 ]
 
