@@ -133,7 +133,7 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
     def metrics(self) -> dict[str, float]:
         """Swarm figures now: mean and max relative error, coverage, minimum pair distance,
         collisions, living agents (see :meth:`World.metrics`)."""
-        return {k: float(v[0]) for k, v in self.world.metrics().items()}
+        return {k: v[0].tolist() if np.ndim(v) > 1 else float(v[0]) for k, v in self.world.metrics().items()}
 
     # -------------------------------------------------------------------- API
     def reset(self, seed: int | None = None, options: dict | None = None):

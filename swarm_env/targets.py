@@ -88,6 +88,10 @@ class TargetPart(Part):
         """How far from the origin a drawing must reach to show the boundary at time ``t``."""
         return 2.0
 
+    def metrics(self, world: Any) -> dict[str, np.ndarray]:
+        """Figures this target adds to :meth:`swarm_env.world.World.metrics` (each ``(E, ...)``)."""
+        return {}
+
 
 def _perp(v: np.ndarray) -> np.ndarray:
     """The paper's ``perp(a, b) = (-b, a)``, on the last axis of a 2D array."""
@@ -323,6 +327,20 @@ class LevelSetTarget(TargetPart):
     level_scale: float = param(2.0, "positive")
     newton_steps: int = param(3, "int>=0")
     max_step: float = param(0.5, "positive")
+    metric_box: tuple[float, float, float, float] | None = param(None)
+    metric_grid: int = param(96, "int>=8")
+
+    def metrics(self, world: Any) -> dict[str, np.ndarray]:
+        """Per-component figures of :mod:`swarm_env.components` (2D), on a ``metric_grid`` grid
+        over ``metric_box`` (``(xmin, xmax, ymin, ymax)``; None: the square of ``domain_radius``,
+        at most 5)."""
+        if world.dim != 2:
+            return {}
+        from swarm_env.components import level_set_components
+
+        r = min(float(world.config.agents.domain_radius), 5.0)
+        box = self.metric_box if self.metric_box is not None else (-r, r, -r, r)
+        return level_set_components(world, self.c0, box, self.metric_grid)
 
     def scale(self, t: np.ndarray) -> np.ndarray:
         return np.full(t.shape, self.level_scale)

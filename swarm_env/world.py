@@ -497,6 +497,9 @@ class World:
         | ``min_pair_distance`` | smallest distance between two living agents |
         | ``collisions`` | living agents closer than ``min_distance`` to another |
         | ``alive`` | living agents |
+
+        A target may add its own (the level set adds per-component figures:
+        :mod:`swarm_env.components`).
         """
         s = self.sensing
         if s is None:
@@ -515,6 +518,7 @@ class World:
             "min_pair_distance": rewards.min_pair_distance(self.positions, alive),
             "collisions": (rewards.collision_flags(s.prox_dist[..., 0], self.config.min_distance) & alive).sum(axis=1),
             "alive": count,
+            **self.target.metrics(self),
         }
 
     def snapshot(self) -> dict:

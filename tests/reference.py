@@ -46,6 +46,8 @@ CASES: list[tuple[str, str, dict]] = [
     ("swarm_jitter_k8", "paper_2d_swarm", {"start_jitter": 0.05, "proximity_k": 8, "sensing_radius": 1.0}),
 ]
 
+#: The swarm metrics every scenario has (a target may add its own, not recorded here).
+METRICS = ("alive", "collisions", "coverage", "max_relative_error", "mean_relative_error", "min_pair_distance")
 KEYS = ("positions", "alive", "observation", "rewards", "error", "progress", "collision", "terminated",
         "truncated", "speed_clipped", "failed", "metrics")
 
@@ -74,7 +76,7 @@ def record(scenario: str, overrides: dict, fused: bool = True) -> dict[str, list
         out["alive"].append(_digest(world.alive))
         out["observation"].append(_digest(world.observe()))
         m = world.metrics()
-        out["metrics"].append(_digest(*(m[k] for k in sorted(m))))
+        out["metrics"].append(_digest(*(m[k] for k in METRICS)))
         if result is None:
             return
         out["rewards"].append(_digest(result.rewards))

@@ -23,13 +23,30 @@ from swarm_env.parts.base import Part, param
 
 @dataclasses.dataclass(frozen=True)
 class FieldPart(Part):
-    """The base of field kinds: ``C = tanh(F - offset)``, bump widths scaled by ``sigma``."""
+    """The base of field kinds: ``C = tanh(F - offset)``. A kind builds the runtime field (an
+    object with ``evaluate(points, t)``, ``dim``, ``centres_at(t)``, ``frame_offset(t)`` and
+    ``env(e)``, as :class:`swarm_env.fields.BumpField`) and says what a reset draws."""
 
     family: ClassVar[str] = "field"
     selector: ClassVar[str | None] = "field_kind"
 
-    sigma: float = param(1.0, "positive")
     offset: float = param(0.75, "finite")
+
+    def build(self, scenario: Any, num_envs: int) -> Any:
+        """The runtime field of ``num_envs`` envs."""
+        raise NotImplementedError
+
+    def resample(self, field: Any, rng: np.random.Generator, envs: np.ndarray) -> None:
+        """Draw what a reset of ``envs`` draws, and restart their field (nothing for a fixed one)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class BumpFieldPart(FieldPart):
+    """Gaussian bumps (a :class:`~swarm_env.fields.BumpField`), widths scaled by ``sigma``,
+    optionally moving: ``A0`` translates the field as the paper does, ``field_motion`` takes any
+    :class:`~swarm_env.fields.FieldMotion`."""
+
+    sigma: float = param(1.0, "positive")
     A0: float = param(0.0, "finite")
     field_motion: FieldMotion | None = param(None)
 
@@ -49,16 +66,9 @@ class FieldPart(Part):
             return paper_translation(self.A0, dim)
         return self.field_motion
 
-    def build(self, scenario: Any, num_envs: int) -> BumpField:
-        """The runtime field of ``num_envs`` envs."""
-        raise NotImplementedError
-
-    def resample(self, field: BumpField, rng: np.random.Generator, envs: np.ndarray) -> None:
-        """Draw what a reset of ``envs`` draws (nothing for a fixed field)."""
-
 
 @dataclasses.dataclass(frozen=True)
-class PaperField(FieldPart):
+class PaperField(BumpFieldPart):
     """The paper's four unit bumps (eq. (confunction) in 2D, (concfunction) in 3D)."""
 
     kind: ClassVar[str] = "paper"
@@ -72,7 +82,7 @@ class PaperField(FieldPart):
 
 
 @dataclasses.dataclass(frozen=True)
-class RandomField(FieldPart):
+class RandomField(BumpFieldPart):
     """``n_bumps`` random Gaussian bumps (:class:`swarm_env.fields.RandomBumpGenerator`), drawn
     again at every reset (not in the paper; for training)."""
 

@@ -1,0 +1,142 @@
+"""Worlds past the paper: a field carried by the double gyre, and a boundary that splits and
+merges (the flow's constants are typed in from the issue: A = 0.1, eps = 0.25, w = 2 pi / 10)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import swarm_env
+from baselines import make_policy
+from swarm_env.flows import DoubleGyre
+from swarm_env.puffs import PuffField
+
+A, EPS, OMEGA = 0.1, 0.25, 2 * math.pi / 10
+
+
+def _psi(x, y, t):
+    a = EPS * math.sin(OMEGA * t)
+    f = a * x * x + (1 - 2 * a) * x
+    return A * math.sin(math.pi * f) * math.sin(math.pi * y)
+
+
+def test_double_gyre_is_the_stream_function_of_the_issue():
+    gyre = DoubleGyre()
+    rng = np.random.default_rng(0)
+    h = 1e-6
+    for _ in range(20):
+        x, y, t = rng.uniform(0, 2), rng.uniform(0, 1), rng.uniform(0, 20)
+        u, v = gyre.velocity(np.array([[[x, y]]]), np.array([t]))[0, 0]
+        assert u == pytest.approx(-(_psi(x, y + h, t) - _psi(x, y - h, t)) / (2 * h), abs=1e-7)
+        assert v == pytest.approx((_psi(x + h, y, t) - _psi(x - h, y, t)) / (2 * h), abs=1e-7)
+        j = gyre.velocity_gradient(np.array([[[x, y]]]), np.array([t]))[0, 0]
+        for d, step in enumerate(np.eye(2) * h):
+            p = np.array([x, y])
+            fd = (gyre.velocity(np.array([[p + step]]), np.array([t])) - gyre.velocity(np.array([[p - step]]), np.array([t])))[0, 0] / (2 * h)
+            np.testing.assert_allclose(j[:, d], fd, atol=1e-7)
+        assert abs(np.trace(j)) < 1e-12  # incompressible
+
+
+def test_carried_field_gradient_matches_finite_differences():
+    env = swarm_env.parallel_env("gyre_2d")
+    env.reset(seed=0)
+    field = env.world.field
+    rng = np.random.default_rng(1)
+    for t in (0.0, 2.5, 7.3, 13.0):
+        pts = rng.uniform((0.0, 0.0), (2.0, 1.0), (1, 40, 2))
+        tt = np.array([t])
+        c, grad = field.evaluate(pts, tt)
+        fd = [(field.evaluate(pts + s, tt)[0] - field.evaluate(pts - s, tt)[0]) / 2e-6 for s in np.eye(2) * 1e-6]
+        np.testing.assert_allclose(grad, np.stack(fd, axis=-1), atol=1e-6)
+
+
+def test_puffs_follow_the_flow_and_keep_their_mass():
+    """A puff's centre against an independent fine Euler integration of dc/dt = u; without
+    diffusion det S is constant (the flow is incompressible)."""
+    gyre = DoubleGyre()
+    field = PuffField(np.array([[[0.6, 0.4]]]), np.array([[0.01 * np.eye(2)]]), np.ones((1, 1)), gyre)
+    c, s, w = field.puffs_at(np.array([5.0]))
+    ref, t = np.array([[[0.6, 0.4]]]), 0.0
+    for _ in range(50000):
+        ref = ref + 1e-4 * gyre.velocity(ref, np.array([t]))
+        t += 1e-4
+    np.testing.assert_allclose(c, ref, atol=1e-4)
+    assert np.linalg.det(s[0, 0]) == pytest.approx(1e-4, rel=1e-6)
+    assert w[0, 0] == pytest.approx(1.0, rel=1e-6)
+    assert abs(s[0, 0, 0, 1]) > 1e-4  # sheared: no longer round
+
+
+def test_the_gyre_stretches_the_boundary():
+    env = swarm_env.parallel_env("gyre_2d")
+    env.reset(seed=0)
+    world = env.world
+    length0 = world.metrics()["boundary_length"][0]
+    assert length0 == pytest.approx(2 * math.pi * 0.25, rel=0.05)  # a disk of radius 0.25
+    world.t[:] = 10.0  # one period later
+    world._sense()
+    assert world.metrics()["boundary_length"][0] > 1.3 * length0
+
+
+def test_the_gradient_law_tracks_the_carried_blob():
+    env = swarm_env.parallel_env("gyre_2d", n_agents=12, max_cycles=600)
+    law = make_policy("gradient-tangent", env)
+    obs, _ = env.reset(seed=0)
+    assert env.metrics()["mean_relative_error"] > 0.3  # the agents start inside the blob, 0.1 from its centre
+    errors = []
+    while env.agents:
+        obs, *_ = env.step(law({a: obs[a] for a in env.agents}))
+        errors.append(env.metrics()["max_relative_error"])
+    assert max(errors[200:]) < 0.1  # every agent within 10% of the moving edge (radius 0.25)
+
+
+def test_flow_velocity_block():
+    env = swarm_env.parallel_env("gyre_2d", observe_flow=True)
+    obs, _ = env.reset(seed=0)
+    sl = env.obs_layout["flow_velocity"]
+    w = env.world
+    np.testing.assert_allclose(np.stack([obs[a][sl] for a in env.agents]), DoubleGyre().velocity(w.positions, w.t)[0],
+                               rtol=1e-6)
+
+
+def test_random_gyre_draws_a_new_blob_per_reset_and_is_deterministic():
+    env = swarm_env.parallel_env("random_gyre_2d")
+    env.reset(seed=3)
+    first = env.world.field.centres0.copy()
+    env.reset()
+    assert not np.array_equal(first, env.world.field.centres0)
+    env.reset(seed=3)
+    np.testing.assert_array_equal(first, env.world.field.centres0)
+
+
+def _pinch_times():
+    """When 2 exp(-s(t)^2) = 3/4 for s(t) = 0.6 + 0.5 (1 - cos(2 pi t / 10)): computed here."""
+    s_pinch = math.sqrt(math.log(2 / 0.75))
+    cos = 1 - (s_pinch - 0.6) / 0.5
+    t1 = 10 * math.acos(cos) / (2 * math.pi)
+    return t1, 10 - t1
+
+
+def test_split_merge_changes_the_number_of_loops():
+    t1, t2 = _pinch_times()
+    env = swarm_env.parallel_env("split_merge_2d")
+    env.reset(seed=0)
+    world = env.world
+    counts = {}
+    for t in (0.5, t1 - 0.2, t1 + 0.2, 5.0, t2 - 0.2, t2 + 0.2, 9.5):
+        world.t[:] = t
+        world._sense()
+        counts[round(t, 2)] = int(world.metrics()["components"][0])
+    assert list(counts.values()) == [1, 1, 2, 2, 2, 1, 1], counts
+
+
+def test_the_gradient_law_covers_both_loops_after_the_split():
+    env = swarm_env.parallel_env("split_merge_2d", max_cycles=500)
+    law = make_policy("gradient-tangent", env)
+    obs, _ = env.reset(seed=0)
+    while env.agents:
+        obs, *_ = env.step(law({a: obs[a] for a in env.agents}))
+    m = env.metrics()  # t = 5: two loops
+    assert m["components"] == 2 and m["components_tracked"] == 2
+    assert min(m["component_agents"][:2]) >= 8 and max(m["component_error"][:2]) < 0.02
