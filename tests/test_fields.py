@@ -3,7 +3,12 @@
 import numpy as np
 import pytest
 
-from swarm_env.fields import PAPER_CENTRES_2D, concentration, paper_field, paper_translation
+from swarm_env.fields import concentration, paper_field, paper_translation
+
+# typed in from the paper (not imported from the code): the bump centres of eq. (confunction) and
+# eq. (concfunction), sigma = 1 and the offset 3/4 of C = tanh(F - 3/4)
+PAPER_2D = [(1.0, 0.0), (0.0, -0.5), (-1.5, 0.5), (0.15, 1.0)]
+PAPER_3D = [(1.0, 0.0, -1.0), (0.0, -0.5, 0.5), (-1.5, 0.5, 0.0), (0.15, 1.0, -0.5)]
 
 
 def _fd_grad(fn, x, eps=1e-6):
@@ -15,12 +20,17 @@ def _fd_grad(fn, x, eps=1e-6):
     return np.stack(grads, axis=-1)
 
 
-def test_value_matches_the_paper_formula_at_a_point():
-    x = np.array([0.3, 0.5])
-    f = sum(np.exp(-np.sum((x - c) ** 2)) for c in PAPER_CENTRES_2D)
-    field = paper_field(2, 1)
-    c, _ = field.evaluate(x[None, None], np.zeros(1))
-    assert c[0, 0] == pytest.approx(np.tanh(f - 0.75), abs=1e-12)
+@pytest.mark.parametrize("dim,centres", [(2, PAPER_2D), (3, PAPER_3D)])
+def test_value_matches_the_paper_formula(dim, centres):
+    """C = tanh(sum_i exp(-|x - x_i|^2 / 1.0^2) - 3/4) at points spread over the bumps: a wrong
+    centre, width or offset moves some of these values by far more than the tolerance."""
+    pts = np.random.default_rng(dim).uniform(-2.0, 2.0, (64, dim))
+    f = sum(np.exp(-np.sum((pts - np.array(c)) ** 2, axis=-1) / 1.0**2) for c in centres)
+    c, _ = paper_field(dim, 1).evaluate(pts[None], np.zeros(1))
+    np.testing.assert_allclose(c[0], np.tanh(f - 3 / 4), atol=1e-12)
+    mutated = [tuple(v + (0.05 if k == 0 else 0.0) for k, v in enumerate(ctr)) for ctr in centres[:1]] + centres[1:]
+    f_wrong = sum(np.exp(-np.sum((pts - np.array(c)) ** 2, axis=-1)) for c in mutated)
+    assert np.abs(c[0] - np.tanh(f_wrong - 3 / 4)).max() > 1e-3  # the check can tell a centre 0.05 off
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -45,10 +55,21 @@ def test_translation_moves_the_field_rigidly():
     np.testing.assert_allclose(moving.evaluate(pts + shift, t)[0], static.evaluate(pts, t)[0], atol=1e-12)
 
 
-def test_translation_3d_uses_cosines_of_periods_40_30_20():
-    offset = paper_translation(0.2, 3).frame_offset(np.array([7.0]), 3)[0]
-    expected = 0.2 * np.cos(2 * np.pi * 7.0 / np.array([40.0, 30.0, 20.0]))
-    np.testing.assert_allclose(offset, expected)
+@pytest.mark.parametrize("t", [0.0, 7.0, 13.3, 26.0])
+def test_translation_3d_is_eq_initsp(t):
+    """eq. (initsp): x = A0 cos(2 pi t/40), y = A0 cos(2 pi t/30), z = A0 cos(2 pi t/20)."""
+    a0 = 0.2
+    offset = paper_translation(a0, 3).frame_offset(np.array([t]), 3)[0]
+    expected = [a0 * np.cos(2 * np.pi * t / 40), a0 * np.cos(2 * np.pi * t / 30), a0 * np.cos(2 * np.pi * t / 20)]
+    np.testing.assert_allclose(offset, expected, atol=1e-15)
+
+
+@pytest.mark.parametrize("t", [0.0, 7.0, 13.3, 26.0])
+def test_translation_2d_is_section_iv(t):
+    """Section IV: x = A0 cos(2 pi t/40), y = A0 sin(2 pi t/30)."""
+    a0 = 0.15
+    offset = paper_translation(a0, 2).frame_offset(np.array([t]), 2)[0]
+    np.testing.assert_allclose(offset, [a0 * np.cos(2 * np.pi * t / 40), a0 * np.sin(2 * np.pi * t / 30)], atol=1e-15)
 
 
 def test_far_field_gradient_vanishes_without_nan():
