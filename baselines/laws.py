@@ -7,6 +7,7 @@ dimensions ``(...)`` and returns a velocity term shaped ``(..., dim)``. The poli
 
 | function | paper | term |
 | --- | --- | --- |
+| :func:`perp` | eq. (1) | ``perp(a, b) = (-b, a)``, the core's :func:`swarm_env.geometry.perp` |
 | :func:`goal_potential` | Sec. II | ``P = (C - C0)^2`` |
 | :func:`goal_descent` | eq. (1) (rateequations) | ``-k_p grad P``, ``grad P = 2 (C - C0) g`` |
 | :func:`tangential_term` | eq. (1) | ``omega perp(g) / abs(g)``, ``g = grad C`` (faithful) or ``grad(C - C0)`` (tuned) |
@@ -42,16 +43,11 @@ import math
 
 import numpy as np
 
+from swarm_env.geometry import perp  # the paper's perp(a, b) = (-b, a), written once in the core
+
 #: Below this gradient norm the tangential direction is undefined and the term is zero
 #: (PAPER_NOTES item 7: far from the bumps grad C goes to 0).
 GRADIENT_EPS = 1e-8
-
-
-def perp(v: np.ndarray) -> np.ndarray:
-    """The paper's ``perp(a, b) = (-b, a)`` on the last axis (2D only)."""
-    if v.shape[-1] != 2:
-        raise ValueError(f"perp is defined for 2D vectors, got last axis of size {v.shape[-1]}")
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
 
 def goal_potential(c: np.ndarray, c0: np.ndarray) -> np.ndarray:

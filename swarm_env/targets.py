@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarm_env.fields import BumpField, StaticField
+from swarm_env.geometry import perp
 from swarm_env.kernels import circle_target
 
 _EPS = 1e-12
@@ -51,11 +52,6 @@ class TargetSample:
     distance: np.ndarray
     tangent: np.ndarray
     parameter: np.ndarray | None = None
-
-
-def _perp(v: np.ndarray) -> np.ndarray:
-    """The paper's ``perp(a, b) = (-b, a)``, on the last axis of a 2D array."""
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
 
 def _unit(v: np.ndarray, fallback_axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -234,7 +230,7 @@ class LevelSetTarget:
             step = step * np.minimum(1.0, self.max_step / np.maximum(length, _EPS))
             x = x - step
         _, g = field.evaluate(x, t)
-        tangent = _unit(_perp(g))[0] if self.dim == 2 else np.zeros_like(x)
+        tangent = _unit(perp(g))[0] if self.dim == 2 else np.zeros_like(x)
         return TargetSample(
             level=np.full(points.shape[:-1], self.c0),
             level_grad=np.zeros_like(points),
