@@ -13,6 +13,7 @@ from baselines.policies import (
     POLICY_NAMES,
     BatchPolicy,
     GradientTangentPolicy,
+    LawConstants,
     ObservationPolicy,
     RandomPolicy,
     SnakePolicy,
@@ -23,6 +24,7 @@ from baselines.policies import (
 __all__ = [
     "POLICY_NAMES",
     "BatchPolicy",
+    "LawConstants",
     "GradientTangentPolicy",
     "ObservationPolicy",
     "RandomPolicy",

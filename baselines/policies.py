@@ -16,7 +16,9 @@ env's ``obs_layout`` (no global state); the dict is stacked and evaluated in one
 
 ``setting="faithful"`` is the paper's literal law (with the sign fixes of PAPER_NOTES items 1 and
 2); ``setting="tuned"`` is the best law found here. A setting only chooses defaults: any constant
-passed explicitly wins (``0`` or ``None`` switch a tuned addition off where noted).
+passed explicitly wins (``0`` or ``None`` switch a tuned addition off where noted). The constants
+every law shares are one frozen record, :class:`LawConstants`, checked once when it is built
+(``policy.constants``).
 
 | constant | faithful | tuned | meaning |
 | --- | --- | --- | --- |
@@ -59,7 +61,8 @@ setting keeps the paper's goal ``-grad P`` alone.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -220,57 +223,104 @@ class ObservationPolicy(BatchPolicy):
 
 
 
+@dataclass(frozen=True)
+class LawConstants:
+    """The constants every law shares (:class:`LawPolicy`), checked once when the record is built.
+
+    Build it with :meth:`of`, which fills in a setting's defaults (the module table); the fields
+    are then plain values, and a bad one is a ``ValueError`` naming it and what it must be.
+
+    | field | default | meaning |
+    | --- | --- | --- |
+    | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term (eq. (1); module table) |
+    | ``tangent``, ``k_c`` | setting | travel along ``perp(g)`` (which ``g``); pull to a 3D curve |
+    | ``band``, ``cr``, ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``max_speed`` | setting | module table |
+    | ``omega`` | 2.0 | speed along the boundary (the paper's); its sign chooses the direction |
+    | ``sparsing`` | True | add eq. (4) over the proximity neighbours |
+    | ``lr``, ``cutoff`` | 0.5, 0.3 | ``lr`` and the cutoff ``R`` of eq. (4) (the paper's ``lr``; PAPER_NOTES item 6) |
+    | ``dt`` | None | the env's time step, for the governor and the stability checks (None: not checked) |
+    """
+
+    k_p: float
+    k_n: float
+    goal_gradient: str
+    goal_speed: float | None
+    tangent: str
+    k_c: float
+    band: float | None
+    cr: float
+    sparsing_mode: str
+    contact_radius: float
+    safe_distance: float | None
+    max_speed: float | None
+    omega: float = 2.0
+    sparsing: bool = True
+    lr: float = 0.5
+    cutoff: float = 0.3
+    dt: float | None = None
+
+    def __post_init__(self) -> None:
+        checked = {
+            "dt": _number("dt", self.dt, strict=True, optional=True),
+            "k_p": _number("k_p", self.k_p),
+            "k_n": _number("k_n", self.k_n),
+            "goal_gradient": _choice("goal_gradient", self.goal_gradient, GRADIENTS),
+            "goal_speed": _number("goal_speed", self.goal_speed, optional=True),
+            "omega": _number("omega", self.omega, low=-np.inf),  # the sign chooses the direction of travel
+            "tangent": _choice("tangent", self.tangent, GRADIENTS),
+            "k_c": _number("k_c", self.k_c),
+            "band": _number("band", self.band, optional=True),
+            "sparsing": bool(self.sparsing),
+            "cr": _number("cr", self.cr),
+            "lr": _number("lr", self.lr, strict=True),
+            "cutoff": _number("cutoff", self.cutoff, strict=True),
+            "sparsing_mode": _choice("sparsing_mode", self.sparsing_mode, SPARSING_MODES),
+            "contact_radius": _number("contact_radius", self.contact_radius),
+            "safe_distance": _number("safe_distance", self.safe_distance, optional=True),
+            "max_speed": _number("max_speed", self.max_speed, optional=True),
+        }
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)  # frozen: the checked value replaces the given one
+
+    @classmethod
+    def of(cls, setting: str, **given: Any) -> LawConstants:
+        """The constants of ``setting`` with ``given`` in place of its defaults; ``None`` for a
+        constant the setting chooses keeps the setting's value. An unknown name is a ``TypeError``
+        listing the valid ones."""
+        if setting not in SETTINGS:
+            raise ValueError(f"setting must be one of {SETTINGS}, got {setting!r}")
+        names = [f.name for f in fields(cls)]
+        unknown = sorted(set(given) - set(names))
+        if unknown:
+            raise TypeError(f"unknown law constant(s) {', '.join(unknown)}; expected some of: {', '.join(names)}")
+        chosen = {name: SETTING_DEFAULTS[setting][name] for name in names if name in SETTING_DEFAULTS[setting]}
+        chosen.update((name, value) for name, value in given.items() if value is not None or name not in chosen)
+        return cls(**chosen)
+
+
 class LawPolicy(ObservationPolicy):
     """The terms every law shares: the goal (eq. (1)), travel along the boundary, sparsing
-    (eq. (4)) and the tuned additions of the module table. Subclasses add internal forces."""
+    (eq. (4)) and the tuned additions of the module table. Subclasses add internal forces.
 
-    def __init__(
-        self,
-        layout: Mapping[str, slice],
-        dim: int,
-        setting: str,
-        dt: float | None,
-        *,
-        k_p: float | None,
-        k_n: float | None,
-        goal_gradient: str | None,
-        goal_speed: float | None,
-        omega: float,
-        tangent: str | None,
-        k_c: float | None,
-        band: float | None,
-        sparsing: bool,
-        cr: float | None,
-        lr: float,
-        cutoff: float,
-        sparsing_mode: str | None,
-        contact_radius: float | None,
-        safe_distance: float | None,
-        max_speed: float | None,
-    ) -> None:
+    ``constants`` are fields of :class:`LawConstants` (``setting`` fills in the rest); the record
+    is ``self.constants``. A law states its own defaults in ``LAW_DEFAULTS`` and, in
+    ``FIXED_CONSTANTS``, the constants it does not take (its law has no such term).
+    """
+
+    #: This law's defaults where they differ from :class:`LawConstants`'.
+    LAW_DEFAULTS: ClassVar[dict[str, Any]] = {}
+    #: Constants this law sets itself and refuses as arguments.
+    FIXED_CONSTANTS: ClassVar[dict[str, Any]] = {}
+
+    def __init__(self, layout: Mapping[str, slice], dim: int, setting: str = "tuned", **constants: Any) -> None:
         super().__init__(layout, dim)
-        def value(name: str, given: Any) -> Any:
-            return setting_value(setting, name, given)
-
+        refused = sorted(set(constants) & set(self.FIXED_CONSTANTS))
+        if refused:
+            raise TypeError(f"{type(self).__name__} takes no {', '.join(refused)} (its law has no such term)")
         self.setting = setting
-        self.dt = _number("dt", dt, strict=True, optional=True)
+        self.constants = LawConstants.of(setting, **{**self.LAW_DEFAULTS, **constants, **self.FIXED_CONSTANTS})
         self.curve = "curve_offset" in self.layout
-        self.k_p = _number("k_p", value("k_p", k_p))
-        self.k_n = _number("k_n", value("k_n", k_n))
-        self.goal_gradient = _choice("goal_gradient", value("goal_gradient", goal_gradient), GRADIENTS)
-        self.goal_speed = _number("goal_speed", value("goal_speed", goal_speed), optional=True)
-        self.omega = _number("omega", omega, low=-np.inf)  # the sign chooses the direction of travel
-        self.tangent = _choice("tangent", value("tangent", tangent), GRADIENTS)
-        self.k_c = _number("k_c", value("k_c", k_c))
-        self.band = _number("band", value("band", band), optional=True)
-        self.sparsing = bool(sparsing)
-        self.cr = _number("cr", value("cr", cr))
-        self.lr, self.cutoff = _number("lr", lr, strict=True), _number("cutoff", cutoff, strict=True)
-        self.sparsing_mode = _choice("sparsing_mode", value("sparsing_mode", sparsing_mode), SPARSING_MODES)
-        self.contact_radius = _number("contact_radius", value("contact_radius", contact_radius))
-        self.safe_distance = _number("safe_distance", value("safe_distance", safe_distance), optional=True)
-        self.max_speed = _number("max_speed", value("max_speed", max_speed), optional=True)
-        if self.sparsing and "proximity_rel" not in self.layout:
+        if self.constants.sparsing and "proximity_rel" not in self.layout:
             raise ValueError("sparsing needs proximity observations (proximity_k > 0 in the env)")
 
     # ------------------------------------------------------------------ what the agent senses
@@ -286,7 +336,7 @@ class LawPolicy(ObservationPolicy):
             return self.read(obs, "curve_tangent")
         if self.dim != 2:
             return np.zeros(obs.shape[:-1] + (self.dim,))
-        return laws.tangential_term(self.level_gradient(obs, self.tangent), 1.0)
+        return laws.tangential_term(self.level_gradient(obs, self.constants.tangent), 1.0)
 
     def boundary_distance(self, obs: np.ndarray) -> np.ndarray:
         """The agent's own estimate of its distance to the boundary, ``(...)``: ``abs(curve_offset)``
@@ -307,14 +357,14 @@ class LawPolicy(ObservationPolicy):
         it, while agents far from it are still pulled by their neighbours. ``band=None``: the
         force unchanged.
         """
-        if not self.band:
+        if not self.constants.band:
             return force
         if self.curve:
             tangent = self.read(obs, "curve_tangent")
             along = np.sum(force * tangent, axis=-1, keepdims=True) * tangent
         else:
             along = laws.tangential_projection(force, self.level_gradient(obs, "C-C0"))
-        weight = np.clip(self.boundary_distance(obs) / self.band, 0.0, 1.0)[..., None]
+        weight = np.clip(self.boundary_distance(obs) / self.constants.band, 0.0, 1.0)[..., None]
         return along + weight * (force - along)
 
     # ------------------------------------------------------------------ the terms
@@ -324,15 +374,15 @@ class LawPolicy(ObservationPolicy):
         ``omega * curve_tangent + k_c * curve_offset`` on a 3D curve, nothing on a sphere."""
         c = self.read(obs, "C")[..., 0]
         c0 = self.read(obs, "C0")[..., 0]
-        g = self.level_gradient(obs, self.goal_gradient)
-        goal = laws.goal_newton(c, c0, g, self.k_n) if self.k_n else laws.goal_descent(c, c0, g, self.k_p)
-        velocity = laws.saturate(goal, self.goal_speed)
+        g = self.level_gradient(obs, self.constants.goal_gradient)
+        goal = laws.goal_newton(c, c0, g, self.constants.k_n) if self.constants.k_n else laws.goal_descent(c, c0, g, self.constants.k_p)
+        velocity = laws.saturate(goal, self.constants.goal_speed)
         if self.curve:
-            velocity = velocity + self.omega * self.read(obs, "curve_tangent")
-            if self.k_c:
-                velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.k_c)
-        elif self.dim == 2 and self.omega:
-            velocity = velocity + self.omega * self.boundary_tangent(obs)
+            velocity = velocity + self.constants.omega * self.read(obs, "curve_tangent")
+            if self.constants.k_c:
+                velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.constants.k_c)
+        elif self.dim == 2 and self.constants.omega:
+            velocity = velocity + self.constants.omega * self.boundary_tangent(obs)
         return velocity
 
     def sparsing_velocity(self, obs: np.ndarray) -> np.ndarray:
@@ -342,13 +392,13 @@ class LawPolicy(ObservationPolicy):
         farther than ``contact_radius`` go through :meth:`along_boundary`; closer ones act in
         full, plus (2D) the :func:`~baselines.laws.contact_slide` that separates a stacked pair.
         """
-        if not self.sparsing:
+        if not self.constants.sparsing:
             return np.zeros(obs.shape[:-1] + (self.dim,))
         rel = self.read_vectors(obs, "proximity_rel")
-        pushes = laws.sparsing_pushes(rel, self.read(obs, "proximity_mask"), self.cr, self.lr, self.cutoff)
-        if self.sparsing_mode == "full":
+        pushes = laws.sparsing_pushes(rel, self.read(obs, "proximity_mask"), self.constants.cr, self.constants.lr, self.constants.cutoff)
+        if self.constants.sparsing_mode == "full":
             return pushes.sum(axis=-2)
-        contact = (np.linalg.norm(rel, axis=-1) < self.contact_radius)[..., None]
+        contact = (np.linalg.norm(rel, axis=-1) < self.constants.contact_radius)[..., None]
         far = np.where(contact, 0.0, pushes).sum(axis=-2)
         near = np.where(contact, pushes, 0.0)
         if not self.curve and self.dim == 2:
@@ -358,11 +408,11 @@ class LawPolicy(ObservationPolicy):
     def govern(self, obs: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """:func:`baselines.laws.collision_governor` on the final velocity, when sparsing is on and
         ``safe_distance`` is set (time step ``dt``, or the paper's 0.01 if the policy has none)."""
-        if not self.sparsing or not self.safe_distance:
+        if not self.constants.sparsing or not self.constants.safe_distance:
             return velocity
-        dt = PAPER_DT if self.dt is None else self.dt
+        dt = PAPER_DT if self.constants.dt is None else self.constants.dt
         rel = self.read_vectors(obs, "proximity_rel")
-        return laws.collision_governor(velocity, rel, self.read(obs, "proximity_mask"), dt, self.safe_distance)
+        return laws.collision_governor(velocity, rel, self.read(obs, "proximity_mask"), dt, self.constants.safe_distance)
 
     def internal_force(self, obs: np.ndarray) -> np.ndarray:
         """The swarm's internal (snake) force; none for eq. (1)."""
@@ -371,7 +421,7 @@ class LawPolicy(ObservationPolicy):
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         obs = self.check(obs)
         velocity = self.internal_force(obs) + self.goal_and_travel(obs) + self.sparsing_velocity(obs)
-        return self.govern(obs, laws.saturate(velocity, self.max_speed))
+        return self.govern(obs, laws.saturate(velocity, self.constants.max_speed))
 
     def _check_time_step(self, internal_bound: float, internal: str) -> None:
         """Refuse a ``dt`` at or above the forward-Euler bound of the internal forces
@@ -379,22 +429,22 @@ class LawPolicy(ObservationPolicy):
         (:func:`baselines.laws.law_stability_bound`: the internal forces plus the goal's ``k_n``
         and, on a curve, the pull ``k_c``). Sets ``internal_bound`` and ``stability_bound``."""
         self.internal_bound = internal_bound
-        rates = [self.k_n] + ([self.k_c] if self.curve else [])
+        rates = [self.constants.k_n] + ([self.constants.k_c] if self.curve else [])
         self.stability_bound = laws.law_stability_bound(internal_bound, *rates)
-        if self.dt is None:
+        if self.constants.dt is None:
             return
         at = 1.0 - 1e-12  # a dt equal to a bound up to rounding is at the bound
-        if self.dt >= internal_bound * at:
+        if self.constants.dt >= internal_bound * at:
             raise ValueError(
-                f"dt = {self.dt} is at or above the forward-Euler stability bound of the {internal} "
+                f"dt = {self.constants.dt} is at or above the forward-Euler stability bound of the {internal} "
                 f"= {internal_bound:.6g}; use a smaller dt or a larger h"
             )
-        if self.dt >= self.stability_bound * at:
+        if self.constants.dt >= self.stability_bound * at:
             raise ValueError(
-                f"dt = {self.dt} is at or above the forward-Euler stability bound of the whole law, "
+                f"dt = {self.constants.dt} is at or above the forward-Euler stability bound of the whole law, "
                 f"dt < 2 / (2 / {internal_bound:.6g} + k_n{' + k_c' if self.curve else ''}) = {self.stability_bound:.6g} "
-                f"(internal forces' bound {internal_bound:.6g}, k_n = {self.k_n}"
-                f"{f', k_c = {self.k_c}' if self.curve else ''}); use a smaller dt or smaller gains"
+                f"(internal forces' bound {internal_bound:.6g}, k_n = {self.constants.k_n}"
+                f"{f', k_c = {self.constants.k_c}' if self.curve else ''}); use a smaller dt or smaller gains"
             )
 
     def _link_count(self) -> int:
@@ -410,48 +460,18 @@ class GradientTangentPolicy(LawPolicy):
     | argument | default | meaning |
     | --- | --- | --- |
     | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
-    | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term |
-    | ``omega`` | 2.0 | speed along the boundary (the paper's) |
-    | ``tangent``, ``k_c`` | setting | travel; pull to a 3D curve |
-    | ``sparsing`` | False | add eq. (4) over the proximity neighbours (``paper_2d_sparsing``) |
-    | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.3 | ``Cr``, ``lr`` and the cutoff ``R`` of eq. (4) |
-    | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | see the module table |
-    | ``dt`` | None | the env's time step (for the governor); at or above ``2 / k_n`` (:func:`baselines.laws.law_stability_bound`) it is a ``ValueError`` |
+    | ``**constants`` | :class:`LawConstants` | the shared constants; this law's ``sparsing`` defaults to False (on for ``paper_2d_sparsing``) |
+
+    ``dt`` at or above ``2 / k_n`` (:func:`baselines.laws.law_stability_bound`) is a ``ValueError``.
 
     The paper integrates eq. (1) with Runge-Kutta; the env steps forward Euler (PAPER_NOTES
     item 9).
     """
 
-    def __init__(
-        self,
-        layout: Mapping[str, slice],
-        dim: int,
-        *,
-        setting: str = "tuned",
-        k_p: float | None = None,
-        k_n: float | None = None,
-        goal_gradient: str | None = None,
-        goal_speed: float | None = None,
-        omega: float = 2.0,
-        tangent: str | None = None,
-        k_c: float | None = None,
-        band: float | None = None,
-        sparsing: bool = False,
-        cr: float | None = None,
-        lr: float = 0.5,
-        cutoff: float = 0.3,
-        sparsing_mode: str | None = None,
-        contact_radius: float | None = None,
-        safe_distance: float | None = None,
-        max_speed: float | None = None,
-        dt: float | None = None,
-    ) -> None:
-        super().__init__(
-            layout, dim, setting, dt, k_p=k_p, k_n=k_n, goal_gradient=goal_gradient, goal_speed=goal_speed,
-            omega=omega, tangent=tangent, k_c=k_c, band=band, sparsing=sparsing, cr=cr, lr=lr, cutoff=cutoff,
-            sparsing_mode=sparsing_mode, contact_radius=contact_radius, safe_distance=safe_distance,
-            max_speed=max_speed,
-        )
+    LAW_DEFAULTS: ClassVar[dict[str, Any]] = {"sparsing": False}
+
+    def __init__(self, layout: Mapping[str, slice], dim: int, *, setting: str = "tuned", **constants: Any) -> None:
+        super().__init__(layout, dim, setting, **constants)
         self._check_time_step(float("inf"), "internal forces (none)")
 
 
@@ -472,12 +492,10 @@ class SnakePolicy(LawPolicy):
     | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values) |
     | ``h`` | 0.1 (2D), 0.5 (3D curve) | spacing of the discretisation (PAPER_NOTES item 3: ``1/N`` is unstable) |
     | ``k_s`` | setting (0 on the curve) | spacing along the boundary |
-    | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term |
-    | ``omega``, ``tangent``, ``k_c`` | 2.0, setting, setting | travel |
-    | ``sparsing`` | True | eq. (4) is part of eq. (eqdisc2) |
-    | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.3 | ``Cr``, ``lr``, ``R`` |
-    | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | module table |
-    | ``dt`` | None | the env's time step; at or above ``h^4 / (8 beta + 2 alpha h^2)``, or the bound of the whole law with the goal gains (:func:`baselines.laws.law_stability_bound`), it is a ``ValueError`` |
+    | ``**constants`` | :class:`LawConstants` | the shared constants (``sparsing`` on: eq. (4) is part of eq. (eqdisc2)) |
+
+    ``dt`` at or above ``h^4 / (8 beta + 2 alpha h^2)``, or the bound of the whole law with the
+    goal gains (:func:`baselines.laws.law_stability_bound`), is a ``ValueError``.
     """
 
     def __init__(
@@ -490,30 +508,9 @@ class SnakePolicy(LawPolicy):
         beta: float = 1e-4,
         h: float | None = None,
         k_s: float | None = None,
-        k_p: float | None = None,
-        k_n: float | None = None,
-        goal_gradient: str | None = None,
-        goal_speed: float | None = None,
-        omega: float = 2.0,
-        tangent: str | None = None,
-        k_c: float | None = None,
-        band: float | None = None,
-        sparsing: bool = True,
-        cr: float | None = None,
-        lr: float = 0.5,
-        cutoff: float = 0.3,
-        sparsing_mode: str | None = None,
-        contact_radius: float | None = None,
-        safe_distance: float | None = None,
-        max_speed: float | None = None,
-        dt: float | None = None,
+        **constants: Any,
     ) -> None:
-        super().__init__(
-            layout, dim, setting, dt, k_p=k_p, k_n=k_n, goal_gradient=goal_gradient, goal_speed=goal_speed,
-            omega=omega, tangent=tangent, k_c=k_c, band=band, sparsing=sparsing, cr=cr, lr=lr, cutoff=cutoff,
-            sparsing_mode=sparsing_mode, contact_radius=contact_radius, safe_distance=safe_distance,
-            max_speed=max_speed,
-        )
+        super().__init__(layout, dim, setting, **constants)
         if self._link_count() != 4:
             raise ValueError(f"SnakePolicy needs the ring topology (4 links per agent), this env has {self._link_count()}")
         h = (CURVE_H if self.curve else RING_H) if h is None else h
@@ -550,12 +547,15 @@ class SurfaceSnakePolicy(LawPolicy):
     | ``w11`` | 1e-4 | resistance to twist |
     | ``w20``, ``w02`` | 1e-4, 1e-4 | rigidity (the ring's ``beta``) |
     | ``h_s``, ``h_r`` | 1.0, 0.2 | grid spacings: the start spacings of ``paper_3d_surface`` (``0.8 * 2 pi / 5``, ``0.8 * 2 pi / 25``) |
-    | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term |
-    | ``sparsing`` | True | eq. (4) over the proximity neighbours |
-    | ``cr``, ``lr``, ``cutoff`` | setting, 0.5, 0.05 | the cutoff is below the grid's tightest spacing (about 0.06 near the poles) |
-    | ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``band``, ``max_speed`` | setting | module table |
-    | ``dt`` | None | at or above :func:`baselines.laws.surface_stability_bound`, or the bound of the whole law (:func:`baselines.laws.law_stability_bound`), it is a ``ValueError`` |
+    | ``**constants`` | :class:`LawConstants` | the shared constants but ``omega``, ``tangent`` and ``k_c`` (no travel); ``cutoff`` defaults to 0.05, below the grid's tightest spacing (about 0.06 near the poles) |
+
+    ``dt`` at or above :func:`baselines.laws.surface_stability_bound`, or the bound of the whole
+    law (:func:`baselines.laws.law_stability_bound`), is a ``ValueError``.
     """
+
+    LAW_DEFAULTS: ClassVar[dict[str, Any]] = {"cutoff": 0.05}
+    # a sphere has no preferred direction: no travel term (tangent None: the setting's, unused)
+    FIXED_CONSTANTS: ClassVar[dict[str, Any]] = {"omega": 0.0, "tangent": None, "k_c": 0.0}
 
     def __init__(
         self,
@@ -570,27 +570,9 @@ class SurfaceSnakePolicy(LawPolicy):
         w02: float = 1e-4,
         h_s: float = 1.0,
         h_r: float = 0.2,
-        k_p: float | None = None,
-        k_n: float | None = None,
-        goal_gradient: str | None = None,
-        goal_speed: float | None = None,
-        band: float | None = None,
-        sparsing: bool = True,
-        cr: float | None = None,
-        lr: float = 0.5,
-        cutoff: float = 0.05,
-        sparsing_mode: str | None = None,
-        contact_radius: float | None = None,
-        safe_distance: float | None = None,
-        max_speed: float | None = None,
-        dt: float | None = None,
+        **constants: Any,
     ) -> None:
-        super().__init__(
-            layout, dim, setting, dt, k_p=k_p, k_n=k_n, goal_gradient=goal_gradient, goal_speed=goal_speed,
-            omega=0.0, tangent=None, k_c=0.0, band=band, sparsing=sparsing, cr=cr, lr=lr, cutoff=cutoff,
-            sparsing_mode=sparsing_mode, contact_radius=contact_radius, safe_distance=safe_distance,
-            max_speed=max_speed,
-        )
+        super().__init__(layout, dim, setting, **constants)
         if self._link_count() != 12:
             raise ValueError(f"SurfaceSnakePolicy needs the grid topology (12 links per agent), this env has {self._link_count()}")
         weights = {"w10": w10, "w01": w01, "w11": w11, "w20": w20, "w02": w02}

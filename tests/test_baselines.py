@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -18,6 +20,7 @@ import swarm_env
 from baselines import (
     POLICY_NAMES,
     GradientTangentPolicy,
+    LawConstants,
     RandomPolicy,
     SnakePolicy,
     SurfaceSnakePolicy,
@@ -68,26 +71,26 @@ def _global_law(world: World, pol, internal: np.ndarray) -> np.ndarray:
     def unit_perp(v: np.ndarray) -> np.ndarray:
         return np.stack([-v[:, 1], v[:, 0]], axis=1) / np.linalg.norm(v, axis=1, keepdims=True)
 
-    tangent = unit_perp(grad_c if pol.tangent == "C" else normal) if dim == 2 else np.zeros_like(x)
+    tangent = unit_perp(grad_c if pol.constants.tangent == "C" else normal) if dim == 2 else np.zeros_like(x)
 
     def fade(force: np.ndarray) -> np.ndarray:
-        if not pol.band:
+        if not pol.constants.band:
             return force
         along = (
             force
             - np.sum(force * normal, axis=1, keepdims=True) / np.sum(normal * normal, axis=1, keepdims=True) * normal
         )
         estimate = np.abs(c - c0) / np.linalg.norm(normal, axis=1)
-        weight = np.clip(estimate / pol.band, 0.0, 1.0)[:, None]
+        weight = np.clip(estimate / pol.constants.band, 0.0, 1.0)[:, None]
         return along + weight * (force - along)
 
-    g = grad_c if pol.goal_gradient == "C" else normal
-    if pol.k_n:
-        goal = -pol.k_n * (c - c0)[:, None] * g / np.sum(g * g, axis=1, keepdims=True)
+    g = grad_c if pol.constants.goal_gradient == "C" else normal
+    if pol.constants.k_n:
+        goal = -pol.constants.k_n * (c - c0)[:, None] * g / np.sum(g * g, axis=1, keepdims=True)
     else:
-        goal = -pol.k_p * 2 * (c - c0)[:, None] * g
-    if pol.goal_speed is not None:
-        goal = goal * np.minimum(1.0, pol.goal_speed / np.linalg.norm(goal, axis=1, keepdims=True))
+        goal = -pol.constants.k_p * 2 * (c - c0)[:, None] * g
+    if pol.constants.goal_speed is not None:
+        goal = goal * np.minimum(1.0, pol.constants.goal_speed / np.linalg.norm(goal, axis=1, keepdims=True))
 
     # the k nearest agents within the sensing radius, nearest first, from all-pairs distances
     neighbours, offsets = [], []
@@ -103,27 +106,27 @@ def _global_law(world: World, pol, internal: np.ndarray) -> np.ndarray:
     for i in range(n):
         for rel in offsets[i]:
             dist = np.linalg.norm(rel)
-            if dist >= pol.cutoff:
+            if dist >= pol.constants.cutoff:
                 continue
-            push = -(pol.cr / pol.lr) * np.exp(-dist / pol.lr) * rel / dist
-            if pol.sparsing_mode == "full":
+            push = -(pol.constants.cr / pol.constants.lr) * np.exp(-dist / pol.constants.lr) * rel / dist
+            if pol.constants.sparsing_mode == "full":
                 sparsing[i] += push
-            elif dist < pol.contact_radius:
+            elif dist < pol.constants.contact_radius:
                 slide = np.linalg.norm(push) * np.sign(rel @ normal[i]) * tangent[i] if dim == 2 else 0.0
                 sparsing[i] += push + slide
             else:
                 far[i] += push
     sparsing = sparsing + fade(far)
-    velocity = internal + goal + pol.omega * tangent + sparsing
-    if pol.max_speed is not None:
+    velocity = internal + goal + pol.constants.omega * tangent + sparsing
+    if pol.constants.max_speed is not None:
         speed = np.linalg.norm(velocity, axis=1, keepdims=True)
-        velocity = velocity * np.minimum(1.0, pol.max_speed / speed)
-    if pol.safe_distance:
+        velocity = velocity * np.minimum(1.0, pol.constants.max_speed / speed)
+    if pol.constants.safe_distance:
         for i in range(n):
             for rel in offsets[i]:
                 dist = np.linalg.norm(rel)
                 u = rel / dist
-                excess = max(0.0, velocity[i] @ u - max(0.0, (dist - pol.safe_distance) / (2 * cfg.dt)))
+                excess = max(0.0, velocity[i] @ u - max(0.0, (dist - pol.constants.safe_distance) / (2 * cfg.dt)))
                 velocity[i] = velocity[i] - excess * u
     return velocity
 
@@ -146,7 +149,7 @@ def _ring_internal(world: World, pol) -> np.ndarray:
 
 def _fade_internal(world: World, pol, force: np.ndarray) -> np.ndarray:
     """The tuned fade of the internal force across the boundary (see ``_global_law``)."""
-    if not pol.band:
+    if not pol.constants.band:
         return force
     c, grad_c = world.field.evaluate(world.positions, world.t)
     sample = world.target.evaluate(world.field, world.positions, world.t)
@@ -155,7 +158,7 @@ def _fade_internal(world: World, pol, force: np.ndarray) -> np.ndarray:
     along = (
         force - np.sum(force * normal, axis=1, keepdims=True) / np.sum(normal * normal, axis=1, keepdims=True) * normal
     )
-    weight = np.clip(np.abs(diff) / np.linalg.norm(normal, axis=1) / pol.band, 0.0, 1.0)[:, None]
+    weight = np.clip(np.abs(diff) / np.linalg.norm(normal, axis=1) / pol.constants.band, 0.0, 1.0)[:, None]
     return along + weight * (force - along)
 
 
@@ -234,7 +237,7 @@ def test_curve_policy_uses_offset_and_tangent() -> None:
     pol = make_policy("snake", world, sparsing=False, alpha=0.0, beta=0.0, k_p=0.0, k_n=0.0)
     obs = world.observe()[0]
     sample = world.target.evaluate(world.field, world.positions, world.t)
-    expected = pol.k_c * (sample.nearest[0] - world.positions[0]) + pol.omega * sample.tangent[0]
+    expected = pol.constants.k_c * (sample.nearest[0] - world.positions[0]) + pol.constants.omega * sample.tangent[0]
     np.testing.assert_allclose(pol.act_batch(obs), expected, atol=1e-5)
 
 
@@ -455,7 +458,7 @@ def test_gradient_tangent_travels_along_the_env_tangent(name: str) -> None:
         obs, _, _, _, info = env.step(pol(obs))
         along.append((env.positions[0] - x) @ tangent / env.config.dt)
         progress.append(info["agent_0"]["reward_progress"])
-    assert np.mean(along) > 0.5 * abs(pol.omega)
+    assert np.mean(along) > 0.5 * abs(pol.constants.omega)
     if name == "gradient-tangent":
         assert np.mean(progress[50:]) > 0.9
 
@@ -476,12 +479,12 @@ def test_tuned_contact_push_slides_a_stacked_pair_apart() -> None:
         along = [actions[a] @ tangent[i] for i, a in enumerate(["agent_0", "agent_1"])]
         normal = obs["agent_1"][env.obs_layout["grad_C"]] - obs["agent_1"][env.obs_layout["grad_C0"]]
         assert normal @ (env.positions[0] - env.positions[1]) > 0  # agent 1 sees agent 0 on the normal side
-        assert along[1] > pol.omega and along[0] < 0, (angle, along)
+        assert along[1] > pol.constants.omega and along[0] < 0, (angle, along)
         for _ in range(3):
             obs, *_ = env.step(pol(obs))
         p = env.world.positions[0]
         behind = np.angle(np.exp(1j * (np.arctan2(p[0, 1], p[0, 0]) - np.arctan2(p[1, 1], p[1, 0]))))
-        assert 2.0 * behind > pol.contact_radius, (angle, behind)  # arc on the radius-2 circle
+        assert 2.0 * behind > pol.constants.contact_radius, (angle, behind)  # arc on the radius-2 circle
 
 
 def _law_for(scenario: str) -> str:
@@ -508,11 +511,11 @@ def test_make_policy_names_and_classes() -> None:
     single = _world("paper_2d_single")
     assert isinstance(make_policy("snake", ring), SnakePolicy)
     assert make_policy("snake", ring).setting == "tuned"
-    assert make_policy("snake-faithful", ring).k_p == 1.0
+    assert make_policy("snake-faithful", ring).constants.k_p == 1.0
     assert isinstance(make_policy("snake", grid), SurfaceSnakePolicy)
     assert isinstance(make_policy("surface-snake-faithful", grid), SurfaceSnakePolicy)
     assert isinstance(make_policy("gradient-tangent", single), GradientTangentPolicy)
-    assert make_policy("gradient-tangent-faithful", single).tangent == "C"
+    assert make_policy("gradient-tangent-faithful", single).constants.tangent == "C"
     assert isinstance(make_policy("random", single), RandomPolicy)
     assert set(POLICY_NAMES) >= {
         "snake",
@@ -547,3 +550,49 @@ def test_random_policy_is_seeded_and_bounded() -> None:
     b = make_policy("random", world, seed=3).act_batch(world.observe())
     np.testing.assert_array_equal(a, b)
     assert a.shape == (1, 25, 2) and np.abs(a).max() <= world.config.v_max
+
+
+def test_law_constants_are_one_record_of_a_setting():
+    """Every law holds its constants in one frozen :class:`LawConstants`: the setting's defaults
+    (module table), a given value in place of one, ``None`` keeping the setting's."""
+    from baselines.policies import SETTING_DEFAULTS
+
+    for setting in ("faithful", "tuned"):
+        record = LawConstants.of(setting)
+        for name, value in SETTING_DEFAULTS[setting].items():
+            if name != "k_s":  # the ring's own constant, not a shared one
+                assert getattr(record, name) == value, (setting, name)
+    assert LawConstants.of("tuned", cr=None).cr == 5.0 and LawConstants.of("tuned", cr=3).cr == 3.0
+    assert LawConstants.of("faithful", goal_speed=2).goal_speed == 2.0
+    record = LawConstants.of("tuned")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        record.k_p = 1.0
+    ring = _world("paper_2d_swarm")
+    pol = make_policy("snake", ring, cr=3.0)
+    assert pol.constants == LawConstants.of("tuned", cr=3.0, dt=ring.config.dt)
+    grid = _world("paper_3d_surface")
+    surface = make_policy("surface-snake-faithful", grid)
+    assert (surface.constants.omega, surface.constants.k_c, surface.constants.cutoff) == (0.0, 0.0, 0.05)
+    assert not GradientTangentPolicy(ring.layout, 2).constants.sparsing
+
+
+def test_law_constants_refuse_bad_values_by_name():
+    for given, match in (
+        ({"cr": -1.0}, r"cr must be a finite number >= 0, got -1.0"),
+        ({"lr": 0.0}, r"lr must be a finite number > 0"),
+        ({"k_n": float("nan")}, r"k_n must be a finite number"),
+        ({"tangent": "grad"}, r"tangent must be one of \('C', 'C-C0'\), got 'grad'"),
+        ({"omega": None}, r"omega must be a finite number"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            LawConstants.of("tuned", **given)
+    with pytest.raises(TypeError, match=r"unknown law constant\(s\) gain; expected some of: k_p, k_n"):
+        LawConstants.of("tuned", gain=1.0)
+    with pytest.raises(ValueError, match=r"setting must be one of \('faithful', 'tuned'\), got 'best'"):
+        LawConstants.of("best")
+    ring = _world("paper_2d_swarm")
+    with pytest.raises(TypeError, match="unknown law constant"):
+        make_policy("snake", ring, gain=1.0)
+    grid = _world("paper_3d_surface")
+    with pytest.raises(TypeError, match="SurfaceSnakePolicy takes no omega"):
+        make_policy("surface-snake", grid, omega=2.0)
