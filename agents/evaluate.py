@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from swarm_env.config import WorldConfig, is_int
+from swarm_env.episodes import run_episodes
 from swarm_env.scenarios import make_config
 from swarm_env.world import StepResult, World
 
@@ -86,54 +87,33 @@ def rollout(
     world: World | None = None,
 ) -> Rollout:
     """Run ``policy`` (``act_batch(obs) -> velocities``) on ``episodes`` envs reset with ``seed``
-    for ``steps`` steps (default ``max_cycles``); no env is reset on the way. ``on_step(result,
-    was_alive)`` sees each step's :class:`~swarm_env.world.StepResult`. ``world`` (``episodes``
-    envs of ``config``) is used instead of a new one when given."""
+    for ``steps`` steps (default ``max_cycles``) through :func:`swarm_env.episodes.run_episodes`;
+    no env is reset on the way. ``on_step(result, was_alive)`` sees each step's
+    :class:`~swarm_env.world.StepResult`. ``world`` (``episodes`` envs of ``config``) is used
+    instead of a new one when given."""
     if world is None:
         world = World(config, num_envs=episodes)
     elif world.num_envs != episodes:
         raise ValueError(f"world has {world.num_envs} envs, episodes is {episodes}")
-    world.reset(seed=seed)
-    steps = config.max_cycles if steps is None else int(steps)
-    keys = ("mean_relative_error", "max_relative_error", "coverage", "collisions", "min_pair_distance", "alive")
-    series: dict[str, list[np.ndarray]] = {k: [] for k in keys}
-    speeds, trail, times = [], [world.positions[0].copy()], [world.t.copy()]
-
-    def record() -> None:
-        for k, v in world.metrics().items():
-            if k in series:
-                series[k].append(np.asarray(v, dtype=float))
-
-    record()
-    for _ in range(steps):
-        s = world.sensing
-        tangent, near = s.sample.tangent, world.alive & (s.relative_error < REACH_TOLERANCE)
-        before, was_alive = world.positions.copy(), world.alive.copy()
-        result = world.step(policy.act_batch(world.observe()))
-        if on_step is not None:
-            on_step(result, was_alive)
-        v_along = np.sum((world.positions - before) * tangent, axis=-1) / config.dt
-        counted = near & world.alive
-        with np.errstate(invalid="ignore"):
-            speeds.append(
-                np.where(counted, v_along, 0.0).sum(axis=1) / np.where(counted.any(axis=1), counted.sum(axis=1), np.nan)
-            )
-        record()
-        trail.append(world.positions[0].copy())
-        times.append(world.t.copy())
-        if not world.alive.any():
-            break
-    stack = {k: np.stack(v) for k, v in series.items()}
+    run = run_episodes(world, policy, seed=seed, steps=steps, on_step=on_step)
+    # speed along the tangent sensed before each step, of the agents near the boundary then and alive after
+    v_along = np.sum(np.diff(run.positions, axis=0) * run.tangent[:-1], axis=-1) / config.dt
+    counted = run.alive[:-1] & (run.relative_error[:-1] < REACH_TOLERANCE) & run.alive[1:]
+    with np.errstate(invalid="ignore"):
+        speed_along = np.where(counted, v_along, 0.0).sum(axis=2) / np.where(
+            counted.any(axis=2), counted.sum(axis=2), np.nan
+        )
+    m = run.metrics
     return Rollout(
-        t=np.stack(times)[:, 0],
-        mean_error=stack["mean_relative_error"],
-        max_error=stack["max_relative_error"],
-        coverage=stack["coverage"],
-        collisions=stack["collisions"],
-        min_pair_distance=stack["min_pair_distance"],
-        alive=stack["alive"] / config.n_agents,
-        speed_along=np.stack(speeds) if speeds else np.full((0, episodes), np.nan),
-        trail=np.stack(trail),
+        t=run.t[:, 0],
+        mean_error=m["mean_relative_error"],
+        max_error=m["max_relative_error"],
+        coverage=m["coverage"],
+        collisions=m["collisions"],
+        min_pair_distance=m["min_pair_distance"],
+        alive=m["alive"] / config.n_agents,
+        speed_along=speed_along,
+        trail=run.positions[:, 0],
         world=world,
     )
 

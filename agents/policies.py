@@ -7,7 +7,7 @@ PettingZoo-style ``policy({agent: obs}) -> {agent: action}``.
 | spec | policy |
 | --- | --- |
 | ``snake``, ``snake-faithful``, ``gradient-tangent``, ... | ``baselines.make_policy(name, world)`` |
-| ``random`` | ``baselines``' random policy (uniform velocities in ``[-v_max, v_max]``) |
+| ``random`` | :class:`baselines.RandomPolicy` (uniform velocities in ``[-v_max, v_max]``, seeded with ``seed``) |
 | ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last) |
 | ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
 """
@@ -207,17 +207,6 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
     )
 
 
-class _UniformRandom:
-    """Stand-in for ``baselines``' random policy when ``baselines`` is not installed."""
-
-    def __init__(self, dim: int, v_max: float, seed: int = 0) -> None:
-        self.dim, self.v_max = dim, v_max
-        self.rng = np.random.default_rng(seed)
-
-    def act_batch(self, obs: np.ndarray) -> np.ndarray:
-        return self.rng.uniform(-self.v_max, self.v_max, obs.shape[:-1] + (self.dim,))
-
-
 def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
     """The policy named by ``spec`` (see the module table) for a :class:`~swarm_env.world.World`."""
     prefix, _, rest = spec.partition(":")
@@ -227,14 +216,6 @@ def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
         from agents.rllib_train import load_rllib_policy
 
         return load_rllib_policy(rest, world)
-    try:
-        import baselines
-    except ImportError:
-        baselines = None
-    if baselines is None:
-        if spec == "random":
-            return _UniformRandom(world.dim, world.config.v_max, seed)
-        raise ImportError(f"policy {spec!r} needs the baselines package (not importable)")
-    if spec == "random":
-        return baselines.make_policy("random", world, seed=seed)
-    return baselines.make_policy(spec, world)
+    from baselines import make_policy
+
+    return make_policy(spec, world, **({"seed": seed} if spec == "random" else {}))

@@ -1,7 +1,8 @@
 """Reproduce the paper's experiments: every paper scenario with its law, in both settings.
 
 ``reproduce(out_dir)`` (or ``python -m baselines.reproduce --out DIR``) drives the batched
-:class:`~swarm_env.world.World` directly with each policy's ``act_batch`` and writes
+:class:`~swarm_env.world.World` with each policy's ``act_batch`` through the episode loop
+(:func:`swarm_env.episodes.run_episodes`) and writes
 
 | file | content |
 | --- | --- |
@@ -26,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baselines.policies import make_policy
+from swarm_env import episodes
 from swarm_env.scenarios import make_config
 from swarm_env.world import World
 
@@ -68,48 +70,34 @@ def run_episodes(
     overrides: dict | None = None,
     **constants,
 ) -> list[Run]:
-    """Run ``scenario`` once per policy name, all in one batched ``World`` (env ``e`` is driven by
-    ``make_policy(policy_names[e], world, **constants).act_batch``)."""
+    """Run ``scenario`` once per policy name, all in one batched ``World`` reset with seed 0 (env
+    ``e`` is driven by ``make_policy(policy_names[e], world, **constants)``), through
+    :func:`swarm_env.episodes.run_episodes`; a snapshot is taken at the first step at or after
+    each of ``snapshot_times``."""
     config = make_config(scenario, **(overrides or {}))
     n_env = len(policy_names)
     world = World(config, num_envs=n_env)
-    world.reset(seed=0)
-    policies = [make_policy(name, world, **constants) for name in policy_names]
-    steps = steps or config.max_cycles
-    positions = [world.positions.copy()]
-    errors, times, min_pair = [], [], []
-    max_speed, clipped = np.zeros(n_env), np.zeros(n_env)
+    policy = episodes.PolicyPerEnv([make_policy(name, world, **constants) for name in policy_names])
+    run = episodes.run_episodes(world, policy, seed=0, steps=steps or None)
+    times = run.t[1:]
+    speeds = np.linalg.norm(run.actions, axis=-1)  # zero for dead agents: the loop commands them nothing
     snapshots: list[dict[float, np.ndarray]] = [{} for _ in range(n_env)]
-    wanted = sorted(snapshot_times)
-    for _ in range(steps):
-        obs = world.observe()
-        actions = np.concatenate([p.act_batch(obs[e : e + 1]) for e, p in enumerate(policies)])
-        speed = np.where(world.alive, np.linalg.norm(actions, axis=-1), 0.0)
-        max_speed = np.maximum(max_speed, speed.max(axis=1))
-        result = world.step(actions)
-        clipped += result.speed_clipped.sum(axis=1)
-        positions.append(world.positions.copy())
-        errors.append(world.sensing.relative_error.copy())
-        times.append(world.t.copy())
-        min_pair.append(world.metrics()["min_pair_distance"])
-        while wanted and world.t[0] >= wanted[0] - 1e-9:
-            t = wanted.pop(0)
+    for t in sorted(snapshot_times):
+        reached = np.flatnonzero(times[:, 0] >= t - 1e-9)
+        if reached.size:
             for e in range(n_env):
-                snapshots[e][t] = world.positions[e].copy()
-        if not world.alive.any():
-            break
-    pos, err, tim, mp = (np.asarray(a) for a in (positions, errors, times, min_pair))
+                snapshots[e][t] = run.positions[reached[0] + 1, e]
     return [
         Run(
             scenario=scenario,
             policy=name,
             config=config,
-            times=tim[:, e],
-            positions=pos[:, e],
-            errors=err[:, e],
-            max_speed=float(max_speed[e]),
-            clipped_fraction=float(clipped[e]) / max(1, len(tim) * config.n_agents),
-            min_pair=mp[:, e],
+            times=times[:, e],
+            positions=run.positions[:, e],
+            errors=run.relative_error[1:, e],
+            max_speed=float(speeds[:, e].max()),
+            clipped_fraction=float(run.speed_clipped[:, e].sum()) / max(1, len(times) * config.n_agents),
+            min_pair=run.metrics["min_pair_distance"][1:, e],
             world=world,
             env_index=e,
             snapshots=snapshots[e],

@@ -26,7 +26,7 @@ import numpy as np
 
 from swarm_env.scenarios import describe, list_scenarios, make_config
 
-SIMPLE_POLICIES = ("zero", "random")
+SIMPLE_POLICIES = ("zero",)
 
 
 # ---------------------------------------------------------------------------- argparse types
@@ -108,59 +108,69 @@ def _scenarios(_: argparse.Namespace) -> int:
     return 0
 
 
+class _ZeroPolicy:
+    """Every agent stands still (the ``zero`` demo policy)."""
+
+    def __init__(self, dim: int) -> None:
+        self.dim = dim
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        return np.zeros(obs.shape[:-1] + (self.dim,))
+
+
 def _policy_for(name: str, world, seed: int):
-    """An ``(E, N, D) -> (E, N, dim)`` function for ``name``."""
-    dim, v = world.dim, world.config.v_max
+    """The policy ``name`` (``zero``, or a :data:`baselines.POLICY_NAMES` name; ``random`` seeded
+    with ``seed``) for ``world``."""
     if name == "zero":
-        return lambda obs: np.zeros(obs.shape[:-1] + (dim,))
-    if name == "random":
-        rng = np.random.default_rng(seed)
-        return lambda obs: rng.uniform(-v, v, obs.shape[:-1] + (dim,))
+        return _ZeroPolicy(world.dim)
     from baselines import make_policy
 
-    policy = make_policy(name, world)
-    return policy.act_batch
+    return make_policy(name, world, **({"seed": seed} if name == "random" else {}))
 
 
 def _demo(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from swarm_env.episodes import run_episodes
     from swarm_env.render import Renderer, save_gif
     from swarm_env.world import World
 
     config = make_config(args.scenario, **({"max_cycles": args.steps} if args.steps else {}))
     world = World(config, num_envs=1)
-    world.reset(seed=args.seed)
     try:
-        act = _policy_for(args.policy, world, args.seed)
+        policy = _policy_for(args.policy, world, args.seed)
     except (ValueError, TypeError) as exc:  # e.g. a law that does not fit the scenario
         args.parser.error(f"argument --policy: {exc}")
     renderer = Renderer(world)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    frames, trail = [], [world.positions[0].copy()]
+    frames: list[np.ndarray] = []
     every = max(1, config.max_cycles // args.frames)
-    for step in tqdm(range(config.max_cycles), desc=f"{args.policy} on {args.scenario}", unit="step"):
-        world.step(act(world.observe()))
-        trail.append(world.positions[0].copy())
+    bar = tqdm(total=config.max_cycles, desc=f"{args.policy} on {args.scenario}", unit="step")
+
+    def frame(_result, _was_alive) -> None:
+        step = bar.n
+        bar.update()
         if step % every == 0 or step == config.max_cycles - 1:
-            import matplotlib.pyplot as plt
+            import matplotlib.pyplot as plt  # after the renderer has chosen the backend
 
             ax = renderer.draw()
             frames.append(renderer.to_rgb(ax))
             plt.close(ax.figure)
+
+    with bar:
+        run = run_episodes(world, policy, seed=args.seed, on_step=frame)
     import matplotlib.pyplot as plt
 
-    paths = np.stack(trail, axis=1)  # (N, T, dim)
+    paths = run.positions[:, 0].swapaxes(0, 1)  # (N, T + 1, dim)
     ax = renderer.draw(trails=list(paths), title=f"{args.policy} on {args.scenario}, t = {world.t[0]:.2f}")
     ax.figure.savefig(out, dpi=100)
     plt.close(ax.figure)
     gif = out.with_suffix(".gif")
     save_gif(frames, str(gif))
-    metrics = {k: float(v[0]) for k, v in world.metrics().items()}
     print(f"wrote {out} and {gif}")
-    for key, value in metrics.items():
-        print(f"  {key:>20}: {value:.4g}")
+    for key, value in run.metrics.items():
+        print(f"  {key:>20}: {value[-1, 0]:.4g}")
     return 0
 
 
