@@ -25,16 +25,11 @@ First-order kinematics: ``x <- x + dt * v`` (forward Euler), with ``|v|`` clippe
 unknown or finished agent raise ``ValueError`` and leave the env unchanged.
 
 ## Observation space
-| name | size | meaning |
-| --- | --- | --- |
-| ``C``, ``grad_C`` | 1, dim | concentration and its gradient at the agent |
-| ``C0``, ``grad_C0`` | 1, dim | target level and its gradient at the agent |
-| ``link_rel``, ``link_C``, ``link_mask`` | L * dim, L, L | with links only (not topology ``none``): ring (L = 4: ``i-2, i-1, i+1, i+2``) or grid (L = 12) neighbours: relative position, their ``C``, live flag |
-| ``link_age`` | L | with message loss only: age in steps of each link's last message |
-| ``curve_offset``, ``curve_tangent`` | dim, dim | curve targets only: vector to and tangent of the nearest curve point |
-| ``proximity_rel``, ``proximity_mask`` | k * dim, k | the k nearest agents within ``sensing_radius``, zero-padded |
+One flat float32 vector per agent, ``Box(-inf, inf, (D,))``; ``env.obs_layout`` maps each block's
+name to its slice. The blocks are those of :mod:`swarm_env.observations` (its table, the one
+description of the observation, is shown here):
 
-``env.obs_layout`` maps each name to its slice. Bounds are ``(-inf, inf)``.
+<observation table>
 
 ## Rewards
 Per agent, ``w_error * (-relative_error) + w_progress * progress + w_collision * collision``
@@ -77,9 +72,13 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 
 from swarm_env.config import WorldConfig, first_bad_point
+from swarm_env.observations import observation_table
 from swarm_env.render import RenderingMixin
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World
+
+if __doc__:  # the manual shows the one observation table (python -OO strips docstrings)
+    __doc__ = __doc__.replace("<observation table>", observation_table())
 
 RENDER_MODES = ("human", "rgb_array")
 

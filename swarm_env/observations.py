@@ -6,17 +6,21 @@
 | ``grad_C`` | dim | its gradient |
 | ``C0`` | 1 | target level at the agent's position |
 | ``grad_C0`` | dim | its gradient |
-| ``link_rel`` | L * dim | position of each linked agent relative to this one (ring: ``i-2, i-1, i+1, i+2``; grid: see :mod:`swarm_env.topology`) |
+| ``link_rel`` | L * dim | (with links only, not topology ``none``) position of each linked agent relative to this one (ring, L = 4: ``i-2, i-1, i+1, i+2``; grid, L = 12 with the diagonals of the mixed ``s``-``r`` term: see :mod:`swarm_env.topology`) |
 | ``link_C`` | L | ``C`` sensed by each linked agent |
 | ``link_mask`` | L | 1 where the link is live |
 | ``link_age`` | L | (with ``message_loss`` only) age in steps of the last message received on each link |
 | ``curve_offset`` | dim | (curve targets only) vector to the nearest point of the target curve |
 | ``curve_tangent`` | dim | (curve targets only) unit tangent of the curve there |
-| ``proximity_rel`` | k * dim | relative positions of the ``k`` nearest agents within the sensing radius, nearest first |
+| ``proximity_rel`` | k * dim | relative positions of the ``k`` nearest agents (``proximity_k``, 4 by default) within ``sensing_radius``, nearest first |
 | ``proximity_mask`` | k | 1 where that slot holds an agent |
 
 Masked slots are zero. The layout of an env is ``env.obs_layout``: a dict from these names to
 slices of the flat float32 vector, so a policy reads ``obs[..., layout["grad_C"]]``.
+
+This table is the one description of the observation: :func:`observation_table` hands it out,
+the :mod:`swarm_env.boundary_v0` manual shows it, and the README's copy is
+``observation_table(markdown=True)``, checked by ``tests/test_observations.py``.
 
 The curve fields follow the paper's assumption that "each agent has the position of the boundary"
 (Section I): a point on the unit sphere is not enough to say where a curve on it lies.
@@ -24,10 +28,26 @@ The curve fields follow the paper's assumption that "each agent has the position
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from swarm_env.kernels import fill_observation
 from swarm_env.topology import n_links
+
+
+def observation_table(markdown: bool = False) -> str:
+    """The module's table of observation blocks (name, size, meaning), as reStructuredText-style
+    docstring text, or with ``markdown`` as plain Markdown (single backticks, no roles)."""
+    if not __doc__:
+        raise RuntimeError("the observation table lives in the module docstring, which python -OO strips")
+    lines = __doc__.splitlines()
+    start = lines.index("| name | size | meaning |")
+    end = next((i for i in range(start, len(lines)) if not lines[i].startswith("|")), len(lines))
+    table = "\n".join(lines[start:end])
+    if markdown:
+        table = re.sub(r":[a-z]+:`~?([^`]+)`", r"`\1`", table).replace("``", "`")
+    return table
 
 
 def observation_layout(
@@ -98,3 +118,4 @@ def build_observation(
         block_offsets(layout) if offsets is None else offsets,
     )
     return obs
+

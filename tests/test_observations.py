@@ -1,0 +1,47 @@
+"""The observation table is written once (:mod:`swarm_env.observations`); the PettingZoo manual
+shows it and the README holds a checked copy."""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+
+from swarm_env import boundary_v0, observations
+from swarm_env.observations import observation_layout, observation_table
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+MARKER = "<!-- the table of swarm_env/observations.py"
+
+
+def _names(table: str) -> list[str]:
+    return [row.split("|")[1].strip().strip("`") for row in table.splitlines()[2:]]
+
+
+def test_the_table_names_every_block_in_layout_order():
+    """Every block an env can have (links with message ages, a curve target, proximity), in
+    the order of the flat vector."""
+    everything = observation_layout(dim=3, topology="ring", proximity_k=4, curve=True, message_age=True)
+    assert _names(observation_table()) == list(everything)
+    assert set(observations.BLOCKS) <= set(everything)
+
+
+def test_the_readme_copy_is_the_table():
+    lines = README.read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(MARKER)) + 1
+    end = next(i for i in range(start, len(lines)) if not lines[i].startswith("|"))
+    expected = observation_table(markdown=True)
+    assert "\n".join(lines[start:end]) == expected, (
+        "README.md's observation table differs from swarm_env/observations.py; replace it with:\n" + expected
+    )
+
+
+def test_the_pettingzoo_manual_shows_the_table_and_holds_no_copy():
+    assert observation_table() in boundary_v0.__doc__
+    source = inspect.getsource(boundary_v0)
+    assert "| ``C`` |" not in source and "| name | size | meaning |" not in source
+
+
+def test_markdown_drops_the_roles_and_double_backticks():
+    markdown = observation_table(markdown=True)
+    assert "``" not in markdown and ":mod:" not in markdown
+    assert "`swarm_env.topology`" in markdown
