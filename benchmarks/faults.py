@@ -15,36 +15,34 @@ import numpy as np
 from baselines import make_policy
 from swarm_env import World, make_config
 from swarm_env.cli import non_negative_int, positive_int
+from swarm_env.episodes import run_episodes
 
 FAULT_SCENARIOS = ("paper_2d_swarm", "paper_2d_swarm_noisy", "paper_2d_swarm_lossy", "paper_2d_swarm_lag", "paper_2d_swarm_failures")
 
 
-def gap_ratio(world: World) -> float:
-    """Largest angular gap between living agents (about the origin) over the even spacing."""
-    live = world.positions[0, world.alive[0]]
+def gap_ratio(positions: np.ndarray, alive: np.ndarray) -> float:
+    """Largest angular gap between living agents (about the origin) over the even spacing, from
+    one env's positions ``(N, 2)`` and alive flags ``(N,)``."""
+    live = positions[alive]
     angle = np.sort(np.arctan2(live[:, 1], live[:, 0]))
     gaps = np.diff(np.concatenate([angle, angle[:1] + 2 * np.pi]))
     return float(gaps.max() * live.shape[0] / (2 * np.pi))
 
 
 def run(scenario: str, steps: int = 1000, seed: int = 0, policy: str = "snake", **overrides) -> dict:
-    """Run ``policy`` on ``scenario``; error figures after t = 1 and the respread time."""
+    """Run ``policy`` on ``scenario`` (:func:`swarm_env.episodes.run_episodes`); error figures
+    after t = 1 and the respread time."""
     world = World(make_config(scenario, **overrides), num_envs=1)
-    world.reset(seed=seed)
-    act = make_policy(policy, world).act_batch
-    errors, gaps = [], []
-    for _ in range(steps):
-        world.step(act(world.observe()))
-        errors.append(float(world.metrics()["mean_relative_error"][0]))
-        gaps.append(gap_ratio(world))
-    t = world.config.dt * np.arange(1, steps + 1)
-    errors_a, gaps_a = np.array(errors), np.array(gaps)
+    record = run_episodes(world, make_policy(policy, world), seed=seed, steps=steps)
+    errors_a = record.metrics["mean_relative_error"][1:, 0]
+    gaps_a = np.array([gap_ratio(p, a) for p, a in zip(record.positions[1:, 0], record.alive[1:, 0])])
+    t = world.config.dt * np.arange(1, record.steps + 1)
     out = {
         "scenario": scenario,
         "mean_error": float(errors_a[t >= 1].mean()),
         "max_error": float(errors_a[t >= 1].max()),
         "alive": int(world.alive.sum()),
-        "min_pair_distance": float(world.metrics()["min_pair_distance"][0]),
+        "min_pair_distance": float(record.metrics["min_pair_distance"][-1, 0]),
     }
     schedule = world.config.failure_schedule
     if schedule:
