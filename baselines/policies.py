@@ -5,7 +5,7 @@
 | :class:`GradientTangentPolicy` | eq. (1), optionally with sparsing eq. (4) | ``paper_2d_single``, ``paper_2d_sparsing``, ``paper_2d_expanding`` |
 | :class:`SnakePolicy` | eq. (12) (eqdisc2): ring snake + goal + travel + sparsing, 2D or 3D | ``paper_2d_swarm``, ``paper_2d_time_varying``, ``paper_3d_curve`` |
 | :class:`SurfaceSnakePolicy` | eq. (ELtemp) on the periodic grid + goal + sparsing | ``paper_3d_surface``, ``paper_3d_time_varying`` |
-| :class:`RandomPolicy` | none: uniform in the action box | evaluation floor |
+| :class:`RandomPolicy` | none: uniform in the action box | evaluation floor (the one random policy: ``swarm-env eval`` and ``swarm-env demo`` use it) |
 
 Every policy is ``policy(observations: dict[agent, obs]) -> dict[agent, action]`` and has the
 array form ``policy.act_batch(obs)`` for observations shaped ``(..., D)``, returning velocities

@@ -5,8 +5,8 @@ records what happened, step by step.
 times (default ``max_cycles``), or until no agent of any env is alive; no env is reset on the
 way. Each step the policy sees every agent's observation (a dead agent's is zeros) and the loop
 keeps only the commands of the living agents (a dead agent's is zero). Evaluation
-(:func:`agents.evaluate.rollout`), the reproduction (:func:`baselines.reproduce.run_episodes`)
-and ``swarm-env demo`` all use it.
+(:func:`agents.evaluate.rollout`), the reproduction (:func:`baselines.reproduce.run_episodes`),
+``swarm-env demo`` and :mod:`benchmarks.faults` all use it.
 
 A policy is anything with ``act_batch(obs (E, N, D)) -> velocities (E, N, dim)``; to drive each
 env with its own policy, give :class:`PolicyPerEnv`.
