@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from swarm_env.fields import BumpField, StaticField
+from swarm_env.geometry import perp
 from swarm_env.kernels import circle_target
 from swarm_env.parts.base import Part, param
 
@@ -91,11 +92,6 @@ class TargetPart(Part):
     def metrics(self, world: Any) -> dict[str, np.ndarray]:
         """Figures this target adds to :meth:`swarm_env.world.World.metrics` (each ``(E, ...)``)."""
         return {}
-
-
-def _perp(v: np.ndarray) -> np.ndarray:
-    """The paper's ``perp(a, b) = (-b, a)``, on the last axis of a 2D array."""
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
 
 def _unit(v: np.ndarray, fallback_axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -364,7 +360,7 @@ class LevelSetTarget(TargetPart):
             step = step * np.minimum(1.0, self.max_step / np.maximum(length, _EPS))
             x = x - step
         _, g = field.evaluate(x, t)
-        tangent = _unit(_perp(g))[0] if x.shape[-1] == 2 else np.zeros_like(x)
+        tangent = _unit(perp(g))[0] if x.shape[-1] == 2 else np.zeros_like(x)
         return TargetSample(
             level=np.full(points.shape[:-1], self.c0),
             level_grad=np.zeros_like(points),
