@@ -5,6 +5,7 @@
 | ``swarm-env scenarios`` | list the scenarios, one line each |
 | ``swarm-env demo`` | run a policy on a scenario; write a PNG and an animated GIF; print the metrics |
 | ``swarm-env reproduce --out DIR`` | reproduce the paper's figures and claims (``baselines.reproduce``) |
+| ``swarm-env beyond --out DIR`` | the worlds past the paper: table and figures (``baselines.beyond``) |
 | ``swarm-env train ...`` | train an RL policy (``agents.train``) |
 | ``swarm-env eval ...`` | compare policies on the same seeds (``agents.evaluate``) |
 | ``swarm-env bench ...`` | speed against peers (``benchmarks/bench.py``) |
@@ -198,13 +199,14 @@ def main(argv: list[str] | None = None) -> int:
     demo.set_defaults(func=_demo, parser=demo)
     for name, module, text in (
         ("reproduce", "baselines.reproduce", "reproduce the paper's figures and claims"),
+        ("beyond", "baselines.beyond", "the worlds past the paper: flows, splitting boundaries"),
         ("train", "agents.train", "train an RL policy"),
         ("eval", "agents.evaluate", "evaluate policies on the same seeds"),
         ("bench", "benchmarks.bench", "speed against peers"),
     ):
         p = sub.add_parser(name, help=text, add_help=False)
         p.set_defaults(func=None, module=module)
-    if argv and argv[0] in ("reproduce", "train", "eval", "bench"):
+    if argv and argv[0] in ("reproduce", "beyond", "train", "eval", "bench"):
         ns = parser.parse_args(argv[:1])
         return _delegate(ns.module, argv[1:])
     args = parser.parse_args(argv)

@@ -149,9 +149,11 @@ class PuffField:
         return self.puffs_at(t)[0]
 
     def env(self, e: int) -> PuffField:
-        """A one-env view (its own state, integrated from ``t = 0``)."""
-        return PuffField(self.centres0[e : e + 1], self.shapes0[e : e + 1], self.weights0[e : e + 1], self.flow,
-                         self.offset, self.diffusivity, self.max_step)
+        """A one-env copy of env ``e``, its puffs where they are now."""
+        one = PuffField(self.centres0[e : e + 1], self.shapes0[e : e + 1], self.weights0[e : e + 1], self.flow,
+                        self.offset, self.diffusivity, self.max_step)
+        one._state = {key: value[e : e + 1].copy() for key, value in self._state.items()}
+        return one
 
 
 def disk_of_puffs(centre: tuple[float, float], radius: float, spacing: float) -> np.ndarray:

@@ -57,9 +57,10 @@ class Renderer:
             fig = plt.figure(figsize=self.size, dpi=self.dpi)
             ax = fig.add_subplot(111, projection="3d" if w.dim == 3 else None)
         ext = self._extent()
+        box = w.target.view_box() if w.dim == 2 else None
+        box = box or (-ext, ext, -ext, ext)
         if w.dim == 2:
-            g = np.linspace(-ext, ext, 120)
-            xx, yy = np.meshgrid(g, g)
+            xx, yy = np.meshgrid(np.linspace(box[0], box[1], 120), np.linspace(box[2], box[3], 120))
             pts = np.stack([xx.ravel(), yy.ravel()], axis=-1)[None]
             c, _ = w.env_field(e).evaluate(pts, w.t[e : e + 1])
             ax.contour(xx, yy, c[0].reshape(xx.shape), levels=12, cmap="viridis", linewidths=0.7)
@@ -70,8 +71,8 @@ class Renderer:
         live = w.positions[e][w.alive[e]]
         ax.scatter(*live.T, s=14, c="k", zorder=3)
         if w.dim == 2:
-            ax.set_xlim(-ext, ext)
-            ax.set_ylim(-ext, ext)
+            ax.set_xlim(box[0], box[1])
+            ax.set_ylim(box[2], box[3])
             ax.set_aspect("equal")
         else:
             lim = 1.2 * max(w.target.extent(float(w.t[e])), 1.0)

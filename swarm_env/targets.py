@@ -93,6 +93,11 @@ class TargetPart(Part):
         """Figures this target adds to :meth:`swarm_env.world.World.metrics` (each ``(E, ...)``)."""
         return {}
 
+    def view_box(self) -> tuple[float, float, float, float] | None:
+        """The 2D region ``(xmin, xmax, ymin, ymax)`` a drawing shows; None: a square around the
+        origin that holds the boundary (:meth:`extent`) and the agents."""
+        return None
+
 
 def _unit(v: np.ndarray, fallback_axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Unit vectors and norms; a zero vector maps to the unit vector of ``fallback_axis``."""
@@ -341,11 +346,14 @@ class LevelSetTarget(TargetPart):
     def scale(self, t: np.ndarray) -> np.ndarray:
         return np.full(t.shape, self.level_scale)
 
+    def view_box(self) -> tuple[float, float, float, float] | None:
+        return self.metric_box
+
     def draw(self, ax: Any, world: Any, e: int, extent: float = 2.0) -> None:
         if world.dim != 2:
             return
-        g = np.linspace(-extent, extent, 120)
-        xx, yy = np.meshgrid(g, g)
+        box = self.metric_box or (-extent, extent, -extent, extent)
+        xx, yy = np.meshgrid(np.linspace(box[0], box[1], 160), np.linspace(box[2], box[3], 160))
         pts = np.stack([xx.ravel(), yy.ravel()], axis=-1)[None]
         c, _ = world.env_field(e).evaluate(pts, world.t[e : e + 1])
         ax.contour(xx, yy, c[0].reshape(xx.shape), levels=[self.c0], colors="r", linestyles="--", linewidths=1.2)

@@ -140,3 +140,19 @@ def test_the_gradient_law_covers_both_loops_after_the_split():
     m = env.metrics()  # t = 5: two loops
     assert m["components"] == 2 and m["components_tracked"] == 2
     assert min(m["component_agents"][:2]) >= 8 and max(m["component_error"][:2]) < 0.02
+
+
+def test_beyond_harness_measures_what_its_table_says(tmp_path):
+    """The harness's figures against the record it ran (not its own strings)."""
+    from baselines import beyond
+
+    result = beyond.run("split_merge_2d", {}, "gradient-tangent", "none", steps=320)
+    rec = result.record
+    late = rec.t[:, 0] >= beyond.SETTLE
+    err = rec.relative_error[late, 0]
+    assert result.mean_error == pytest.approx(err.mean(axis=1).mean())
+    assert result.worst_error == pytest.approx(err.max())
+    assert len(result.recover_times) == 1  # t = 3.2 > the pinch at 2.15: one split
+    assert result.topology == "none" and "links" not in result.information
+    text = beyond.table([result])
+    assert f"{100 * result.mean_error:.2f}%" in text

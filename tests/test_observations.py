@@ -6,8 +6,7 @@ from __future__ import annotations
 import inspect
 from pathlib import Path
 
-from swarm_env import boundary_v0, observations
-from swarm_env import make_config
+from swarm_env import boundary_v0, make_config, observations
 from swarm_env.observations import observation_table
 
 README = Path(__file__).resolve().parents[1] / "README.md"

@@ -14,9 +14,9 @@ def _gyre(name: str, field: CarriedField) -> Scenario:
     # radius 0.25 look ten times easier than it is
     return Scenario(
         name=name,
-        agents=Agents(max_cycles=2000, domain_radius=3.0, v_max=5.0),
+        agents=Agents(max_cycles=1000, domain_radius=3.0, v_max=5.0),
         field=field,
-        target=LevelSetTarget(c0=0.0, level_scale=0.25, max_step=0.1),
+        target=LevelSetTarget(c0=0.0, level_scale=0.25, max_step=0.1, metric_box=(0.0, 2.0, 0.0, 1.0), metric_grid=160),
         start=BlobStart(),
     )
 
@@ -24,7 +24,7 @@ def _gyre(name: str, field: CarriedField) -> Scenario:
 @register_scenario
 def gyre_2d() -> Scenario:
     """Not in the paper: a blob of radius 0.25 released at (0.7, 0.5) into the double gyre (A =
-    0.1, eps = 0.25, period 10), target its edge C = 0; 25 agents start inside it."""
+    0.1, eps = 0.25, period 10), target its edge C = 0, for one period; 25 agents start inside it."""
     return _gyre("gyre_2d", CarriedField())
 
 

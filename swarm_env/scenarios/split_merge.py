@@ -80,7 +80,7 @@ def split_merge_2d() -> Scenario:
         name="split_merge_2d",
         agents=Agents(max_cycles=2000, domain_radius=5.0),
         field=SplittingBumps(),
-        target=LevelSetTarget(c0=0.0, level_scale=1.0, metric_box=(-4.0, 4.0, -2.5, 2.5), metric_grid=128),
+        target=LevelSetTarget(c0=0.0, level_scale=1.0, metric_box=(-3.2, 3.2, -2.0, 2.0), metric_grid=128),
         start=RingStart(start_angle=0.0),
         sensing=Proximity(),
     )
