@@ -29,6 +29,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from swarm_env.checks import got, is_int, is_real
+from swarm_env.parts.grid import check_grid_shape
 
 #: The families in the order a scenario lists them (and validates them).
 FAMILIES: dict[str, type[Part]] = {}
@@ -46,12 +47,17 @@ _FLOAT_RULES: dict[str, str] = {
 def param(default: Any, rule: str | None = None, **kwargs: Any) -> Any:
     """A part's field with its rule: ``"finite"``, ``"positive"``, ``"non-negative"``,
     ``"unbounded"`` (positive, ``inf`` allowed) for reals (ints accepted, bools and strings not),
-    ``"int>=N"`` for ints (numpy ints too, not bools); None: the part checks it itself."""
+    ``"int>=N"`` for ints (numpy ints too, not bools), ``"grid"`` for a periodic grid's shape
+    (None or ``(ns, nr)``, with ``ns * nr == n_agents`` in a scenario); None: the part checks it
+    itself."""
     return dataclasses.field(default=default, metadata={"rule": rule}, **kwargs)
 
 
 def check_value(name: str, value: Any, rule: str) -> None:
     """``ValueError`` naming ``name`` and what it must be, unless ``value`` obeys ``rule``."""
+    if rule == "grid":
+        check_grid_shape(value)
+        return
     if rule.startswith("int>="):
         low = int(rule[5:])
         if not (is_int(value) and value >= low):
@@ -112,6 +118,9 @@ class Part:
         dim = scenario.agents.dim
         if dim not in self.dims:
             raise ValueError(self._dim_message(dim))
+        for f in dataclasses.fields(self):
+            if f.metadata.get("rule") == "grid":
+                check_grid_shape(getattr(self, f.name), scenario.agents.n_agents, f"{self.selector} {self.kind!r}")
 
     def _dim_message(self, dim: int) -> str:
         lives = " or ".join(f"{d}D" for d in self.dims)

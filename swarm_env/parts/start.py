@@ -23,7 +23,6 @@ import numpy as np
 from swarm_env.checks import first_bad_point, is_real
 from swarm_env.fields import BumpField
 from swarm_env.parts.base import Part, param
-from swarm_env.parts.grid import check_grid_shape
 from swarm_env.targets import viviani_curve
 
 
@@ -126,15 +125,7 @@ class SphereGridStart(_RadialStart):
     kind: ClassVar[str] = "sphere_grid"
     dims: ClassVar[tuple[int, ...]] = (3,)
 
-    grid_shape: tuple[int, int] | None = param(None)
-
-    def check_fields(self) -> None:
-        super().check_fields()
-        check_grid_shape(self.grid_shape)
-
-    def validate(self, scenario: Any) -> None:
-        super().validate(scenario)
-        check_grid_shape(self.grid_shape, scenario.agents.n_agents, "start 'sphere_grid'")
+    grid_shape: tuple[int, int] | None = param(None, "grid")
 
     def base_positions(self, scenario, field, rng, envs):
         n, dim = scenario.agents.n_agents, scenario.agents.dim

@@ -16,7 +16,6 @@ from typing import Any, ClassVar
 import numpy as np
 
 from swarm_env.parts.base import Part, param
-from swarm_env.parts.grid import check_grid_shape
 from swarm_env.topology import grid_links, link_mask, ring_links
 
 
@@ -88,15 +87,7 @@ class GridLinks(TopologyPart):
     n_links: ClassVar[int] = 12
     drawn_slots: ClassVar[tuple[int, ...]] = (2, 6)
 
-    grid_shape: tuple[int, int] | None = param(None)
-
-    def check_fields(self) -> None:
-        super().check_fields()
-        check_grid_shape(self.grid_shape)
-
-    def validate(self, scenario: Any) -> None:
-        super().validate(scenario)
-        check_grid_shape(self.grid_shape, scenario.agents.n_agents, "topology 'grid'")
+    grid_shape: tuple[int, int] | None = param(None, "grid")
 
     def link_indices(self, alive: np.ndarray) -> np.ndarray:
         return grid_links(alive, self.grid_shape)
