@@ -1,7 +1,7 @@
 """Where the time of a step goes: each stage of the compiled step timed on its own.
 
 ``python -m benchmarks.profile_step [--envs 1024] [--scenario paper_2d_swarm]`` prints a table of
-nanoseconds per agent-step for each stage of :func:`swarm_env.kernels._circle_world_step`, each run
+nanoseconds per agent-step for each stage of :func:`swarm_env.kernels.step._circle_world_step`, each run
 single-threaded on the same state (the per-env functions the fused step calls, looped over the
 envs), then the whole fused step single-threaded and parallel, the vector-env adapter on top of
 it, and the sensing floor of ``swarm-env bench``. Every figure is the fastest of ``--repeats``
@@ -17,15 +17,16 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from swarm_env import World, kernels, make_config
+from swarm_env import World, make_config
 from swarm_env.cli import positive_int
+from swarm_env.kernels import build, dynamics, neighbours, observation, rewards, sensing
 from swarm_env.vector import BoundaryVecEnv
 
 
 @njit(nogil=True)
 def _sense_only(points, centre, radius, centres, sigma, weights, offset, c, g, level, level_grad, nearest, distance, tangent):
     for e in range(points.shape[0]):
-        kernels._sense_env(points, e, True, True, centre, radius, centres, sigma, weights, offset,
+        sensing._sense_env(points, e, True, True, centre, radius, centres, sigma, weights, offset,
                            c, g, level, level_grad, nearest, distance, tangent)
 
 
@@ -75,12 +76,12 @@ def profile(scenario: str = "paper_2d_swarm", num_envs: int = 1024, repeats: int
     stages: list[tuple[str, Callable[[], object]]] = [
         ("field and target (2 field evaluations per agent)", lambda: _sense_only(
             pos, centre, radius, f.centres, f.sigma, f.weights, f.offset, c, g, level, lg, near, dist, tan)),
-        ("k-nearest search", lambda: kernels._nearest_k_serial(pos, live, cfg.sensing_radius, idx, pd)),
-        ("observation fill", lambda: kernels._fill_observation_serial(
+        ("k-nearest search", lambda: neighbours._nearest_k_serial(pos, live, cfg.sensing_radius, idx, pd)),
+        ("observation fill", lambda: observation._fill_observation_serial(
             obs, pos, live, s.c, s.grad_c, s.sample.level, s.sample.level_grad, lidx, lmask, pidx, pmask,
             pos, pos, world._offsets)),
-        ("Euler step", lambda: kernels._euler_step_serial(pos.copy(), zero, live, cfg.v_max, cfg.dt, 1e9, disp, clipped, outside)),
-        ("rewards", lambda: kernels._reward_terms_serial(
+        ("Euler step", lambda: dynamics._euler_step_serial(pos.copy(), zero, live, cfg.v_max, cfg.dt, 1e9, disp, clipped, outside)),
+        ("rewards", lambda: rewards._reward_terms_serial(
             disp, tan, s.relative_error, s.prox_dist, live, cfg.dt, cfg.progress_speed, cfg.progress_band,
             cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision, *terms)),
     ]
@@ -88,14 +89,14 @@ def profile(scenario: str = "paper_2d_swarm", num_envs: int = 1024, repeats: int
     rows.append(("sum of the stages", sum(r[1] for r in rows)))
 
     def fused(threshold: int) -> float:
-        saved = kernels.PARALLEL_THRESHOLD
-        kernels.PARALLEL_THRESHOLD = threshold
+        saved = build.PARALLEL_THRESHOLD
+        build.PARALLEL_THRESHOLD = threshold
         try:
             w = World(make_config(scenario, max_cycles=10**9, domain_radius=1e9), num_envs)
             w.reset(seed=0)
             return 1e9 * _best(lambda: (w.step(zero), w.observe()), repeats) / agents
         finally:
-            kernels.PARALLEL_THRESHOLD = saved
+            build.PARALLEL_THRESHOLD = saved
 
     rows.append(("fused step + observe, 1 thread", fused(10**12)))
     rows.append(("fused step + observe, parallel", fused(0 if num_envs > 1 else 10**12)))

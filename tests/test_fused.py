@@ -136,7 +136,7 @@ def test_parallel_and_serial_builds_agree(scenario: str, monkeypatch: pytest.Mon
 
     runs = []
     for threshold in (10**12, 0):
-        monkeypatch.setattr(kernels, "PARALLEL_THRESHOLD", threshold)
+        monkeypatch.setattr(kernels.build, "PARALLEL_THRESHOLD", threshold)
         w = World(make_config(scenario), 6)
         w.reset(seed=1)
         rng = np.random.default_rng(2)
