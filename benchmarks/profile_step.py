@@ -19,7 +19,7 @@ from numba import njit
 
 from swarm_env import World, make_config
 from swarm_env.cli import positive_int
-from swarm_env.kernels import build, dynamics, neighbours, observation, rewards, sensing
+from swarm_env.kernels import PARAM, build, dynamics, neighbours, observation, rewards, sensing, step_params
 from swarm_env.vector import BoundaryVecEnv
 
 
@@ -65,7 +65,9 @@ def profile(scenario: str = "paper_2d_swarm", num_envs: int = 1024, repeats: int
     k = max(cfg.proximity_k, 1)
     c, level, dist, rel = (np.empty((e, n)) for _ in range(4))
     g, lg, near, tan = (np.empty((e, n, dim)) for _ in range(4))
-    idx, pd = np.empty((e, n, k), np.int64), np.empty((e, n, k))
+    idx, pd, pm = np.empty((e, n, k), np.int64), np.empty((e, n, k)), np.empty((e, n, k), bool)
+    params = step_params(cfg, f.offset)
+    params[PARAM.domain_radius] = 1e9  # nobody leaves while the Euler step is timed
     disp, clipped, outside = np.empty((e, n, dim)), np.empty((e, n), bool), np.empty((e, n), bool)
     obs = np.empty((e, n, world.obs_size), np.float32)
     terms = [np.empty((e, n)) for _ in range(4)]
@@ -76,14 +78,13 @@ def profile(scenario: str = "paper_2d_swarm", num_envs: int = 1024, repeats: int
     stages: list[tuple[str, Callable[[], object]]] = [
         ("field and target (2 field evaluations per agent)", lambda: _sense_only(
             pos, centre, radius, f.centres, f.sigma, f.weights, f.offset, c, g, level, lg, near, dist, tan)),
-        ("k-nearest search", lambda: neighbours._nearest_k_serial(pos, live, cfg.sensing_radius, idx, pd)),
+        ("k-nearest search", lambda: neighbours._neighbours_serial(pos, live, cfg.sensing_radius, idx, pd, pm)),
         ("observation fill", lambda: observation._fill_observation_serial(
             obs, pos, live, s.c, s.grad_c, s.sample.level, s.sample.level_grad, lidx, lmask, pidx, pmask,
             pos, pos, world._offsets)),
-        ("Euler step", lambda: dynamics._euler_step_serial(pos.copy(), zero, live, cfg.v_max, cfg.dt, 1e9, disp, clipped, outside)),
+        ("Euler step", lambda: dynamics._euler_step_serial(pos.copy(), zero, live, params, disp, clipped, outside)),
         ("rewards", lambda: rewards._reward_terms_serial(
-            disp, tan, s.relative_error, s.prox_dist, live, cfg.dt, cfg.progress_speed, cfg.progress_band,
-            cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision, *terms)),
+            disp, tan, s.relative_error, s.prox_dist, live, params, *terms)),
     ]
     rows = [(name, 1e9 * _best(fn, repeats) / agents) for name, fn in stages]
     rows.append(("sum of the stages", sum(r[1] for r in rows)))

@@ -12,7 +12,9 @@
 The speed limit is ``v_max`` (always on). Noise and loss touch only what agents observe; rewards,
 ``infos`` and metrics use the true state. A failed agent is terminated and leaves ``agents``
 that step, like one that leaves the domain, and ring and grid links close around it (see
-:mod:`swarm_env.topology`). Every draw comes from the world's seeded generator.
+:mod:`swarm_env.topology`). Every draw comes from the world's seeded generator, here, in the
+same order on both schedules of a step (failures, then noise, then the messages); the compiled
+stages of :mod:`swarm_env.kernels.faults` apply them.
 """
 
 from __future__ import annotations
@@ -22,33 +24,36 @@ import numpy as np
 from swarm_env.kernels import messages
 
 
-def sensor_noise(
-    rng: np.random.Generator, c: np.ndarray, grad_c: np.ndarray, std_c: float, std_grad: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """``C`` and ``grad C`` as the agents sense them (copies; unchanged when both stds are 0)."""
-    if std_c > 0:
-        c = c + rng.normal(0.0, std_c, c.shape)
-    if std_grad > 0:
-        grad_c = grad_c + rng.normal(0.0, std_grad, grad_c.shape)
-    return c, grad_c
+def noise_draws(
+    rng: np.random.Generator, shape: tuple[int, int, int], std_c: float, std_grad: float
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The sensor noise of one step: ``(E, N)`` for ``C`` and ``(E, N, dim)`` for ``grad C``
+    (``shape``), each None when its std is 0; :func:`swarm_env.kernels.sensor_noise` adds them."""
+    noise_c = rng.normal(0.0, std_c, shape[:2]) if std_c > 0 else None
+    noise_g = rng.normal(0.0, std_grad, shape) if std_grad > 0 else None
+    return noise_c, noise_g
 
 
-def failures(
+def failure_draws(
     rng: np.random.Generator,
-    alive: np.ndarray,
+    shape: tuple[int, int],
     t_before: np.ndarray,
     t_after: np.ndarray,
     schedule: tuple[tuple[float, int], ...],
     rate: float,
     dt: float,
-) -> np.ndarray:
-    """Agents ``(E, N)`` that fail in the step from ``t_before`` to ``t_after``."""
-    failed = np.zeros(alive.shape, dtype=bool)
+) -> np.ndarray | None:
+    """Agents ``(E, N)`` that fail in the step from ``t_before`` to ``t_after`` if they are
+    alive and inside the domain (:func:`swarm_env.kernels.terminate` applies that); None without
+    failures. Every agent draws, living or not, so the draws do not depend on who is alive."""
+    if not schedule and rate <= 0:
+        return None
+    failed = np.zeros(shape, dtype=bool)
     for time, agent in schedule:
         failed[:, agent] |= (t_before < time - 1e-12) & (t_after >= time - 1e-12)
     if rate > 0:
-        failed |= rng.random(alive.shape) < -np.expm1(-rate * dt)
-    return failed & alive
+        failed |= rng.random(shape) < -np.expm1(-rate * dt)
+    return failed
 
 
 def actuator_lag(velocity: np.ndarray, command: np.ndarray, dt: float, tau: float) -> np.ndarray:

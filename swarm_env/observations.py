@@ -26,38 +26,37 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarm_env.kernels import fill_observation
+from swarm_env.kernels import ObservationBlocks, fill_observation
 from swarm_env.topology import n_links
+
+#: The blocks, in the order of the module table: declared once, in
+#: :class:`swarm_env.kernels.ObservationBlocks` (the compiled fill reads their offsets by name).
+BLOCKS: tuple[str, ...] = ObservationBlocks._fields
 
 
 def observation_layout(
     dim: int, topology: str, proximity_k: int, curve: bool, message_age: bool = False
 ) -> dict[str, slice]:
-    """Name -> slice of the flat observation, in the order of the module table."""
+    """Name -> slice of the flat observation, in the order of :data:`BLOCKS`; blocks of size 0
+    are absent."""
     links = n_links(topology)
-    sizes = [("C", 1), ("grad_C", dim), ("C0", 1), ("grad_C0", dim)]
-    if links:
-        sizes += [("link_rel", links * dim), ("link_C", links), ("link_mask", links)]
-        if message_age:
-            sizes += [("link_age", links)]
-    if curve:
-        sizes += [("curve_offset", dim), ("curve_tangent", dim)]
-    if proximity_k:
-        sizes += [("proximity_rel", proximity_k * dim), ("proximity_mask", proximity_k)]
+    sizes = {
+        "C": 1, "grad_C": dim, "C0": 1, "grad_C0": dim,
+        "link_rel": links * dim, "link_C": links, "link_mask": links, "link_age": links if message_age else 0,
+        "curve_offset": dim if curve else 0, "curve_tangent": dim if curve else 0,
+        "proximity_rel": proximity_k * dim, "proximity_mask": proximity_k,
+    }
     layout: dict[str, slice] = {}
     start = 0
-    for name, size in sizes:
-        layout[name] = slice(start, start + size)
-        start += size
+    for name in BLOCKS:
+        if sizes[name]:
+            layout[name] = slice(start, start + sizes[name])
+            start += sizes[name]
     return layout
 
 
 def layout_size(layout: dict[str, slice]) -> int:
     return max(s.stop for s in layout.values())
-
-
-BLOCKS = ("C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask",
-          "curve_offset", "curve_tangent", "proximity_rel", "proximity_mask")
 
 
 def block_offsets(layout: dict[str, slice]) -> np.ndarray:

@@ -20,14 +20,16 @@ import numpy as np
 from swarm_env.kernels import reward_terms as _kernel_reward_terms
 
 
-def reward_terms(world_config, displacement, tangent, relative_error, nearest_distance, alive):
+def reward_terms(params, displacement, tangent, relative_error, nearest_distance, alive):
     """The terms of the module table and their weighted sum, each ``(E, N)``, zero for agents not
-    in ``alive``; computed in one compiled pass (:func:`swarm_env.kernels.reward_terms`).
+    in ``alive``; computed in one compiled pass (:func:`swarm_env.kernels.reward_terms`), with
+    the weights of ``params`` (:func:`swarm_env.kernels.step_params`). ``nearest_distance`` is
+    ``(E, N, k >= 1)``, nearest first.
 
     Returns ``({"error": ..., "progress": ..., "collision": ...}, total)``.
     """
     error, progress, collision, total = _kernel_reward_terms(
-        displacement, tangent, relative_error, nearest_distance, alive, world_config
+        displacement, tangent, relative_error, nearest_distance, alive, params
     )
     return {"error": error, "progress": progress, "collision": collision}, total
 

@@ -145,5 +145,4 @@ def proximity(
     e, n, _ = positions.shape
     if k == 0 or n == 0:
         return np.zeros((e, n, k), dtype=np.int64), np.full((e, n, k), np.inf), np.zeros((e, n, k), dtype=bool)
-    idx, dist = nearest_k(positions, alive, k, radius)  # padded with index 0 and inf
-    return idx, dist, dist <= radius
+    return nearest_k(positions, alive, k, radius)  # padded with index 0, inf and False

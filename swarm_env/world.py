@@ -23,7 +23,19 @@ from swarm_env.config import WorldConfig, check_seed, first_bad_point, is_int
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
-from swarm_env.kernels import all_finite, circle_world_step, euler_step, fill_observation, received, step_params
+from swarm_env.kernels import (
+    PARAM,
+    all_finite,
+    circle_world_step,
+    clock,
+    euler_step,
+    fill_observation,
+    received,
+    relative_error,
+    sensor_noise,
+    step_params,
+    terminate,
+)
 from swarm_env.observations import block_offsets, build_observation, layout_size, observation_layout
 from swarm_env.targets import CircleTarget, CurveTarget, TargetSample
 from swarm_env.topology import links, n_links, proximity
@@ -284,41 +296,41 @@ class World:
         clipped_command = None
         if cfg.actuation_lag > 0:
             velocity, clipped_command = self._lag(velocity)
+        params = self._step_params()
+        # the draws, in one order for both schedules: failures, then sensor noise (then messages)
+        fail = faults.failure_draws(
+            self.rng, self.alive.shape, self.t, self.t + cfg.dt, cfg.failure_schedule, cfg.failure_rate, cfg.dt
+        )
+        noise = faults.noise_draws(self.rng, self.positions.shape, cfg.noise_c, cfg.noise_grad)
         if self.fused and self._fusable:
-            return self._fused_step(velocity, clipped_command)
+            return self._fused_step(velocity, clipped_command, params, fail, noise)
+        # the staged schedule: each stage over all envs (swarm_env.kernels), the target in between
         old_tangent = self.sensing.target_tangent
-        # clip |v| to v_max and take the forward-Euler step (compiled: swarm_env.kernels.euler_step)
-        displacement, clipped, outside = euler_step(
-            self.positions, velocity, self.alive, cfg.v_max, cfg.dt, cfg.domain_radius
-        )
-        if clipped_command is not None:
-            clipped = clipped_command
-        t_before = self.t.copy()
-        self.t += cfg.dt
-        self.steps += 1
-        failed = None
-        if cfg.failure_schedule or cfg.failure_rate > 0:
-            failed = faults.failures(
-                self.rng, self.alive & ~outside, t_before, self.t, cfg.failure_schedule, cfg.failure_rate, cfg.dt
-            )
-            outside = outside | failed
-        if outside.any():
-            self.alive &= ~outside
+        displacement, clipped, outside = euler_step(self.positions, velocity, self.alive, params)
+        was_alive, failed, removed = terminate(self.alive, outside, fail)  # outside: now "left or failed"
+        truncated = clock(self.t, self.steps, params)
+        if removed:
             self._links = None
-        self._sense()
+        self._sense(noise)
         s = self.sensing
-        was_alive = self.alive | outside
-        terms, total = rewards.reward_terms(
-            cfg, displacement, old_tangent, s.relative_error, s.prox_dist[..., 0], was_alive
-        )
+        terms, total = rewards.reward_terms(params, displacement, old_tangent, s.relative_error, s.prox_dist, was_alive)
         return StepResult(
             rewards=total,
             terms=terms,
             terminated=outside,
-            truncated=self.steps >= cfg.max_cycles,
-            speed_clipped=clipped,
-            failed=self._no_failures if failed is None else failed,
+            truncated=truncated,
+            speed_clipped=clipped if clipped_command is None else clipped_command,
+            failed=self._no_failures if fail is None else failed,
         )
+
+    def _step_params(self) -> np.ndarray:
+        """:func:`swarm_env.kernels.step_params` of the config and the field's offset (the
+        config's fields, reward weights among them, may change between steps)."""
+        cfg = self.config
+        if cfg is not self._params_for or cfg.changes != self._params_changes:
+            self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
+        self._params[PARAM.offset] = self.field.offset
+        return self._params
 
     def _lag(self, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The actuator lag (:func:`swarm_env.faults.actuator_lag`): the command is clipped to
@@ -338,35 +350,23 @@ class World:
         self.velocity = np.where(self.alive[..., None], lagged, 0.0)
         return self.velocity, (speed[..., 0] > cfg.v_max) & self.alive
 
-    def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None = None) -> StepResult:
-        """The step above for a bump field and a circle or sphere target, as one
-        compiled pass per env (:func:`swarm_env.kernels.circle_world_step`); the same functions
-        of :mod:`swarm_env.kernels` as the staged path, so the same numbers."""
+    def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None, params: np.ndarray,
+                    fail: np.ndarray | None, noise: tuple[np.ndarray | None, np.ndarray | None]) -> StepResult:
+        """The fused schedule of the step above, for a bump field and a circle or sphere target:
+        every stage per env in one compiled pass (:func:`swarm_env.kernels.circle_world_step`)."""
         cfg = self.config
         t_new = self.t + cfg.dt
         field = self.field
         if self._links is None:
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
-        if cfg is not self._params_for or cfg.changes != self._params_changes:  # reward weights may change
-            self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
-        params = self._params
-        params[3] = field.offset
         k = cfg.proximity_k
-        # the draws of the staged path, in its order: failures, then sensor noise
-        # (swarm_env.faults.failures draws for every agent; the kernel masks out the dead)
-        shape = self.positions.shape
-        fail_pre = None
-        if cfg.failure_schedule or cfg.failure_rate > 0:
-            everyone = np.ones(shape[:2], dtype=bool)
-            fail_pre = faults.failures(self.rng, everyone, self.t, t_new, cfg.failure_schedule, cfg.failure_rate, cfg.dt)
-        noise_c = self.rng.normal(0.0, cfg.noise_c, shape[:2]) if cfg.noise_c > 0 else None
-        noise_g = self.rng.normal(0.0, cfg.noise_grad, shape) if cfg.noise_grad > 0 else None
         removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs = (
             circle_world_step(
-                self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
+                self.positions, velocity, self.alive, self.t, self.steps, params,
+                (field.centres_at(t_new), field.sigma, field.weights),
                 self.target.centre_at(field, t_new), self.target.radius_at(t_new),
                 self.sensing.target_tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
-                self.obs_size, noise_c, noise_g, fail_pre, self.t, self.steps,
+                self.obs_size, *noise, fail,
             )
         )  # the kernel advances self.t and self.steps too
         if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
@@ -389,12 +389,17 @@ class World:
         result = _FusedStepResult(flags, scalars, vectors)
         result.rewards, result.terminated, result.truncated = scalars[7], flags[2], truncated
         result._clipped = clipped_command
-        result._no_failures = self._no_failures if fail_pre is None else None
+        result._no_failures = self._no_failures if fail is None else None
         return result
 
     # ------------------------------------------------------------------ sensing
-    def _sense(self) -> None:
+    def _sense(self, noise: tuple[np.ndarray | None, np.ndarray | None] | None = None) -> None:
+        """The sensing stages over all envs at the current positions, into ``self.sensing``:
+        field, target (any kind), links, neighbours, sensor ``noise`` (drawn here if None), the
+        relative error; then the lossy links."""
         cfg = self.config
+        if noise is None:
+            noise = faults.noise_draws(self.rng, self.positions.shape, cfg.noise_c, cfg.noise_grad)
         c, grad_c = self.field.evaluate(self.positions, self.t)
         sample = self.target.evaluate(self.field, self.positions, self.t)
         if self._links is None:
@@ -402,14 +407,14 @@ class World:
         # k >= 1 even without proximity observations: the collision term needs the nearest distance
         prox_idx, prox_dist, prox_mask = proximity(self.positions, self.alive, max(cfg.proximity_k, 1), cfg.sensing_radius)
         k = cfg.proximity_k
-        sensed_c, sensed_grad = faults.sensor_noise(self.rng, c, grad_c, cfg.noise_c, cfg.noise_grad)
+        sensed_c, sensed_grad = sensor_noise(c, grad_c, *noise)
         self.sensing = Sensing(
             c=c,
             grad_c=grad_c,
             sensed_c=sensed_c,
             sensed_grad_c=sensed_grad,
             sample=sample,
-            relative_error=sample.distance / self.target.scale(self.t)[:, None],
+            relative_error=relative_error(sample.distance, self.target.scale(self.t)),
             link_idx=self._links[0],
             link_mask=self._links[1],
             prox_idx=prox_idx[..., :k],
@@ -428,9 +433,8 @@ class World:
     def _received(self, obs: np.ndarray) -> np.ndarray:
         """With lossy links, the link blocks of ``obs`` hold the last received values and their age."""
         if self.messages is not None:
-            m, layout = self.messages, self.layout
-            received(obs, self.alive, m.rel, m.c, m.age,
-                     layout["link_rel"].start, layout["link_C"].start, layout["link_age"].start)
+            m = self.messages
+            received(obs, self.alive, m.rel, m.c, m.age, self._offsets)
         return obs
 
     def observe(self) -> np.ndarray:

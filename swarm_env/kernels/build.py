@@ -3,6 +3,7 @@
 | name | what |
 | --- | --- |
 | :data:`FLAGS` | the numba flags of every kernel (on-disk cache, no GIL, FMA contraction only) |
+| :func:`kernel` | ``njit(**FLAGS)`` under a name that carries :data:`DIGEST` |
 | :func:`serial_and_parallel` | the serial and the ``prange``-parallel build of one batch kernel |
 | :func:`pick` | the build for a batch of ``e`` envs of ``k`` points (:data:`PARALLEL_THRESHOLD`) |
 
@@ -12,12 +13,19 @@ under PPO with torch in the same process. The staged path (curve and level-set t
 several regions and suffers more from OpenMP's spinning threads when other processes compete: set
 ``NUMBA_THREADING_LAYER=workqueue`` on a machine that is always shared. Figures are in
 ``benchmarks/README.md``.
+
+numba's on-disk cache checks only the source file a function is defined in, but the stages of one
+module are compiled into the schedules of another (:mod:`swarm_env.kernels.step` inlines them all).
+So every kernel's cached name carries :data:`DIGEST`, a hash of the whole package's source: an
+edit anywhere in it recompiles everything, and the caches of older sources are deleted.
 """
 
 from __future__ import annotations
 
+import hashlib
 import types
 from collections.abc import Callable
+from pathlib import Path
 
 from numba import njit
 
@@ -31,6 +39,21 @@ PARALLEL_THRESHOLD = 128
 FLAGS = {"cache": True, "nogil": True, "fastmath": {"contract"}}
 
 
+_HERE = Path(__file__).parent
+#: The first 12 hex digits of the SHA-256 of the package's source files (in name order).
+DIGEST = hashlib.sha256(b"".join(p.read_bytes() for p in sorted(_HERE.glob("*.py")))).hexdigest()[:12]
+
+
+def _drop_stale_caches() -> None:
+    """Delete the in-tree cache files of kernels compiled from an older source of the package."""
+    for path in (_HERE / "__pycache__").glob("*.nb[ic]"):
+        if DIGEST not in path.name:
+            path.unlink(missing_ok=True)
+
+
+_drop_stale_caches()
+
+
 def _renamed(fn: Callable, suffix: str) -> Callable:
     """A copy of ``fn`` under another name. numba's on-disk cache is keyed by the function's
     name, not by the compile flags, so the serial and parallel builds of one source need two
@@ -41,10 +64,20 @@ def _renamed(fn: Callable, suffix: str) -> Callable:
     return copy
 
 
+def kernel(fn: Callable | None = None, **options):
+    """``njit(**FLAGS, **options)`` of ``fn`` renamed with :data:`DIGEST` (see the module
+    docstring); as ``@kernel`` or ``@kernel(inline="always")``."""
+
+    def build(f: Callable) -> Callable:
+        return njit(**FLAGS, **options)(_renamed(f, "_" + DIGEST))
+
+    return build if fn is None else build(fn)
+
+
 def serial_and_parallel(fn: Callable) -> tuple[Callable, Callable]:
     """The batch kernel ``fn`` (a loop ``for e in prange(E)``) compiled twice from one source:
     serial, and parallel over envs."""
-    return njit(**FLAGS)(fn), njit(**FLAGS, parallel=True)(_renamed(fn, "_parallel"))
+    return kernel(fn), kernel(_renamed(fn, "_parallel"), parallel=True)
 
 
 def pick(serial: Callable, parallel: Callable, e: int, k: int) -> Callable:

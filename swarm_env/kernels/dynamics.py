@@ -1,15 +1,25 @@
-"""Speed clip and forward-Euler step."""
+"""Dynamics and the clock: the speed clip, the forward-Euler step, the step count.
+
+| stage (per env) | batch kernel | computes | paper |
+| --- | --- | --- | --- |
+| :func:`_euler_env` | :func:`euler_step` | ``|v|`` clipped to ``v_max``, ``x <- x + dt v``; who left the ball of ``domain_radius`` | first-order kinematics of every law |
+| :func:`_clock_env` | :func:`clock` | ``t <- t + dt``, ``steps <- steps + 1``, truncated at ``max_cycles`` | |
+
+Also the input checks of the adapters: :func:`all_finite` and :func:`clip_scale`.
+"""
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from swarm_env.kernels.build import FLAGS, pick, serial_and_parallel
+from swarm_env.kernels.build import kernel, pick, serial_and_parallel
+from swarm_env.kernels.records import PARAM
 
 
-@njit(**FLAGS)
+@kernel
 def _clip_scale(actions, scale, out):  # pragma: no cover - compiled
     """``out = clip(actions, -1, 1) * scale`` in one pass; NaN and infinities pass unclipped (an
     infinite command is an error to report, not a full-speed one to execute)."""
@@ -18,11 +28,13 @@ def _clip_scale(actions, scale, out):  # pragma: no cover - compiled
         flat[q] = (min(max(x, -1.0), 1.0) if math.isfinite(x) else x) * scale
 
 
-@njit(**FLAGS)
-def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside):  # pragma: no cover
+@kernel
+def _euler_env(positions, velocity, alive, e, params, displacement, clipped, outside):  # pragma: no cover
     """First-order kinematics of env ``e``: for each living agent clip ``|v|`` to ``v_max`` and
-    take ``x <- x + dt v`` (forward Euler); flag those now farther than ``sqrt(r2max)`` from the
+    take ``x <- x + dt v`` (forward Euler); flag those now farther than ``domain_radius`` from the
     origin. Dead agents get zero displacement."""
+    v_max, dt, radius = params[PARAM.v_max], params[PARAM.dt], params[PARAM.domain_radius]
+    r2max = radius * radius
     dim = positions.shape[2]
     for i in range(positions.shape[1]):
         clipped[e, i] = False
@@ -56,23 +68,35 @@ def _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, cl
         outside[e, i] = r2 > r2max
 
 
-def _euler_step(positions, velocity, alive, v_max, dt, domain_radius,
-                displacement, clipped, outside):  # pragma: no cover - compiled
+@kernel
+def _clock_env(t, steps, truncated, e, params):  # pragma: no cover - compiled
+    """The clock of env ``e``: ``t += dt``, ``steps += 1``, ``truncated = steps >= max_cycles``."""
+    t[e] += params[PARAM.dt]
+    steps[e] += 1
+    truncated[e] = steps[e] >= params[PARAM.max_cycles]
+
+
+def _euler_step(positions, velocity, alive, params, displacement, clipped, outside):  # pragma: no cover - compiled
     """:func:`_euler_env` for every env."""
-    r2max = domain_radius * domain_radius
     for e in prange(positions.shape[0]):
-        _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside)
+        _euler_env(positions, velocity, alive, e, params, displacement, clipped, outside)
+
+
+@kernel
+def _clock(t, steps, truncated, params):  # pragma: no cover - compiled
+    """:func:`_clock_env` for every env (serial: a few operations per env)."""
+    for e in range(t.shape[0]):
+        _clock_env(t, steps, truncated, e, params)
 
 
 _euler_step_serial, _euler_step_parallel = serial_and_parallel(_euler_step)
 
 
-@njit(**FLAGS)
+@kernel
 def all_finite(values) -> bool:  # pragma: no cover - compiled
-    """True if no entry of the float array ``values`` is NaN or infinite (one pass, no temporary:
-    ``np.isfinite(a).all()`` costs a microsecond of numpy overhead on a small array). ``x - x`` is
-    0 for a finite ``x`` and NaN otherwise; without an early exit the loop vectorises (4 us
-    instead of 23 for the actions of E = 1024 envs of 25 agents)."""
+    """True if no entry of the float array ``values`` is NaN or infinite, in one pass without a
+    temporary (``np.isfinite(a).all()`` has numpy's overhead on a small array). ``x - x`` is 0 for
+    a finite ``x`` and NaN otherwise; without an early exit the loop vectorises."""
     flat = values.ravel()
     ok = True
     for q in range(flat.size):
@@ -92,14 +116,24 @@ def clip_scale(actions, scale: float) -> np.ndarray:
     return out
 
 
-def euler_step(positions, velocity, alive, v_max: float, dt: float, domain_radius: float):
-    """Advance ``positions`` in place; returns displacement, speed-clipped and outside flags."""
+def euler_step(positions: np.ndarray, velocity: np.ndarray, alive: np.ndarray,
+               params: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Advance ``positions`` in place by :func:`_euler_env` (``params`` of
+    :func:`swarm_env.kernels.records.step_params`); returns the displacement, the speed-clipped
+    and the outside flags."""
     e, n, dim = positions.shape
     displacement = np.empty((e, n, dim))
     clipped = np.empty((e, n), dtype=np.bool_)
     outside = np.empty((e, n), dtype=np.bool_)
     pick(_euler_step_serial, _euler_step_parallel, e, n)(
-        positions, np.ascontiguousarray(velocity, dtype=np.float64), alive,
-        float(v_max), float(dt), float(domain_radius), displacement, clipped, outside,
+        positions, np.ascontiguousarray(velocity, dtype=np.float64), alive, params, displacement, clipped, outside,
     )
     return displacement, clipped, outside
+
+
+def clock(t: np.ndarray, steps: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """Advance the clock ``t``, ``steps`` ``(E,)`` in place by :func:`_clock_env`; returns the
+    envs truncated (``steps >= max_cycles``)."""
+    truncated = np.empty(t.shape[0], np.bool_)
+    _clock(t, steps, truncated, params)
+    return truncated

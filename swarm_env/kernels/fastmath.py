@@ -5,11 +5,10 @@ import math
 
 import numpy as np
 from llvmlite import ir as llvm_ir
-from numba import njit
 from numba import types as nb_types
 from numba.extending import intrinsic
 
-from swarm_env.kernels.build import FLAGS
+from swarm_env.kernels.build import kernel
 
 
 @intrinsic
@@ -41,7 +40,7 @@ _LN2_HI = 6.93147180369123816490e-01  # ln 2 split in two (Cody and Waite) for a
 _LN2_LO = 1.90821492927058770002e-10
 
 
-@njit(**FLAGS, inline="always")
+@kernel(inline="always")
 def _exp(x):  # pragma: no cover - compiled
     """``exp(x)`` to within 1 ulp of ``math.exp`` on ``[-708, 709]`` (checked in the tests), in
     plain arithmetic so that loops over points vectorise (``math.exp`` is a library call the
@@ -69,7 +68,7 @@ def _exp(x):  # pragma: no cover - compiled
     return p * _bits_to_float((np.int64(n) + 1023) << 52)
 
 
-@njit(**FLAGS, inline="always")
+@kernel(inline="always")
 def _tanh(y):  # pragma: no cover - compiled
     """``tanh(y) = sign(y) (1 - 2 / (exp(2 |y|) + 1))`` with :func:`_exp`: within a few 1e-16
     of ``math.tanh`` in absolute terms (checked in the tests), which is the accuracy ``C`` is

@@ -1,12 +1,20 @@
-"""The k nearest agents within the sensing radius."""
+"""Neighbours: the k nearest living agents within the sensing radius, and their mask.
+
+| stage (per env) | batch kernel | computes |
+| --- | --- | --- |
+| :func:`_neighbours_env` | :func:`nearest_k` | :func:`_nearest_k_env` (indices and distances, nearest first) and the mask ``distance <= radius`` |
+
+The ring and grid links of the snake laws are index arithmetic in :mod:`swarm_env.topology`.
+"""
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from swarm_env.kernels.build import FLAGS, pick, serial_and_parallel
+from swarm_env.kernels.build import kernel, pick, serial_and_parallel
 from swarm_env.kernels.fastmath import _float_to_bits
 
 #: Above this many agents per env the k-nearest search bins agents into cells (a cell list);
@@ -14,7 +22,7 @@ from swarm_env.kernels.fastmath import _float_to_bits
 CELL_LIST_THRESHOLD = 256
 
 
-@njit(**FLAGS, inline="always")
+@kernel(inline="always")
 def _cell_bucket(cx, cy, cz, mask):  # pragma: no cover - compiled
     """The hash-table bucket of the cell ``(cx, cy, cz)`` (``mask`` = table size - 1)."""
     return ((cx * 73856093) ^ (cy * 19349663) ^ (cz * 83492791)) & mask
@@ -23,7 +31,7 @@ def _cell_bucket(cx, cy, cz, mask):  # pragma: no cover - compiled
 _NO_KEY = np.iinfo(np.int64).max  # an empty slot of a neighbour list
 
 
-@njit(**FLAGS, inline="always")
+@kernel(inline="always")
 def _keep(best, a, key, k):  # pragma: no cover - compiled
     """Offer ``key`` to the sorted list ``best[a, :k]`` of the ``k`` smallest keys so far, without a
     branch: min/max down the list. (A test against the last entry first, skipping the rest, was
@@ -34,7 +42,7 @@ def _keep(best, a, key, k):  # pragma: no cover - compiled
         best[a, s] = lo
 
 
-@njit(**FLAGS, inline="always")
+@kernel(inline="always")
 def _gather(sorted_pos, order, positions, e, i, r2, p0, p1, cand_d, cand_j, n_cand):  # pragma: no cover
     """Append the agents ``order[p0:p1]`` within ``sqrt(r2)`` of agent ``i`` (not ``i`` itself) to
     the candidates, without a branch; returns the new count."""
@@ -50,7 +58,7 @@ def _gather(sorted_pos, order, positions, e, i, r2, p0, p1, cand_d, cand_j, n_ca
     return n_cand
 
 
-@njit(**FLAGS)
+@kernel
 def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: no cover - compiled
     """The ``k`` nearest living neighbours within ``radius`` of every agent of env ``e``, nearest
     first; padded slots get ``inf`` distance and index 0.
@@ -209,20 +217,33 @@ def _nearest_k_env(positions, alive, e, radius, idx_out, dist_out):  # pragma: n
                 dist_out[e, i, s] = math.sqrt(d2)
 
 
-def _nearest_k(positions, alive, radius, idx_out, dist_out):  # pragma: no cover - compiled
-    """:func:`_nearest_k_env` for every env."""
+@kernel
+def _neighbours_env(positions, alive, e, radius, idx_out, dist_out, mask_out):  # pragma: no cover - compiled
+    """:func:`_nearest_k_env` for env ``e``, and ``mask_out = dist_out <= radius`` (False in the
+    padded slots)."""
+    _nearest_k_env(positions, alive, e, radius, idx_out, dist_out)
+    for i in range(dist_out.shape[1]):
+        for s in range(dist_out.shape[2]):
+            mask_out[e, i, s] = dist_out[e, i, s] <= radius
+
+
+def _neighbours(positions, alive, radius, idx_out, dist_out, mask_out):  # pragma: no cover - compiled
+    """:func:`_neighbours_env` for every env."""
     for e in prange(positions.shape[0]):
-        _nearest_k_env(positions, alive, e, radius, idx_out, dist_out)
+        _neighbours_env(positions, alive, e, radius, idx_out, dist_out, mask_out)
 
 
-_nearest_k_serial, _nearest_k_parallel = serial_and_parallel(_nearest_k)
+_neighbours_serial, _neighbours_parallel = serial_and_parallel(_neighbours)
 
 
-def nearest_k(positions, alive, k: int, radius: float) -> tuple[np.ndarray, np.ndarray]:
-    """Indices and distances ``(E, N, k)`` of the ``k`` nearest living agents within ``radius``."""
+def nearest_k(positions: np.ndarray, alive: np.ndarray, k: int, radius: float) -> tuple[np.ndarray, ...]:
+    """Indices, distances and mask ``(E, N, k)`` of the ``k`` nearest living agents within
+    ``radius``, by :func:`_neighbours_env` (padded slots: index 0, distance ``inf``, mask False)."""
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     e, n, _ = positions.shape
     idx = np.empty((e, n, k), dtype=np.int64)
     dist = np.empty((e, n, k))
-    pick(_nearest_k_serial, _nearest_k_parallel, e, n)(positions, np.ascontiguousarray(alive), float(radius), idx, dist)
-    return idx, dist
+    mask = np.empty((e, n, k), dtype=np.bool_)
+    pick(_neighbours_serial, _neighbours_parallel, e, n)(
+        positions, np.ascontiguousarray(alive), float(radius), idx, dist, mask)
+    return idx, dist, mask

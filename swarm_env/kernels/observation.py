@@ -1,24 +1,36 @@
-"""The observation fill."""
+"""The observation fill: each block of :mod:`swarm_env.observations` written from the step's arrays.
+
+| stage (per env) | batch kernel | writes |
+| --- | --- | --- |
+| :func:`_fill_env` | :func:`fill_observation` | ``C``, ``grad_C`` (sensed), ``C0``, ``grad_C0``, the link blocks, the curve blocks, the proximity blocks; zeros for dead agents |
+| :func:`_received_env` | :func:`received` | the link blocks from the lossy-link buffer (last received values, ``link_age``) |
+
+Where each block starts is the int64 array ``offsets``, slot :data:`~swarm_env.kernels.records.BLOCK`
+``.name`` for block ``name`` (-1 where absent): the names are declared once, in
+:class:`~swarm_env.kernels.records.ObservationBlocks`.
+"""
+
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from swarm_env.kernels.build import FLAGS, pick, serial_and_parallel
+from swarm_env.kernels.build import kernel, pick, serial_and_parallel
+from swarm_env.kernels.records import BLOCK
 
 
-@njit(**FLAGS)
+@kernel
 def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, link_mask,
               prox_idx, prox_mask, k, curve_nearest, curve_tangent, offsets):  # pragma: no cover
     """Write the observation of every agent of env ``e`` (layout of :mod:`swarm_env.observations`);
-    ``offsets`` holds the start of each block, -1 where a block is absent; the first ``k``
-    proximity slots are observed."""
+    ``offsets`` holds the start of each block (slots of :data:`BLOCK`), -1 where a block is
+    absent; the first ``k`` proximity slots are observed."""
     n, dim = positions.shape[1], positions.shape[2]
     n_links = link_idx.shape[2]
-    o_c, o_gc, o_c0, o_gc0, o_lrel, o_lc, o_lmask, o_coff, o_ctan, o_prel, o_pmask = (
-        offsets[0], offsets[1], offsets[2], offsets[3], offsets[4], offsets[5],
-        offsets[6], offsets[7], offsets[8], offsets[9], offsets[10],
-    )
+    o_c, o_gc, o_c0, o_gc0 = offsets[BLOCK.C], offsets[BLOCK.grad_C], offsets[BLOCK.C0], offsets[BLOCK.grad_C0]
+    o_lrel, o_lc, o_lmask = offsets[BLOCK.link_rel], offsets[BLOCK.link_C], offsets[BLOCK.link_mask]
+    o_coff, o_ctan = offsets[BLOCK.curve_offset], offsets[BLOCK.curve_tangent]
+    o_prel, o_pmask = offsets[BLOCK.proximity_rel], offsets[BLOCK.proximity_mask]
     for i in range(n):
         if not alive[e, i]:
             for q in range(out.shape[2]):
@@ -68,11 +80,12 @@ def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, 
                 out[e, i, o_pmask + slot] = 1.0 if live else 0.0
 
 
-@njit(**FLAGS)
-def _received_env(obs, e, alive, rel, c, age, o_rel, o_c, o_age):  # pragma: no cover - compiled
-    """Write the message buffer of env ``e`` into the link blocks of its observations (starting at
-    ``o_rel``, ``o_c``, ``o_age``): the last received relative positions, ``C`` and ages; zero for
-    dead agents."""
+@kernel
+def _received_env(obs, e, alive, rel, c, age, offsets):  # pragma: no cover - compiled
+    """Write the message buffer of env ``e`` into the blocks ``link_rel``, ``link_C`` and
+    ``link_age`` of its observations: the last received relative positions, ``C`` and ages; zero
+    for dead agents."""
+    o_rel, o_c, o_age = offsets[BLOCK.link_rel], offsets[BLOCK.link_C], offsets[BLOCK.link_age]
     n_links, dim = rel.shape[2], rel.shape[3]
     for i in range(rel.shape[1]):
         live = alive[e, i]
@@ -92,10 +105,10 @@ def _fill_observation(out, positions, alive, c, grad_c, level, level_grad, link_
                   prox_idx, prox_mask, k, curve_nearest, curve_tangent, offsets)
 
 
-def _received(obs, alive, rel, c, age, o_rel, o_c, o_age):  # pragma: no cover - compiled
+def _received(obs, alive, rel, c, age, offsets):  # pragma: no cover - compiled
     """:func:`_received_env` for every env."""
     for e in prange(obs.shape[0]):
-        _received_env(obs, e, alive, rel, c, age, o_rel, o_c, o_age)
+        _received_env(obs, e, alive, rel, c, age, offsets)
 
 
 _fill_observation_serial, _fill_observation_parallel = serial_and_parallel(_fill_observation)
@@ -114,8 +127,8 @@ def fill_observation(out, positions, alive, c, grad_c, level, level_grad, link_i
     )
 
 
-def received(obs, alive, rel, c, age, o_rel: int, o_c: int, o_age: int) -> None:
+def received(obs, alive, rel, c, age, offsets) -> None:
     """Write the message buffers ``rel, c, age`` into the link blocks of ``obs`` in place, by
     :func:`_received_env`."""
     e, n, _ = obs.shape
-    pick(_received_serial, _received_parallel, e, n)(obs, alive, rel, c, age, o_rel, o_c, o_age)
+    pick(_received_serial, _received_parallel, e, n)(obs, alive, rel, c, age, offsets)

@@ -1,18 +1,28 @@
-"""Reward terms."""
+"""Rewards: the terms of :mod:`swarm_env.rewards` and their weighted sum.
+
+| stage (per env) | batch kernel | computes |
+| --- | --- | --- |
+| :func:`_reward_env` | :func:`reward_terms` | ``error = -relative_error``; ``progress = clip(v_t / progress_speed, -1, 1) max(0, 1 - relative_error / progress_band)``; ``collision = -1`` if the nearest agent is closer than ``min_distance``; ``total = w_error error + w_progress progress + w_collision collision`` |
+"""
+
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from swarm_env.kernels.build import FLAGS, pick, serial_and_parallel
+from swarm_env.kernels.build import kernel, pick, serial_and_parallel
+from swarm_env.kernels.records import PARAM
 
 
-@njit(**FLAGS)
-def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, dt, progress_speed,
-                progress_band, min_distance, w_error, w_progress, w_collision,
-                error, progress, collision, total):  # pragma: no cover
-    """The reward terms of :mod:`swarm_env.rewards` for every agent of env ``e`` (zero where
-    ``alive`` is False)."""
+@kernel
+def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, params,
+                error, progress, collision, total):  # pragma: no cover - compiled
+    """The reward terms of the module table for every agent of env ``e`` (zero where ``alive``
+    is False); ``v_t`` is the displacement along ``tangent`` over ``dt``, and the nearest
+    distance is slot 0 of ``nearest_distance`` ``(E, N, >= 1)``."""
+    dt, progress_speed, progress_band = params[PARAM.dt], params[PARAM.progress_speed], params[PARAM.progress_band]
+    min_distance = params[PARAM.min_distance]
+    w_error, w_progress, w_collision = params[PARAM.w_error], params[PARAM.w_progress], params[PARAM.w_collision]
     for i in range(displacement.shape[1]):
         if not alive[e, i]:
             error[e, i] = 0.0
@@ -32,27 +42,26 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
         total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i]
 
 
-def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive, dt, progress_speed,
-                  progress_band, min_distance, w_error, w_progress, w_collision,
+def _reward_terms(displacement, tangent, relative_error, nearest_distance, alive, params,
                   error, progress, collision, total):  # pragma: no cover - compiled
-    """:func:`_reward_env` for every env; ``nearest_distance`` is ``(E, N, >= 1)``, slot 0 read."""
+    """:func:`_reward_env` for every env."""
     for e in prange(displacement.shape[0]):
-        _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, dt, progress_speed,
-                    progress_band, min_distance, w_error, w_progress, w_collision,
+        _reward_env(displacement, tangent, relative_error, nearest_distance, alive, e, params,
                     error, progress, collision, total)
 
 
 _reward_terms_serial, _reward_terms_parallel = serial_and_parallel(_reward_terms)
 
 
-def reward_terms(displacement, tangent, relative_error, nearest_distance, alive, cfg):
-    """``(error, progress, collision, total)``, each ``(E, N)``, with the weights of ``cfg``."""
+def reward_terms(displacement: np.ndarray, tangent: np.ndarray, relative_error: np.ndarray,
+                 nearest_distance: np.ndarray, alive: np.ndarray, params: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``(error, progress, collision, total)``, each ``(E, N)``, by :func:`_reward_env`;
+    ``nearest_distance`` is ``(E, N, k >= 1)`` (slot 0 read) and ``params`` comes from
+    :func:`swarm_env.kernels.records.step_params`."""
     e, n, _ = displacement.shape
     out = [np.empty((e, n)) for _ in range(4)]
     pick(_reward_terms_serial, _reward_terms_parallel, e, n)(
         displacement, np.ascontiguousarray(tangent), np.ascontiguousarray(relative_error),
-        np.ascontiguousarray(nearest_distance).reshape(e, n, 1), alive, float(cfg.dt), float(cfg.progress_speed),
-        float(cfg.progress_band), float(cfg.min_distance), float(cfg.w_error), float(cfg.w_progress),
-        float(cfg.w_collision), *out,
+        np.ascontiguousarray(nearest_distance), alive, params, *out,
     )
     return tuple(out)

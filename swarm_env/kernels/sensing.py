@@ -1,16 +1,26 @@
-"""The field at the agents and the circle/sphere target."""
+"""Sensing: the concentration field at the agents, the circle/sphere target, the relative error.
+
+| stage (per env) | batch kernel | computes | paper |
+| --- | --- | --- | --- |
+| :func:`_field_points` | | ``C = tanh(F - offset)`` and ``grad C`` at a batch of points | eqs. (confunction), (concfunction) |
+| :func:`_sense_env` | :func:`bump_field`, :func:`circle_target` | the field at the agents and the circle/sphere target: ``C0``, ``grad C0``, nearest point, distance, tangent | Sections II and V |
+| :func:`_relative_error_env` | :func:`relative_error` | distance to the boundary over its size | PAPER_NOTES item 8 |
+
+The curve and level-set targets are numpy (:mod:`swarm_env.targets`) and take the staged path.
+"""
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from swarm_env.kernels.build import FLAGS, pick, serial_and_parallel
+from swarm_env.kernels.build import kernel, pick, serial_and_parallel
 from swarm_env.kernels.fastmath import _exp, _tanh
 
 
-@njit(**FLAGS, inline="always")
+@kernel(inline="always")
 def _field_points(px, py, pz, npts, dim, centres, sigma, weights, offset, e, c, g0, g1, g2):  # pragma: no cover
     """Eqs. (confunction)/(concfunction) at the ``npts`` points ``(px, py[, pz])`` of env ``e``:
     ``C = tanh(F - offset)``, ``F = sum_m w_m exp(-|x - x_m|^2 / s_m^2)``, and
@@ -65,7 +75,7 @@ def _field_points(px, py, pz, npts, dim, centres, sigma, weights, offset, e, c, 
             g2[q] *= (1.0 - c[q] * c[q])
 
 
-@njit(**FLAGS)
+@kernel
 def _sense_env(points, e, field_at_points, circle, centre, radius, centres, sigma, weights, offset,
                c_out, grad_out, level, level_grad, nearest, distance, tangent):  # pragma: no cover
     """What the agents of env ``e`` sense: the field at ``points`` (if ``field_at_points``) and,
@@ -131,6 +141,21 @@ def _sense_env(points, e, field_at_points, circle, centre, radius, centres, sigm
                 tangent[e, q, 2] = 0.0
 
 
+@kernel
+def _relative_error_env(distance, scale, e, out):  # pragma: no cover - compiled
+    """``out = distance / scale`` for the agents of env ``e`` (``scale`` ``(E,)``: the boundary's
+    size, e.g. the circle's radius)."""
+    for i in range(distance.shape[1]):
+        out[e, i] = distance[e, i] / scale[e]
+
+
+@kernel
+def _relative_error(distance, scale, out):  # pragma: no cover - compiled
+    """:func:`_relative_error_env` for every env (serial: one division per agent)."""
+    for e in range(distance.shape[0]):
+        _relative_error_env(distance, scale, e, out)
+
+
 def _bump_field(points, centres, sigma, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
     """The field of :func:`_field_points` at every point of every env."""
     for e in prange(points.shape[0]):
@@ -192,3 +217,11 @@ def circle_target(points, centre, radius, centres, sigma, weights, offset: float
         tangent,
     )
     return level, level_grad, nearest, distance, tangent
+
+
+def relative_error(distance: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """``distance`` ``(E, N)`` over the boundary's size ``scale`` ``(E,)``, by :func:`_relative_error_env`."""
+    distance = np.ascontiguousarray(distance, dtype=np.float64)
+    out = np.empty(distance.shape)
+    _relative_error(distance, np.ascontiguousarray(scale, dtype=np.float64), out)
+    return out

@@ -1,153 +1,117 @@
-"""The fused step."""
+"""The fused schedule: every stage of a step, one env after another, in one compiled pass.
+
+For a bump field and a circle or sphere target, :func:`circle_world_step` runs, per env, the
+stages of the other modules in this order (the staged schedule of :class:`swarm_env.world.World`
+runs the same stages, each over all envs, with the numpy targets in between):
+
+| order | stage | module | computes | paper |
+| --- | --- | --- | --- | --- |
+| 1 | :func:`~swarm_env.kernels.dynamics._euler_env` | dynamics | speed clip to ``v_max``, ``x <- x + dt v`` | first-order kinematics |
+| 2 | :func:`~swarm_env.kernels.faults._terminate_env` | faults | failures; agents outside or failed leave | |
+| 3 | :func:`~swarm_env.kernels.dynamics._clock_env` | dynamics | ``t``, ``steps``, truncation | |
+| 4 | :func:`~swarm_env.kernels.sensing._sense_env` | sensing | ``C``, ``grad C``; ``C0``, ``grad C0``, nearest point, distance, tangent | eqs. (confunction), (concfunction); Sections II, V |
+| 5 | :func:`~swarm_env.kernels.sensing._relative_error_env` | sensing | distance over the radius | PAPER_NOTES item 8 |
+| 6 | :func:`~swarm_env.kernels.neighbours._neighbours_env` | neighbours | k nearest within the sensing radius, and the mask | |
+| 7 | :func:`~swarm_env.kernels.rewards._reward_env` | rewards | error, progress, collision, total | |
+| 8 | :func:`~swarm_env.kernels.faults._noise_env` | faults | sensed ``C`` and ``grad C`` | |
+| 9 | :func:`~swarm_env.kernels.observation._fill_env` | observation | the observation | |
+
+Links (index arithmetic, :mod:`swarm_env.topology`) and the lossy-link buffer
+(:func:`~swarm_env.kernels.faults.messages`, after the links are rebuilt) run around it, in Python.
+"""
+
 from __future__ import annotations
 
 import numpy as np
 from numba import prange
 
 from swarm_env.kernels.build import pick, serial_and_parallel
-from swarm_env.kernels.dynamics import _euler_env
-from swarm_env.kernels.neighbours import _nearest_k_env
+from swarm_env.kernels.dynamics import _clock_env, _euler_env
+from swarm_env.kernels.faults import NO_FAILURES, NO_NOISE_C, NO_NOISE_G, _noise_env, _terminate_env
+from swarm_env.kernels.neighbours import _neighbours_env
 from swarm_env.kernels.observation import _fill_env
+from swarm_env.kernels.records import FLAG, PARAM, SCALAR, VECTOR, StepFlags, StepScalars, StepVectors
 from swarm_env.kernels.rewards import _reward_env
-from swarm_env.kernels.sensing import _sense_env
+from swarm_env.kernels.sensing import _relative_error_env, _sense_env
+
+#: The names of the rows of the output blocks of :func:`circle_world_step`.
+STEP_BLOCKS = (StepFlags._fields, StepScalars._fields, StepVectors._fields)
 
 
-def _circle_world_step(positions, velocity, alive, params, centres, sigma, weights, target_centre, target_radius,
-                       old_tangent, link_idx, link_mask, obs_k, offsets, noise_c, noise_g, fail_pre,
-                       t, steps, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c,
-                       sensed_g, obs):  # pragma: no cover - compiled
-    """A whole step of a bump field with a circle/sphere target, one env at a time, in one pass:
-    :func:`_euler_env`, then :func:`_sense_env` (the field and the target) at every agent,
-    :func:`_nearest_k_env`, :func:`_reward_env` and :func:`_fill_env`, the same functions the
-    batch kernels above loop over. Agents that leave the domain are marked dead in ``alive``.
-    ``params`` holds the scalars in the order of :func:`step_params`. The clock advances here too:
-    ``t += dt`` and ``steps += 1`` per env, ``truncated = steps >= max_cycles``. Returns the number
-    of agents removed (left the domain or failed) over all envs.
-
-    The outputs come in blocks (fewer arguments to pass): ``flags`` ``(4, E, N)`` is
-    ``was_alive, clipped, outside, failed``; ``scalars`` ``(8, E, N)`` is ``c, level, distance,
-    relative_error, error, progress, collision, total``; ``vectors`` ``(5, E, N, dim)`` is
-    ``displacement, grad_c, level_grad, nearest, tangent`` (:data:`STEP_BLOCKS`).
-
-    Sensor noise (:func:`swarm_env.faults.sensor_noise`, drawn beforehand): ``sensed_c = c +
-    noise_c`` where ``noise_c`` has the shape of ``c``, and the same for the gradient; without
-    noise, pass a zero-size ``noise_*`` and ``sensed_*`` the very arrays ``c`` and ``grad_c``
-    (the observation reads the sensed values, the rewards the true ones). Failures
-    (:func:`swarm_env.faults.failures`, drawn beforehand for every agent): ``fail_pre`` ``(E, N)``
-    marks the agents that fail this step if they are alive and still inside the domain; they are
-    removed like those that leave it. Without failures ``fail_pre`` has size zero.
-
-    Where an agent left (``outside``), the links must be rebuilt and the observations refilled:
-    the ``link_*`` blocks here used the links from before the step.
-    """
-    was_alive, clipped, outside, failed = flags[0], flags[1], flags[2], flags[3]
-    c, level, distance, relative_error = scalars[0], scalars[1], scalars[2], scalars[3]
-    error, progress, collision, total = scalars[4], scalars[5], scalars[6], scalars[7]
-    displacement, grad_c, level_grad, nearest, tangent = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
-    (v_max, dt, domain_radius, offset, sensing_radius, progress_speed, progress_band, min_distance,
-     w_error, w_progress, w_collision, max_cycles) = (params[0], params[1], params[2], params[3], params[4],
-                                                      params[5], params[6], params[7], params[8], params[9],
-                                                      params[10], params[11])
-    n_env, n, dim = positions.shape
-    k = prox_idx.shape[2]
-    r2max = domain_radius * domain_radius
+def _circle_world_step(positions, velocity, alive, t, steps, params, centres, sigma, weights, target_centre,
+                       target_radius, old_tangent, link_idx, link_mask, obs_k, offsets, noise_c, noise_g, fail,
+                       truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g,
+                       obs):  # pragma: no cover - compiled
+    """The stages of the module table for every env (``prange``); returns the number of agents
+    removed over all envs. The arguments are plain arrays, not named tuples: numba types a tuple
+    argument at every call, which at one env costs a tenth of a step; the names come from
+    :mod:`swarm_env.kernels.records` instead (``params[PARAM.dt]``, ``flags[FLAG.failed]``)."""
+    was_alive, clipped, outside, failed = flags[FLAG.was_alive], flags[FLAG.clipped], flags[FLAG.outside], flags[FLAG.failed]
+    c, level, distance = scalars[SCALAR.c], scalars[SCALAR.level], scalars[SCALAR.distance]
+    relative_error, error, progress = scalars[SCALAR.relative_error], scalars[SCALAR.error], scalars[SCALAR.progress]
+    collision, total = scalars[SCALAR.collision], scalars[SCALAR.total]
+    displacement, grad_c, level_grad = vectors[VECTOR.displacement], vectors[VECTOR.grad_c], vectors[VECTOR.level_grad]
+    nearest, tangent = vectors[VECTOR.nearest], vectors[VECTOR.tangent]
+    offset, sensing_radius = params[PARAM.offset], params[PARAM.sensing_radius]
     removed = 0
-    for e in prange(n_env):
-        for i in range(n):
-            was_alive[e, i] = alive[e, i]
-        _euler_env(positions, velocity, alive, e, v_max, dt, r2max, displacement, clipped, outside)
-        for i in range(n):
-            failed[e, i] = fail_pre.size > 0 and fail_pre[e, i] and alive[e, i] and not outside[e, i]
-            outside[e, i] = outside[e, i] or failed[e, i]
-            if outside[e, i]:
-                alive[e, i] = False
-                removed += 1
-        t[e] += dt
-        steps[e] += 1
-        truncated[e] = steps[e] >= max_cycles
+    for e in prange(positions.shape[0]):
+        _euler_env(positions, velocity, alive, e, params, displacement, clipped, outside)
+        removed += _terminate_env(alive, outside, fail, e, was_alive, failed)
+        _clock_env(t, steps, truncated, e, params)
         _sense_env(positions, e, True, True, target_centre, target_radius, centres, sigma, weights, offset,
                    c, grad_c, level, level_grad, nearest, distance, tangent)
-        for i in range(n):
-            relative_error[e, i] = distance[e, i] / target_radius[e]
-        _nearest_k_env(positions, alive, e, sensing_radius, prox_idx, prox_dist)
-        for i in range(n):
-            for s in range(k):
-                prox_mask[e, i, s] = prox_dist[e, i, s] <= sensing_radius
-        _reward_env(displacement, old_tangent, relative_error, prox_dist, was_alive, e, dt, progress_speed,
-                    progress_band, min_distance, w_error, w_progress, w_collision, error, progress, collision, total)
-        if noise_c.size:
-            for i in range(n):
-                sensed_c[e, i] = c[e, i] + noise_c[e, i]
-        if noise_g.size:
-            for i in range(n):
-                for d in range(dim):
-                    sensed_g[e, i, d] = grad_c[e, i, d] + noise_g[e, i, d]
+        _relative_error_env(distance, target_radius, e, relative_error)
+        _neighbours_env(positions, alive, e, sensing_radius, prox_idx, prox_dist, prox_mask)
+        _reward_env(displacement, old_tangent, relative_error, prox_dist, was_alive, e, params,
+                    error, progress, collision, total)
+        _noise_env(c, grad_c, noise_c, noise_g, e, sensed_c, sensed_g)
         _fill_env(obs, e, positions, alive, sensed_c, sensed_g, level, level_grad, link_idx, link_mask,
                   prox_idx, prox_mask, obs_k, nearest, tangent, offsets)
     return removed
 
 
-#: The names of the rows of the output blocks of :func:`_circle_world_step`.
-STEP_BLOCKS = (
-    ("was_alive", "clipped", "outside", "failed"),
-    ("c", "level", "distance", "relative_error", "error", "progress", "collision", "total"),
-    ("displacement", "grad_c", "level_grad", "nearest", "tangent"),
-)
-
-
-_NO_NOISE_C = np.zeros((0, 0))
-
-
-_NO_NOISE_G = np.zeros((0, 0, 0))
-
-
-_NO_FAILURES = np.zeros((0, 0), np.bool_)
-
-
 _circle_world_step_serial, _circle_world_step_parallel = serial_and_parallel(_circle_world_step)
 
 
-def step_params(cfg) -> np.ndarray:
-    """The scalars of a step of :func:`_circle_world_step` from a ``WorldConfig``, as one array
-    (one argument to pass instead of twelve)."""
-    return np.array([
-        cfg.v_max, cfg.dt, cfg.domain_radius, 0.0, cfg.sensing_radius, cfg.progress_speed,
-        cfg.progress_band, cfg.min_distance, cfg.w_error, cfg.w_progress, cfg.w_collision, cfg.max_cycles,
-    ], dtype=np.float64)
-
-
-def circle_world_step(positions, velocity, alive, params, field_arrays, target_centre, target_radius,
+def circle_world_step(positions, velocity, alive, t, steps, params, field_arrays, target_centre, target_radius,
                       old_tangent, link_idx, link_mask, k: int, obs_k: int, offsets, obs_size: int,
-                      noise_c, noise_g, fail_pre, t, steps) -> tuple:
-    """One fused step by :func:`_circle_world_step`; ``positions``, ``alive`` and the clock ``t``
-    and ``steps`` (``(E,)`` each) are updated in place. ``params`` comes from :func:`step_params`
-    with the field's offset in slot 3;
-    ``field_arrays`` is ``(centres, sigma, weights)`` at the new time; ``k`` proximity slots are
-    searched, the first ``obs_k`` observed; ``noise_c`` ``(E, N)`` and ``noise_g`` ``(E, N, dim)``
-    (or None) are added to what the agents observe; ``fail_pre`` ``(E, N)`` (or None) marks the
-    agents that fail this step.
+                      noise_c, noise_g, fail) -> tuple:
+    """One fused step by :func:`_circle_world_step`; ``positions``, ``alive`` and the clock ``t``,
+    ``steps`` (``(E,)`` each) are updated in place.
 
-    Returns ``(removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c,
-    sensed_g, obs)``: the number of agents removed, the envs at ``max_cycles``, the blocks of
-    :data:`STEP_BLOCKS` (each row a C-contiguous array) and the other outputs (``sensed_*`` are
-    ``c`` and ``grad_c`` themselves without noise).
+    | argument | is |
+    | --- | --- |
+    | ``params`` | :func:`~swarm_env.kernels.records.step_params`, with the field's offset |
+    | ``field_arrays`` | ``(centres, sigma, weights)`` of the bump field at the new time |
+    | ``target_centre``, ``target_radius`` | ``(E, dim)`` and ``(E,)`` at the new time |
+    | ``old_tangent`` | the target tangent of the last step (the progress reward is along it) |
+    | ``link_idx``, ``link_mask`` | the links of the last step; rebuild and refill where agents left |
+    | ``k``, ``obs_k`` | proximity slots searched (``>= 1``, for the collision term), and observed |
+    | ``offsets``, ``obs_size`` | :func:`swarm_env.observations.block_offsets`, the observation's length |
+    | ``noise_c``, ``noise_g`` | sensor noise ``(E, N)``, ``(E, N, dim)``, or None |
+    | ``fail`` | ``(E, N)`` agents that fail this step if alive and inside, or None |
+
+    Returns ``(removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask,
+    sensed_c, sensed_g, obs)``: the number of agents removed, the envs at ``max_cycles``, the
+    blocks of :data:`STEP_BLOCKS` and the other outputs (``sensed_*`` are the rows ``c`` and
+    ``grad_c`` themselves without noise).
     """
     e, n, dim = positions.shape
-    flags = np.empty((4, e, n), np.bool_)
-    scalars = np.empty((8, e, n))
-    vectors = np.empty((5, e, n, dim))
+    flags = np.empty((len(FLAG), e, n), np.bool_)
+    scalars = np.empty((len(SCALAR), e, n))
+    vectors = np.empty((len(VECTOR), e, n, dim))
     prox_idx = np.empty((e, n, k), np.int64)
     prox_dist = np.empty((e, n, k))
     prox_mask = np.empty((e, n, k), np.bool_)
     obs = np.empty((e, n, obs_size), np.float32)
-    sensed_c = scalars[0] if noise_c is None else np.empty((e, n))
-    sensed_g = vectors[1] if noise_g is None else np.empty((e, n, dim))
+    sensed_c = scalars[SCALAR.c] if noise_c is None else np.empty((e, n))
+    sensed_g = vectors[VECTOR.grad_c] if noise_g is None else np.empty((e, n, dim))
     truncated = np.empty(e, np.bool_)
     removed = pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
-        positions, velocity, alive, params, *field_arrays, target_centre, target_radius,
+        positions, velocity, alive, t, steps, params, *field_arrays, target_centre, target_radius,
         old_tangent, link_idx, link_mask, obs_k, offsets,
-        _NO_NOISE_C if noise_c is None else noise_c, _NO_NOISE_G if noise_g is None else noise_g,
-        _NO_FAILURES if fail_pre is None else fail_pre,
-        t, steps, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs,
+        NO_NOISE_C if noise_c is None else noise_c, NO_NOISE_G if noise_g is None else noise_g,
+        NO_FAILURES if fail is None else fail,
+        truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs,
     )
     return removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs
