@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarm_env.kernels import messages
+from swarm_env.kernels import all_finite, messages
 
 
 def noise_draws(
@@ -38,16 +38,16 @@ def failure_draws(
     rng: np.random.Generator,
     shape: tuple[int, int],
     t_before: np.ndarray,
-    t_after: np.ndarray,
+    dt: float,
     schedule: tuple[tuple[float, int], ...],
     rate: float,
-    dt: float,
 ) -> np.ndarray | None:
-    """Agents ``(E, N)`` that fail in the step from ``t_before`` to ``t_after`` if they are
+    """Agents ``(E, N)`` that fail in the step from ``t_before`` to ``t_before + dt`` if they are
     alive and inside the domain (:func:`swarm_env.kernels.terminate` applies that); None without
     failures. Every agent draws, living or not, so the draws do not depend on who is alive."""
     if not schedule and rate <= 0:
         return None
+    t_after = t_before + dt
     failed = np.zeros(shape, dtype=bool)
     for time, agent in schedule:
         failed[:, agent] |= (t_before < time - 1e-12) & (t_after >= time - 1e-12)
@@ -56,11 +56,44 @@ def failure_draws(
     return failed
 
 
+def step_draws(
+    rng: np.random.Generator, config, t: np.ndarray, shape: tuple[int, int, int]
+) -> tuple[np.ndarray | None, tuple[np.ndarray | None, np.ndarray | None]]:
+    """The draws of one step of a world in state ``(E, N, dim)`` = ``shape`` at times ``t``,
+    in their order: :func:`failure_draws`, then :func:`noise_draws` (the message draws come
+    later, in :meth:`MessageBuffer.update`). Returns ``(fail, (noise_c, noise_g))``."""
+    fail = None
+    if config.failure_schedule or config.failure_rate > 0:
+        fail = failure_draws(rng, shape[:2], t, config.dt, config.failure_schedule, config.failure_rate)
+    if config.noise_c > 0 or config.noise_grad > 0:
+        return fail, noise_draws(rng, shape, config.noise_c, config.noise_grad)
+    return fail, (None, None)
+
+
 def actuator_lag(velocity: np.ndarray, command: np.ndarray, dt: float, tau: float) -> np.ndarray:
     """First-order lag of the actual velocity towards the command (``tau = 0``: none)."""
     if tau <= 0:
         return command
     return velocity + min(1.0, dt / tau) * (command - velocity)
+
+
+def lagged_velocity(
+    velocity: np.ndarray, command: np.ndarray, alive: np.ndarray, v_max: float, dt: float, tau: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """One step of the actuator lag for ``(E, N, dim)`` velocities: the ``command`` is clipped to
+    ``|v| <= v_max``, then the actual ``velocity`` follows it by :func:`actuator_lag` (zero for
+    agents not ``alive``). Returns the new velocity and which living agents' commands were
+    clipped. (The Euler stage clips again, a no-op on these.)"""
+    with np.errstate(over="ignore"):
+        speed = np.linalg.norm(command, axis=-1, keepdims=True)
+    ratio = v_max / np.maximum(speed, 1e-300)
+    if not all_finite(speed):  # |v| overflows (or a dead agent's is NaN): scale by max |v_d| first
+        big = np.abs(command).max(axis=-1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            scaled = (v_max / big) / np.linalg.norm(command / big, axis=-1, keepdims=True)
+        ratio = np.where(np.isinf(speed), scaled, ratio)
+    lagged = actuator_lag(velocity, command * np.minimum(1.0, ratio), dt, tau)
+    return np.where(alive[..., None], lagged, 0.0), (speed[..., 0] > v_max) & alive
 
 
 class MessageBuffer:

@@ -60,3 +60,30 @@ def min_pair_distance(positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
     n = positions.shape[1]
     valid = alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None]
     return np.where(valid, d, np.inf).reshape(positions.shape[0], -1).min(axis=1)
+
+
+def metrics(
+    positions: np.ndarray,
+    alive: np.ndarray,
+    relative_error: np.ndarray,
+    coordinate: np.ndarray,
+    nearest_distance: np.ndarray,
+    min_distance: float,
+) -> dict[str, np.ndarray]:
+    """The swarm metrics of :meth:`swarm_env.world.World.metrics`, each ``(E,)``, from the state
+    ``(E, N, ...)``: ``coordinate`` is the agents' place along the boundary in ``[0, 1)`` and
+    ``nearest_distance`` the distance to each one's nearest neighbour."""
+    count = alive.sum(axis=1)
+    err = np.where(alive, relative_error, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(count > 0, err.sum(axis=1) / np.maximum(count, 1), np.nan)
+    maxe = np.where(count > 0, np.where(alive, relative_error, -np.inf).max(axis=1), np.nan)
+    near = alive & (relative_error < 0.05)
+    return {
+        "mean_relative_error": mean,
+        "max_relative_error": maxe,
+        "coverage": coverage(coordinate, near, positions.shape[1]),
+        "min_pair_distance": min_pair_distance(positions, alive),
+        "collisions": (collision_flags(nearest_distance, min_distance) & alive).sum(axis=1),
+        "alive": count,
+    }

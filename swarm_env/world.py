@@ -24,7 +24,10 @@ from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
 from swarm_env.generator import make_field, make_target, resample_field, start_positions
 from swarm_env.kernels import (
+    FLAG,
     PARAM,
+    SCALAR,
+    VECTOR,
     all_finite,
     circle_world_step,
     clock,
@@ -83,45 +86,71 @@ class StepResult:
     failed: np.ndarray
 
 
-class _Rows:
-    """The fused step's results as rows of the kernel's output blocks
-    (:data:`swarm_env.kernels.STEP_BLOCKS`), each sliced when first read: most are not read every
-    step, and at N = 25 the 17 views would cost about 2 us, a tenth of a step."""
+class _Row:
+    """An attribute that is row ``index`` of the output block ``block`` (``"flags"``,
+    ``"scalars"`` or ``"vectors"``, :data:`swarm_env.kernels.STEP_BLOCKS`) of a fused step,
+    sliced when first read. Most rows are not read every step, and slicing all of them would cost
+    a tenth of a step at N = 25 (``benchmarks/README.md``)."""
 
-    def __init__(self, flags: np.ndarray, scalars: np.ndarray, vectors: np.ndarray) -> None:
-        self._flags, self._scalars, self._vectors = flags, scalars, vectors
+    def __init__(self, block: str, index: int) -> None:
+        self.block, self.index = block, index
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        row = obj.__dict__[self.name] = getattr(obj, self.block)[self.index]  # read once, then a plain attribute
+        return row
 
 
-class _FusedSample(_Rows, TargetSample):
+class _FusedSample(TargetSample):
     """:class:`TargetSample` of a fused step (circle or sphere target: no curve parameter)."""
 
     parameter = None
-    level = cached_property(lambda self: self._scalars[1])
-    distance = cached_property(lambda self: self._scalars[2])
-    level_grad = cached_property(lambda self: self._vectors[2])
-    nearest = cached_property(lambda self: self._vectors[3])
-    tangent = cached_property(lambda self: self._vectors[4])
+    level, distance = _Row("scalars", SCALAR.level), _Row("scalars", SCALAR.distance)
+    level_grad, nearest = _Row("vectors", VECTOR.level_grad), _Row("vectors", VECTOR.nearest)
+    tangent = _Row("vectors", VECTOR.tangent)
+
+    def __init__(self, scalars: np.ndarray, vectors: np.ndarray) -> None:
+        self.scalars, self.vectors = scalars, vectors
 
 
-class _FusedSensing(_Rows, Sensing):
+class _FusedSensing(Sensing):
     """:class:`Sensing` of a fused step; ``sensed_*``, links, proximity and the observation are
     plain attributes."""
 
-    c = cached_property(lambda self: self._scalars[0])
-    grad_c = cached_property(lambda self: self._vectors[1])
-    relative_error = cached_property(lambda self: self._scalars[3])
-    sample = cached_property(lambda self: _FusedSample(self._flags, self._scalars, self._vectors))
-    # read by every fused step: the row itself, without building ``sample`` (about 1.3 us at N = 25)
-    target_tangent = property(lambda self: self._vectors[4])
+    c, relative_error = _Row("scalars", SCALAR.c), _Row("scalars", SCALAR.relative_error)
+    grad_c = _Row("vectors", VECTOR.grad_c)
+    target_tangent = property(lambda self: self.vectors[VECTOR.tangent])  # read by every step: not via sample
+
+    def __init__(self, scalars: np.ndarray, vectors: np.ndarray) -> None:
+        self.scalars, self.vectors = scalars, vectors
+
+    @cached_property
+    def sample(self) -> _FusedSample:
+        return _FusedSample(self.scalars, self.vectors)
 
 
-class _FusedStepResult(_Rows, StepResult):
+class _FusedStepResult(StepResult):
     """:class:`StepResult` of a fused step; ``rewards``, ``terminated`` and ``truncated`` are plain
-    attributes."""
+    attributes, ``speed_clipped`` and ``failed`` rows unless given."""
 
-    terms = cached_property(lambda self: {"error": self._scalars[4], "progress": self._scalars[5], "collision": self._scalars[6]})
-    speed_clipped = cached_property(lambda self: self._flags[1] if self._clipped is None else self._clipped)
-    failed = cached_property(lambda self: self._no_failures if self._no_failures is not None else self._flags[3])
+    def __init__(self, flags: np.ndarray, scalars: np.ndarray, clipped: np.ndarray | None,
+                 no_failures: np.ndarray | None) -> None:
+        self.flags, self.scalars = flags, scalars
+        self.rewards, self.terminated = scalars[SCALAR.total], flags[FLAG.outside]
+        if clipped is not None:
+            self.speed_clipped = clipped
+        if no_failures is not None:
+            self.failed = no_failures
+
+    speed_clipped, failed = _Row("flags", FLAG.clipped), _Row("flags", FLAG.failed)
+
+    @cached_property
+    def terms(self) -> dict[str, np.ndarray]:
+        return {name: self.scalars[getattr(SCALAR, name)] for name in ("error", "progress", "collision")}
 
 
 class World:
@@ -296,12 +325,11 @@ class World:
         clipped_command = None
         if cfg.actuation_lag > 0:
             velocity, clipped_command = self._lag(velocity)
-        params = self._step_params()
-        # the draws, in one order for both schedules: failures, then sensor noise (then messages)
-        fail = faults.failure_draws(
-            self.rng, self.alive.shape, self.t, self.t + cfg.dt, cfg.failure_schedule, cfg.failure_rate, cfg.dt
-        )
-        noise = faults.noise_draws(self.rng, self.positions.shape, cfg.noise_c, cfg.noise_grad)
+        if cfg is not self._params_for or cfg.changes != self._params_changes:  # fields may change between steps
+            self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
+        params = self._params
+        params[PARAM.offset] = self.field.offset
+        fail, noise = faults.step_draws(self.rng, cfg, self.t, self.positions.shape)  # one order for both schedules
         if self.fused and self._fusable:
             return self._fused_step(velocity, clipped_command, params, fail, noise)
         # the staged schedule: each stage over all envs (swarm_env.kernels), the target in between
@@ -323,32 +351,14 @@ class World:
             failed=self._no_failures if fail is None else failed,
         )
 
-    def _step_params(self) -> np.ndarray:
-        """:func:`swarm_env.kernels.step_params` of the config and the field's offset (the
-        config's fields, reward weights among them, may change between steps)."""
-        cfg = self.config
-        if cfg is not self._params_for or cfg.changes != self._params_changes:
-            self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
-        self._params[PARAM.offset] = self.field.offset
-        return self._params
-
     def _lag(self, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The actuator lag (:func:`swarm_env.faults.actuator_lag`): the command is clipped to
-        ``v_max``, then the actual velocity lags behind it. Returns the actual velocity and which
-        commands were clipped."""
+        """The actuator lag (:func:`swarm_env.faults.lagged_velocity`): the actual velocity, kept
+        in ``self.velocity``, and which commands were clipped."""
         cfg = self.config
-        with np.errstate(over="ignore"):
-            speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
-        ratio = cfg.v_max / np.maximum(speed, 1e-300)
-        if not all_finite(speed):  # |v| overflows (or a dead agent's is NaN): scale by max |v_d| first
-            big = np.abs(velocity).max(axis=-1, keepdims=True)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                scaled = (cfg.v_max / big) / np.linalg.norm(velocity / big, axis=-1, keepdims=True)
-            ratio = np.where(np.isinf(speed), scaled, ratio)
-        command = velocity * np.minimum(1.0, ratio)
-        lagged = faults.actuator_lag(self.velocity, command, cfg.dt, cfg.actuation_lag)
-        self.velocity = np.where(self.alive[..., None], lagged, 0.0)
-        return self.velocity, (speed[..., 0] > cfg.v_max) & self.alive
+        self.velocity, clipped = faults.lagged_velocity(
+            self.velocity, velocity, self.alive, cfg.v_max, cfg.dt, cfg.actuation_lag
+        )
+        return self.velocity, clipped
 
     def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None, params: np.ndarray,
                     fail: np.ndarray | None, noise: tuple[np.ndarray | None, np.ndarray | None]) -> StepResult:
@@ -371,7 +381,7 @@ class World:
         )  # the kernel advances self.t and self.steps too
         if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
             prox_idx, prox_mask = prox_idx[..., :k], prox_mask[..., :k]
-        sensing = self.sensing = _FusedSensing(flags, scalars, vectors)
+        sensing = self.sensing = _FusedSensing(scalars, vectors)
         if removed:  # agents left: links close around them, and the observations are refilled
             self._links = links(cfg.topology, self.alive, cfg.grid_shape)
             fill_observation(
@@ -386,10 +396,8 @@ class World:
             self._update_messages(sensed_c)
             obs = self._received(obs)
         sensing.observation = obs
-        result = _FusedStepResult(flags, scalars, vectors)
-        result.rewards, result.terminated, result.truncated = scalars[7], flags[2], truncated
-        result._clipped = clipped_command
-        result._no_failures = self._no_failures if fail is None else None
+        result = _FusedStepResult(flags, scalars, clipped_command, self._no_failures if fail is None else None)
+        result.truncated = truncated
         return result
 
     # ------------------------------------------------------------------ sensing
@@ -492,21 +500,9 @@ class World:
         s = self.sensing
         if s is None:
             raise RuntimeError("metrics() before reset(): call reset() first")
-        alive = self.alive
-        count = alive.sum(axis=1)
-        err = np.where(alive, s.relative_error, 0.0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            mean = np.where(count > 0, err.sum(axis=1) / np.maximum(count, 1), np.nan)
-        maxe = np.where(count > 0, np.where(alive, s.relative_error, -np.inf).max(axis=1), np.nan)
-        near = alive & (s.relative_error < 0.05)
-        return {
-            "mean_relative_error": mean,
-            "max_relative_error": maxe,
-            "coverage": rewards.coverage(self.target.coordinate(self.field, s.sample, self.t), near, self.n_agents),
-            "min_pair_distance": rewards.min_pair_distance(self.positions, alive),
-            "collisions": (rewards.collision_flags(s.prox_dist[..., 0], self.config.min_distance) & alive).sum(axis=1),
-            "alive": count,
-        }
+        coordinate = self.target.coordinate(self.field, s.sample, self.t)
+        return rewards.metrics(self.positions, self.alive, s.relative_error, coordinate, s.prox_dist[..., 0],
+                               self.config.min_distance)
 
     def snapshot(self) -> dict:
         """A deep copy of the mutable state (for rollback and for tests)."""

@@ -37,13 +37,13 @@ from swarm_env.kernels.fastmath import _exp, _tanh
 from swarm_env.kernels.faults import messages, sensor_noise, terminate
 from swarm_env.kernels.neighbours import CELL_LIST_THRESHOLD, nearest_k
 from swarm_env.kernels.observation import fill_observation, received
-from swarm_env.kernels.records import BLOCK, PARAM, ObservationBlocks, StepParams, step_params
+from swarm_env.kernels.records import BLOCK, FLAG, PARAM, SCALAR, VECTOR, ObservationBlocks, StepParams, step_params
 from swarm_env.kernels.rewards import reward_terms
 from swarm_env.kernels.sensing import bump_field, circle_target, relative_error
 from swarm_env.kernels.step import STEP_BLOCKS, circle_world_step
 
 __all__ = [
-    "BLOCK", "CELL_LIST_THRESHOLD", "PARAM", "STEP_BLOCKS", "ObservationBlocks", "StepParams", "_exp", "_tanh",
+    "BLOCK", "CELL_LIST_THRESHOLD", "FLAG", "PARAM", "SCALAR", "STEP_BLOCKS", "VECTOR", "ObservationBlocks", "StepParams", "_exp", "_tanh",
     "all_finite", "bump_field", "circle_target", "circle_world_step", "clip_scale", "clock", "euler_step",
     "fill_observation", "messages", "nearest_k", "received", "relative_error", "reward_terms", "sensor_noise",
     "step_params", "terminate",

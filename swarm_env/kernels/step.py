@@ -71,6 +71,8 @@ def _circle_world_step(positions, velocity, alive, t, steps, params, centres, si
 
 
 _circle_world_step_serial, _circle_world_step_parallel = serial_and_parallel(_circle_world_step)
+_N_FLAGS, _N_SCALARS, _N_VECTORS = len(FLAG), len(SCALAR), len(VECTOR)
+_C, _GRAD_C = SCALAR.c, VECTOR.grad_c
 
 
 def circle_world_step(positions, velocity, alive, t, steps, params, field_arrays, target_centre, target_radius,
@@ -97,15 +99,15 @@ def circle_world_step(positions, velocity, alive, t, steps, params, field_arrays
     ``grad_c`` themselves without noise).
     """
     e, n, dim = positions.shape
-    flags = np.empty((len(FLAG), e, n), np.bool_)
-    scalars = np.empty((len(SCALAR), e, n))
-    vectors = np.empty((len(VECTOR), e, n, dim))
+    flags = np.empty((_N_FLAGS, e, n), np.bool_)
+    scalars = np.empty((_N_SCALARS, e, n))
+    vectors = np.empty((_N_VECTORS, e, n, dim))
     prox_idx = np.empty((e, n, k), np.int64)
     prox_dist = np.empty((e, n, k))
     prox_mask = np.empty((e, n, k), np.bool_)
     obs = np.empty((e, n, obs_size), np.float32)
-    sensed_c = scalars[SCALAR.c] if noise_c is None else np.empty((e, n))
-    sensed_g = vectors[VECTOR.grad_c] if noise_g is None else np.empty((e, n, dim))
+    sensed_c = scalars[_C] if noise_c is None else np.empty((e, n))
+    sensed_g = vectors[_GRAD_C] if noise_g is None else np.empty((e, n, dim))
     truncated = np.empty(e, np.bool_)
     removed = pick(_circle_world_step_serial, _circle_world_step_parallel, e, n)(
         positions, velocity, alive, t, steps, params, *field_arrays, target_centre, target_radius,
