@@ -8,6 +8,19 @@ arrays into their APIs. Data flows one way: config -> world -> observations -> p
 Kinematics are first order, as in every law of the paper: the action of agent ``i`` is its
 velocity ``dx_i/dt``; its norm is clipped to ``v_max`` (the vehicle's speed limit) and the position
 advances by forward Euler, ``x <- x + dt * v``.
+
+The world holds the state and schedules the stages of a step; it computes nothing itself. The
+stages are the compiled functions of :mod:`swarm_env.kernels` (each written once, for one env),
+the targets of :mod:`swarm_env.targets`, the links of :mod:`swarm_env.topology` and the draws of
+:mod:`swarm_env.faults`:
+
+| step of :meth:`World.step` | fused schedule | staged schedule |
+| --- | --- | --- |
+| actuator lag (if any) | :func:`swarm_env.faults.lagged_velocity` | same |
+| draws: failures, sensor noise | :func:`swarm_env.faults.step_draws` | same |
+| Euler step, termination, clock, field, circle/sphere target, relative error, neighbours, rewards, noise, observation | one pass per env, :func:`swarm_env.kernels.circle_world_step` | each stage over all envs (its batch kernel); any target's ``evaluate`` |
+| links, after agents left | :func:`swarm_env.topology.links`, then the observation refilled | rebuilt before sensing |
+| lossy links | :class:`swarm_env.faults.MessageBuffer` | same |
 """
 
 from __future__ import annotations
@@ -158,8 +171,8 @@ class World:
 
     For a bump field with a circle or sphere target (every paper scenario but the curve, faults
     included) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
-    other scenarios go stage by stage. Both use the same compiled functions and give the same
-    numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
+    other scenarios go stage by stage. Both are schedules of the same compiled stages and give the
+    same numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
     ``sensing`` are new every step; ``observe()`` hands out the step's observation once and builds
     a fresh copy on later calls.
 

@@ -1,0 +1,119 @@
+"""Two checkouts of swarm_env timed side by side: ``World.step`` (+ ``observe``) and the SB3 vector env.
+
+``python -m benchmarks.paired_step --base /path/to/old --new /path/to/new [--rounds 5] [--threads 1]``
+runs each checkout in its own subprocess (``PYTHONPATH=<checkout>``, its own numba cache dir),
+alternating the order every round, and prints a table of microseconds per step: per round the
+fastest of 7 timings after a warm-up, then the median over rounds and the fastest round. With
+``--threads 1`` numba runs one thread and the clock is the thread's CPU time, which a shared
+machine disturbs least; without it, numba's default threads and wall time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+#: ``(label, scenario, envs, how)``: ``how`` is "fused", "staged" (``world.fused = False``) or "vector".
+ROWS = [
+    ("paper_2d_swarm", "paper_2d_swarm", 1, "fused"),
+    ("paper_2d_swarm", "paper_2d_swarm", 64, "fused"),
+    ("paper_2d_swarm", "paper_2d_swarm", 1024, "fused"),
+    ("paper_3d_surface", "paper_3d_surface", 1, "fused"),
+    ("paper_3d_surface", "paper_3d_surface", 64, "fused"),
+    ("paper_2d_swarm_noisy", "paper_2d_swarm_noisy", 64, "fused"),
+    ("paper_2d_swarm_lossy", "paper_2d_swarm_lossy", 64, "fused"),
+    ("paper_2d_swarm_lag", "paper_2d_swarm_lag", 64, "fused"),
+    ("paper_2d_swarm, staged", "paper_2d_swarm", 64, "staged"),
+    ("paper_3d_curve (staged)", "paper_3d_curve", 64, "staged"),
+    ("vector_env paper_2d_swarm", "paper_2d_swarm", 1024, "vector"),
+]
+
+
+def _child(cpu_clock: bool) -> None:
+    import numpy as np
+
+    import swarm_env
+    from swarm_env import World, make_config
+
+    clock = time.thread_time if cpu_clock else time.perf_counter
+    out = {}
+    for label, scenario, envs, how in ROWS:
+        if how == "vector":
+            env = swarm_env.vector_env(scenario, num_envs=envs, max_cycles=10**9)
+            env.reset()
+            a = np.random.default_rng(0).uniform(-0.3, 0.3, (env.num_envs,) + env.action_space.shape)
+            actions = [a.astype(np.float32), -a.astype(np.float32)]
+
+            def call(i: int, env=env, actions=actions) -> None:
+                env.step(actions[i & 1])
+        else:
+            world = World(make_config(scenario, max_cycles=10**9), envs)
+            world.fused = how == "fused"
+            world.reset(seed=0)
+            a = np.random.default_rng(0).normal(0.0, 0.5, world.positions.shape)
+            actions = [a, -a]  # back and forth: nobody drifts out of the domain
+
+            def call(i: int, world=world, actions=actions) -> None:
+                world.step(actions[i & 1])
+                world.observe()
+        for i in range(30):  # warm-up: numba compiles or loads its cache on first use
+            call(i)
+        calls, start = 1, time.perf_counter()
+        while time.perf_counter() - start < 0.05:
+            call(calls)
+            calls += 1
+        best = float("inf")
+        for _ in range(7):
+            start = clock()
+            for i in range(calls):
+                call(i)
+            best = min(best, (clock() - start) / calls)
+        out[f"{label}, E = {envs}"] = best
+    print(json.dumps(out))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.paired_step", description=__doc__.splitlines()[0])
+    parser.add_argument("--base", required=True, help="checkout of the old code")
+    parser.add_argument("--new", required=True, help="checkout of the new code")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=0, help="NUMBA_NUM_THREADS for both (0: numba's default)")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.child:
+        _child(cpu_clock=args.threads == 1)
+        return 0
+    results: dict[str, list[dict[str, float]]] = {"base": [], "new": []}
+    cache = os.environ.get("TMPDIR", "/tmp")
+    for r in range(args.rounds):
+        for label in ("base", "new") if r % 2 == 0 else ("new", "base"):
+            env = {**os.environ, "PYTHONPATH": getattr(args, label), "NUMBA_CACHE_DIR": f"{cache}/paired-numba-{label}"}
+            if args.threads:
+                env["NUMBA_NUM_THREADS"] = str(args.threads)
+            # this file run as a script, so that swarm_env comes from the checkout on PYTHONPATH
+            cmd = [sys.executable, os.path.abspath(__file__), "--child", "--base", "", "--new", "",
+                   "--threads", str(args.threads)]
+            done = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=cache)
+            if done.returncode:
+                raise SystemExit(f"{label} failed:\n{done.stderr}")
+            results[label].append(json.loads(done.stdout.strip().splitlines()[-1]))
+    clock = "thread CPU time, 1 thread" if args.threads == 1 else f"wall time, threads {args.threads or 'default'}"
+    print(f"{args.rounds} alternating rounds ({clock}); us per step: median over rounds, and the fastest round\n")
+    print("| row | base | new | new / base | fastest base | fastest new | new / base |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for key in results["base"][0]:
+        b = statistics.median(x[key] for x in results["base"]) * 1e6
+        n = statistics.median(x[key] for x in results["new"]) * 1e6
+        bf = min(x[key] for x in results["base"]) * 1e6
+        nf = min(x[key] for x in results["new"]) * 1e6
+        print(f"| {key} | {b:.1f} | {n:.1f} | {n / b:.3f} | {bf:.1f} | {nf:.1f} | {nf / bf:.3f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
