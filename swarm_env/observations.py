@@ -35,7 +35,11 @@ import re
 
 import numpy as np
 
-from swarm_env.kernels import fill_observation
+from swarm_env.kernels import ObservationBlocks, fill_observation
+
+#: The blocks, in the order of the module table: declared once, in
+#: :class:`swarm_env.kernels.ObservationBlocks` (the compiled fill reads their offsets by name).
+BLOCKS: tuple[str, ...] = ObservationBlocks._fields
 
 
 def observation_table(markdown: bool = False) -> str:
@@ -56,10 +60,6 @@ def observation_table(markdown: bool = False) -> str:
 
 def layout_size(layout: dict[str, slice]) -> int:
     return max(s.stop for s in layout.values())
-
-
-BLOCKS = ("C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask",
-          "curve_offset", "curve_tangent", "proximity_rel", "proximity_mask")
 
 
 def block_offsets(layout: dict[str, slice]) -> np.ndarray:

@@ -20,14 +20,16 @@ import numpy as np
 from swarm_env.kernels import reward_terms as _kernel_reward_terms
 
 
-def reward_terms(world_config, displacement, tangent, relative_error, nearest_distance, alive):
+def reward_terms(params, displacement, tangent, relative_error, nearest_distance, alive):
     """The terms of the module table and their weighted sum, each ``(E, N)``, zero for agents not
-    in ``alive``; computed in one compiled pass (:func:`swarm_env.kernels.reward_terms`).
+    in ``alive``; computed in one compiled pass (:func:`swarm_env.kernels.reward_terms`), with
+    the weights of ``params`` (:func:`swarm_env.kernels.step_params`). ``nearest_distance`` is
+    ``(E, N, k >= 1)``, nearest first.
 
     Returns ``({"error": ..., "progress": ..., "collision": ...}, total)``.
     """
     error, progress, collision, total = _kernel_reward_terms(
-        displacement, tangent, relative_error, nearest_distance, alive, world_config
+        displacement, tangent, relative_error, nearest_distance, alive, params
     )
     return {"error": error, "progress": progress, "collision": collision}, total
 
@@ -58,3 +60,30 @@ def min_pair_distance(positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
     n = positions.shape[1]
     valid = alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None]
     return np.where(valid, d, np.inf).reshape(positions.shape[0], -1).min(axis=1)
+
+
+def metrics(
+    positions: np.ndarray,
+    alive: np.ndarray,
+    relative_error: np.ndarray,
+    coordinate: np.ndarray,
+    nearest_distance: np.ndarray,
+    min_distance: float,
+) -> dict[str, np.ndarray]:
+    """The swarm metrics of :meth:`swarm_env.world.World.metrics`, each ``(E,)``, from the state
+    ``(E, N, ...)``: ``coordinate`` is the agents' place along the boundary in ``[0, 1)`` and
+    ``nearest_distance`` the distance to each one's nearest neighbour."""
+    count = alive.sum(axis=1)
+    err = np.where(alive, relative_error, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(count > 0, err.sum(axis=1) / np.maximum(count, 1), np.nan)
+    maxe = np.where(count > 0, np.where(alive, relative_error, -np.inf).max(axis=1), np.nan)
+    near = alive & (relative_error < 0.05)
+    return {
+        "mean_relative_error": mean,
+        "max_relative_error": maxe,
+        "coverage": coverage(coordinate, near, positions.shape[1]),
+        "min_pair_distance": min_pair_distance(positions, alive),
+        "collisions": (collision_flags(nearest_distance, min_distance) & alive).sum(axis=1),
+        "alive": count,
+    }

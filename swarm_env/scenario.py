@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from swarm_env.observations import BLOCKS
 from swarm_env.parts import (
     FAMILIES,
     KINDS,
@@ -46,11 +47,9 @@ from swarm_env.targets import CircleTarget, TargetPart
 SLOTS: tuple[str, ...] = ("agents", "sensing", "reward", "faults", "target", "topology", "field", "start")
 #: Selector keyword -> slot.
 SELECTORS: dict[str, str] = {"field_kind": "field", "target": "target", "start": "start", "topology": "topology"}
-#: Order of the observation blocks the compiled fill knows; other blocks follow, in part order.
-BLOCK_ORDER: tuple[str, ...] = (
-    "C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask", "link_age",
-    "curve_offset", "curve_tangent", "proximity_rel", "proximity_mask",
-)
+#: Order of the observation blocks the compiled fill knows (:data:`swarm_env.observations.BLOCKS`);
+#: other blocks follow, in part order.
+BLOCK_ORDER: tuple[str, ...] = BLOCKS
 
 
 def _kinds_of(slot: str) -> dict[str, type[Part]]:
