@@ -89,18 +89,12 @@ class Scenario:
     reward: Reward = dataclasses.field(default_factory=Reward)
 
     # ------------------------------------------------------------------ flat view
+    # The flat names are kept in the instance's __dict__ (refreshed whenever a part changes, which
+    # only an assignment can do: parts are frozen), so that reading ``scenario.dt`` in a step is a
+    # plain attribute lookup.
     def __getattr__(self, name: str) -> Any:
-        # only called when normal lookup fails: a flat name of one of the parts
-        if name.startswith("_"):
-            raise AttributeError(name)
-        parts = self.__dict__
-        if name in SELECTORS:
-            return parts[SELECTORS[name]].kind
-        for slot in SLOTS:
-            part = parts.get(slot)
-            if part is not None and name in part.params():
-                return getattr(part, name)
-        raise AttributeError(f"{type(self).__name__} has no part with a parameter {name!r}")
+        # only called when normal lookup fails: not a flat name of any current part
+        raise AttributeError(f"{type(self).__name__} {self.__dict__.get('name')!r} has no parameter {name!r}")
 
     def __setattr__(self, name: str, value: Any) -> None:
         if name in SLOTS or name == "name" or name.startswith("_"):
@@ -108,7 +102,27 @@ class Scenario:
         else:
             for slot in self._slots_of(name):
                 object.__setattr__(self, slot, dataclasses.replace(self.__dict__[slot], **{name: value}))
+        if not name.startswith("_"):
+            self._refresh_flat()
         object.__setattr__(self, "_changes", self.__dict__.get("_changes", 0) + 1)
+
+    def _refresh_flat(self) -> None:
+        """Write every current part's fields, and the selectors' kinds, into ``__dict__``."""
+        d = self.__dict__
+        for key in d.get("_flat_keys", ()):
+            d.pop(key, None)
+        flat: dict[str, Any] = {}
+        for selector, slot in SELECTORS.items():
+            if slot in d and selector not in SLOTS:
+                flat[selector] = d[slot].kind
+        for slot in SLOTS:
+            part = d.get(slot)
+            if part is not None:
+                for p in part.params():
+                    if p not in SLOTS and p != "name":
+                        flat.setdefault(p, getattr(part, p))
+        d.update(flat)
+        d["_flat_keys"] = tuple(flat)
 
     @property
     def changes(self) -> int:
@@ -166,6 +180,7 @@ class Scenario:
                 by_slot.setdefault(slot, {})[key] = value
         for slot, values in by_slot.items():
             object.__setattr__(new, slot, dataclasses.replace(getattr(new, slot), **values))
+        new._refresh_flat()
         return new
 
     def validate(self) -> None:

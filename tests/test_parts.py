@@ -40,7 +40,8 @@ def test_a_flat_keyword_goes_to_every_part_that_has_it():
 def test_a_selector_swaps_the_kind_and_keeps_the_shared_fields():
     config = make_config("paper_2d_swarm", start="points", start_points=((0.1, 0.2),) * 25, target="level_set", c0=0.1)
     assert config.target.kind == "level_set" and config.target.c0 == 0.1
-    assert "target_radius" not in config.target.params()
+    assert "target_radius" not in config.target.params() and not hasattr(config, "target_radius")
+    assert config.c0 == 0.1 and config.field_kind == "paper"  # the flat view follows the parts
     assert config.start.kind == "points" and config.start.start_jitter == 0.0
     back = make_config(config, target="circle", target_radius=2.5)
     assert isinstance(back.target, CircleTarget) and back.target.target_radius == 2.5

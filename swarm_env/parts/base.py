@@ -103,7 +103,11 @@ class Part:
     @classmethod
     def params(cls) -> tuple[str, ...]:
         """The flat keywords of this kind: its dataclass fields."""
-        return tuple(f.name for f in dataclasses.fields(cls) if f.init)
+        cached = cls.__dict__.get("_params")
+        if cached is None:
+            cached = tuple(f.name for f in dataclasses.fields(cls) if f.init)
+            cls._params = cached  # per class (looked up in its own __dict__, not inherited)
+        return cached
 
     def check_fields(self) -> None:
         """Each field on its own against its rule (type, NaN, infinity, range)."""
