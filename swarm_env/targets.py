@@ -167,13 +167,15 @@ class CircleTarget(TargetPart):
 
     def centre_at(self, field: BumpField, t: np.ndarray) -> np.ndarray:
         """Centre ``(E, dim)`` at times ``t``: it moves with the field's frame."""
-        centre = np.zeros(field.dim) if self.centre is None else np.asarray(self.centre, dtype=float)
         if isinstance(field.motion, StaticField):
             cache = self._static_centres  # one contiguous (E, dim) array per batch size
             if t.shape[0] not in cache:
-                cache[t.shape[0]] = np.tile(centre, (t.shape[0], 1))
+                cache[t.shape[0]] = np.tile(self._origin(field.dim), (t.shape[0], 1))
             return cache[t.shape[0]]
-        return centre + field.frame_offset(t)
+        return self._origin(field.dim) + field.frame_offset(t)
+
+    def _origin(self, dim: int) -> np.ndarray:
+        return np.zeros(dim) if self.centre is None else np.asarray(self.centre, dtype=float)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         c = self.centre_at(field, t)
