@@ -21,8 +21,14 @@ the links; any of their parameters can be overridden by keyword.
 ## Action space
 The velocity ``dx/dt`` of the agent in the world frame, ``Box(-v_max, v_max, (dim,))``.
 First-order kinematics: ``x <- x + dt * v`` (forward Euler), with ``|v|`` clipped to ``v_max``
-(``infos[agent]["speed_clipped"]`` says when). NaN, inf, a wrong shape or dtype, a missing,
-unknown or finished agent raise ``ValueError`` and leave the env unchanged.
+(``infos[agent]["speed_clipped"]`` says when). ``step`` takes a dict with an action for every agent
+in ``env.agents``. Actions for agents that are no longer in the episode (for instance those removed
+in the previous step, whose last observations that step returned) are ignored, unchecked, as in
+PettingZoo's own parallel envs (``aec_to_parallel``), so ``obs, *_ = env.step(policy(obs))`` runs
+through removals. NaN, inf, a wrong shape or dtype for a living agent, a missing living agent or an
+unknown agent name raise ``ValueError`` (:class:`~swarm_env.world.InvalidActionError`) and leave the
+env unchanged. In the AEC version (``boundary_v0.env``) a done agent's last turn takes ``None``, and any
+other action there is ignored the same way.
 
 ## Observation space
 | name | size | meaning |
@@ -57,12 +63,22 @@ fields of :class:`swarm_env.config.WorldConfig` (``n_agents``, ``max_cycles``, `
 ``v_max``, ``w_error``, ...). An unknown scenario or keyword raises with the valid ones listed.
 
 ## Infos
-``relative_error``, ``distance_to_boundary``, ``reward_error``, ``reward_progress``, ``reward_collision`` (each term, unweighted),
-``speed_clipped``; for a terminated agent ``failed`` (a fault, not leaving the domain); swarm
-figures from ``env.metrics()``.
+Every agent's info has the same keys on ``reset()`` and ``step()`` (TorchRL's ``PettingZooWrapper``
+builds its info spec from the reset):
+
+| key | type | on reset | after a step |
+| --- | --- | --- | --- |
+| ``relative_error`` | float | at the start | at the new position |
+| ``distance_to_boundary`` | float | at the start | at the new position |
+| ``reward_error``, ``reward_progress``, ``reward_collision`` | float | 0.0 | the step's term, unweighted |
+| ``speed_clipped`` | bool | False | the command's norm was clipped to ``v_max`` |
+| ``failed`` | bool | False | True for an agent a fault removed (not one that left the domain) |
+
+Swarm figures come from ``env.metrics()``.
 
 ## Version history
-- v0: initial release.
+- v0: initial release. Since then, with the same observations, rewards and episodes: infos carry
+  the same keys on reset and step, and actions for removed agents are ignored instead of raising.
 """
 
 from __future__ import annotations
@@ -157,11 +173,11 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
                 raise InvalidActionError(
                     f"unknown agent(s) {unknown}; agents are {self.possible_agents[0]}..{self.possible_agents[-1]}"
                 )
-            finished = [a for a in actions if a not in self._living]
-            if finished:
-                raise InvalidActionError(f"agent(s) {finished} are no longer in the episode; living agents: {self.agents}")
             missing = [a for a in self.agents if a not in actions]
-            raise InvalidActionError(f"missing action(s) for living agent(s) {missing}")
+            if missing:
+                raise InvalidActionError(f"missing action(s) for living agent(s) {missing}")
+            # what is left are actions for agents already removed (the usual loop feeds back the
+            # last observations, which include them): ignored, as PettingZoo's aec_to_parallel does
         dim = self.config.dim
         values = [actions[a] for a in self.agents]
         try:
@@ -238,15 +254,27 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
         return observations, rewards, terminations, truncations, infos
 
     def _infos(self, agents: list[str], result=None) -> dict[str, dict]:
-        """Per-agent infos: ``relative_error``, ``distance_to_boundary`` and, after a step,
-        ``reward_error``, ``reward_progress``, ``reward_collision`` (the unweighted terms) and
-        ``speed_clipped``."""
+        """Per-agent infos with the same keys on reset and step (TorchRL's ``PettingZooWrapper``
+        builds its info spec from ``reset()``'s): ``relative_error``, ``distance_to_boundary``,
+        ``reward_error``, ``reward_progress``, ``reward_collision`` (the unweighted terms, 0.0 on
+        reset), ``speed_clipped`` and ``failed`` (False on reset; ``failed`` is set by ``step``)."""
         s = self.world.sensing
         idx = self._index_of(agents)
         err = s.relative_error[0, idx].tolist()
         dist = s.sample.distance[0, idx].tolist()
         if result is None:
-            return {a: {"relative_error": r, "distance_to_boundary": d} for a, r, d in zip(agents, err, dist)}
+            return {
+                a: {
+                    "relative_error": r,
+                    "distance_to_boundary": d,
+                    "reward_error": 0.0,
+                    "reward_progress": 0.0,
+                    "reward_collision": 0.0,
+                    "speed_clipped": False,
+                    "failed": False,
+                }
+                for a, r, d in zip(agents, err, dist)
+            }
         terms = result.terms
         return {
             a: {
@@ -256,6 +284,7 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
                 "reward_progress": tp,
                 "reward_collision": tc,
                 "speed_clipped": c,
+                "failed": False,  # set below for the agents a fault removed
             }
             for a, r, d, te, tp, tc, c in zip(
                 agents,
@@ -325,17 +354,18 @@ def parallel_env(scenario: str = "paper_2d_swarm", render_mode: str | None = Non
 
 class _CheckedAEC(parallel_to_aec_wrapper):
     """PettingZoo's parallel-to-AEC wrapper, checking each action as it arrives so a bad one is
-    rejected at the agent that sent it, before the wrapper stores anything."""
+    rejected at the agent that sent it, before the wrapper stores anything.
+
+    A done agent's last turn (PettingZoo's "dead step") takes ``None``; any other action there is
+    ignored, as the parallel env ignores actions for removed agents: TorchRL's
+    ``PettingZooWrapper`` sends the policy's action for whichever agent is selected."""
 
     def step(self, action):
         if not hasattr(self, "agent_selection"):
             raise InvalidActionError("step() before reset(): call reset() before step()")
         agent = self.agent_selection
         if self.terminations.get(agent, False) or self.truncations.get(agent, False):
-            if action is not None:
-                raise InvalidActionError(
-                    f"agent {agent!r} is done (terminated or truncated): its action must be None, got {action!r}"
-                )
+            action = None
         else:
             self.env.check_action(agent, action)
         super().step(action)

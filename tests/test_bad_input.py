@@ -47,15 +47,59 @@ def test_bad_action_dict(mutate, match):
     env.step(_zero(env))  # and it keeps working
 
 
-def test_action_for_a_removed_agent():
+def _removal():
+    """A 5-agent env where agent 0 has just left the domain."""
     env = swarm_env.parallel_env("paper_2d_swarm", n_agents=5, domain_radius=0.5)
-    env.reset(seed=0)
+    obs, _ = env.reset(seed=0)
     acts = _zero(env)
     acts["agent_0"] = np.array([-50.0, 0.0])
-    _, _, term, _, _ = env.step(acts)
-    assert term["agent_0"] and "agent_0" not in env.agents
-    with pytest.raises(ValueError, match="no longer in the episode"):
-        env.step({**_zero(env), "agent_0": np.zeros(2)})
+    obs, _, term, _, _ = env.step(acts)
+    assert term["agent_0"] and "agent_0" not in env.agents and "agent_0" in obs
+    return env, obs
+
+
+@pytest.mark.parametrize("action", [np.zeros(2), np.array([np.nan, 1.0]), "not an action", None])
+def test_action_for_a_removed_agent_is_ignored(action):
+    """The loop ``obs, *_ = env.step(policy(obs))`` goes on after a removal: the removed agent's
+    action, whatever it is, changes nothing (the step equals one without it)."""
+    env, _ = _removal()
+    twin, _ = _removal()
+    obs, *rest = env.step({**_zero(env), "agent_0": action})
+    ref_obs, *ref_rest = twin.step(_zero(twin))
+    assert "agent_0" not in obs and obs.keys() == ref_obs.keys()
+    for a in obs:
+        np.testing.assert_array_equal(obs[a], ref_obs[a])
+    assert rest == ref_rest  # rewards, terminations, truncations, infos
+    np.testing.assert_array_equal(env.world.positions, twin.world.positions)
+
+
+def test_feeding_back_the_observations_runs_through_removals():
+    """The usual PettingZoo loop, with removals along the way, never raises."""
+    env = swarm_env.parallel_env("paper_2d_swarm_failures", max_cycles=400)
+    obs, _ = env.reset(seed=0)
+    removed = 0
+    while env.agents:
+        obs, _, term, _, _ = env.step({a: np.full(2, 0.1, np.float32) for a in obs})
+        removed += sum(term.values())
+    assert removed > 0
+
+
+@pytest.mark.parametrize(
+    "extra,match",
+    [({"agent_99": np.zeros(2)}, "unknown agent"), ({"agent_1": np.array([np.nan, 0.0])}, "finite")],
+)
+def test_removed_agents_do_not_hide_bad_input(extra, match):
+    """Beside an ignored action, an unknown name or a living agent's bad value still raises, the
+    state unchanged; and so does a living agent's missing action."""
+    env, _ = _removal()
+    before = env.world.snapshot()
+    with pytest.raises(ValueError, match=match):
+        env.step({**_zero(env), "agent_0": np.zeros(2), **extra})
+    acts = {**_zero(env), "agent_0": np.zeros(2)}
+    del acts["agent_2"]
+    with pytest.raises(ValueError, match="missing action"):
+        env.step(acts)
+    _assert_unchanged(env, before)
 
 
 def test_step_after_the_episode_ended():

@@ -255,3 +255,42 @@ def test_cli_scenarios_and_demo(tmp_path):
     out = tmp_path / "demo.png"
     assert main(["demo", "--policy", "random", "--steps", "6", "--frames", "3", "--out", str(out)]) == 0
     assert out.exists() and out.with_suffix(".gif").exists()
+
+
+INFO_TYPES = {
+    "relative_error": float,
+    "distance_to_boundary": float,
+    "reward_error": float,
+    "reward_progress": float,
+    "reward_collision": float,
+    "speed_clipped": bool,
+    "failed": bool,
+}
+
+
+@pytest.mark.parametrize("scenario", swarm_env.list_scenarios())
+def test_infos_have_the_same_keys_on_reset_and_step(scenario):
+    """Every agent's info holds the same keys, of the same types, on reset and after each step,
+    removals included (TorchRL's PettingZooWrapper builds its info spec from the reset); on reset
+    the reward terms are 0 and the flags False."""
+    probe = swarm_env.parallel_env(scenario)
+    probe.reset(seed=0)
+    # a domain just wider than the start: random velocities take agents out of it
+    radius = 1.05 * float(np.linalg.norm(probe.positions, axis=1).max())
+    env = swarm_env.parallel_env(scenario, max_cycles=60, domain_radius=radius)
+    _, infos = env.reset(seed=0)
+    assert infos.keys() == set(env.agents)
+    for info in infos.values():
+        assert {k: type(v) for k, v in info.items()} == INFO_TYPES
+        assert info["reward_error"] == info["reward_progress"] == info["reward_collision"] == 0.0
+        assert info["speed_clipped"] is False and info["failed"] is False
+    rng = np.random.default_rng(0)
+    removed = 0
+    while env.agents:
+        acting = list(env.agents)
+        _, _, term, _, infos = env.step({a: rng.normal(0, env.config.v_max, env.config.dim) for a in acting})
+        removed += sum(term.values())
+        assert infos.keys() == set(acting)
+        for info in infos.values():
+            assert {k: type(v) for k, v in info.items()} == INFO_TYPES
+    assert removed > 0  # the radius is small enough that some agents leave

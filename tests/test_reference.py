@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from reference import CASES, DATA, record
 
 REFERENCE = json.loads(DATA.read_text())

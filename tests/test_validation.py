@@ -305,15 +305,18 @@ def test_aec_step_before_reset():
         swarm_env.env("paper_2d_sparsing").step(np.zeros(2))
 
 
-def test_aec_action_for_a_finished_agent_must_be_none():
+@pytest.mark.parametrize("dead_action", [None, np.zeros(2), np.array([np.nan, 0.0])])
+def test_aec_action_for_a_finished_agent_is_ignored(dead_action):
+    """A done agent's last turn takes None or, as TorchRL's PettingZooWrapper sends, any action,
+    which is ignored: the episode ends as with None."""
     env = swarm_env.env("paper_2d_sparsing", max_cycles=1)
     env.reset(seed=0)
     for _ in range(4):
         env.step(np.zeros(2))
     agent = env.agent_selection
     assert env.truncations[agent]
-    with pytest.raises(InvalidActionError, match=f"^agent '{agent}' is done .*its action must be None"):
-        env.step(np.zeros(2))
-    assert env.agent_selection == agent and env.truncations[agent]
+    env.step(dead_action)
+    assert agent not in env.agents
     while env.agents:
-        env.step(None)
+        env.step(dead_action)
+    assert env.agents == []

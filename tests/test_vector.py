@@ -372,3 +372,45 @@ def test_world_frame_actions_are_clipped_to_the_box_and_scaled(dtype):
         raw[1, 2, 0], raw[2, 3, 1], raw[3, 0, 0] = np.nan, np.inf, -np.inf
         got = decode_action(raw, None, 0.7)
         assert np.isnan(got[1, 2, 0]) and got[2, 3, 1] == np.inf and got[3, 0, 0] == -np.inf
+
+
+def test_a_removed_agents_action_is_ignored_as_in_the_parallel_env():
+    """The vector env's analogue of the parallel env's rule: a masked slot's action, even NaN,
+    changes nothing and raises nothing; a living slot's NaN still raises."""
+    kw = {"n_agents": 5, "domain_radius": 0.5, "max_cycles": 50}
+    envs = [swarm_env.vector_env("paper_2d_swarm", num_envs=2, **kw) for _ in range(2)]
+    for venv in envs:
+        venv.seed(0)
+        venv.reset()
+        push = np.zeros((10, 2), np.float32)
+        push[0] = [-1.0, 0.0]  # agent 0 of env 0 leaves at speed 5 (domain 0.5, start 0.4)
+        for _ in range(3):
+            venv.step(push)
+        assert not venv.slot_mask[0] and venv.slot_mask[1:].all()
+    garbage = np.zeros((10, 2), np.float32)
+    garbage[0] = np.nan
+    a, b = envs[0].step(garbage), envs[1].step(np.zeros((10, 2), np.float32))
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    garbage[1] = np.nan
+    with pytest.raises(ValueError, match=r"slot 1 \(env 0, agent 1\)"):
+        envs[0].step(garbage)
+
+
+def test_a_removed_agents_action_is_ignored_in_the_central_view():
+    from swarm_env.central import CentralEnv
+
+    env = CentralEnv("paper_2d_swarm", n_agents=5, domain_radius=0.5)
+    env.reset(seed=0)
+    push = np.zeros(10)
+    push[:2] = [-50.0, 0.0]
+    env.step(push)
+    assert not env.world.alive[0, 0]
+    before = env.world.positions.copy()
+    garbage = np.zeros(10)
+    garbage[:2] = np.nan
+    env.step(garbage)
+    np.testing.assert_array_equal(env.world.positions[0, 1:], before[0, 1:])
+    garbage[2] = np.nan
+    with pytest.raises(ValueError, match="env 0, agent 1"):
+        env.step(garbage)
