@@ -23,6 +23,7 @@ __all__ = [
     "make_config",
     "parallel_env",
     "raw_env",
+    "torchrl_env",
     "vector_env",
 ]
 
@@ -32,6 +33,19 @@ def vector_env(scenario: str = "paper_2d_swarm", num_envs: int = 8, **overrides)
     from swarm_env.vector import BoundaryVecEnv
 
     return BoundaryVecEnv(scenario, num_envs=num_envs, **overrides)
+
+
+def torchrl_env(scenario: str = "paper_2d_swarm", num_envs: int = 8, device: str = "cpu", **overrides):
+    """A TorchRL ``EnvBase`` of batch size ``[num_envs]`` over the batched world, one agent group
+    ``"agents"`` (see :mod:`swarm_env.torchrl_batched`; needs TorchRL: ``pip install -e ".[benchmarl]"``)."""
+    try:
+        from swarm_env.torchrl_batched import BoundaryTorchRLEnv
+    except ImportError as exc:
+        raise ImportError(
+            f"swarm_env.torchrl_env needs TorchRL and tensordict ({exc}); install them with "
+            'pip install -e ".[benchmarl]" (torch==2.13.0 first, see the README, "Frameworks")'
+        ) from exc
+    return BoundaryTorchRLEnv(scenario, num_envs=num_envs, device=device, **overrides)
 
 
 def _register() -> None:
