@@ -4,16 +4,18 @@
 
 | # | what | ours | peer |
 | --- | --- | --- | --- |
-| 1 | PettingZoo ParallelEnv, N = 25 | ``paper_2d_swarm``, env-steps/s | ``mpe2`` ``simple_spread_v3`` (N = 25, continuous) |
+| 1 | PettingZoo ParallelEnv, N = 25 | ``paper_2d_swarm``, env-steps/s | ``mpe2`` ``simple_spread`` (v4, or v3 before mpe2 1.2; N = 25, continuous) |
 | 2 | batched core through ``swarm_env.vector_env``, E envs x 25 agents | agent-steps/s | VMAS ``dispersion``, ``n_agents=25``, CPU |
 | 3 | the floor: ``C`` and ``grad C`` at the agents and their target points | full step / floor | |
 | 4 | scaling in N (one env, proximity on) | ns per agent-step, N = 25 ... 10000 | |
 | 5 | 3D: ``paper_3d_surface`` (125 agents) through the vector env | agent-steps/s | VMAS ``dispersion`` at the same E |
 | 6 | SB3 PPO end to end (64x64 MLP, 8 envs x 25 agents, n_steps 64, batch 3200, 5 epochs) | agent-steps/s | |
+| 7 | the native TorchRL env (``swarm_env.torchrl_env``), E = 1024 x 25, ``step_and_maybe_reset`` | agent-steps/s | the SB3 vector env, same E, same run |
 
 The machine is shared and noisy, so each figure is the median of ``--repeats`` runs and every ratio
 is taken pair by pair (ours and the peer measured back to back) before its median. Peers come from
-the optional ``bench`` extra (``pip install -e ".[bench]"``); a missing peer is reported, not faked.
+the optional ``bench`` extra (``pip install -e ".[bench]"``), TorchRL from the ``benchmarl`` extra;
+a missing peer is reported, not faked.
 """
 
 from __future__ import annotations
@@ -74,10 +76,20 @@ def parallel_ours(min_time: float) -> float:
     return _rate(lambda: env.step(actions), 1, min_time)
 
 
-def parallel_mpe2(min_time: float) -> float:
-    from mpe2 import simple_spread_v3
+def simple_spread_module():
+    """mpe2's ``simple_spread``: ``simple_spread_v4`` since mpe2 1.2.0, ``simple_spread_v3`` before."""
+    import importlib
 
-    env = simple_spread_v3.parallel_env(N=25, continuous_actions=True, max_cycles=10**9)
+    for version in ("v4", "v3"):
+        try:
+            return importlib.import_module(f"mpe2.simple_spread_{version}")
+        except ImportError:
+            continue
+    raise ImportError("mpe2 has neither simple_spread_v4 nor simple_spread_v3")
+
+
+def parallel_mpe2(min_time: float) -> float:
+    env = simple_spread_module().parallel_env(N=25, continuous_actions=True, max_cycles=10**9)
     env.reset(seed=0)
     actions = {a: env.action_space(a).sample() for a in env.agents}
     return _rate(lambda: env.step(actions), 1, min_time)
@@ -101,6 +113,28 @@ def vmas_dispersion(num_envs: int, min_time: float, n_agents: int = 25) -> float
     env.reset()
     actions = [torch.zeros(num_envs, 2) for _ in range(n_agents)]
     return _rate(lambda: env.step(actions), num_envs * n_agents, min_time)
+
+
+# ---------------------------------------------------------------------------- 7. TorchRL env vs vector env
+def torchrl_ours(scenario: str, num_envs: int, min_time: float) -> float:
+    """Agent-steps/s of the native TorchRL env through ``step_and_maybe_reset``, the call
+    TorchRL's rollouts and collectors make (zero actions, the TensorDict carried over)."""
+    import torch
+
+    import swarm_env
+
+    env = swarm_env.torchrl_env(scenario, num_envs=num_envs, max_cycles=10**9)
+    action = torch.zeros(env.action_spec["agents", "action"].shape)
+    td = env.reset()
+    td.set(("agents", "action"), action)
+    state = {"td": td}
+
+    def step() -> None:
+        _, nxt = env.step_and_maybe_reset(state["td"])
+        nxt.set(("agents", "action"), action)
+        state["td"] = nxt
+
+    return _rate(step, num_envs * env.n_agents, min_time)
 
 
 # ---------------------------------------------------------------------------- 3. the sensing floor
@@ -174,22 +208,54 @@ def _available(module: str) -> bool:
     return importlib.util.find_spec(module) is not None
 
 
-def run(quick: bool = False, repeats: int = 5, out: str | None = "results/bench.json", skip_ppo: bool = False) -> dict:
-    """Run every measurement and return (and write) the results."""
+def _versions(names: tuple[str, ...]) -> dict[str, str | None]:
+    """Installed versions of ``names`` (None where missing), for the record."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out: dict[str, str | None] = {}
+    for name in names:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+TASK_GROUPS = ("parallel", "vector", "surface", "scaling", "first", "torchrl", "ppo")
+
+
+def run(
+    quick: bool = False,
+    repeats: int = 5,
+    out: str | None = "results/bench.json",
+    skip_ppo: bool = False,
+    only: tuple[str, ...] | None = None,
+) -> dict:
+    """Run every measurement (or the groups in ``only``, see ``TASK_GROUPS``) and return (and
+    write) the results."""
+    if only is not None:
+        unknown = sorted(set(only) - set(TASK_GROUPS))
+        if unknown:
+            raise ValueError(f"unknown measurement(s) {unknown}; known: {list(TASK_GROUPS)}")
     from tqdm import tqdm
 
     t = 0.3 if quick else 1.0
     repeats = 1 if quick else repeats
     sizes = (1, 64) if quick else (1, 64, 1024)
     n_values = (25, 100, 1000) if quick else (25, 100, 1000, 10000)
-    have_mpe, have_vmas = _available("mpe2"), _available("vmas")
+    have_mpe, have_vmas, have_torchrl = _available("mpe2"), _available("vmas"), _available("torchrl")
     results: dict = {
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
         "repeats": repeats,
+        "versions": _versions(("numpy", "numba", "torch", "mpe2", "vmas", "torchrl", "tensordict")),
     }
     tasks = ["parallel"] + [f"vector{e}" for e in sizes] + [f"surface{e}" for e in sizes] + ["scaling", "first"]
+    if have_torchrl:
+        tasks.append("torchrl")
     if not skip_ppo:
         tasks.append("ppo")
+    if only is not None:
+        tasks = [task for task in tasks if task.rstrip("0123456789") in only]
     bar = tqdm(tasks, desc="bench", unit="task")
     for task in bar:
         bar.set_postfix_str(task)
@@ -218,6 +284,13 @@ def run(quick: bool = False, repeats: int = 5, out: str | None = "results/bench.
             results["scaling_spread"] = max(ns.values()) / min(ns.values())
         elif task == "first":
             results["first_call"] = first_call_seconds()
+        elif task == "torchrl":
+            e = sizes[-1]
+            # ours: the TorchRL env; peer: the SB3 vector env, back to back
+            r = _paired(lambda e=e: torchrl_ours("paper_2d_swarm", e, t), lambda e=e: vector_ours("paper_2d_swarm", e, t), repeats)
+            r["num_envs"] = e
+            r["step_cost_vs_vector"] = 1.0 / r["ratio"]
+            results["torchrl_env"] = r
         elif task == "ppo":
             results["ppo_agent_steps_per_s"] = ppo_throughput(20_000 if quick else 200_000)
     if out:
@@ -231,7 +304,7 @@ def table(results: dict) -> str:
     rows = ["| measurement | ours | peer | ratio | note |", "| --- | --- | --- | --- | --- |"]
     p = results.get("parallel_env_steps_per_s")
     if p:
-        rows.append(f"| ParallelEnv N=25, env-steps/s | {p['ours']:,.0f} | {p.get('peer', float('nan')):,.0f} (mpe2) | {p.get('ratio', float('nan')):.0f}x | target >= 100x |")
+        rows.append(f"| ParallelEnv N=25, env-steps/s | {p['ours']:,.0f} | {p.get('peer', float('nan')):,.0f} (mpe2 simple_spread) | {p.get('ratio', float('nan')):.0f}x | target >= 100x |")
     for key in sorted(k for k in results if k.startswith("vector_E")):
         r = results[key]
         e = key[8:]
@@ -248,11 +321,26 @@ def table(results: dict) -> str:
     if "scaling_ns_per_agent_step" in results:
         ns = ", ".join(f"N={n}: {v:.0f}" for n, v in results["scaling_ns_per_agent_step"].items())
         rows.append(f"| ns per agent-step, one env | {ns} | | spread {results['scaling_spread']:.2f}x | target <= 1.5x |")
+    if "torchrl_env" in results:
+        r = results["torchrl_env"]
+        rows.append(
+            f"| TorchRL env E={r['num_envs']} x 25, agent-steps/s | {r['ours']:,.0f} | {r['peer']:,.0f} (SB3 vector env) "
+            f"| {r['ratio']:.2f}x | step cost {r['step_cost_vs_vector']:.2f} x the vector env's; target <= 1.5x |"
+        )
     if "ppo_agent_steps_per_s" in results:
         rows.append(f"| SB3 PPO end to end, agent-steps/s | {results['ppo_agent_steps_per_s']:,.0f} | | | target >= 50,000 |")
     if "first_call" in results:
         rows.append(f"| import + first step, fresh process | {results['first_call']['first_step_s']:.2f} s | | | numba cache on disk |")
     return "\n".join(rows)
+
+
+def _groups(text: str) -> tuple[str, ...]:
+    """``--only``: a comma-separated list of ``TASK_GROUPS``."""
+    groups = tuple(g.strip() for g in text.split(",") if g.strip())
+    unknown = [g for g in groups if g not in TASK_GROUPS]
+    if not groups or unknown:
+        raise argparse.ArgumentTypeError(f"expected names of {', '.join(TASK_GROUPS)}, got {text!r}")
+    return groups
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -263,8 +351,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=positive_int, default=5)
     parser.add_argument("--out", default="results/bench.json")
     parser.add_argument("--skip-ppo", action="store_true")
+    parser.add_argument(
+        "--only", type=_groups, default=None, help=f"comma-separated measurements to run, of {', '.join(TASK_GROUPS)}"
+    )
     args = parser.parse_args(argv)
-    results = run(quick=args.quick, repeats=args.repeats, out=args.out, skip_ppo=args.skip_ppo)
+    results = run(quick=args.quick, repeats=args.repeats, out=args.out, skip_ppo=args.skip_ppo, only=args.only)
     print(table(results))
     print(f"wrote {args.out}")
     return 0
