@@ -320,7 +320,7 @@ def policy_spec_problem(spec: str) -> str | None:
     from agents.policies import LEARNED_PREFIXES
 
     prefix, sep, rest = spec.partition(":")
-    if sep and prefix in (*LEARNED_PREFIXES, "rllib"):
+    if sep and prefix in (*LEARNED_PREFIXES, "rllib", "benchmarl"):
         if not rest:
             return f"{spec!r} needs a run directory after the colon, e.g. {prefix}:runs/{prefix}"
         if not (Path(rest) / "config.json").is_file():
@@ -329,7 +329,7 @@ def policy_spec_problem(spec: str) -> str | None:
     from baselines import POLICY_NAMES
 
     if spec not in POLICY_NAMES:
-        learned = ", ".join(f"{p}:DIR" for p in (*LEARNED_PREFIXES, "rllib"))
+        learned = ", ".join(f"{p}:DIR" for p in (*LEARNED_PREFIXES, "rllib", "benchmarl"))
         return f"unknown policy {spec!r}; expected one of: {', '.join(POLICY_NAMES)}, {learned}"
     return None
 

@@ -10,6 +10,7 @@ PettingZoo-style ``policy({agent: obs}) -> {agent: action}``.
 | ``random`` | ``baselines``' random policy (uniform velocities in ``[-v_max, v_max]``) |
 | ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last) |
 | ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
+| ``benchmarl:DIR`` | the BenchMARL run in ``DIR`` of :func:`agents.benchmarl_train.train_benchmarl` (its final checkpoint; the ``benchmarl`` extra) |
 """
 
 from __future__ import annotations
@@ -227,6 +228,10 @@ def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
         from agents.rllib_train import load_rllib_policy
 
         return load_rllib_policy(rest, world)
+    if prefix == "benchmarl" and rest:  # a BenchMARL run of agents.benchmarl_train (the benchmarl extra)
+        from agents.benchmarl_train import load_benchmarl_policy
+
+        return load_benchmarl_policy(rest, world)
     try:
         import baselines
     except ImportError:

@@ -75,7 +75,7 @@ from swarm_env.config import check_seed, is_int
 from swarm_env.scenarios import make_config
 
 ALGOS = ("ppo", "sac")
-BACKENDS = ("sb3", "rllib")  # rllib is agents.rllib_train, behind the rllib extra
+BACKENDS = ("sb3", "rllib", "benchmarl")  # agents.rllib_train, agents.benchmarl_train: behind their extras
 EVAL_SEED_OFFSET = 1_000_000
 DEFAULT_WORLD_OVERRIDES: dict[str, Any] = {"start_jitter": 0.2, "max_cycles": 300, "w_progress": 0.1}
 DEFAULT_EVAL_OVERRIDES: dict[str, Any] = {"start_jitter": 0.05}
@@ -556,7 +556,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--backend",
         choices=BACKENDS,
         default="sb3",
-        help="sb3 (this parser) or rllib (see swarm-env train --backend rllib -h)",
+        help="sb3 (this parser), rllib or benchmarl (see swarm-env train --backend rllib -h, --backend benchmarl -h)",
     )
     p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
     p.add_argument("--algo", choices=ALGOS, default="ppo")
@@ -623,6 +623,10 @@ def main(argv: list[str] | None = None) -> int:
         from agents.rllib_train import main as rllib_main
 
         return rllib_main(argv)
+    if known.backend == "benchmarl":
+        from agents.benchmarl_train import main as benchmarl_main
+
+        return benchmarl_main(argv)
     parser = build_parser()
     args = parser.parse_args(argv)
     parsed = check_args(parser, args)
