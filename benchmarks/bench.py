@@ -252,6 +252,10 @@ def run(
     tasks = ["parallel"] + [f"vector{e}" for e in sizes] + [f"surface{e}" for e in sizes] + ["scaling", "first"]
     if have_torchrl:
         tasks.append("torchrl")
+    missing = [name for name, have in (("mpe2", have_mpe), ("vmas", have_vmas), ("torchrl", have_torchrl)) if not have]
+    if missing:  # reported, not faked: their columns stay empty, the TorchRL row is left out
+        results["missing_peers"] = missing
+        print(f"bench: not installed: {', '.join(missing)} (the bench and benchmarl extras)", file=sys.stderr)
     if not skip_ppo:
         tasks.append("ppo")
     if only is not None:

@@ -31,3 +31,10 @@ def test_torchrl_row_runs_and_is_tabled():
 def test_only_names_the_measurements():
     with pytest.raises(ValueError, match="unknown measurement"):
         bench.run(quick=True, out=None, only=("vmas",))
+
+
+def test_vector_cpu_measures_wall_and_cpu_time():
+    from benchmarks.vector_cpu import measure
+
+    r = measure(num_envs=4, steps=3, repeats=1)
+    assert r["wall_ms"] > 0 and r["cpu_ms"] >= 0
