@@ -20,7 +20,8 @@ world overrides (``start_jitter = 0.2``, ``max_cycles = 300``, ``w_progress = 0.
 evaluation (seeds ``seed + 1_000_000``, the scenario's own ``max_cycles``, ``start_jitter =
 0.05``). Its PPO budget per iteration: 8 worlds x 64 steps (12 800 agent-steps), minibatches of
 3200 agent-steps, 5 epochs (20 minibatch iterations), learning rate ``3e-4``, ``gamma = 0.99``,
-64 x 64 tanh MLPs, one set of parameters shared by every agent. BenchMARL counts frames in
+64 x 64 tanh MLPs, one set of parameters shared by every agent, and a Gaussian policy whose
+actions the env clips to ``[-1, 1]`` (BenchMARL's default TanhNormal went NaN on this task). BenchMARL counts frames in
 env-steps (one frame is one world of ``N`` agents), so ``total_steps`` (agent-steps, as on the
 other backends) is divided by ``N``. MAPPO's critic reads the global ``state``; IPPO's each
 agent's observation; MASAC uses BenchMARL's off-policy defaults with this batch and a replay
@@ -133,7 +134,13 @@ def build_config(
 def _algorithm(algo: str):
     from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig
 
-    return {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}[algo].get_from_yaml()
+    config = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}[algo].get_from_yaml()
+    if algo in ("mappo", "ippo"):
+        # a Gaussian, as SB3's PPO (the env clips actions to [-1, 1]): with BenchMARL's default
+        # TanhNormal the policy saturates on this task, log-probabilities of actions at +-1 become
+        # infinite and the weights NaN within 1 M agent-steps (seen here with MAPPO)
+        config.use_tanh_normal = False
+    return config
 
 
 def _experiment(config: Mapping[str, Any], folder: Path):
@@ -272,7 +279,7 @@ def train_benchmarl(
 ) -> dict[str, float]:
     """Train ``algo`` on ``scenario`` for ``total_steps`` agent-steps (see the module docstring);
     returns the final held-out evaluation."""
-    import torch
+    from agents.train import set_threads
 
     config = build_config(scenario, algo, total_steps, num_envs, seed, frame, action_scale, eval_episodes,
                           eval_overrides, experiment, overrides)
@@ -280,9 +287,9 @@ def train_benchmarl(
     if out.exists() and not out.is_dir():
         raise ValueError(f"out {str(out)!r} exists and is not a directory")
     (out / "experiment").mkdir(parents=True, exist_ok=True)
-    # one torch thread: the world steps in numpy and, on a shared machine, torch's pool waiting for
-    # a busy core costs more than it gains on 64 x 64 MLPs (README, "Frameworks")
-    torch.set_num_threads(int(threads))
+    # one torch and numba thread by default: on a small shared machine the world's parallel kernels
+    # and torch's pool waiting for a busy core cost more than they gain (README, "Frameworks")
+    set_threads(int(threads))
     (out / "config.json").write_text(json.dumps(config, indent=2))
     start = time.perf_counter()
     exp = _experiment(config, out / "experiment")
@@ -328,7 +335,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=positive_int, default=4)
     p.add_argument("--frame", choices=("world", "gradient"), default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
-    p.add_argument("--threads", type=positive_int, default=1, help="torch threads (1: see the README)")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch and numba threads (1: see the README)")
     add_key_value_option(p, "--hp", help=f"an experiment setting, of {', '.join(EXPERIMENT_DEFAULTS)}")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
