@@ -343,7 +343,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--policies",
         default="snake,random",
-        help="comma-separated: snake, snake-faithful, gradient-tangent, random, ppo:DIR, rllib:DIR (with the rllib extra), ...",
+        help="comma-separated: snake, snake-faithful, gradient-tangent, random, ppo:DIR, rllib:DIR, benchmarl:DIR (with their extras), ...",
     )
     p.add_argument("--episodes", type=positive_int, default=8)
     p.add_argument("--seed", type=non_negative_int, default=0)
