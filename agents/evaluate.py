@@ -300,7 +300,7 @@ def policy_spec_problem(spec: str) -> str | None:
     from agents.policies import LEARNED_PREFIXES
 
     prefix, sep, rest = spec.partition(":")
-    if sep and prefix in (*LEARNED_PREFIXES, "rllib"):
+    if sep and prefix in (*LEARNED_PREFIXES, "rllib", "benchmarl"):
         if not rest:
             return f"{spec!r} needs a run directory after the colon, e.g. {prefix}:runs/{prefix}"
         if not (Path(rest) / "config.json").is_file():
@@ -309,7 +309,7 @@ def policy_spec_problem(spec: str) -> str | None:
     from baselines import POLICY_NAMES
 
     if spec not in POLICY_NAMES:
-        learned = ", ".join(f"{p}:DIR" for p in (*LEARNED_PREFIXES, "rllib"))
+        learned = ", ".join(f"{p}:DIR" for p in (*LEARNED_PREFIXES, "rllib", "benchmarl"))
         return f"unknown policy {spec!r}; expected one of: {', '.join(POLICY_NAMES)}, {learned}"
     return None
 
@@ -323,7 +323,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--policies",
         default="snake,random",
-        help="comma-separated: snake, snake-faithful, gradient-tangent, random, ppo:DIR, rllib:DIR (with the rllib extra), ...",
+        help="comma-separated: snake, snake-faithful, gradient-tangent, random, ppo:DIR, rllib:DIR, benchmarl:DIR (with their extras), ...",
     )
     p.add_argument("--episodes", type=positive_int, default=8)
     p.add_argument("--seed", type=non_negative_int, default=0)
