@@ -569,7 +569,8 @@ def _fill_env(out, e, positions, alive, c, grad_c, level, level_grad, link_idx, 
         out[e, i, o_c0] = level[e, i]
         for d in range(dim):
             out[e, i, o_gc + d] = grad_c[e, i, d]
-            out[e, i, o_gc0 + d] = level_grad[e, i, d]
+            if o_gc0 >= 0:  # observe="paper" withholds grad_C0
+                out[e, i, o_gc0 + d] = level_grad[e, i, d]
         if o_lrel >= 0:
             for slot in range(n_links):
                 j = link_idx[e, i, slot]  # a valid index even where the slot is empty
