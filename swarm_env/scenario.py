@@ -10,11 +10,12 @@
 | ``sensing`` | :class:`~swarm_env.parts.sensing.Proximity` | 4 nearest within 0.5 |
 | ``faults`` | :class:`~swarm_env.parts.faults.Faults` | none |
 | ``reward`` | :class:`~swarm_env.parts.reward.Reward` | ``w_error = 1``, ``w_progress = 0.05``, ``w_collision = 1`` |
+| ``observation`` | :mod:`swarm_env.parts.observation` | ``full`` (``observe="paper"``: the paper's information set) |
 
 Flat keywords. Every field of every part is a keyword of :meth:`Scenario.replace` (and so of
 ``make_config``, ``parallel_env``, ``vector_env``): ``n_agents=10`` goes to the agents,
-``target_radius=3`` to the target. The selectors ``field_kind``, ``target``, ``start`` and
-``topology`` swap a part for another kind, keeping the fields the two share
+``target_radius=3`` to the target. The selectors ``field_kind``, ``target``, ``start``,
+``topology`` and ``observe`` swap a part for another kind, keeping the fields the two share
 (``target="level_set", c0=0.1``). A keyword no kind has is a ``TypeError`` listing the valid
 ones; a keyword of a kind the scenario does not use is a ``TypeError`` naming the kind it belongs to.
 Reading works the same way: ``scenario.v_max``, ``scenario.field_kind``.
@@ -31,6 +32,8 @@ from swarm_env.parts import (
     Agents,
     Faults,
     FieldPart,
+    FullObservation,
+    ObservationSet,
     PaperField,
     Part,
     Proximity,
@@ -43,9 +46,13 @@ from swarm_env.parts import (
 from swarm_env.targets import CircleTarget, TargetPart
 
 #: The part slots of a scenario, in the order they are validated.
-SLOTS: tuple[str, ...] = ("agents", "sensing", "reward", "faults", "target", "topology", "field", "start")
+SLOTS: tuple[str, ...] = (
+    "agents", "sensing", "reward", "faults", "target", "topology", "field", "start", "observation",
+)
 #: Selector keyword -> slot.
-SELECTORS: dict[str, str] = {"field_kind": "field", "target": "target", "start": "start", "topology": "topology"}
+SELECTORS: dict[str, str] = {
+    "field_kind": "field", "target": "target", "start": "start", "topology": "topology", "observe": "observation",
+}
 #: Order of the observation blocks the compiled fill knows; other blocks follow, in part order.
 BLOCK_ORDER: tuple[str, ...] = (
     "C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask", "link_age",
@@ -88,6 +95,7 @@ class Scenario:
     sensing: Proximity = dataclasses.field(default_factory=Proximity)
     faults: Faults = dataclasses.field(default_factory=Faults)
     reward: Reward = dataclasses.field(default_factory=Reward)
+    observation: ObservationSet = dataclasses.field(default_factory=FullObservation)
 
     # ------------------------------------------------------------------ flat view
     def __getattr__(self, name: str) -> Any:
@@ -182,11 +190,13 @@ class Scenario:
 
     # ------------------------------------------------------------------ what the parts add
     def observation_layout(self) -> dict[str, slice]:
-        """Name -> slice of the flat observation: the blocks of every part, those the compiled fill
-        knows in :data:`BLOCK_ORDER`, then the others in part order."""
+        """Name -> slice of the flat observation: the blocks of every part that the information
+        set (``observe``) keeps, those the compiled fill knows in :data:`BLOCK_ORDER`, then the
+        others in part order."""
         blocks = [("C", 1), ("grad_C", self.agents.dim)]
         for slot in SLOTS:
             blocks += getattr(self, slot).obs_blocks(self)
+        blocks = [b for b in blocks if self.observation.keeps(b[0])]
         rank = {name: i for i, name in enumerate(BLOCK_ORDER)}
         blocks.sort(key=lambda b: rank.get(b[0], len(rank)))  # stable: new blocks keep part order
         layout, start = {}, 0
