@@ -23,6 +23,7 @@ Not in the paper (the tuned setting of :mod:`baselines.policies`; each says why)
 | --- | --- |
 | :func:`goal_newton` | goal with an adaptive gain, ``-k_n (C - C0) g / abs(g)^2`` |
 | :func:`saturate` | cap on the goal term's speed |
+| :func:`ring_chord_tangent` | the boundary's tangent from the ring neighbours (the paper's information set) |
 | :func:`curve_pull` | ``k_c * curve_offset``: the goal on the 3D curve (Sec. V leaves it open) |
 | :func:`ring_spacing_term` | slide along the boundary towards the ring neighbours' midpoint |
 | :func:`tangential_projection` | remove the part of a force across the boundary |
@@ -45,9 +46,24 @@ import numpy as np
 
 from swarm_env.geometry import perp  # the paper's perp(a, b) = (-b, a), written once in the core
 
-#: Below this gradient norm the tangential direction is undefined and the term is zero
-#: (PAPER_NOTES item 7: far from the bumps grad C goes to 0).
-GRADIENT_EPS = 1e-8
+#: Relative tolerance of a gradient: ``g`` is undefined (its terms are zero) where
+#: ``abs(g) <= GRADIENT_RTOL * scale``, ``scale`` being the size of the terms ``g`` was computed
+#: from (``abs(grad C) + abs(grad C0)`` for ``g = grad C - grad C0``: below that the difference is
+#: float32 rounding of the observation). With ``scale = abs(g)`` only ``g = 0`` is undefined. It
+#: is relative, not absolute: far from the bumps ``grad C`` is about 2e-7 at R = 8 and still
+#: carries the direction to the boundary (PAPER_NOTES items 7 and 12).
+GRADIENT_RTOL = 1e-6
+#: The smallest positive float: a guard against dividing by an exact zero only.
+TINY = float(np.finfo(np.float64).tiny)
+
+
+def defined(gradient: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
+    """Where ``gradient`` ``(..., dim)`` is defined, ``(..., 1)``: ``abs(g) > GRADIENT_RTOL *
+    scale`` (``scale`` ``(...)``; None: ``abs(g)`` itself, so only ``g = 0`` is undefined)."""
+    norm = np.linalg.norm(gradient, axis=-1, keepdims=True)
+    if scale is None:
+        return norm > TINY
+    return (norm > GRADIENT_RTOL * np.asarray(scale, dtype=np.float64)[..., None]) & (norm > TINY)
 
 
 def goal_potential(c: np.ndarray, c0: np.ndarray) -> np.ndarray:
@@ -75,27 +91,32 @@ def goal_descent(c: np.ndarray, c0: np.ndarray, gradient: np.ndarray, k_p: float
     return -k_p * 2.0 * (c - c0)[..., None] * gradient
 
 
-def goal_newton(c: np.ndarray, c0: np.ndarray, gradient: np.ndarray, k_n: float, eps: float = GRADIENT_EPS) -> np.ndarray:
+def goal_newton(
+    c: np.ndarray, c0: np.ndarray, gradient: np.ndarray, k_n: float, scale: np.ndarray | None = None,
+    difference: np.ndarray | None = None,
+) -> np.ndarray:
     """Eq. (1)'s goal term with an adaptive gain (not in the paper): ``-k_n (C - C0) g / abs(g)^2``.
 
     This is ``-k_p grad P`` with ``k_p = k_n / (2 abs(g)^2)``: a Newton step on ``C - C0 = 0``, so
     ``C - C0`` decays at the same rate ``k_n`` wherever the agent is, instead of crawling where
     the field is flat (on the paper's circle ``abs(grad C)`` ranges from 0.18 to 0.9, so a fixed
     gain is either too weak there or unstable elsewhere; PAPER_NOTES item 4). Forward Euler needs
-    ``k_n dt < 2``. Zero where ``abs(g) <= eps``.
+    ``k_n dt < 2``. Zero where ``g`` is undefined (:func:`defined`, relative to ``scale``).
+    ``difference``: ``C - C0`` where it is observed on its own (more precise than ``c - c0``).
     """
     g2 = np.sum(gradient * gradient, axis=-1, keepdims=True)
-    safe = g2 > eps * eps
-    return np.where(safe, -k_n * (c - c0)[..., None] * gradient / np.where(safe, g2, 1.0), 0.0)
+    safe = defined(gradient, scale)
+    diff = (c - c0) if difference is None else difference
+    return np.where(safe, -k_n * diff[..., None] * gradient / np.where(safe, g2, 1.0), 0.0)
 
 
-def tangential_term(direction_gradient: np.ndarray, omega: float, eps: float = GRADIENT_EPS) -> np.ndarray:
+def tangential_term(direction_gradient: np.ndarray, omega: float, scale: np.ndarray | None = None) -> np.ndarray:
     """Eq. (1): the travel term ``omega perp(g) / abs(g)`` along the level set of ``g``'s function.
 
     The paper's ``g`` is ``grad C`` (faithful); ``grad(C - C0)`` keeps agents on a target whose
-    level ``C0`` varies along it (tuned, PAPER_NOTES item 5). Where ``abs(g) <= eps`` the
-    direction is undefined and the term is zero (PAPER_NOTES item 7). 2D only: ``perp`` has no
-    3D meaning.
+    level ``C0`` varies along it (tuned, PAPER_NOTES item 5). Where ``g`` is undefined
+    (:func:`defined`, relative to ``scale``) the term is zero (PAPER_NOTES item 7). 2D only:
+    ``perp`` has no 3D meaning.
 
     | argument | shape | meaning |
     | --- | --- | --- |
@@ -103,7 +124,7 @@ def tangential_term(direction_gradient: np.ndarray, omega: float, eps: float = G
     | ``omega`` | scalar | speed along the boundary (paper: 2) |
     """
     norm = np.linalg.norm(direction_gradient, axis=-1, keepdims=True)
-    safe = norm > eps
+    safe = defined(direction_gradient, scale)
     return np.where(safe, omega * perp(direction_gradient) / np.where(safe, norm, 1.0), 0.0)
 
 
@@ -152,19 +173,20 @@ def saturate(vector: np.ndarray, max_norm: float | None) -> np.ndarray:
     if max_norm is None:
         return vector
     norm = np.linalg.norm(vector, axis=-1, keepdims=True)
-    return vector * np.minimum(1.0, max_norm / np.maximum(norm, 1e-300))
+    return vector * np.minimum(1.0, max_norm / np.maximum(norm, 1e-300))  # only guards a zero norm
 
 
-def tangential_projection(vector: np.ndarray, normal: np.ndarray, eps: float = GRADIENT_EPS) -> np.ndarray:
+def tangential_projection(vector: np.ndarray, normal: np.ndarray, scale: np.ndarray | None = None) -> np.ndarray:
     """``vector`` with its component along ``normal`` removed: ``v - (v . n) n / abs(n)^2``.
 
     Not in the paper. The tuned policies project the sparsing push on the boundary's tangent
     space (``normal = grad(C - C0)``) so that it spreads agents along the boundary instead of
     pushing them off it (PAPER_NOTES item 6: the full push at ``Cr = 10`` dominates the goal
-    term). Where ``abs(normal) <= eps`` the vector is returned unchanged.
+    term). Where ``normal`` is undefined (:func:`defined`, relative to ``scale``) the vector is
+    returned unchanged.
     """
     n2 = np.sum(normal * normal, axis=-1, keepdims=True)
-    safe = n2 > eps * eps
+    safe = defined(normal, scale)
     along = np.sum(vector * normal, axis=-1, keepdims=True) / np.where(safe, n2, 1.0)
     return np.where(safe, vector - along * normal, vector)
 
@@ -304,6 +326,27 @@ def ring_spacing_term(link_rel: np.ndarray, tangent: np.ndarray, k_s: float) -> 
     """
     midpoint = 0.5 * (link_rel[..., 1, :] + link_rel[..., 2, :])
     return k_s * np.sum(midpoint * tangent, axis=-1, keepdims=True) * tangent
+
+
+def ring_chord_tangent(link_rel: np.ndarray, link_mask: np.ndarray) -> np.ndarray:
+    """The unit tangent of the ring at an agent from its ring links: ``(r_{+1} - r_{-1}) /
+    abs(r_{+1} - r_{-1})``, pointing to the next agent (not in the paper).
+
+    On the paper's information set (``observe="paper"``, no ``grad_C0``) an agent cannot compute
+    the direction of a boundary whose level ``C0`` varies along it, but its ring neighbours lie
+    on that boundary too: the chord through them is parallel to the boundary's tangent (exactly,
+    on a circle with evenly spaced neighbours). Zero where either link is dead.
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``link_rel`` | ``(..., 4, dim)`` | ring links ``i-2, i-1, i+1, i+2`` |
+    | ``link_mask`` | ``(..., 4)`` | 1 where the link is live |
+    """
+    chord = link_rel[..., 2, :] - link_rel[..., 1, :]
+    live = (np.asarray(link_mask)[..., 1:3] > 0.5).all(axis=-1, keepdims=True)
+    norm = np.linalg.norm(chord, axis=-1, keepdims=True)
+    ok = live & (norm > TINY)
+    return np.where(ok, chord / np.where(ok, norm, 1.0), 0.0)
 
 
 def curve_pull(curve_offset: np.ndarray, k_c: float) -> np.ndarray:

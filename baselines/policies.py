@@ -103,6 +103,13 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
         "max_speed": 12.0,
     },
 }
+#: The tuned setting's defaults on the paper's information set (``observe="paper"``: no
+#: ``grad_C0``), where they differ (measured on ``paper_2d_swarm``, seed 0): the goal descends
+#: ``C`` alone, so a steeper Newton rate keeps the travel along ``perp(grad C)`` or the ring chord
+#: closer to the boundary (k_n = 40: 0.89% mean error after t = 0.63; 100: 0.17%), and the
+#: internal forces act in full farther out (band 0.3). The ring's spacing term ``k_s`` is off
+#: there (:class:`SnakePolicy`): along the ring chord it bunches the swarm (3.3% mean with it).
+PAPER_SET_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"k_n": 100.0, "band": 0.3}}
 GRADIENTS = ("C", "C-C0")
 SPARSING_MODES = ("full", "tangential")
 #: Default ``h`` of the ring snake in 2D: about the start spacing of ``paper_2d_swarm`` (PAPER_NOTES item 3).
@@ -318,34 +325,92 @@ class LawPolicy(ObservationPolicy):
         if refused:
             raise TypeError(f"{type(self).__name__} takes no {', '.join(refused)} (its law has no such term)")
         self.setting = setting
-        self.constants = LawConstants.of(setting, **{**self.LAW_DEFAULTS, **constants, **self.FIXED_CONSTANTS})
+        paper_set = PAPER_SET_DEFAULTS.get(setting, {}) if "grad_C0" not in layout else {}
+        self.constants = LawConstants.of(
+            setting, **{**self.LAW_DEFAULTS, **paper_set, **constants, **self.FIXED_CONSTANTS}
+        )
+        #: a curve target whose blocks the agent observes (observe="full")
         self.curve = "curve_offset" in self.layout
+        #: the information set: without grad_C0 (observe="paper") g = grad C everywhere
+        self.knows_grad_c0 = "grad_C0" in self.layout
+        self.ring = self._link_count() == 4
         if self.constants.sparsing and "proximity_rel" not in self.layout:
             raise ValueError("sparsing needs proximity observations (proximity_k > 0 in the env)")
 
     # ------------------------------------------------------------------ what the agent senses
     def level_gradient(self, obs: np.ndarray, which: str) -> np.ndarray:
-        """``grad C`` (``which="C"``) or ``grad(C - C0)`` (``"C-C0"``)."""
+        """``grad C`` (``which="C"``) or ``grad(C - C0)`` (``"C-C0"``). Without ``grad_C0`` in
+        the observation (``observe="paper"``) both are ``grad C``: the paper's ``P = f(C)``,
+        with no term for ``C0``'s dependence on the position."""
         grad_c = self.read(obs, "grad_C")
-        return grad_c if which == "C" else grad_c - self.read(obs, "grad_C0")
+        if which == "C" or not self.knows_grad_c0:
+            return grad_c
+        return grad_c - self.read(obs, "grad_C0")
+
+    def gradient_scale(self, obs: np.ndarray, which: str) -> np.ndarray | None:
+        """The size of the terms :meth:`level_gradient` subtracts (for the relative guard of
+        :func:`baselines.laws.defined`), or None for ``grad C`` alone."""
+        if which == "C" or not self.knows_grad_c0:
+            return None
+        return np.linalg.norm(self.read(obs, "grad_C"), axis=-1) + np.linalg.norm(self.read(obs, "grad_C0"), axis=-1)
+
+    def level_difference(self, obs: np.ndarray) -> np.ndarray:
+        """``C - C0`` at the agent, ``(...)``: the observed float64 difference where the target
+        adds it (block ``C_minus_C0``), else the difference of the two float32 values."""
+        if "C_minus_C0" in self.layout:
+            return self.read(obs, "C_minus_C0")[..., 0]
+        return self.read(obs, "C")[..., 0] - self.read(obs, "C0")[..., 0]
+
+    def tangent_source(self) -> str:
+        """Where the direction of travel comes from: ``"curve"`` (the observed ``curve_tangent``),
+        ``"ring"`` (:func:`~baselines.laws.ring_chord_tangent`: on a 3D ring without curve blocks,
+        and in 2D when ``tangent="C-C0"`` but ``grad_C0`` is not observed), ``"C"`` or ``"C-C0"``
+        (``perp(g)``), or ``"none"`` (a sphere)."""
+        if "curve_tangent" in self.layout:
+            return "curve"
+        if self.dim == 3:
+            return "ring" if self.ring else "none"
+        if self.constants.tangent == "C-C0" and not self.knows_grad_c0 and self.ring:
+            return "ring"
+        return self.constants.tangent
 
     def boundary_tangent(self, obs: np.ndarray) -> np.ndarray:
-        """Unit tangent of the boundary as the agent senses it: ``curve_tangent`` on a curve,
-        ``perp(g)/abs(g)`` in 2D (``g`` as chosen by ``tangent``), zero otherwise."""
-        if self.curve:
+        """Unit tangent of the boundary as the agent senses it (:meth:`tangent_source`). The ring
+        chord is turned, in 2D, to the side ``perp(grad C)`` points to, the paper's direction of
+        travel; in 3D it points to the next agent of the ring."""
+        source = self.tangent_source()
+        if source == "curve":
             return self.read(obs, "curve_tangent")
-        if self.dim != 2:
+        if source == "none":
             return np.zeros(obs.shape[:-1] + (self.dim,))
-        return laws.tangential_term(self.level_gradient(obs, self.constants.tangent), 1.0)
+        if source == "ring":
+            chord = laws.ring_chord_tangent(self.read_vectors(obs, "link_rel"), self.read(obs, "link_mask"))
+            if self.dim == 2:
+                side = np.sum(chord * laws.perp(self.read(obs, "grad_C")), axis=-1, keepdims=True)
+                chord = np.where(side < 0, -chord, chord)
+            return chord
+        return laws.tangential_term(self.level_gradient(obs, source), 1.0, self.gradient_scale(obs, source))
+
+    def boundary_normal(self, obs: np.ndarray) -> np.ndarray:
+        """The agent's estimate of the boundary's normal, pointing to where ``C > C0``:
+        ``grad(C - C0)`` when it observes ``grad_C0``; on the paper's set in 2D with ring links,
+        the ring chord turned by 90 degrees towards ``grad C``; else ``grad C``."""
+        if self.knows_grad_c0 or not (self.ring and self.dim == 2):
+            return self.level_gradient(obs, "C-C0")
+        grad_c = self.read(obs, "grad_C")
+        normal = -laws.perp(laws.ring_chord_tangent(self.read_vectors(obs, "link_rel"), self.read(obs, "link_mask")))
+        side = np.sum(normal * grad_c, axis=-1, keepdims=True)
+        normal = np.where(side < 0, -normal, normal)
+        return np.where(np.linalg.norm(normal, axis=-1, keepdims=True) > 0, normal, grad_c)
 
     def boundary_distance(self, obs: np.ndarray) -> np.ndarray:
         """The agent's own estimate of its distance to the boundary, ``(...)``: ``abs(curve_offset)``
-        on a curve, else the Newton step ``abs(C - C0) / abs(grad(C - C0))``."""
+        on a curve, else the Newton step ``abs(C - C0) / abs(g)``, ``g = grad(C - C0)`` (``grad C``
+        on the paper's set)."""
         if self.curve:
             return np.linalg.norm(self.read(obs, "curve_offset"), axis=-1)
-        diff = self.read(obs, "C")[..., 0] - self.read(obs, "C0")[..., 0]
         g = np.linalg.norm(self.level_gradient(obs, "C-C0"), axis=-1)
-        return np.abs(diff) / np.maximum(g, laws.GRADIENT_EPS)
+        return np.abs(self.level_difference(obs)) / np.maximum(g, laws.TINY)
 
     def along_boundary(self, obs: np.ndarray, force: np.ndarray) -> np.ndarray:
         """``force`` with its part across the boundary faded out near it (not in the paper).
@@ -359,11 +424,11 @@ class LawPolicy(ObservationPolicy):
         """
         if not self.constants.band:
             return force
-        if self.curve:
-            tangent = self.read(obs, "curve_tangent")
+        if self.tangent_source() in ("curve", "ring") and self.dim == 3:
+            tangent = self.boundary_tangent(obs)
             along = np.sum(force * tangent, axis=-1, keepdims=True) * tangent
         else:
-            along = laws.tangential_projection(force, self.level_gradient(obs, "C-C0"))
+            along = laws.tangential_projection(force, self.boundary_normal(obs), self.gradient_scale(obs, "C-C0"))
         weight = np.clip(self.boundary_distance(obs) / self.constants.band, 0.0, 1.0)[..., None]
         return along + weight * (force - along)
 
@@ -374,15 +439,18 @@ class LawPolicy(ObservationPolicy):
         ``omega * curve_tangent + k_c * curve_offset`` on a 3D curve, nothing on a sphere."""
         c = self.read(obs, "C")[..., 0]
         c0 = self.read(obs, "C0")[..., 0]
-        g = self.level_gradient(obs, self.constants.goal_gradient)
-        goal = laws.goal_newton(c, c0, g, self.constants.k_n) if self.constants.k_n else laws.goal_descent(c, c0, g, self.constants.k_p)
+        which = self.constants.goal_gradient
+        g = self.level_gradient(obs, which)
+        if self.constants.k_n:
+            diff = self.level_difference(obs)
+            goal = laws.goal_newton(c, c0, g, self.constants.k_n, self.gradient_scale(obs, which), diff)
+        else:
+            goal = laws.goal_descent(c, c0, g, self.constants.k_p)
         velocity = laws.saturate(goal, self.constants.goal_speed)
-        if self.curve:
-            velocity = velocity + self.constants.omega * self.read(obs, "curve_tangent")
-            if self.constants.k_c:
-                velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.constants.k_c)
-        elif self.dim == 2 and self.constants.omega:
+        if self.constants.omega:
             velocity = velocity + self.constants.omega * self.boundary_tangent(obs)
+        if self.curve and self.constants.k_c:
+            velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.constants.k_c)
         return velocity
 
     def sparsing_velocity(self, obs: np.ndarray) -> np.ndarray:
@@ -401,8 +469,8 @@ class LawPolicy(ObservationPolicy):
         contact = (np.linalg.norm(rel, axis=-1) < self.constants.contact_radius)[..., None]
         far = np.where(contact, 0.0, pushes).sum(axis=-2)
         near = np.where(contact, pushes, 0.0)
-        if not self.curve and self.dim == 2:
-            near = near + laws.contact_slide(near, rel, self.level_gradient(obs, "C-C0"), self.boundary_tangent(obs))
+        if self.dim == 2:
+            near = near + laws.contact_slide(near, rel, self.boundary_normal(obs), self.boundary_tangent(obs))
         return self.along_boundary(obs, far) + near.sum(axis=-2)
 
     def govern(self, obs: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -517,7 +585,9 @@ class SnakePolicy(LawPolicy):
         self.alpha, self.beta = _number("alpha", alpha), _number("beta", beta)
         self.h = _number("h", h, strict=True)
         # on the curve the spacing term fights the figure-eight's crossing (measured): off there
-        self.k_s = _number("k_s", 0.0 if (k_s is None and self.curve) else setting_value(setting, "k_s", k_s))
+        # and on the paper's information set, where it runs along the ring chord (PAPER_SET_DEFAULTS)
+        off = k_s is None and (self.curve or not self.knows_grad_c0)
+        self.k_s = _number("k_s", 0.0 if off else setting_value(setting, "k_s", k_s))
         self._check_time_step(
             laws.ring_stability_bound(self.alpha, self.beta, self.h),
             f"ring snake, dt < h^4 / (8 beta + 2 alpha h^2) (h = {self.h}, alpha = {self.alpha}, beta = {self.beta})",

@@ -81,9 +81,28 @@ class TargetPart(Part):
     def coordinate(self, field: BumpField, sample: TargetSample, t: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
+    #: Observe ``C - C0`` as its own block ``C_minus_C0``, computed in float64 (see :meth:`observe`).
+    observe_difference: bool = param(False)
+
+    def check_fields(self) -> None:
+        super().check_fields()
+        if not isinstance(self.observe_difference, (bool, np.bool_)):
+            raise ValueError(f"observe_difference must be True or False, got {self.observe_difference!r}")
+
     def obs_blocks(self, scenario: Any) -> list[tuple[str, int]]:
         dim = scenario.agents.dim
-        return [("C0", 1), ("grad_C0", dim)]
+        blocks = [("C0", 1), ("grad_C0", dim)]
+        return blocks + [("C_minus_C0", 1)] if self.observe_difference else blocks
+
+    def observe(self, world: Any) -> dict[str, np.ndarray]:
+        """With ``observe_difference``, the block ``C_minus_C0``: the sensed ``C`` minus ``C0``,
+        subtracted in float64 before the observation rounds it to float32. Far from the bumps
+        (the expanding circle beyond R of about 5) ``C`` and ``C0`` round to the same float32,
+        while their float64 difference still has full relative precision (PAPER_NOTES item 12)."""
+        if not self.observe_difference:
+            return {}
+        s = world.sensing
+        return {"C_minus_C0": (np.asarray(s.sensed_c, dtype=np.float64) - s.sample.level)[..., None]}
 
     def extent(self, t: float) -> float:
         """How far from the origin a drawing must reach to show the boundary at time ``t``."""
