@@ -5,15 +5,16 @@
 | ``C`` | 1 | concentration at the agent |
 | ``grad_C`` | dim | its gradient |
 | ``C0`` | 1 | target level at the agent's position |
-| ``grad_C0`` | dim | its gradient |
+| ``grad_C0`` | dim | its gradient (not with ``observe="paper"``) |
 | ``link_rel`` | L * dim | (with links only, not topology ``none``) position of each linked agent relative to this one (ring, L = 4: ``i-2, i-1, i+1, i+2``; grid, L = 12 with the diagonals of the mixed ``s``-``r`` term: see :mod:`swarm_env.topology`) |
 | ``link_C`` | L | ``C`` sensed by each linked agent |
 | ``link_mask`` | L | 1 where the link is live |
 | ``link_age`` | L | (with ``message_loss`` only) age in steps of the last message received on each link |
-| ``curve_offset`` | dim | (curve targets only) vector to the nearest point of the target curve |
-| ``curve_tangent`` | dim | (curve targets only) unit tangent of the curve there |
+| ``curve_offset`` | dim | (curve targets only, not with ``observe="paper"``) vector to the nearest point of the target curve |
+| ``curve_tangent`` | dim | (curve targets only, not with ``observe="paper"``) unit tangent of the curve there |
 | ``proximity_rel`` | k * dim | relative positions of the ``k`` nearest agents (``proximity_k``, 4 by default) within ``sensing_radius``, nearest first |
 | ``proximity_mask`` | k | 1 where that slot holds an agent |
+| ``C_minus_C0`` | 1 | (with the target's ``observe_difference`` only, on in ``paper_2d_expanding``) ``C - C0``, subtracted in float64 before rounding |
 
 Masked slots are zero. Each block is added by a scenario part (the field ``C``, the target
 ``C0`` and the curve blocks, the topology the link blocks, the faults ``link_age``, the sensing

@@ -82,7 +82,7 @@ class TargetPart(Part):
         raise NotImplementedError
 
     #: Observe ``C - C0`` as its own block ``C_minus_C0``, computed in float64 (see :meth:`observe`).
-    observe_difference: bool = param(False)
+    observe_difference: bool = param(False, kw_only=True)
 
     def check_fields(self) -> None:
         super().check_fields()

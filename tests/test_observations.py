@@ -6,8 +6,7 @@ from __future__ import annotations
 import inspect
 from pathlib import Path
 
-from swarm_env import boundary_v0, observations
-from swarm_env import make_config
+from swarm_env import boundary_v0, make_config, observations
 from swarm_env.observations import observation_table
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -21,7 +20,7 @@ def _names(table: str) -> list[str]:
 def test_the_table_names_every_block_in_layout_order():
     """Every block an env can have (links with message ages, a curve target, proximity), in
     the order of the flat vector."""
-    everything = make_config("paper_3d_curve", message_loss=0.2).observation_layout()
+    everything = make_config("paper_3d_curve", message_loss=0.2, observe_difference=True).observation_layout()
     assert _names(observation_table()) == list(everything)
     assert set(observations.BLOCKS) <= set(everything)
 

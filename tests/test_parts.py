@@ -172,4 +172,4 @@ def test_readme_walk_through_runs(capsys):
     out = capsys.readouterr().out
     metrics = eval(out.splitlines()[0], {"np": np, "float64": np.float64})
     assert metrics["max_relative_error"] < 0.05
-    assert "target: ellipse(semi_major=2.2, semi_minor=1.8" in out and "noise_c=0.01" in out
+    assert "target: ellipse(" in out and "semi_major=2.2, semi_minor=1.8" in out and "noise_c=0.01" in out

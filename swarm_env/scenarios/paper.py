@@ -52,13 +52,18 @@ def paper_2d_expanding() -> Scenario:
     """Three nearby agents follow a circle expanding at v0 = 2 from R0 = 2 (Sec. II, Fig. 3).
 
     The paper shows t = 0.2 to 3.0, so the episode is 300 steps and the domain is radius 12.
+
+    How the case was read: the paper's caption speaks of an evolving concentration surface, but
+    gives no law for it; here the field stays the paper's static one and only the target circle
+    grows, ``R(t) = 2 + v0 t``. Beyond R of about 5, ``C`` and ``C0`` are equal to float32, so
+    the target observes ``C - C0`` in its own float64-computed block (``observe_difference``).
     """
     return Scenario(
         name="paper_2d_expanding",
         agents=Agents(n_agents=3, max_cycles=300, domain_radius=12.0),
         start=PointsStart(start_points=near_start(3)),
         topology=NoLinks(),
-        target=CircleTarget(v0=2.0),
+        target=CircleTarget(v0=2.0, observe_difference=True),
     )
 
 
