@@ -6,8 +6,8 @@
 
 | file | content |
 | --- | --- |
-| ``results.md`` | one row per claim of the paper: scenario, the paper's figure, ours (faithful, tuned); then the speeds the laws command |
-| ``fig01_single_surface.png`` ... ``fig12_3d_error.png`` | the counterparts of the paper's Figs. 1-12 (tuned law; the faithful one where the paper's figure compares) |
+| ``results.md`` | one row per claim of the paper and information set (``observe="full"`` and ``"paper"``): scenario, the paper's figure, the information used, ours (faithful, tuned) over every agent (mean / worst / agents off by more than 5%); then the speeds the laws command |
+| ``fig01_single_surface.png`` ... ``fig12_3d_error.png`` | the counterparts of the paper's Figs. 1-12 (tuned law on the full set; the faithful one, and the paper set, where the paper's figure compares); error plots show the mean and the worst of all agents |
 | ``fig_surface.png`` | the 3D surface swarm of ``paper_3d_surface`` (no figure in the paper) |
 
 Relative error is the env's (``world.sensing.relative_error``: distance to the boundary over its
@@ -107,7 +107,8 @@ def run_episodes(
 
 
 # ---------------------------------------------------------------------------------------- plan
-#: (key, scenario, law, overrides, constants, snapshot times); each runs faithful and tuned
+#: (key, scenario, law, overrides, constants, snapshot times); each runs faithful and tuned, on
+#: both information sets (:data:`INFORMATION`)
 _PLAN: list[tuple[str, str, str, dict, dict, tuple[float, ...]]] = [
     ("single", "paper_2d_single", "gradient-tangent", {}, {}, ()),
     ("expanding", "paper_2d_expanding", "gradient-tangent", {}, {}, (0.2, 1.0, 2.0, 3.0)),
@@ -118,19 +119,26 @@ _PLAN: list[tuple[str, str, str, dict, dict, tuple[float, ...]]] = [
     ("time_varying_015", "paper_2d_time_varying", "snake", {"A0": 0.15}, {}, ()),
     ("surface", "paper_3d_surface", "snake", {}, {}, ()),
     ("curve", "paper_3d_curve", "snake", {}, {}, ()),
+    ("curve_kc0", "paper_3d_curve", "snake", {}, {"k_c": 0.0}, ()),
     ("time_varying_3d", "paper_3d_time_varying", "snake", {}, {}, ()),
 ]
+#: The information sets every run is made on (the scenarios' ``observe``): the env's richest set,
+#: and what the paper's agents know (:mod:`swarm_env.parts.observation`).
+INFORMATION = ("full", "paper")
+SETTINGS = ("faithful", "tuned")
 
 
-def run_all(quick: bool = False, progress: bool = True) -> dict[tuple[str, str], Run]:
-    """Every run of the plan, faithful and tuned side by side; ``quick`` caps each at 120 steps."""
+def run_all(quick: bool = False, progress: bool = True) -> dict[tuple[str, str, str], Run]:
+    """Every run of the plan, keyed ``(key, setting, information)``: faithful and tuned side by
+    side in one batched world per information set; ``quick`` caps each at 120 steps."""
     from tqdm import tqdm
 
-    runs: dict[tuple[str, str], Run] = {}
-    for key, scenario, law, overrides, constants, snaps in tqdm(_PLAN, desc="reproduce", disable=not progress, unit="scenario"):
+    runs: dict[tuple[str, str, str], Run] = {}
+    jobs = [(entry, info) for entry in _PLAN for info in INFORMATION]
+    for (key, scenario, law, overrides, constants, snaps), info in tqdm(jobs, desc="reproduce", disable=not progress, unit="run"):
         names = [f"{law}-faithful", law]
-        pair = run_episodes(scenario, names, 120 if quick else None, snaps, overrides, **constants)
-        runs[key, "faithful"], runs[key, "tuned"] = pair
+        pair = run_episodes(scenario, names, 120 if quick else None, snaps, {**overrides, "observe": info}, **constants)
+        runs[key, "faithful", info], runs[key, "tuned", info] = pair
     return runs
 
 
@@ -139,118 +147,176 @@ def _pct(x: float) -> str:
     return "n/a" if not math.isfinite(x) else f"{100 * x:.2f}%"
 
 
-def claims(runs: dict[tuple[str, str], Run]) -> list[dict[str, str]]:
-    """One row per claim: ``scenario``, ``claim``, ``paper``, ``faithful``, ``tuned``."""
-    rows: list[dict[str, str]] = []
+@dataclass(frozen=True)
+class SwarmError:
+    """A claim measured over every agent: the mean of all agents' relative errors over the
+    selected steps, the worst (largest over agents and steps), and how many agents were off by
+    more than 5% at some selected step, of ``agents``."""
 
-    def row(key: str, scenario: str, claim: str, paper: str, measure) -> None:
-        values = {}
-        for setting in ("faithful", "tuned"):
-            r = runs[key, setting]
-            try:
-                values[setting] = measure(r)
-            except (ValueError, IndexError):
-                values[setting] = "n/a (run too short)"
-        rows.append({"scenario": scenario, "claim": claim, "paper": paper, **values})
+    mean: float
+    worst: float
+    over_5pct: int
+    agents: int
 
-    def named_after(t0: float, stat):
-        def measure(r: Run) -> str:
-            sel = r.after(t0)
-            if not sel.any():
-                raise ValueError
-            return _pct(float(stat(r.errors[sel, r.named])))
+    def __str__(self) -> str:
+        return f"{_pct(self.mean)} / {_pct(self.worst)} / {self.over_5pct} of {self.agents}"
 
-        return measure
 
-    def all_at(t: float):
-        def measure(r: Run) -> str:
-            if r.times[-1] < t - 1e-9:
-                raise ValueError
-            return _pct(float(r.errors[r.at(t)].max()))
+def swarm_error(errors: np.ndarray) -> SwarmError:
+    """:class:`SwarmError` of relative errors ``(T, N)`` (the selected steps, every agent);
+    ``ValueError`` if no step is selected."""
+    errors = np.asarray(errors, dtype=np.float64)
+    if errors.ndim != 2 or errors.shape[0] == 0:
+        raise ValueError(f"swarm_error needs errors shaped (steps >= 1, agents), got shape {errors.shape}")
+    return SwarmError(float(errors.mean()), float(errors.max()), int((errors.max(axis=0) > 0.05).sum()), errors.shape[1])
 
-        return measure
 
-    def min_pair(r: Run) -> str:
-        return f"{float(np.min(r.min_pair)):.3f}"
+def _window(r: Run, t0: float, t1: float = math.inf) -> np.ndarray:
+    sel = (r.times >= t0 - 1e-9) & (r.times <= t1 + 1e-9)
+    if not sel.any():
+        raise ValueError(f"the run ends at t = {r.times[-1]:.2f}, before t = {t0}")
+    return r.errors[sel]
 
-    row("single", "paper_2d_single", "Figs. 1-2: the agent reaches the circle and follows it (error after t = 1: mean / max)",
-        "accurately (no figure)", lambda r: f"{named_after(1.0, np.mean)(r)} / {named_after(1.0, np.max)(r)}")
-    def window_mean(t0: float, t1: float):
-        def measure(r: Run) -> str:
-            sel = (r.times >= t0 - 1e-9) & (r.times <= t1 + 1e-9)
-            if not sel.any():
-                raise ValueError
-            return _pct(float(r.errors[sel].mean()))
 
-        return measure
+def after(t0: float, t1: float = math.inf):
+    """Measure: :func:`swarm_error` over every agent for ``t0 <= t <= t1``."""
+    return lambda r: swarm_error(_window(r, t0, t1))
 
-    row("expanding", "paper_2d_expanding", "Fig. 3: three agents follow the circle expanding at v0 = 2 (mean error, 0.2 <= t <= 1.5)",
-        "follow it (no figure)", window_mean(0.2, 1.5))
-    row("expanding", "paper_2d_expanding", "the same for 1.5 <= t <= 3 (R = 5 to 8: the field is flat to float32 there)",
-        "follow it (no figure)", window_mean(1.5, 3.0))
-    row("sparsing_off", "paper_2d_sparsing", "Fig. 4a: no sparsing, closest approach of two agents",
-        "trajectories independent", min_pair)
-    row("sparsing_on", "paper_2d_sparsing", "Fig. 4b: with sparsing, closest approach of two agents (min distance 0.05)",
-        "agents repel", min_pair)
-    row("swarm", "paper_2d_swarm", "Figs. 5-6: all 25 agents on the circle by t = 0.63 (largest error at t = 0.63)",
-        "on the boundary", all_at(0.63))
-    row("swarm", "paper_2d_swarm", "Fig. 7: agent starting at 3 pi/4, largest error for t >= 0.63",
-        "below 2%", named_after(0.63, np.max))
-    row("swarm", "paper_2d_swarm", "Fig. 7: the same agent, mean error for t >= 0.63", "(not given)", named_after(0.63, np.mean))
-    row("swarm", "paper_2d_swarm", "closest approach of two agents (sparsing on; min distance 0.05)", "(not given)", min_pair)
-    row("time_varying", "paper_2d_time_varying", "Fig. 9: A0 = 0.1, mean error of agent 0 for t >= 1", "3.6%", named_after(1.0, np.mean))
-    row("time_varying", "paper_2d_time_varying", "Fig. 9: A0 = 0.1, largest error of agent 0 for t >= 1", "below 5%", named_after(1.0, np.max))
-    row("time_varying_015", "paper_2d_time_varying (A0 = 0.15)", "A0 = 0.15, mean error of agent 0 for t >= 1", "5.3%", named_after(1.0, np.mean))
-    row("time_varying", "paper_2d_time_varying", "closest approach of two agents (sparsing on)", "(not given)", min_pair)
-    row("surface", "paper_3d_surface", "eq. (ELtemp): the surface expands onto the sphere (mean error of all agents, t >= 1)",
-        "(no figure)", lambda r: _pct(float(r.errors[r.after(1.0)].mean())) if r.after(1.0).any() else _pct(float("nan")))
-    row("surface", "paper_3d_surface", "named agent 54, mean error for t >= 1", "(not given)", named_after(1.0, np.mean))
-    row("surface", "paper_3d_surface", "agents farther than 5% from the sphere at the end (of 125)", "(not given)",
-        lambda r: str(int((r.errors[-1] > 0.05).sum())))
-    row("curve", "paper_3d_curve", "Figs. 10-11: named agent travels the curve, mean error for t >= 1", "(no figure; target below 5%)", named_after(1.0, np.mean))
-    row("curve", "paper_3d_curve", "Figs. 10-11: named agent, largest error for t >= 1", "(no figure; target below 5%)", named_after(1.0, np.max))
-    row("curve", "paper_3d_curve", "closest approach of two agents (sparsing on)", "(not given)", min_pair)
-    row("time_varying_3d", "paper_3d_time_varying", "Fig. 12: agent 54, largest error for t >= 1", "below 5%", named_after(1.0, np.max))
-    row("time_varying_3d", "paper_3d_time_varying", "Fig. 12: agent 54, mean error for t >= 1", "(not given)", named_after(1.0, np.mean))
+
+def at(t: float):
+    """Measure: :func:`swarm_error` of every agent at the step nearest ``t``."""
+    def measure(r: Run) -> SwarmError:
+        if r.times[-1] < t - 1e-9:
+            raise ValueError(f"the run ends before t = {t}")
+        return swarm_error(r.errors[r.at(t)][None])
+
+    return measure
+
+
+def named_after(t0: float):
+    """Measure: the named agent alone (the paper's figure), mean / worst for ``t >= t0``."""
+    def measure(r: Run) -> tuple[float, float]:
+        e = _window(r, t0)[:, r.named]
+        return float(e.mean()), float(e.max())
+
+    return measure
+
+
+def min_pair(r: Run) -> float:
+    """Measure: the closest approach of two agents over the whole run."""
+    return float(np.min(r.min_pair))
+
+
+def _text(value) -> str:
+    if isinstance(value, SwarmError):
+        return str(value)
+    if isinstance(value, tuple):
+        return " / ".join(_pct(v) for v in value)
+    return f"{value:.3f}"
+
+
+#: (key, scenario label, claim, the paper's figure, measure); the claims of the paper, each
+#: measured over every agent (mean / worst / agents off by more than 5%), the named agent of a
+#: figure as an extra row.
+_CLAIMS = [
+    ("single", "paper_2d_single", "Figs. 1-2: the agent reaches the circle and follows it (t >= 1)",
+     "accurately (no figure)", after(1.0)),
+    ("expanding", "paper_2d_expanding", "Fig. 3: three agents follow the circle expanding at v0 = 2 (0.2 <= t <= 1.5)",
+     "follow it (no figure)", after(0.2, 1.5)),
+    ("expanding", "paper_2d_expanding", "the same for 1.5 <= t <= 3 (R = 5 to 8; C - C0 observed in float64)",
+     "follow it (no figure)", after(1.5, 3.0)),
+    ("sparsing_off", "paper_2d_sparsing", "Fig. 4a: no sparsing, closest approach of two agents", "trajectories independent", min_pair),
+    ("sparsing_on", "paper_2d_sparsing", "Fig. 4b: with sparsing, closest approach of two agents (min distance 0.05)",
+     "agents repel", min_pair),
+    ("swarm", "paper_2d_swarm", "Figs. 5-6: all 25 agents on the circle at t = 0.63", "every agent within 5%", at(0.63)),
+    ("swarm", "paper_2d_swarm", "Fig. 7: every agent for t >= 0.63", "below 2% (one agent shown)", after(0.63)),
+    ("swarm", "paper_2d_swarm", "Fig. 7's agent (starts at 3 pi/4) alone, t >= 0.63: mean / worst", "below 2%", named_after(0.63)),
+    ("swarm", "paper_2d_swarm", "closest approach of two agents (sparsing on; min distance 0.05)", "(not given)", min_pair),
+    ("time_varying", "paper_2d_time_varying", "Fig. 9: A0 = 0.1, every agent for t >= 1", "mean 3.6%, below 5%", after(1.0)),
+    ("time_varying", "paper_2d_time_varying", "Fig. 9's agent 0 alone, t >= 1: mean / worst", "3.6% / below 5%", named_after(1.0)),
+    ("time_varying_015", "paper_2d_time_varying (A0 = 0.15)", "A0 = 0.15, every agent for t >= 1", "mean 5.3%", after(1.0)),
+    ("time_varying", "paper_2d_time_varying", "closest approach of two agents (sparsing on)", "(not given)", min_pair),
+    ("surface", "paper_3d_surface", "eq. (ELtemp): the surface expands onto the sphere, every agent for t >= 1", "(no figure)", after(1.0)),
+    ("surface", "paper_3d_surface", "the same at the last step", "(no figure)", lambda r: swarm_error(r.errors[-1:])),
+    ("curve", "paper_3d_curve", "Figs. 10-11: 14 agents travel the curve, every agent for t >= 1", "(no figure; within 5%)", after(1.0)),
+    ("curve_kc0", "paper_3d_curve (k_c = 0)", "the same without the pull k_c * curve_offset", "(no figure; within 5%)", after(1.0)),
+    ("curve", "paper_3d_curve", "closest approach of two agents (sparsing on)", "(not given)", min_pair),
+    ("time_varying_3d", "paper_3d_time_varying", "Fig. 12: every agent for t >= 1", "below 5% (one agent shown)", after(1.0)),
+    ("time_varying_3d", "paper_3d_time_varying", "Fig. 12's agent 54 alone, t >= 1: mean / worst", "below 5%", named_after(1.0)),
+]
+
+
+def claims(runs: dict[tuple[str, str, str], Run]) -> list[dict]:
+    """One row per claim and information set: ``scenario``, ``claim``, ``paper``,
+    ``information``, the text of ``faithful`` and ``tuned``, and in ``values`` the measured
+    figures (a :class:`SwarmError`, a ``(mean, worst)`` pair of the named agent, or a distance;
+    None where the run was too short)."""
+    rows: list[dict] = []
+    for key, scenario, claim, paper, measure in _CLAIMS:
+        for info in INFORMATION:
+            if (key, "tuned", info) not in runs:
+                continue
+            values, texts = {}, {}
+            for setting in SETTINGS:
+                try:
+                    values[setting] = measure(runs[key, setting, info])
+                    texts[setting] = _text(values[setting])
+                except (ValueError, IndexError):
+                    values[setting], texts[setting] = None, "n/a (run too short)"
+            rows.append({"scenario": scenario, "claim": claim, "paper": paper, "information": info, **texts, "values": values})
     return rows
 
 
-def speed_rows(runs: dict[tuple[str, str], Run]) -> list[dict[str, str]]:
+def speed_rows(runs: dict[tuple[str, str, str], Run]) -> list[dict[str, str]]:
     """The largest speed each law commands per run, and how often the env clipped it."""
     out = []
-    for (key, _setting), r in runs.items():
+    for (key, _setting, info), r in runs.items():
         out.append({
-            "run": key, "scenario": r.scenario, "policy": r.policy, "max_speed": f"{r.max_speed:.1f}",
+            "run": key, "scenario": r.scenario, "policy": r.policy, "information": info, "max_speed": f"{r.max_speed:.1f}",
             "v_max": f"{r.config.v_max:g}", "clipped": f"{100 * r.clipped_fraction:.2f}%",
         })
     return out
 
 
-def write_results(path: str, rows: list[dict[str, str]], speeds: list[dict[str, str]], quick: bool) -> None:
+def write_results(path: str, rows: list[dict], speeds: list[dict[str, str]], quick: bool) -> None:
     lines = [
         "# Reproduction of Triandaf & Schwartz (2005)",
         "",
-        "Generated by `baselines.reproduce`" + (" (quick run: 120 steps per episode)" if quick else "") + ".",
+        "Generated by `swarm-env reproduce` (`baselines.reproduce`)" + (" (quick run: 120 steps per episode)" if quick else "") + ".",
         "Relative error as in the env (`world.sensing.relative_error`, distance to the boundary over its radius).",
-        "Faithful: the paper's literal law (unit gain on grad P = 2 (C - C0) grad C, tangent along perp(grad C),",
-        "Cr = 10, with the sign fixes of PAPER_NOTES items 1-2). Tuned: the settings table of `baselines.policies`",
-        "(adaptive goal gain k_n = 40 on grad(C - C0) capped at speed 10, tangent along perp(grad(C - C0)),",
-        "Cr = 5 pushing along the boundary near it, ring spacing k_s = 10, a collision governor, speed cap 12;",
-        "on the 3D curve a pull k_c = 50 along curve_offset and travel along curve_tangent).",
-        "\"After arrival\" is t >= 1 (t >= 0.63 for the 2D swarm's Fig. 7 claims). Sparsing is on in every snake run.",
+        "Each claim is measured over every agent: **mean / worst / agents off by more than 5%** (the mean of all",
+        "agents' errors over the steps named, the largest error of any agent at any of them, and how many agents",
+        "were off by more than 5% at some step); the agent a figure of the paper names is an extra row.",
         "",
-        "| scenario | claim | paper | faithful | tuned |",
-        "| --- | --- | --- | --- | --- |",
+        "Information used: `full` is the env's default observation (`observe=\"full\"`, with `grad_C0` and on the",
+        "curve `curve_offset` and `curve_tangent`); `paper` is what the paper's agents know (`observe=\"paper\"`:",
+        "C, grad C, C0, links and nearby agents), where the laws descend P = f(C) along grad C and, on a ring,",
+        "travel along the chord through their ring neighbours.",
+        "",
+        "Faithful: the paper's literal law with its sign fixes (PAPER_NOTES items 1-2), unit gain on grad P,",
+        "tangent along perp(grad C), Cr = 10; like every law here it is stepped with forward Euler (the paper",
+        "integrates eq. (1) with Runge-Kutta), with this project's h = 0.1 and sparsing cutoff R = 0.3, over the",
+        "4 nearest agents only. Tuned: the settings table of `baselines.policies` (on the paper set with its",
+        "PAPER_SET_DEFAULTS). \"After arrival\" is t >= 1 (t >= 0.63 for the 2D swarm's Fig. 7). Sparsing is on in",
+        "every snake run.",
+        "",
+        "| scenario | claim | paper | information used | faithful | tuned |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
-    lines += [f"| {r['scenario']} | {r['claim']} | {r['paper']} | {r['faithful']} | {r['tuned']} |" for r in rows]
+    lines += [
+        f"| {r['scenario']} | {r['claim']} | {r['paper']} | {r['information']} | {r['faithful']} | {r['tuned']} |" for r in rows
+    ]
     lines += [
         "",
         "## Speeds commanded by the laws (before the env clips them to v_max)",
         "",
-        "| run | scenario | policy | max speed | v_max | clipped commands |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| run | scenario | policy | information used | max speed | v_max | clipped commands |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
-    lines += [f"| {s['run']} | {s['scenario']} | {s['policy']} | {s['max_speed']} | {s['v_max']} | {s['clipped']} |" for s in speeds]
+    lines += [
+        f"| {s['run']} | {s['scenario']} | {s['policy']} | {s['information']} | {s['max_speed']} | {s['v_max']} | {s['clipped']} |"
+        for s in speeds
+    ]
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
 
@@ -289,8 +355,10 @@ def _draw_state(r: Run, ax, positions: np.ndarray, t: float, trails=None, title:
 def _error_plot(path: str, series: list[tuple[str, Run]], title: str, claim: float | None) -> None:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(5.5, 3.5), dpi=90)
-    for label, r in series:
-        ax.semilogy(r.times, np.maximum(r.errors[:, r.named], 1e-6), lw=0.9, label=label)
+    for k, (label, r) in enumerate(series):
+        colour = f"C{k}"
+        ax.semilogy(r.times, np.maximum(r.errors.mean(axis=1), 1e-6), lw=0.9, color=colour, label=f"{label}: mean of all agents")
+        ax.semilogy(r.times, np.maximum(r.errors.max(axis=1), 1e-6), lw=0.6, ls="--", color=colour, label=f"{label}: worst agent")
     if claim is not None:
         ax.axhline(claim, color="k", ls="--", lw=0.8, label=f"paper: {100 * claim:g}%")
     ax.set_xlabel("t")
@@ -332,8 +400,9 @@ def write_figures(out_dir: str, runs: dict[tuple[str, str], Run]) -> list[str]:
         paths.append(p)
         return p
 
-    tuned = {k: r for (k, s), r in runs.items() if s == "tuned"}
-    faithful = {k: r for (k, s), r in runs.items() if s == "faithful"}
+    tuned = {k: r for (k, s, info), r in runs.items() if s == "tuned" and info == "full"}
+    faithful = {k: r for (k, s, info), r in runs.items() if s == "faithful" and info == "full"}
+    paper = {k: r for (k, s, info), r in runs.items() if s == "tuned" and info == "paper"}
     _single_surface(out("fig01_single_surface.png"), tuned["single"])
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 5), dpi=80)
@@ -374,12 +443,13 @@ def write_figures(out_dir: str, runs: dict[tuple[str, str], Run]) -> list[str]:
     fig.savefig(out("fig06_swarm_topdown.png"))
     plt.close(fig)
 
-    _error_plot(out("fig07_swarm_error.png"), [("faithful", faithful["swarm"]), ("tuned", tuned["swarm"])],
-                "Fig. 7: agent starting at 3 pi/4, paper_2d_swarm", 0.02)
+    _error_plot(out("fig07_swarm_error.png"),
+                [("faithful", faithful["swarm"]), ("tuned", tuned["swarm"]), ("tuned, paper set", paper["swarm"])],
+                "Fig. 7: every agent, paper_2d_swarm", 0.02)
     _error_plot(out("fig09_time_varying_error.png"),
                 [("faithful A0=0.1", faithful["time_varying"]), ("tuned A0=0.1", tuned["time_varying"]),
-                 ("tuned A0=0.15", tuned["time_varying_015"])],
-                "Fig. 9: agent 0, paper_2d_time_varying", 0.036)
+                 ("tuned A0=0.1, paper set", paper["time_varying"]), ("tuned A0=0.15", tuned["time_varying_015"])],
+                "Fig. 9: every agent, paper_2d_time_varying", 0.036)
 
     for fig_name, zoom in (("fig10_curve.png", None), ("fig11_curve_blowup.png", 0.45)):
         r = tuned["curve"]
@@ -400,8 +470,10 @@ def write_figures(out_dir: str, runs: dict[tuple[str, str], Run]) -> list[str]:
         fig.savefig(out(fig_name))
         plt.close(fig)
 
-    _error_plot(out("fig12_3d_error.png"), [("faithful", faithful["time_varying_3d"]), ("tuned", tuned["time_varying_3d"])],
-                "Fig. 12: agent 54, paper_3d_time_varying", 0.05)
+    _error_plot(out("fig12_3d_error.png"),
+                [("faithful", faithful["time_varying_3d"]), ("tuned", tuned["time_varying_3d"]),
+                 ("tuned, paper set", paper["time_varying_3d"])],
+                "Fig. 12: every agent, paper_3d_time_varying", 0.05)
 
     r = tuned["surface"]
     fig = plt.figure(figsize=(6, 6), dpi=80)
@@ -432,7 +504,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     rows = reproduce(args.out, progress=not args.no_progress, quick=args.quick)
     for r in rows:
-        print(f"{r['scenario']:36s} paper {r['paper']:>22s} | faithful {r['faithful']:>18s} | tuned {r['tuned']:>18s}")
+        print(f"{r['scenario']:36s} {r['information']:5s} | faithful {r['faithful']:>26s} | tuned {r['tuned']:>26s}")
     print(f"wrote {os.path.join(args.out, 'results.md')} and the figures")
     return 0
 

@@ -37,12 +37,16 @@ def run(scenario: str, steps: int = 1000, seed: int = 0, policy: str = "snake", 
     errors_a = record.metrics["mean_relative_error"][1:, 0]
     gaps_a = np.array([gap_ratio(p, a) for p, a in zip(record.positions[1:, 0], record.alive[1:, 0])])
     t = world.config.dt * np.arange(1, record.steps + 1)
+    agents = np.where(record.alive[1:, 0], record.relative_error[1:, 0], 0.0)[t >= 1]  # (T, N), dead agents 0
     out = {
         "scenario": scenario,
         "mean_error": float(errors_a[t >= 1].mean()),
-        "max_error": float(errors_a[t >= 1].max()),
+        "max_mean_error": float(errors_a[t >= 1].max()),  # the largest swarm mean over time
+        "worst_error": float(agents.max()),  # the worst agent at the worst time
+        "agents_over_5pct": int((agents.max(axis=0) > 0.05).sum()),
         "alive": int(world.alive.sum()),
-        "min_pair_distance": float(record.metrics["min_pair_distance"][-1, 0]),
+        "min_pair_distance": float(record.metrics["min_pair_distance"][1:, 0].min()),  # over the whole run
+        "last_pair_distance": float(record.metrics["min_pair_distance"][-1, 0]),
     }
     schedule = world.config.failure_schedule
     if schedule:
@@ -59,13 +63,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=positive_int, default=1000)
     parser.add_argument("--seed", type=non_negative_int, default=0)
     args = parser.parse_args(argv)
-    print("| scenario | mean error (t >= 1) | max error | agents left | closest pair | respread after failures |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    print(
+        "| scenario | swarm mean error (t >= 1) | largest swarm mean (t >= 1) | worst agent (t >= 1) | agents ever > 5% "
+        "(t >= 1) | agents left | closest pair (whole run) | closest pair (last step) | respread after failures |"
+    )
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name in FAULT_SCENARIOS:
         r = run(name, args.steps, args.seed)
         respread = f"{r['respread_time']:.2f} time units (gap {r['gap_after_failure']:.1f}x at failure)" if "respread_time" in r else ""
         print(
-            f"| {name} | {100 * r['mean_error']:.3f}% | {100 * r['max_error']:.3f}% | {r['alive']} | {r['min_pair_distance']:.3f} | {respread} |"
+            f"| {name} | {100 * r['mean_error']:.3f}% | {100 * r['max_mean_error']:.3f}% | {100 * r['worst_error']:.3f}% "
+            f"| {r['agents_over_5pct']} | {r['alive']} | {r['min_pair_distance']:.3f} | {r['last_pair_distance']:.3f} | {respread} |"
         )
     return 0
 

@@ -407,31 +407,91 @@ def _run_with_min_pair(world: World, policy, steps: int) -> tuple[np.ndarray, np
     return np.asarray(times), np.asarray(errors), closest
 
 
+#: The paper's figures, typed in from its text (Sec. IV and V).
+ARRIVAL_TIME = 0.63  # Figs. 5-6: the swarm is on the boundary by t = 0.63
+SWARM_ERROR = 0.02  # Fig. 7: relative error below 2% after that
+MOVING_MEAN = {0.1: 0.036, 0.15: 0.053}  # Sec. IV: average error 3.6% (A0 = 0.1), 5.3% (A0 = 0.15)
+ERROR_3D = 0.05  # Sec. V and Fig. 12: below 5%
+
+
+def _start_error(world: World) -> np.ndarray:
+    """Every agent's relative error at the reset, ``(N,)``: an accuracy test checks that this
+    start fails it."""
+    return world.sensing.relative_error[0].copy()
+
+
 def test_swarm_target_tuned() -> None:
-    """paper_2d_swarm: every agent within 5% by t = 0.63, agent 0 below 1% afterwards, no two
-    agents closer than the minimum distance."""
+    """paper_2d_swarm, full information: every agent within 5% at t = 0.63 and every agent below
+    the paper's 2% after that; no two agents closer than the minimum distance."""
     world = _world("paper_2d_swarm")
+    assert _start_error(world).min() > 0.05  # every agent starts off by more than 5%
     times, err, closest = _run_with_min_pair(world, make_policy("snake", world), 300)
-    k = int(np.argmin(np.abs(times - 0.63)))
+    k = int(np.argmin(np.abs(times - ARRIVAL_TIME)))
     assert err[k].max() < 0.05
-    assert err[k:, world.config.named_agent].max() < 0.01
+    assert err[k:].max() < SWARM_ERROR
     assert closest >= world.config.min_distance
 
 
-@pytest.mark.parametrize(("a0", "limit"), [(0.1, 0.01), (0.15, 0.015)])
-def test_time_varying_target_tuned(a0: float, limit: float) -> None:
-    world = _world("paper_2d_time_varying", A0=a0)
+def test_swarm_target_on_the_paper_information_set() -> None:
+    """paper_2d_swarm with observe="paper" (no grad_C0): the mean of all agents after t = 0.63
+    and every agent at the end below the paper's 2%. (Not every agent is within 5% at t = 0.63:
+    one descends grad C inwards first and arrives at t = 0.8; README, reproduction table.)"""
+    world = _world("paper_2d_swarm", observe="paper")
+    pol = make_policy("snake", world)
+    assert "grad_C0" not in pol.layout and pol.tangent_source() == "ring"
+    assert _start_error(world).min() > SWARM_ERROR
+    times, err, closest = _run_with_min_pair(world, pol, 600)
+    assert err[times >= ARRIVAL_TIME].mean() < SWARM_ERROR
+    assert err[-1].max() < SWARM_ERROR
+    assert closest >= world.config.min_distance
+
+
+@pytest.mark.parametrize("a0", [0.1, 0.15])
+@pytest.mark.parametrize("observe", ["full", "paper"])
+def test_time_varying_target_tuned(a0: float, observe: str) -> None:
+    """paper_2d_time_varying: the mean error of all agents after t = 1 below the paper's average
+    (3.6% at A0 = 0.1, 5.3% at 0.15), on both information sets."""
+    world = _world("paper_2d_time_varying", A0=a0, observe=observe)
+    assert _start_error(world).mean() > MOVING_MEAN[a0]
     times, err, closest = _run_with_min_pair(world, make_policy("snake", world), 250)
-    assert err[times >= 1.0, world.config.named_agent].mean() < limit
+    assert err[times >= 1.0].mean() < MOVING_MEAN[a0]
+    if observe == "full":
+        assert err[times >= 1.0].max() < ERROR_3D  # and every agent within 5%
     assert closest >= world.config.min_distance
 
 
-@pytest.mark.parametrize("scenario", ["paper_3d_curve", "paper_3d_time_varying"])
-def test_3d_targets_tuned(scenario: str) -> None:
-    world = _world(scenario)
+def test_3d_curve_tuned() -> None:
+    """paper_3d_curve, full information: every agent within 5% of the curve after t = 1."""
+    world = _world("paper_3d_curve")
+    assert _start_error(world).max() > ERROR_3D
     times, err, closest = _run_with_min_pair(world, make_policy("snake", world), 150)
-    assert err[times >= 1.0, world.config.named_agent].max() < 0.05
+    assert err[times >= 1.0].max() < ERROR_3D
     assert closest >= world.config.min_distance
+
+
+def test_3d_moving_surface_mean_on_the_paper_set() -> None:
+    """paper_3d_time_varying with observe="paper": the mean of all 125 agents after t = 1 below
+    the paper's 5% (not every agent: see test_spurious_roots_of_the_radial_target)."""
+    world = _world("paper_3d_time_varying", observe="paper")
+    assert _start_error(world).mean() > ERROR_3D
+    times, err, _ = _run_with_min_pair(world, make_policy("snake", world), 150)
+    assert err[times >= 1.0].mean() < ERROR_3D
+
+
+def test_spurious_roots_of_the_radial_target() -> None:
+    """Why not every agent reaches the sphere (PAPER_NOTES item 11): with C0 taken at the radial
+    projection on the unit sphere, C(r u) = C0 also holds inside it on some of the surface's
+    start rays, so P = (C - C0)^2 is zero there and a descent on it can stop there. Counted on
+    the 125 start rays of the 5 x 25 grid, for 0 < r < 0.99 (3 of them between the start radius
+    0.8 and the sphere)."""
+    world = _world("paper_3d_surface")
+    u = world.positions[0] / np.linalg.norm(world.positions[0], axis=-1, keepdims=True)
+    c_on_sphere, _ = world.field.evaluate(u[None], world.t)
+    r = np.linspace(0.01, 0.99, 400)
+    c_inside, _ = world.field.evaluate((r[:, None, None] * u[None]).reshape(1, -1, 3), world.t)
+    f = c_inside.reshape(r.size, -1) - c_on_sphere
+    rays_with_a_root = int((np.diff(np.sign(f), axis=0) != 0).any(axis=0).sum())
+    assert rays_with_a_root == 8  # PAPER_NOTES item 11: 8 of the 125 start rays
 
 
 def test_sparsing_keeps_min_distance() -> None:
@@ -534,6 +594,7 @@ def test_make_policy_names_and_classes() -> None:
 def test_dict_interface_on_pettingzoo_env() -> None:
     env = swarm_env.parallel_env("paper_2d_swarm")
     obs, _ = env.reset(seed=0)
+    start = float(env.metrics()["mean_relative_error"])
     pol = make_policy("snake", env)
     for _ in range(5):
         actions = pol(obs)
@@ -541,7 +602,11 @@ def test_dict_interface_on_pettingzoo_env() -> None:
         batch = pol.act_batch(np.stack([obs[a] for a in env.agents]))
         np.testing.assert_allclose(np.stack([actions[a] for a in env.agents]), batch, rtol=1e-6, atol=1e-5)
         obs, *_ = env.step(actions)
-    assert env.metrics()["mean_relative_error"] < 0.9
+    # the swarm starts on the radius-0.4 ring inside the radius-2 circle (Sec. IV): mean error
+    # 1 - 0.4 / 2 = 0.8, which the bound below fails; five steps at the goal's speed cap of 10
+    # close about a quarter of the gap
+    assert start == pytest.approx(1 - 0.4 / 2)
+    assert env.metrics()["mean_relative_error"] < 0.7
 
 
 def test_random_policy_is_seeded_and_bounded() -> None:

@@ -186,7 +186,9 @@ def test_tuned_snake_keeps_tracking_under_faults(scenario):
     from benchmarks.faults import run
 
     r = run(scenario, steps=300)
-    assert r["mean_error"] < 0.05 and r["max_error"] < 0.05
+    # every agent, not the swarm's mean alone: the worst agent after t = 1 within 5%
+    assert r["mean_error"] < 0.05 and r["max_mean_error"] < 0.05 and r["worst_error"] < 0.05
+    assert r["agents_over_5pct"] == 0
 
 
 def test_ring_closes_and_respreads_after_failures():
