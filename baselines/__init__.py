@@ -15,9 +15,11 @@ from baselines.policies import (
     GradientTangentPolicy,
     LawConstants,
     ObservationPolicy,
+    PolicyPerAgent,
     RandomPolicy,
     SnakePolicy,
     SurfaceSnakePolicy,
+    both_ways,
     make_policy,
 )
 
@@ -27,8 +29,10 @@ __all__ = [
     "LawConstants",
     "GradientTangentPolicy",
     "ObservationPolicy",
+    "PolicyPerAgent",
     "RandomPolicy",
     "SnakePolicy",
     "SurfaceSnakePolicy",
+    "both_ways",
     "make_policy",
 ]

@@ -674,6 +674,50 @@ class RandomPolicy(ObservationPolicy):
         return self.rng.uniform(-self.v_max, self.v_max, obs.shape[:-1] + (self.dim,))
 
 
+class PolicyPerAgent(BatchPolicy):
+    """Agent ``i`` driven by ``policies[groups[i]]``: each agent runs its own law on its own
+    observation (the agent axis is the second to last of the observations ``(..., N, D)``).
+
+    | argument | meaning |
+    | --- | --- |
+    | ``policies`` | the laws, one per group |
+    | ``groups`` | ``(N,)`` ints: the group of each agent |
+    """
+
+    def __init__(self, policies: list[BatchPolicy], groups: np.ndarray) -> None:
+        groups = np.asarray(groups)
+        if not policies or groups.ndim != 1 or not np.issubdtype(groups.dtype, np.integer):
+            raise ValueError(f"PolicyPerAgent needs policies and a 1-D int array of groups, got {len(policies)} policies, groups {groups!r}")
+        if groups.min() < 0 or groups.max() >= len(policies):
+            raise ValueError(f"groups must lie in 0 .. {len(policies) - 1} (one per policy), got {sorted(set(groups.tolist()))}")
+        self.policies, self.groups = list(policies), groups
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs)
+        if obs.ndim < 2 or obs.shape[-2] != self.groups.size:
+            raise ValueError(f"observations must be shaped (..., {self.groups.size}, D) (one row per agent), got {obs.shape}")
+        out = None
+        for k, policy in enumerate(self.policies):
+            act = policy.act_batch(obs)
+            out = act if out is None else np.where((self.groups == k)[:, None], act, out)
+        return out
+
+
+def both_ways(name: str, env: Any, **constants: Any) -> PolicyPerAgent:
+    """The law ``name`` with the first half of the agents travelling at ``omega`` and the other
+    half at ``-omega``: Sec. V, "the target curve is traveled by the swarmers in opposite
+    directions" (the paper does not say which agents go which way; here the two halves of the
+    ring). The ring's internal forces are off (``alpha = beta = 0``: two halves passing each
+    other leave no ring order to keep) and so is the collision governor (``safe_distance = 0``:
+    on a curve it stops a head-on pair for good); sparsing still pushes a meeting pair round each
+    other. Constants given explicitly win."""
+    omega = constants.pop("omega", 2.0)
+    constants = {"alpha": 0.0, "beta": 0.0, "safe_distance": 0.0, **constants}
+    n = env_config(env).n_agents
+    groups = (np.arange(n) >= n // 2).astype(np.int64)
+    return PolicyPerAgent([make_policy(name, env, omega=omega, **constants), make_policy(name, env, omega=-omega, **constants)], groups)
+
+
 POLICY_NAMES = (
     "snake",
     "snake-faithful",

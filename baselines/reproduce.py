@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from baselines.policies import make_policy
+from baselines.policies import both_ways, make_policy
 from swarm_env import episodes
 from swarm_env.scenarios import make_config
 from swarm_env.world import World
@@ -73,11 +73,13 @@ def run_episodes(
     """Run ``scenario`` once per policy name, all in one batched ``World`` reset with seed 0 (env
     ``e`` is driven by ``make_policy(policy_names[e], world, **constants)``), through
     :func:`swarm_env.episodes.run_episodes`; a snapshot is taken at the first step at or after
-    each of ``snapshot_times``."""
+    each of ``snapshot_times``. ``both_ways=True`` (a constant): half the agents travel the
+    other way (:func:`baselines.policies.both_ways`)."""
     config = make_config(scenario, **(overrides or {}))
     n_env = len(policy_names)
     world = World(config, num_envs=n_env)
-    policy = episodes.PolicyPerEnv([make_policy(name, world, **constants) for name in policy_names])
+    build = both_ways if constants.pop("both_ways", False) else make_policy
+    policy = episodes.PolicyPerEnv([build(name, world, **constants) for name in policy_names])
     run = episodes.run_episodes(world, policy, seed=0, steps=steps or None)
     times = run.t[1:]
     speeds = np.linalg.norm(run.actions, axis=-1)  # zero for dead agents: the loop commands them nothing
@@ -120,6 +122,8 @@ _PLAN: list[tuple[str, str, str, dict, dict, tuple[float, ...]]] = [
     ("surface", "paper_3d_surface", "snake", {}, {}, ()),
     ("curve", "paper_3d_curve", "snake", {}, {}, ()),
     ("curve_kc0", "paper_3d_curve", "snake", {}, {"k_c": 0.0}, ()),
+    ("curve_both", "paper_3d_curve", "snake", {}, {"both_ways": True}, ()),
+    ("curve_both_kc0", "paper_3d_curve", "snake", {}, {"both_ways": True, "k_c": 0.0}, ()),
     ("time_varying_3d", "paper_3d_time_varying", "snake", {}, {}, ()),
 ]
 #: The information sets every run is made on (the scenarios' ``observe``): the env's richest set,
@@ -240,7 +244,12 @@ _CLAIMS = [
     ("surface", "paper_3d_surface", "the same at the last step", "(no figure)", lambda r: swarm_error(r.errors[-1:])),
     ("curve", "paper_3d_curve", "Figs. 10-11: 14 agents travel the curve, every agent for t >= 1", "(no figure; within 5%)", after(1.0)),
     ("curve_kc0", "paper_3d_curve (k_c = 0)", "the same without the pull k_c * curve_offset", "(no figure; within 5%)", after(1.0)),
+    ("curve_both", "paper_3d_curve (both ways)", "the curve travelled in opposite directions (agents 7-13 go -phi), every agent for t >= 1",
+     "(no figure; within 5%)", after(1.0)),
+    ("curve_both_kc0", "paper_3d_curve (both ways, k_c = 0)", "the same without the pull k_c * curve_offset",
+     "(no figure; within 5%)", after(1.0)),
     ("curve", "paper_3d_curve", "closest approach of two agents (sparsing on)", "(not given)", min_pair),
+    ("curve_both", "paper_3d_curve (both ways)", "closest approach of two agents (sparsing on, no governor)", "(not given)", min_pair),
     ("time_varying_3d", "paper_3d_time_varying", "Fig. 12: every agent for t >= 1", "below 5% (one agent shown)", after(1.0)),
     ("time_varying_3d", "paper_3d_time_varying", "Fig. 12's agent 54 alone, t >= 1: mean / worst", "below 5%", named_after(1.0)),
 ]

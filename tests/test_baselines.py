@@ -469,6 +469,46 @@ def test_3d_curve_tuned() -> None:
     assert closest >= world.config.min_distance
 
 
+def test_3d_curve_travelled_both_ways() -> None:
+    """Sec. V: "the target curve is traveled by the swarmers in opposite directions". With
+    both_ways, agents 0-6 advance along the curve's tangent and agents 7-13 against it, each
+    more than a lap in 10 time units (the curve is 7.64 long), and every agent stays within 5%
+    of the curve after t = 1."""
+    from baselines import both_ways
+
+    world = _world("paper_3d_curve")
+    assert _start_error(world).max() > ERROR_3D
+    pol = both_ways("snake", world)
+    along = np.zeros(world.n_agents)
+    errors = []
+    for _ in range(1000):
+        x0, tangent = world.positions[0].copy(), world.sensing.sample.tangent[0].copy()
+        world.step(pol.act_batch(world.observe()))
+        along += np.sum((world.positions[0] - x0) * tangent, axis=-1)
+        errors.append(world.sensing.relative_error[0].copy())
+    laps = along / 7.64
+    assert (laps[:7] > 1).all() and (laps[7:] < -1).all()
+    assert np.asarray(errors)[100:].max() < ERROR_3D
+
+
+def test_policy_per_agent_picks_each_agents_law() -> None:
+    from baselines import PolicyPerAgent
+
+    class Constant:
+        def __init__(self, v):
+            self.v = v
+
+        def act_batch(self, obs):
+            return np.full(obs.shape[:-1] + (2,), self.v)
+
+    pol = PolicyPerAgent([Constant(1.0), Constant(-1.0)], np.array([0, 1, 1, 0]))
+    np.testing.assert_array_equal(pol.act_batch(np.zeros((2, 4, 3)))[..., 0], [[1, -1, -1, 1]] * 2)
+    with pytest.raises(ValueError, match=r"groups must lie in 0 .. 1"):
+        PolicyPerAgent([Constant(1.0), Constant(-1.0)], np.array([0, 2]))
+    with pytest.raises(ValueError, match=r"shaped \(..., 4, D\)"):
+        pol.act_batch(np.zeros((1, 3, 3)))
+
+
 def test_3d_moving_surface_mean_on_the_paper_set() -> None:
     """paper_3d_time_varying with observe="paper": the mean of all 125 agents after t = 1 below
     the paper's 5% (not every agent: see test_spurious_roots_of_the_radial_target)."""
