@@ -125,6 +125,7 @@ _PLAN: list[tuple[str, str, str, dict, dict, tuple[float, ...]]] = [
     ("curve_both", "paper_3d_curve", "snake", {}, {"both_ways": True}, ()),
     ("curve_both_kc0", "paper_3d_curve", "snake", {}, {"both_ways": True, "k_c": 0.0}, ()),
     ("time_varying_3d", "paper_3d_time_varying", "snake", {}, {}, ()),
+    ("deforming_3d", "paper_3d_deforming", "snake", {}, {}, ()),
 ]
 #: The information sets every run is made on (the scenarios' ``observe``): the env's richest set,
 #: and what the paper's agents know (:mod:`swarm_env.parts.observation`).
@@ -252,6 +253,10 @@ _CLAIMS = [
     ("curve_both", "paper_3d_curve (both ways)", "closest approach of two agents (sparsing on, no governor)", "(not given)", min_pair),
     ("time_varying_3d", "paper_3d_time_varying", "Fig. 12: every agent for t >= 1", "below 5% (one agent shown)", after(1.0)),
     ("time_varying_3d", "paper_3d_time_varying", "Fig. 12's agent 54 alone, t >= 1: mean / worst", "below 5%", named_after(1.0)),
+    ("time_varying_3d", "paper_3d_time_varying", "the same at the last step, every agent", "below 5%", lambda r: swarm_error(r.errors[-1:])),
+    ("deforming_3d", "paper_3d_deforming", "the sphere deformed by the motions of eq. (initsp), every agent for t >= 1",
+     "(no figure; \"slight deformations\")", after(1.0)),
+    ("deforming_3d", "paper_3d_deforming", "the same at the last step", "(no figure)", lambda r: swarm_error(r.errors[-1:])),
 ]
 
 

@@ -16,6 +16,7 @@ overridden (an unknown scenario or keyword is an error listing the valid ones).
 | ``paper_3d_surface`` | ``paper`` | Sec. V, eq. (ELtemp) | 5 x 25 grid | surface snake |
 | ``paper_3d_curve`` | ``paper`` | Sec. V, eq. (exquisite), Figs. 10-11 | 14 | snake (3D ring) |
 | ``paper_3d_time_varying`` | ``paper`` | Sec. V, eq. (initsp), Fig. 12 | 5 x 25 grid | surface snake |
+| ``paper_3d_deforming`` | ``deforming`` | Sec. V, eq. (initsp): "the sphere undergoes slight deformations" | 5 x 25 grid | surface snake |
 | ``paper_2d_swarm_noisy`` | ``faults`` | Sec. IV with sensor noise | 25 | snake |
 | ``paper_2d_swarm_failures`` | ``faults`` | Sec. IV, 5 agents fail at t = 3 | 25 | snake |
 | ``paper_2d_swarm_lossy`` | ``faults`` | Sec. IV, 30% message loss | 25 | snake |
