@@ -110,6 +110,14 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
 #: internal forces act in full farther out (band 0.3). The ring's spacing term ``k_s`` is off
 #: there (:class:`SnakePolicy`): along the ring chord it bunches the swarm (3.3% mean with it).
 PAPER_SET_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"k_n": 100.0, "band": 0.3}}
+#: The tuned surface snake on the paper's set: elasticity ``w10 = w01 = 0.1`` (the paper gives no
+#: values; 0.01 elsewhere) and ``band = 0.01``. Descending ``P = (C - C0)^2`` stops some agents at
+#: the spurious roots of the radial target inside the sphere (PAPER_NOTES item 11); a stiffer
+#: membrane whose pull across the boundary is faded only very near it draws those agents out
+#: along with their neighbours (measured, seed 0: every one of the 125 agents within 5% at the
+#: last step on paper_3d_surface, paper_3d_time_varying and paper_3d_deforming, against 1, 2
+#: and 0 with the ring's 0.01 and band 0.3).
+PAPER_SET_SURFACE: dict[str, float] = {"elasticity": 0.1, "band": 0.01}
 GRADIENTS = ("C", "C-C0")
 SPARSING_MODES = ("full", "tangential")
 #: Default ``h`` of the ring snake in 2D: about the start spacing of ``paper_2d_swarm`` (PAPER_NOTES item 3).
@@ -613,7 +621,7 @@ class SurfaceSnakePolicy(LawPolicy):
     | argument | default | meaning |
     | --- | --- | --- |
     | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
-    | ``w10``, ``w01`` | 0.01, 0.01 | elasticity (the ring's ``alpha``; the paper gives no values) |
+    | ``w10``, ``w01`` | 0.01, 0.01 (tuned on the paper's set: 0.1, :data:`PAPER_SET_SURFACE`) | elasticity (the ring's ``alpha``; the paper gives no values) |
     | ``w11`` | 1e-4 | resistance to twist |
     | ``w20``, ``w02`` | 1e-4, 1e-4 | rigidity (the ring's ``beta``) |
     | ``h_s``, ``h_r`` | 1.0, 0.2 | grid spacings: the start spacings of ``paper_3d_surface`` (``0.8 * 2 pi / 5``, ``0.8 * 2 pi / 25``) |
@@ -633,8 +641,8 @@ class SurfaceSnakePolicy(LawPolicy):
         dim: int,
         *,
         setting: str = "tuned",
-        w10: float = 0.01,
-        w01: float = 0.01,
+        w10: float | None = None,
+        w01: float | None = None,
         w11: float = 1e-4,
         w20: float = 1e-4,
         w02: float = 1e-4,
@@ -642,7 +650,13 @@ class SurfaceSnakePolicy(LawPolicy):
         h_r: float = 0.2,
         **constants: Any,
     ) -> None:
+        paper_set = setting == "tuned" and "grad_C0" not in layout
+        if paper_set:
+            constants.setdefault("band", PAPER_SET_SURFACE["band"])
         super().__init__(layout, dim, setting, **constants)
+        elasticity = PAPER_SET_SURFACE["elasticity"] if paper_set else 0.01
+        w10 = elasticity if w10 is None else w10
+        w01 = elasticity if w01 is None else w01
         if self._link_count() != 12:
             raise ValueError(f"SurfaceSnakePolicy needs the grid topology (12 links per agent), this env has {self._link_count()}")
         weights = {"w10": w10, "w01": w01, "w11": w11, "w20": w20, "w02": w02}

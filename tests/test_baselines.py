@@ -518,6 +518,16 @@ def test_3d_moving_surface_mean_on_the_paper_set() -> None:
     assert err[times >= 1.0].mean() < ERROR_3D
 
 
+@pytest.mark.parametrize("scenario", ["paper_3d_surface", "paper_3d_time_varying", "paper_3d_deforming"])
+def test_the_surface_reaches_the_sphere_on_the_paper_set(scenario: str) -> None:
+    """Every one of the 125 agents within 5% of the sphere at t = 10, static, moving and
+    deforming (the tuned surface snake on observe="paper", policies.PAPER_SET_SURFACE)."""
+    world = _world(scenario, observe="paper")
+    assert _start_error(world).max() > ERROR_3D
+    _, err, _ = _run_with_min_pair(world, make_policy("snake", world), 1000)
+    assert err.shape[1] == 125 and err[-1].max() < ERROR_3D
+
+
 def test_spurious_roots_of_the_radial_target() -> None:
     """Why not every agent reaches the sphere (PAPER_NOTES item 11): with C0 taken at the radial
     projection on the unit sphere, C(r u) = C0 also holds inside it on some of the surface's
