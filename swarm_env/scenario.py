@@ -26,6 +26,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from swarm_env.observations import BLOCKS
 from swarm_env.parts import (
     FAMILIES,
     KINDS,
@@ -53,11 +54,9 @@ SLOTS: tuple[str, ...] = (
 SELECTORS: dict[str, str] = {
     "field_kind": "field", "target": "target", "start": "start", "topology": "topology", "observe": "observation",
 }
-#: Order of the observation blocks the compiled fill knows; other blocks follow, in part order.
-BLOCK_ORDER: tuple[str, ...] = (
-    "C", "grad_C", "C0", "grad_C0", "link_rel", "link_C", "link_mask", "link_age",
-    "curve_offset", "curve_tangent", "proximity_rel", "proximity_mask",
-)
+#: Order of the observation blocks the compiled fill knows (:data:`swarm_env.observations.BLOCKS`);
+#: other blocks follow, in part order.
+BLOCK_ORDER: tuple[str, ...] = BLOCKS
 
 
 def _kinds_of(slot: str) -> dict[str, type[Part]]:

@@ -8,6 +8,19 @@ arrays into their APIs. Data flows one way: config -> world -> observations -> p
 Kinematics are first order, as in every law of the paper: the action of agent ``i`` is its
 velocity ``dx_i/dt``; its norm is clipped to ``v_max`` (the vehicle's speed limit) and the position
 advances by forward Euler, ``x <- x + dt * v``.
+
+The world holds the state and schedules the stages of a step; it computes nothing itself. The
+stages are the compiled functions of :mod:`swarm_env.kernels` (each written once, for one env),
+the targets of :mod:`swarm_env.targets`, the links of :mod:`swarm_env.topology` and the draws of
+:mod:`swarm_env.faults`:
+
+| step of :meth:`World.step` | fused schedule | staged schedule |
+| --- | --- | --- |
+| actuator lag (if any) | :func:`swarm_env.faults.lagged_velocity` | same |
+| draws: failures, sensor noise | :func:`swarm_env.faults.step_draws` | same |
+| Euler step, termination, clock, field, circle/sphere target, relative error, neighbours, rewards, noise, observation | one pass per env, :func:`swarm_env.kernels.circle_world_step` | each stage over all envs (its batch kernel); any target's ``evaluate`` |
+| links, after agents left | the topology part's ``links``, then the observation refilled | rebuilt before sensing |
+| lossy links | :class:`swarm_env.faults.MessageBuffer` | same |
 """
 
 from __future__ import annotations
@@ -22,7 +35,22 @@ from swarm_env import faults, rewards
 from swarm_env.config import WorldConfig, check_seed, first_bad_point, is_int
 from swarm_env.faults import MessageBuffer
 from swarm_env.fields import BumpField
-from swarm_env.kernels import all_finite, circle_world_step, euler_step, fill_observation, received, step_params
+from swarm_env.kernels import (
+    FLAG,
+    PARAM,
+    SCALAR,
+    VECTOR,
+    all_finite,
+    circle_world_step,
+    clock,
+    euler_step,
+    fill_observation,
+    received,
+    relative_error,
+    sensor_noise,
+    step_params,
+    terminate,
+)
 from swarm_env.observations import BLOCKS, block_offsets, build_observation, layout_size
 from swarm_env.targets import TargetSample
 from swarm_env.topology import proximity
@@ -70,45 +98,71 @@ class StepResult:
     failed: np.ndarray
 
 
-class _Rows:
-    """The fused step's results as rows of the kernel's output blocks
-    (:data:`swarm_env.kernels.STEP_BLOCKS`), each sliced when first read: most are not read every
-    step, and at N = 25 the 17 views would cost about 2 us, a tenth of a step."""
+class _Row:
+    """An attribute that is row ``index`` of the output block ``block`` (``"flags"``,
+    ``"scalars"`` or ``"vectors"``, :data:`swarm_env.kernels.STEP_BLOCKS`) of a fused step,
+    sliced when first read. Most rows are not read every step, and slicing all of them would cost
+    a tenth of a step at N = 25 (``benchmarks/README.md``)."""
 
-    def __init__(self, flags: np.ndarray, scalars: np.ndarray, vectors: np.ndarray) -> None:
-        self._flags, self._scalars, self._vectors = flags, scalars, vectors
+    def __init__(self, block: str, index: int) -> None:
+        self.block, self.index = block, index
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        row = obj.__dict__[self.name] = getattr(obj, self.block)[self.index]  # read once, then a plain attribute
+        return row
 
 
-class _FusedSample(_Rows, TargetSample):
+class _FusedSample(TargetSample):
     """:class:`TargetSample` of a fused step (circle or sphere target: no curve parameter)."""
 
     parameter = None
-    level = cached_property(lambda self: self._scalars[1])
-    distance = cached_property(lambda self: self._scalars[2])
-    level_grad = cached_property(lambda self: self._vectors[2])
-    nearest = cached_property(lambda self: self._vectors[3])
-    tangent = cached_property(lambda self: self._vectors[4])
+    level, distance = _Row("scalars", SCALAR.level), _Row("scalars", SCALAR.distance)
+    level_grad, nearest = _Row("vectors", VECTOR.level_grad), _Row("vectors", VECTOR.nearest)
+    tangent = _Row("vectors", VECTOR.tangent)
+
+    def __init__(self, scalars: np.ndarray, vectors: np.ndarray) -> None:
+        self.scalars, self.vectors = scalars, vectors
 
 
-class _FusedSensing(_Rows, Sensing):
+class _FusedSensing(Sensing):
     """:class:`Sensing` of a fused step; ``sensed_*``, links, proximity and the observation are
     plain attributes."""
 
-    c = cached_property(lambda self: self._scalars[0])
-    grad_c = cached_property(lambda self: self._vectors[1])
-    relative_error = cached_property(lambda self: self._scalars[3])
-    sample = cached_property(lambda self: _FusedSample(self._flags, self._scalars, self._vectors))
-    # read by every fused step: the row itself, without building ``sample`` (about 1.3 us at N = 25)
-    target_tangent = property(lambda self: self._vectors[4])
+    c, relative_error = _Row("scalars", SCALAR.c), _Row("scalars", SCALAR.relative_error)
+    grad_c = _Row("vectors", VECTOR.grad_c)
+    target_tangent = property(lambda self: self.vectors[VECTOR.tangent])  # read by every step: not via sample
+
+    def __init__(self, scalars: np.ndarray, vectors: np.ndarray) -> None:
+        self.scalars, self.vectors = scalars, vectors
+
+    @cached_property
+    def sample(self) -> _FusedSample:
+        return _FusedSample(self.scalars, self.vectors)
 
 
-class _FusedStepResult(_Rows, StepResult):
+class _FusedStepResult(StepResult):
     """:class:`StepResult` of a fused step; ``rewards``, ``terminated`` and ``truncated`` are plain
-    attributes."""
+    attributes, ``speed_clipped`` and ``failed`` rows unless given."""
 
-    terms = cached_property(lambda self: {"error": self._scalars[4], "progress": self._scalars[5], "collision": self._scalars[6]})
-    speed_clipped = cached_property(lambda self: self._flags[1] if self._clipped is None else self._clipped)
-    failed = cached_property(lambda self: self._no_failures if self._no_failures is not None else self._flags[3])
+    def __init__(self, flags: np.ndarray, scalars: np.ndarray, clipped: np.ndarray | None,
+                 no_failures: np.ndarray | None) -> None:
+        self.flags, self.scalars = flags, scalars
+        self.rewards, self.terminated = scalars[SCALAR.total], flags[FLAG.outside]
+        if clipped is not None:
+            self.speed_clipped = clipped
+        if no_failures is not None:
+            self.failed = no_failures
+
+    speed_clipped, failed = _Row("flags", FLAG.clipped), _Row("flags", FLAG.failed)
+
+    @cached_property
+    def terms(self) -> dict[str, np.ndarray]:
+        return {name: self.scalars[getattr(SCALAR, name)] for name in ("error", "progress", "collision")}
 
 
 class World:
@@ -116,8 +170,8 @@ class World:
 
     For a bump field with a circle or sphere target (every paper scenario but the curve, faults
     included) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
-    other scenarios go stage by stage. Both use the same compiled functions and give the same
-    numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
+    other scenarios go stage by stage. Both are schedules of the same compiled stages and give the
+    same numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
     ``sensing`` are new every step; ``observe()`` hands out the step's observation once and builds
     a fresh copy on later calls.
 
@@ -285,94 +339,63 @@ class World:
         clipped_command = None
         if cfg.actuation_lag > 0:
             velocity, clipped_command = self._lag(velocity)
+        if cfg is not self._params_for or cfg.changes != self._params_changes:  # fields may change between steps
+            self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
+        params = self._params
+        params[PARAM.offset] = self.field.offset
+        fail, noise = faults.step_draws(self.rng, cfg, self.t, self.positions.shape)  # one order for both schedules
         if self.fused and self._fusable:
-            return self._fused_step(velocity, clipped_command)
+            return self._fused_step(velocity, clipped_command, params, fail, noise)
+        # the staged schedule: each stage over all envs (swarm_env.kernels), the target in between
         old_tangent = self.sensing.target_tangent
-        # clip |v| to v_max and take the forward-Euler step (compiled: swarm_env.kernels.euler_step)
-        displacement, clipped, outside = euler_step(
-            self.positions, velocity, self.alive, cfg.v_max, cfg.dt, cfg.domain_radius
-        )
-        if clipped_command is not None:
-            clipped = clipped_command
-        t_before = self.t.copy()
-        self.t += cfg.dt
-        self.steps += 1
-        failed = None
-        if cfg.failure_schedule or cfg.failure_rate > 0:
-            failed = faults.failures(
-                self.rng, self.alive & ~outside, t_before, self.t, cfg.failure_schedule, cfg.failure_rate, cfg.dt
-            )
-            outside = outside | failed
-        if outside.any():
-            self.alive &= ~outside
+        displacement, clipped, outside = euler_step(self.positions, velocity, self.alive, params)
+        was_alive, failed, removed = terminate(self.alive, outside, fail)  # outside: now "left or failed"
+        truncated = clock(self.t, self.steps, params)
+        if removed:
             self._links = None
-        self._sense()
+        self._sense(noise)
         s = self.sensing
-        was_alive = self.alive | outside
-        terms, total = rewards.reward_terms(
-            cfg, displacement, old_tangent, s.relative_error, s.prox_dist[..., 0], was_alive
-        )
+        terms, total = rewards.reward_terms(params, displacement, old_tangent, s.relative_error, s.prox_dist, was_alive)
         return StepResult(
             rewards=total,
             terms=terms,
             terminated=outside,
-            truncated=self.steps >= cfg.max_cycles,
-            speed_clipped=clipped,
-            failed=self._no_failures if failed is None else failed,
+            truncated=truncated,
+            speed_clipped=clipped if clipped_command is None else clipped_command,
+            failed=self._no_failures if fail is None else failed,
         )
 
     def _lag(self, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The actuator lag (:func:`swarm_env.faults.actuator_lag`): the command is clipped to
-        ``v_max``, then the actual velocity lags behind it. Returns the actual velocity and which
-        commands were clipped."""
+        """The actuator lag (:func:`swarm_env.faults.lagged_velocity`): the actual velocity, kept
+        in ``self.velocity``, and which commands were clipped."""
         cfg = self.config
-        with np.errstate(over="ignore"):
-            speed = np.linalg.norm(velocity, axis=-1, keepdims=True)
-        ratio = cfg.v_max / np.maximum(speed, 1e-300)
-        if not all_finite(speed):  # |v| overflows (or a dead agent's is NaN): scale by max |v_d| first
-            big = np.abs(velocity).max(axis=-1, keepdims=True)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                scaled = (cfg.v_max / big) / np.linalg.norm(velocity / big, axis=-1, keepdims=True)
-            ratio = np.where(np.isinf(speed), scaled, ratio)
-        command = velocity * np.minimum(1.0, ratio)
-        lagged = faults.actuator_lag(self.velocity, command, cfg.dt, cfg.actuation_lag)
-        self.velocity = np.where(self.alive[..., None], lagged, 0.0)
-        return self.velocity, (speed[..., 0] > cfg.v_max) & self.alive
+        self.velocity, clipped = faults.lagged_velocity(
+            self.velocity, velocity, self.alive, cfg.v_max, cfg.dt, cfg.actuation_lag
+        )
+        return self.velocity, clipped
 
-    def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None = None) -> StepResult:
-        """The step above for a bump field and a circle or sphere target, as one
-        compiled pass per env (:func:`swarm_env.kernels.circle_world_step`); the same functions
-        of :mod:`swarm_env.kernels` as the staged path, so the same numbers."""
+    def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None, params: np.ndarray,
+                    fail: np.ndarray | None, noise: tuple[np.ndarray | None, np.ndarray | None]) -> StepResult:
+        """The fused schedule of the step above, for a bump field and a circle or sphere target:
+        every stage per env in one compiled pass (:func:`swarm_env.kernels.circle_world_step`)."""
         cfg = self.config
         t_new = self.t + cfg.dt
         field = self.field
         if self._links is None:
             self._links = cfg.topology.links(self.alive)
-        if cfg is not self._params_for or cfg.changes != self._params_changes:  # reward weights may change
-            self._params, self._params_for, self._params_changes = step_params(cfg), cfg, cfg.changes
-        params = self._params
-        params[3] = field.offset
         k = cfg.proximity_k
-        # the draws of the staged path, in its order: failures, then sensor noise
-        # (swarm_env.faults.failures draws for every agent; the kernel masks out the dead)
-        shape = self.positions.shape
-        fail_pre = None
-        if cfg.failure_schedule or cfg.failure_rate > 0:
-            everyone = np.ones(shape[:2], dtype=bool)
-            fail_pre = faults.failures(self.rng, everyone, self.t, t_new, cfg.failure_schedule, cfg.failure_rate, cfg.dt)
-        noise_c = self.rng.normal(0.0, cfg.noise_c, shape[:2]) if cfg.noise_c > 0 else None
-        noise_g = self.rng.normal(0.0, cfg.noise_grad, shape) if cfg.noise_grad > 0 else None
         removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs = (
             circle_world_step(
-                self.positions, velocity, self.alive, params, (field.centres_at(t_new), field.sigma, field.weights),
+                self.positions, velocity, self.alive, self.t, self.steps, params,
+                (field.centres_at(t_new), field.sigma, field.weights),
                 self.target.centre_at(field, t_new), self.target.radius_at(t_new),
                 self.sensing.target_tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
-                self.obs_size, noise_c, noise_g, fail_pre, self.t, self.steps,
+                self.obs_size, *noise, fail,
             )
         )  # the kernel advances self.t and self.steps too
         if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
             prox_idx, prox_mask = prox_idx[..., :k], prox_mask[..., :k]
-        sensing = self.sensing = _FusedSensing(flags, scalars, vectors)
+        sensing = self.sensing = _FusedSensing(scalars, vectors)
         if removed:  # agents left: links close around them, and the observations are refilled
             self._links = cfg.topology.links(self.alive)
             fill_observation(
@@ -387,15 +410,18 @@ class World:
             self._update_messages(sensed_c)
             obs = self._received(obs)
         sensing.observation = obs
-        result = _FusedStepResult(flags, scalars, vectors)
-        result.rewards, result.terminated, result.truncated = scalars[7], flags[2], truncated
-        result._clipped = clipped_command
-        result._no_failures = self._no_failures if fail_pre is None else None
+        result = _FusedStepResult(flags, scalars, clipped_command, self._no_failures if fail is None else None)
+        result.truncated = truncated
         return result
 
     # ------------------------------------------------------------------ sensing
-    def _sense(self) -> None:
+    def _sense(self, noise: tuple[np.ndarray | None, np.ndarray | None] | None = None) -> None:
+        """The sensing stages over all envs at the current positions, into ``self.sensing``:
+        field, target (any kind), links, neighbours, sensor ``noise`` (drawn here if None), the
+        relative error; then the lossy links."""
         cfg = self.config
+        if noise is None:
+            noise = faults.noise_draws(self.rng, self.positions.shape, cfg.noise_c, cfg.noise_grad)
         c, grad_c = self.field.evaluate(self.positions, self.t)
         sample = self.target.evaluate(self.field, self.positions, self.t)
         if self._links is None:
@@ -403,14 +429,14 @@ class World:
         # k >= 1 even without proximity observations: the collision term needs the nearest distance
         prox_idx, prox_dist, prox_mask = proximity(self.positions, self.alive, max(cfg.proximity_k, 1), cfg.sensing_radius)
         k = cfg.proximity_k
-        sensed_c, sensed_grad = faults.sensor_noise(self.rng, c, grad_c, cfg.noise_c, cfg.noise_grad)
+        sensed_c, sensed_grad = sensor_noise(c, grad_c, *noise)
         self.sensing = Sensing(
             c=c,
             grad_c=grad_c,
             sensed_c=sensed_c,
             sensed_grad_c=sensed_grad,
             sample=sample,
-            relative_error=sample.distance / self.target.scale(self.t)[:, None],
+            relative_error=relative_error(sample.distance, self.target.scale(self.t)),
             link_idx=self._links[0],
             link_mask=self._links[1],
             prox_idx=prox_idx[..., :k],
@@ -429,9 +455,8 @@ class World:
     def _received(self, obs: np.ndarray) -> np.ndarray:
         """With lossy links, the link blocks of ``obs`` hold the last received values and their age."""
         if self.messages is not None:
-            m, layout = self.messages, self.layout
-            received(obs, self.alive, m.rel, m.c, m.age,
-                     layout["link_rel"].start, layout["link_C"].start, layout["link_age"].start)
+            m = self.messages
+            received(obs, self.alive, m.rel, m.c, m.age, self._offsets)
         return obs
 
     def observe(self) -> np.ndarray:
@@ -504,22 +529,9 @@ class World:
         s = self.sensing
         if s is None:
             raise RuntimeError("metrics() before reset(): call reset() first")
-        alive = self.alive
-        count = alive.sum(axis=1)
-        err = np.where(alive, s.relative_error, 0.0)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            mean = np.where(count > 0, err.sum(axis=1) / np.maximum(count, 1), np.nan)
-        maxe = np.where(count > 0, np.where(alive, s.relative_error, -np.inf).max(axis=1), np.nan)
-        near = alive & (s.relative_error < 0.05)
-        return {
-            "mean_relative_error": mean,
-            "max_relative_error": maxe,
-            "coverage": rewards.coverage(self.target.coordinate(self.field, s.sample, self.t), near, self.n_agents),
-            "min_pair_distance": rewards.min_pair_distance(self.positions, alive),
-            "collisions": (rewards.collision_flags(s.prox_dist[..., 0], self.config.min_distance) & alive).sum(axis=1),
-            "alive": count,
-            **self.target.metrics(self),
-        }
+        coordinate = self.target.coordinate(self.field, s.sample, self.t)
+        return rewards.metrics(self.positions, self.alive, s.relative_error, coordinate, s.prox_dist[..., 0],
+                               self.config.min_distance) | self.target.metrics(self)
 
     def snapshot(self) -> dict:
         """A deep copy of the mutable state (for rollback and for tests)."""
