@@ -36,6 +36,14 @@ every law shares are one frozen record, :class:`LawConstants`, checked once when
 | ``safe_distance`` | None | 0.06 | speed governor keeping pairs apart (:func:`~baselines.laws.collision_governor`) |
 | ``max_speed`` | None | 12 | cap on the commanded speed, so that one step (0.12) stays short of the 4th neighbour the governor cannot see past |
 
+On the paper's information set (``observe="paper"``: no ``grad_C0``, no curve blocks) a law
+reads what is there: ``g = grad C`` wherever the table says ``C-C0`` (the paper's ``P = f(C)``),
+travel along the chord through the ring neighbours where ``perp(grad(C - C0))`` or
+``curve_tangent`` is missing (:meth:`LawPolicy.tangent_source`), and the tuned setting takes
+:data:`PAPER_SET_DEFAULTS` (``k_n = 100``, ``band = 0.3``, ``k_s = 0``) and, on the surface,
+:data:`PAPER_SET_SURFACE`. :func:`both_ways` runs half the agents at ``-omega`` (the curve
+"traveled ... in opposite directions", Sec. V).
+
 The paper's constants are defaults in both: ``alpha = 0.01``, ``beta = 1e-4``, ``omega = 2``,
 ``lr = 0.5``; ``h = 0.1`` (item 3) and the cutoff ``R = 0.3`` (item 6) are this project's.
 
