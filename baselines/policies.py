@@ -118,6 +118,11 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
 #: internal forces act in full farther out (band 0.3). The ring's spacing term ``k_s`` is off
 #: there (:class:`SnakePolicy`): along the ring chord it bunches the swarm (3.3% mean with it).
 PAPER_SET_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"k_n": 100.0, "band": 0.3}}
+#: The tuned ring's elasticity on the paper's set in 2D (the paper's is 0.01). Descending ``C``
+#: alone, an agent whose ``-grad C`` points inwards first moves away from the circle; a stiffer
+#: ring brings it along with its neighbours (measured, paper_2d_swarm, seed 0: the worst agent
+#: at t = 0.63 goes from 15.8% to 0.8%, and after it from 15.8% to 1.4%).
+PAPER_SET_RING_ALPHA = 0.05
 #: The tuned surface snake on the paper's set: elasticity ``w10 = w01 = 0.1`` (the paper gives no
 #: values; 0.01 elsewhere) and ``band = 0.01``. Descending ``P = (C - C0)^2`` stops some agents at
 #: the spurious roots of the radial target inside the sphere (PAPER_NOTES item 11); a stiffer
@@ -573,7 +578,7 @@ class SnakePolicy(LawPolicy):
     | argument | default | meaning |
     | --- | --- | --- |
     | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
-    | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values) |
+    | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values; tuned on the paper's set in 2D: ``alpha = 0.05``, :data:`PAPER_SET_RING_ALPHA`) |
     | ``h`` | 0.1 (2D), 0.5 (3D curve) | spacing of the discretisation (PAPER_NOTES item 3: ``1/N`` is unstable) |
     | ``k_s`` | setting (0 on the curve) | spacing along the boundary |
     | ``**constants`` | :class:`LawConstants` | the shared constants (``sparsing`` on: eq. (4) is part of eq. (eqdisc2)) |
@@ -588,7 +593,7 @@ class SnakePolicy(LawPolicy):
         dim: int,
         *,
         setting: str = "tuned",
-        alpha: float = 0.01,
+        alpha: float | None = None,
         beta: float = 1e-4,
         h: float | None = None,
         k_s: float | None = None,
@@ -598,6 +603,8 @@ class SnakePolicy(LawPolicy):
         if self._link_count() != 4:
             raise ValueError(f"SnakePolicy needs the ring topology (4 links per agent), this env has {self._link_count()}")
         h = (CURVE_H if self.curve else RING_H) if h is None else h
+        if alpha is None:
+            alpha = PAPER_SET_RING_ALPHA if (setting == "tuned" and not self.knows_grad_c0 and dim == 2) else 0.01
         self.alpha, self.beta = _number("alpha", alpha), _number("beta", beta)
         self.h = _number("h", h, strict=True)
         # on the curve the spacing term fights the figure-eight's crossing (measured): off there

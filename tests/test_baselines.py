@@ -433,16 +433,16 @@ def test_swarm_target_tuned() -> None:
 
 
 def test_swarm_target_on_the_paper_information_set() -> None:
-    """paper_2d_swarm with observe="paper" (no grad_C0): the mean of all agents after t = 0.63
-    and every agent at the end below the paper's 2%. (Not every agent is within 5% at t = 0.63:
-    one descends grad C inwards first and arrives at t = 0.8; README, reproduction table.)"""
+    """paper_2d_swarm with observe="paper" (no grad_C0): every agent within 5% at t = 0.63 and
+    every agent below the paper's 2% after that, as on the full set."""
     world = _world("paper_2d_swarm", observe="paper")
     pol = make_policy("snake", world)
-    assert "grad_C0" not in pol.layout and pol.tangent_source() == "ring"
-    assert _start_error(world).min() > SWARM_ERROR
+    assert "grad_C0" not in pol.layout and pol.tangent_source() == "ring" and pol.alpha == 0.05
+    assert _start_error(world).min() > 0.05
     times, err, closest = _run_with_min_pair(world, pol, 600)
-    assert err[times >= ARRIVAL_TIME].mean() < SWARM_ERROR
-    assert err[-1].max() < SWARM_ERROR
+    k = int(np.argmin(np.abs(times - ARRIVAL_TIME)))
+    assert err[k].max() < 0.05
+    assert err[k:].max() < SWARM_ERROR
     assert closest >= world.config.min_distance
 
 
