@@ -36,6 +36,14 @@ every law shares are one frozen record, :class:`LawConstants`, checked once when
 | ``safe_distance`` | None | 0.06 | speed governor keeping pairs apart (:func:`~baselines.laws.collision_governor`) |
 | ``max_speed`` | None | 12 | cap on the commanded speed, so that one step (0.12) stays short of the 4th neighbour the governor cannot see past |
 
+On the paper's information set (``observe="paper"``: no ``grad_C0``, no curve blocks) a law
+reads what is there: ``g = grad C`` wherever the table says ``C-C0`` (the paper's ``P = f(C)``),
+travel along the chord through the ring neighbours where ``perp(grad(C - C0))`` or
+``curve_tangent`` is missing (:meth:`LawPolicy.tangent_source`), and the tuned setting takes
+:data:`PAPER_SET_DEFAULTS` (``k_n = 100``, ``band = 0.3``, ``k_s = 0``) and, on the surface,
+:data:`PAPER_SET_SURFACE`. :func:`both_ways` runs half the agents at ``-omega`` (the curve
+"traveled ... in opposite directions", Sec. V).
+
 The paper's constants are defaults in both: ``alpha = 0.01``, ``beta = 1e-4``, ``omega = 2``,
 ``lr = 0.5``; ``h = 0.1`` (item 3) and the cutoff ``R = 0.3`` (item 6) are this project's.
 
@@ -103,6 +111,26 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
         "max_speed": 12.0,
     },
 }
+#: The tuned setting's defaults on the paper's information set (``observe="paper"``: no
+#: ``grad_C0``), where they differ (measured on ``paper_2d_swarm``, seed 0): the goal descends
+#: ``C`` alone, so a steeper Newton rate keeps the travel along ``perp(grad C)`` or the ring chord
+#: closer to the boundary (k_n = 40: 0.89% mean error after t = 0.63; 100: 0.17%), and the
+#: internal forces act in full farther out (band 0.3). The ring's spacing term ``k_s`` is off
+#: there (:class:`SnakePolicy`): along the ring chord it bunches the swarm (3.3% mean with it).
+PAPER_SET_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"k_n": 100.0, "band": 0.3}}
+#: The tuned ring's elasticity on the paper's set in 2D (the paper's is 0.01). Descending ``C``
+#: alone, an agent whose ``-grad C`` points inwards first moves away from the circle; a stiffer
+#: ring brings it along with its neighbours (measured, paper_2d_swarm, seed 0: the worst agent
+#: at t = 0.63 goes from 15.8% to 0.8%, and after it from 15.8% to 1.4%).
+PAPER_SET_RING_ALPHA = 0.05
+#: The tuned surface snake on the paper's set: elasticity ``w10 = w01 = 0.1`` (the paper gives no
+#: values; 0.01 elsewhere) and ``band = 0.01``. Descending ``P = (C - C0)^2`` stops some agents at
+#: the spurious roots of the radial target inside the sphere (PAPER_NOTES item 11); a stiffer
+#: membrane whose pull across the boundary is faded only very near it draws those agents out
+#: along with their neighbours (measured, seed 0: every one of the 125 agents within 5% at the
+#: last step on paper_3d_surface, paper_3d_time_varying and paper_3d_deforming, against 1, 2
+#: and 0 with the ring's 0.01 and band 0.3).
+PAPER_SET_SURFACE: dict[str, float] = {"elasticity": 0.1, "band": 0.01}
 GRADIENTS = ("C", "C-C0")
 SPARSING_MODES = ("full", "tangential")
 #: Default ``h`` of the ring snake in 2D: about the start spacing of ``paper_2d_swarm`` (PAPER_NOTES item 3).
@@ -318,34 +346,92 @@ class LawPolicy(ObservationPolicy):
         if refused:
             raise TypeError(f"{type(self).__name__} takes no {', '.join(refused)} (its law has no such term)")
         self.setting = setting
-        self.constants = LawConstants.of(setting, **{**self.LAW_DEFAULTS, **constants, **self.FIXED_CONSTANTS})
+        paper_set = PAPER_SET_DEFAULTS.get(setting, {}) if "grad_C0" not in layout else {}
+        self.constants = LawConstants.of(
+            setting, **{**self.LAW_DEFAULTS, **paper_set, **constants, **self.FIXED_CONSTANTS}
+        )
+        #: a curve target whose blocks the agent observes (observe="full")
         self.curve = "curve_offset" in self.layout
+        #: the information set: without grad_C0 (observe="paper") g = grad C everywhere
+        self.knows_grad_c0 = "grad_C0" in self.layout
+        self.ring = self._link_count() == 4
         if self.constants.sparsing and "proximity_rel" not in self.layout:
             raise ValueError("sparsing needs proximity observations (proximity_k > 0 in the env)")
 
     # ------------------------------------------------------------------ what the agent senses
     def level_gradient(self, obs: np.ndarray, which: str) -> np.ndarray:
-        """``grad C`` (``which="C"``) or ``grad(C - C0)`` (``"C-C0"``)."""
+        """``grad C`` (``which="C"``) or ``grad(C - C0)`` (``"C-C0"``). Without ``grad_C0`` in
+        the observation (``observe="paper"``) both are ``grad C``: the paper's ``P = f(C)``,
+        with no term for ``C0``'s dependence on the position."""
         grad_c = self.read(obs, "grad_C")
-        return grad_c if which == "C" else grad_c - self.read(obs, "grad_C0")
+        if which == "C" or not self.knows_grad_c0:
+            return grad_c
+        return grad_c - self.read(obs, "grad_C0")
+
+    def gradient_scale(self, obs: np.ndarray, which: str) -> np.ndarray | None:
+        """The size of the terms :meth:`level_gradient` subtracts (for the relative guard of
+        :func:`baselines.laws.defined`), or None for ``grad C`` alone."""
+        if which == "C" or not self.knows_grad_c0:
+            return None
+        return np.linalg.norm(self.read(obs, "grad_C"), axis=-1) + np.linalg.norm(self.read(obs, "grad_C0"), axis=-1)
+
+    def level_difference(self, obs: np.ndarray) -> np.ndarray:
+        """``C - C0`` at the agent, ``(...)``: the observed float64 difference where the target
+        adds it (block ``C_minus_C0``), else the difference of the two float32 values."""
+        if "C_minus_C0" in self.layout:
+            return self.read(obs, "C_minus_C0")[..., 0]
+        return self.read(obs, "C")[..., 0] - self.read(obs, "C0")[..., 0]
+
+    def tangent_source(self) -> str:
+        """Where the direction of travel comes from: ``"curve"`` (the observed ``curve_tangent``),
+        ``"ring"`` (:func:`~baselines.laws.ring_chord_tangent`: on a 3D ring without curve blocks,
+        and in 2D when ``tangent="C-C0"`` but ``grad_C0`` is not observed), ``"C"`` or ``"C-C0"``
+        (``perp(g)``), or ``"none"`` (a sphere)."""
+        if "curve_tangent" in self.layout:
+            return "curve"
+        if self.dim == 3:
+            return "ring" if self.ring else "none"
+        if self.constants.tangent == "C-C0" and not self.knows_grad_c0 and self.ring:
+            return "ring"
+        return self.constants.tangent
 
     def boundary_tangent(self, obs: np.ndarray) -> np.ndarray:
-        """Unit tangent of the boundary as the agent senses it: ``curve_tangent`` on a curve,
-        ``perp(g)/abs(g)`` in 2D (``g`` as chosen by ``tangent``), zero otherwise."""
-        if self.curve:
+        """Unit tangent of the boundary as the agent senses it (:meth:`tangent_source`). The ring
+        chord is turned, in 2D, to the side ``perp(grad C)`` points to, the paper's direction of
+        travel; in 3D it points to the next agent of the ring."""
+        source = self.tangent_source()
+        if source == "curve":
             return self.read(obs, "curve_tangent")
-        if self.dim != 2:
+        if source == "none":
             return np.zeros(obs.shape[:-1] + (self.dim,))
-        return laws.tangential_term(self.level_gradient(obs, self.constants.tangent), 1.0)
+        if source == "ring":
+            chord = laws.ring_chord_tangent(self.read_vectors(obs, "link_rel"), self.read(obs, "link_mask"))
+            if self.dim == 2:
+                side = np.sum(chord * laws.perp(self.read(obs, "grad_C")), axis=-1, keepdims=True)
+                chord = np.where(side < 0, -chord, chord)
+            return chord
+        return laws.tangential_term(self.level_gradient(obs, source), 1.0, self.gradient_scale(obs, source))
+
+    def boundary_normal(self, obs: np.ndarray) -> np.ndarray:
+        """The agent's estimate of the boundary's normal, pointing to where ``C > C0``:
+        ``grad(C - C0)`` when it observes ``grad_C0``; on the paper's set in 2D with ring links,
+        the ring chord turned by 90 degrees towards ``grad C``; else ``grad C``."""
+        if self.knows_grad_c0 or not (self.ring and self.dim == 2):
+            return self.level_gradient(obs, "C-C0")
+        grad_c = self.read(obs, "grad_C")
+        normal = -laws.perp(laws.ring_chord_tangent(self.read_vectors(obs, "link_rel"), self.read(obs, "link_mask")))
+        side = np.sum(normal * grad_c, axis=-1, keepdims=True)
+        normal = np.where(side < 0, -normal, normal)
+        return np.where(np.linalg.norm(normal, axis=-1, keepdims=True) > 0, normal, grad_c)
 
     def boundary_distance(self, obs: np.ndarray) -> np.ndarray:
         """The agent's own estimate of its distance to the boundary, ``(...)``: ``abs(curve_offset)``
-        on a curve, else the Newton step ``abs(C - C0) / abs(grad(C - C0))``."""
+        on a curve, else the Newton step ``abs(C - C0) / abs(g)``, ``g = grad(C - C0)`` (``grad C``
+        on the paper's set)."""
         if self.curve:
             return np.linalg.norm(self.read(obs, "curve_offset"), axis=-1)
-        diff = self.read(obs, "C")[..., 0] - self.read(obs, "C0")[..., 0]
         g = np.linalg.norm(self.level_gradient(obs, "C-C0"), axis=-1)
-        return np.abs(diff) / np.maximum(g, laws.GRADIENT_EPS)
+        return np.abs(self.level_difference(obs)) / np.maximum(g, laws.TINY)
 
     def along_boundary(self, obs: np.ndarray, force: np.ndarray) -> np.ndarray:
         """``force`` with its part across the boundary faded out near it (not in the paper).
@@ -359,11 +445,11 @@ class LawPolicy(ObservationPolicy):
         """
         if not self.constants.band:
             return force
-        if self.curve:
-            tangent = self.read(obs, "curve_tangent")
+        if self.tangent_source() in ("curve", "ring") and self.dim == 3:
+            tangent = self.boundary_tangent(obs)
             along = np.sum(force * tangent, axis=-1, keepdims=True) * tangent
         else:
-            along = laws.tangential_projection(force, self.level_gradient(obs, "C-C0"))
+            along = laws.tangential_projection(force, self.boundary_normal(obs), self.gradient_scale(obs, "C-C0"))
         weight = np.clip(self.boundary_distance(obs) / self.constants.band, 0.0, 1.0)[..., None]
         return along + weight * (force - along)
 
@@ -374,15 +460,18 @@ class LawPolicy(ObservationPolicy):
         ``omega * curve_tangent + k_c * curve_offset`` on a 3D curve, nothing on a sphere."""
         c = self.read(obs, "C")[..., 0]
         c0 = self.read(obs, "C0")[..., 0]
-        g = self.level_gradient(obs, self.constants.goal_gradient)
-        goal = laws.goal_newton(c, c0, g, self.constants.k_n) if self.constants.k_n else laws.goal_descent(c, c0, g, self.constants.k_p)
+        which = self.constants.goal_gradient
+        g = self.level_gradient(obs, which)
+        if self.constants.k_n:
+            diff = self.level_difference(obs)
+            goal = laws.goal_newton(c, c0, g, self.constants.k_n, self.gradient_scale(obs, which), diff)
+        else:
+            goal = laws.goal_descent(c, c0, g, self.constants.k_p)
         velocity = laws.saturate(goal, self.constants.goal_speed)
-        if self.curve:
-            velocity = velocity + self.constants.omega * self.read(obs, "curve_tangent")
-            if self.constants.k_c:
-                velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.constants.k_c)
-        elif self.dim == 2 and self.constants.omega:
+        if self.constants.omega:
             velocity = velocity + self.constants.omega * self.boundary_tangent(obs)
+        if self.curve and self.constants.k_c:
+            velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.constants.k_c)
         return velocity
 
     def sparsing_velocity(self, obs: np.ndarray) -> np.ndarray:
@@ -401,8 +490,8 @@ class LawPolicy(ObservationPolicy):
         contact = (np.linalg.norm(rel, axis=-1) < self.constants.contact_radius)[..., None]
         far = np.where(contact, 0.0, pushes).sum(axis=-2)
         near = np.where(contact, pushes, 0.0)
-        if not self.curve and self.dim == 2:
-            near = near + laws.contact_slide(near, rel, self.level_gradient(obs, "C-C0"), self.boundary_tangent(obs))
+        if self.dim == 2:
+            near = near + laws.contact_slide(near, rel, self.boundary_normal(obs), self.boundary_tangent(obs))
         return self.along_boundary(obs, far) + near.sum(axis=-2)
 
     def govern(self, obs: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -489,7 +578,7 @@ class SnakePolicy(LawPolicy):
     | argument | default | meaning |
     | --- | --- | --- |
     | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
-    | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values) |
+    | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values; tuned on the paper's set in 2D: ``alpha = 0.05``, :data:`PAPER_SET_RING_ALPHA`) |
     | ``h`` | 0.1 (2D), 0.5 (3D curve) | spacing of the discretisation (PAPER_NOTES item 3: ``1/N`` is unstable) |
     | ``k_s`` | setting (0 on the curve) | spacing along the boundary |
     | ``**constants`` | :class:`LawConstants` | the shared constants (``sparsing`` on: eq. (4) is part of eq. (eqdisc2)) |
@@ -504,7 +593,7 @@ class SnakePolicy(LawPolicy):
         dim: int,
         *,
         setting: str = "tuned",
-        alpha: float = 0.01,
+        alpha: float | None = None,
         beta: float = 1e-4,
         h: float | None = None,
         k_s: float | None = None,
@@ -514,10 +603,14 @@ class SnakePolicy(LawPolicy):
         if self._link_count() != 4:
             raise ValueError(f"SnakePolicy needs the ring topology (4 links per agent), this env has {self._link_count()}")
         h = (CURVE_H if self.curve else RING_H) if h is None else h
+        if alpha is None:
+            alpha = PAPER_SET_RING_ALPHA if (setting == "tuned" and not self.knows_grad_c0 and dim == 2) else 0.01
         self.alpha, self.beta = _number("alpha", alpha), _number("beta", beta)
         self.h = _number("h", h, strict=True)
         # on the curve the spacing term fights the figure-eight's crossing (measured): off there
-        self.k_s = _number("k_s", 0.0 if (k_s is None and self.curve) else setting_value(setting, "k_s", k_s))
+        # and on the paper's information set, where it runs along the ring chord (PAPER_SET_DEFAULTS)
+        off = k_s is None and (self.curve or not self.knows_grad_c0)
+        self.k_s = _number("k_s", 0.0 if off else setting_value(setting, "k_s", k_s))
         self._check_time_step(
             laws.ring_stability_bound(self.alpha, self.beta, self.h),
             f"ring snake, dt < h^4 / (8 beta + 2 alpha h^2) (h = {self.h}, alpha = {self.alpha}, beta = {self.beta})",
@@ -543,7 +636,7 @@ class SurfaceSnakePolicy(LawPolicy):
     | argument | default | meaning |
     | --- | --- | --- |
     | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
-    | ``w10``, ``w01`` | 0.01, 0.01 | elasticity (the ring's ``alpha``; the paper gives no values) |
+    | ``w10``, ``w01`` | 0.01, 0.01 (tuned on the paper's set: 0.1, :data:`PAPER_SET_SURFACE`) | elasticity (the ring's ``alpha``; the paper gives no values) |
     | ``w11`` | 1e-4 | resistance to twist |
     | ``w20``, ``w02`` | 1e-4, 1e-4 | rigidity (the ring's ``beta``) |
     | ``h_s``, ``h_r`` | 1.0, 0.2 | grid spacings: the start spacings of ``paper_3d_surface`` (``0.8 * 2 pi / 5``, ``0.8 * 2 pi / 25``) |
@@ -563,8 +656,8 @@ class SurfaceSnakePolicy(LawPolicy):
         dim: int,
         *,
         setting: str = "tuned",
-        w10: float = 0.01,
-        w01: float = 0.01,
+        w10: float | None = None,
+        w01: float | None = None,
         w11: float = 1e-4,
         w20: float = 1e-4,
         w02: float = 1e-4,
@@ -572,7 +665,13 @@ class SurfaceSnakePolicy(LawPolicy):
         h_r: float = 0.2,
         **constants: Any,
     ) -> None:
+        paper_set = setting == "tuned" and "grad_C0" not in layout
+        if paper_set:
+            constants.setdefault("band", PAPER_SET_SURFACE["band"])
         super().__init__(layout, dim, setting, **constants)
+        elasticity = PAPER_SET_SURFACE["elasticity"] if paper_set else 0.01
+        w10 = elasticity if w10 is None else w10
+        w01 = elasticity if w01 is None else w01
         if self._link_count() != 12:
             raise ValueError(f"SurfaceSnakePolicy needs the grid topology (12 links per agent), this env has {self._link_count()}")
         weights = {"w10": w10, "w01": w01, "w11": w11, "w20": w20, "w02": w02}
@@ -602,6 +701,50 @@ class RandomPolicy(ObservationPolicy):
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         obs = self.check(obs)
         return self.rng.uniform(-self.v_max, self.v_max, obs.shape[:-1] + (self.dim,))
+
+
+class PolicyPerAgent(BatchPolicy):
+    """Agent ``i`` driven by ``policies[groups[i]]``: each agent runs its own law on its own
+    observation (the agent axis is the second to last of the observations ``(..., N, D)``).
+
+    | argument | meaning |
+    | --- | --- |
+    | ``policies`` | the laws, one per group |
+    | ``groups`` | ``(N,)`` ints: the group of each agent |
+    """
+
+    def __init__(self, policies: list[BatchPolicy], groups: np.ndarray) -> None:
+        groups = np.asarray(groups)
+        if not policies or groups.ndim != 1 or not np.issubdtype(groups.dtype, np.integer):
+            raise ValueError(f"PolicyPerAgent needs policies and a 1-D int array of groups, got {len(policies)} policies, groups {groups!r}")
+        if groups.min() < 0 or groups.max() >= len(policies):
+            raise ValueError(f"groups must lie in 0 .. {len(policies) - 1} (one per policy), got {sorted(set(groups.tolist()))}")
+        self.policies, self.groups = list(policies), groups
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs)
+        if obs.ndim < 2 or obs.shape[-2] != self.groups.size:
+            raise ValueError(f"observations must be shaped (..., {self.groups.size}, D) (one row per agent), got {obs.shape}")
+        out = None
+        for k, policy in enumerate(self.policies):
+            act = policy.act_batch(obs)
+            out = act if out is None else np.where((self.groups == k)[:, None], act, out)
+        return out
+
+
+def both_ways(name: str, env: Any, **constants: Any) -> PolicyPerAgent:
+    """The law ``name`` with the first half of the agents travelling at ``omega`` and the other
+    half at ``-omega``: Sec. V, "the target curve is traveled by the swarmers in opposite
+    directions" (the paper does not say which agents go which way; here the two halves of the
+    ring). The ring's internal forces are off (``alpha = beta = 0``: two halves passing each
+    other leave no ring order to keep) and so is the collision governor (``safe_distance = 0``:
+    on a curve it stops a head-on pair for good); sparsing still pushes a meeting pair round each
+    other. Constants given explicitly win."""
+    omega = constants.pop("omega", 2.0)
+    constants = {"alpha": 0.0, "beta": 0.0, "safe_distance": 0.0, **constants}
+    n = env_config(env).n_agents
+    groups = (np.arange(n) >= n // 2).astype(np.int64)
+    return PolicyPerAgent([make_policy(name, env, omega=omega, **constants), make_policy(name, env, omega=-omega, **constants)], groups)
 
 
 POLICY_NAMES = (

@@ -6,7 +6,10 @@ from __future__ import annotations
 import inspect
 from pathlib import Path
 
-from swarm_env import boundary_v0, make_config, observations
+import numpy as np
+import pytest
+
+from swarm_env import World, boundary_v0, make_config, observations
 from swarm_env.observations import observation_table
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -20,7 +23,7 @@ def _names(table: str) -> list[str]:
 def test_the_table_names_every_block_in_layout_order():
     """Every block an env can have (links with message ages, a curve target, proximity), in
     the order of the flat vector."""
-    everything = make_config("paper_3d_curve", message_loss=0.2).observation_layout()
+    everything = make_config("paper_3d_curve", message_loss=0.2, observe_difference=True).observation_layout()
     assert _names(observation_table()) == list(everything)
     assert set(observations.BLOCKS) <= set(everything)
 
@@ -45,3 +48,25 @@ def test_markdown_drops_the_roles_and_double_backticks():
     markdown = observation_table(markdown=True)
     assert "``" not in markdown and ":mod:" not in markdown
     assert "`swarm_env.topology`" in markdown
+
+
+@pytest.mark.parametrize("scenario", ["paper_2d_swarm", "paper_3d_curve", "paper_3d_surface", "paper_2d_expanding"])
+@pytest.mark.parametrize("fused", [True, False])
+def test_the_paper_information_set_is_the_full_one_without_its_withheld_blocks(scenario: str, fused: bool) -> None:
+    """observe="paper" (every scenario): the blocks of the full observation but grad_C0,
+    curve_offset and curve_tangent, with the same values, on both step paths."""
+    worlds = {o: World(make_config(scenario, observe=o), num_envs=2) for o in ("full", "paper")}
+    rng = np.random.default_rng(0)
+    for w in worlds.values():
+        w.fused = fused
+        w.reset(seed=3)
+    full, paper = worlds["full"], worlds["paper"]
+    for _ in range(5):
+        actions = rng.normal(size=(2, full.n_agents, full.dim))
+        for w in worlds.values():
+            w.step(actions)
+    assert list(paper.layout) == [b for b in full.layout if b not in ("grad_C0", "curve_offset", "curve_tangent")]
+    keep = np.concatenate([np.arange(s.start, s.stop) for b, s in full.layout.items() if b in paper.layout])
+    np.testing.assert_array_equal(full.observe()[..., keep], paper.observe())
+    with pytest.raises(ValueError, match=r"observe must be one of \('full', 'paper'\), got 'all'"):
+        make_config(scenario, observe="all")
