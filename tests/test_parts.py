@@ -67,8 +67,8 @@ def test_flat_round_trip():
 def test_parts_are_checked_by_their_own_rules():
     with pytest.raises(ValueError, match="^semi_minor must be a positive finite number"):
         make_config("ellipse_2d", semi_minor=-1.0)
-    with pytest.raises(ValueError, match=r"^the ellipse .* must lie inside domain_radius"):
-        make_config("ellipse_2d", semi_major=5.0)
+    with pytest.raises(ValueError, match=r"^semi_minor \(1.5\) must be at most semi_major \(1.0\)"):
+        make_config("ellipse_2d", semi_major=1.0)
     with pytest.raises(ValueError, match="^target 'ellipse' lives in 2D, but dim=3"):
         make_config("paper_3d_surface", target="ellipse")
 

@@ -166,6 +166,11 @@ class SwarmEnvTask(Task):
     PAPER_2D_SWARM_LOSSY = None
     PAPER_2D_SWARM_LAG = None
     RANDOM_FIELD_2D = None
+    PAPER_3D_DEFORMING = None
+    ELLIPSE_2D = None
+    GYRE_2D = None
+    RANDOM_GYRE_2D = None
+    SPLIT_MERGE_2D = None
 
     @staticmethod
     def associated_class() -> type[TaskClass]:

@@ -42,11 +42,11 @@ class EllipseTarget(TargetPart):
     newton_steps: int = param(4, "int>=0")
 
     def validate(self, scenario: Any) -> None:
-        super().validate(scenario)
-        if max(self.semi_major, self.semi_minor) >= scenario.agents.domain_radius:
+        super().validate(scenario)  # the dimension (``dims``)
+        if self.semi_minor > self.semi_major:
             raise ValueError(
-                f"the ellipse (semi-axes {self.semi_major!r}, {self.semi_minor!r}) must lie inside "
-                f"domain_radius ({scenario.agents.domain_radius!r})"
+                f"semi_minor ({self.semi_minor!r}) must be at most semi_major ({self.semi_major!r}): "
+                "swap them to turn the ellipse"
             )
 
     def _curve(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
