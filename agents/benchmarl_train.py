@@ -34,7 +34,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import platform
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -42,16 +41,27 @@ from typing import Any
 
 import numpy as np
 
+from agents.policies import checked_observations
+from agents.runs import (
+    DEFAULT_ACTION_SCALE,
+    DEFAULT_WORLD_OVERRIDES,
+    RunConfig,
+    add_key_value_option,
+    common_config,
+    evaluate_held_out,
+    parsed_overrides,
+    set_threads,
+    versions,
+)
 from swarm_env.scenarios import list_scenarios, make_config
 
 ALGOS = ("mappo", "ippo", "masac")
-EVAL_SEED_OFFSET = 1_000_000  # as agents.train: held-out seeds, never met in training
+#: the other backends' task (:data:`agents.runs.DEFAULT_WORLD_OVERRIDES`), ``max_cycles`` as ``max_steps``
 DEFAULT_TASK = {
-    "max_steps": 300,
-    "action_scale": 8.0,
-    "overrides": {"start_jitter": 0.2, "w_progress": 0.1},
+    "max_steps": DEFAULT_WORLD_OVERRIDES["max_cycles"],
+    "action_scale": DEFAULT_ACTION_SCALE,
+    "overrides": {k: v for k, v in DEFAULT_WORLD_OVERRIDES.items() if k != "max_cycles"},
 }
-DEFAULT_EVAL_OVERRIDES = {"start_jitter": 0.05}
 EXPERIMENT_DEFAULTS: dict[str, Any] = {
     "gamma": 0.99,
     "lr": 3e-4,
@@ -60,13 +70,6 @@ EXPERIMENT_DEFAULTS: dict[str, Any] = {
     "n_minibatch_iters": 20,
     "replay_agent_steps": 1_000_000,  # MASAC's replay buffer (SB3's SAC buffer_size)
 }
-
-
-def _versions() -> dict[str, str]:
-    from importlib.metadata import version
-
-    names = ("numpy", "torch", "torchrl", "tensordict", "benchmarl")
-    return {"python": platform.python_version(), **{n: version(n) for n in names}}
 
 
 def task_config(scenario: str, frame: str | None, action_scale: float | None, overrides: Mapping[str, Any]) -> dict:
@@ -111,8 +114,9 @@ def build_config(
     n = make_config(scenario).n_agents
     frames_per_batch = int(num_envs) * int(exp["steps_per_batch"])
     iterations = max(1, int(total_steps) // (frames_per_batch * n))
-    eval_overrides = {**DEFAULT_EVAL_OVERRIDES, **(eval_overrides or {})}
-    make_config(scenario, **{**task["overrides"], **eval_overrides})  # a bad evaluation override fails now
+    # the shared protocol (a bad evaluation override fails now); the world overrides live in the task
+    trained_on = {**task["overrides"], "max_cycles": task["max_steps"]}
+    common = common_config(scenario, seed, trained_on, eval_overrides, eval_episodes, None)
     return {
         "backend": "benchmarl",
         "scenario": scenario,
@@ -120,14 +124,14 @@ def build_config(
         "total_steps": int(total_steps),
         "iterations": iterations,
         "num_envs": int(num_envs),
-        "seed": int(seed),
+        "seed": common["seed"],
         "task": task,
         "experiment": exp,
         "frames_per_batch": frames_per_batch,
-        "eval_episodes": int(eval_episodes),
-        "eval_seed": int(seed) + EVAL_SEED_OFFSET,
-        "eval_overrides": eval_overrides,
-        "versions": _versions(),
+        "eval_episodes": common["eval_episodes"],
+        "eval_seed": common["eval_seed"],
+        "eval_overrides": common["eval_overrides"],
+        "versions": versions("torchrl", "tensordict", "benchmarl"),
     }
 
 
@@ -198,7 +202,6 @@ class BenchMARLPolicy:
         from tensordict import TensorDict
         from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-        from agents.policies import checked_observations
         from swarm_env.vector import decode_action, encode_observation
 
         obs = checked_observations(obs, self.obs_size)
@@ -233,32 +236,12 @@ def load_benchmarl_policy(directory: str | Path, world: Any = None) -> BenchMARL
     ``Experiment.reload_from_file``, logging off."""
     from benchmarl.experiment import Experiment
 
-    from swarm_env.world import World
 
     ckpt = checkpoint_of(directory)
     config = json.loads((Path(directory) / "config.json").read_text())
     experiment = Experiment.reload_from_file(str(ckpt), experiment_patch={"loggers": [], "create_json": False})
-    if world is None:
-        world = World(make_config(config["scenario"], **config["task"]["overrides"]), 1)
-    return BenchMARLPolicy(experiment.policy, config, world.layout)
-
-
-def evaluate_policy(policy: Any, config: Mapping[str, Any]) -> dict[str, float]:
-    """The other backends' held-out evaluation: the training overrides, the scenario's own
-    ``max_cycles``, the evaluation overrides; the metrics of :func:`agents.evaluate.summarise`
-    and ``reward`` (mean per living agent-step)."""
-    from agents.evaluate import rollout, summarise
-
-    scenario = config["scenario"]
-    overrides = {**config["task"]["overrides"], "max_cycles": make_config(scenario).max_cycles, **config["eval_overrides"]}
-    totals = {"reward": 0.0, "count": 0}
-
-    def record(result: Any, was_alive: np.ndarray) -> None:
-        totals["reward"] += float(result.rewards[was_alive].sum())
-        totals["count"] += int(was_alive.sum())
-
-    r = rollout(make_config(scenario, **overrides), policy, config["eval_episodes"], config["eval_seed"], on_step=record)
-    return {**summarise(r), "reward": totals["reward"] / max(totals["count"], 1)}
+    layout = RunConfig.of(config).layout() if world is None else world.layout
+    return BenchMARLPolicy(experiment.policy, config, layout)
 
 
 def train_benchmarl(
@@ -279,10 +262,14 @@ def train_benchmarl(
 ) -> dict[str, float]:
     """Train ``algo`` on ``scenario`` for ``total_steps`` agent-steps (see the module docstring);
     returns the final held-out evaluation."""
-    from agents.train import set_threads
-
     config = build_config(scenario, algo, total_steps, num_envs, seed, frame, action_scale, eval_episodes,
                           eval_overrides, experiment, overrides)
+    return run(config, out, threads=threads)
+
+
+def run(config: dict[str, Any], out: str | Path, *, threads: int = 1) -> dict[str, float]:
+    """Train the run ``config`` (of :func:`build_config`) into ``out`` with ``threads`` torch and
+    numba threads; returns the final held-out evaluation."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"out {str(out)!r} exists and is not a directory")
@@ -296,8 +283,8 @@ def train_benchmarl(
     exp.run()
     seconds = time.perf_counter() - start
     ckpt = max(Path(exp.folder_name, "checkpoints").glob("checkpoint_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-    final = evaluate_policy(BenchMARLPolicy(exp.policy, config, _layout(config)), config)
-    n = make_config(scenario).n_agents
+    final = evaluate_held_out(BenchMARLPolicy(exp.policy, config, RunConfig.of(config).layout()), config)
+    n = make_config(config["scenario"]).n_agents
     config["finished"] = {
         "iterations": int(exp.n_iters_performed),
         "steps": int(exp.total_frames) * n,
@@ -315,15 +302,8 @@ def train_benchmarl(
     return final
 
 
-def _layout(config: Mapping[str, Any]) -> dict[str, slice]:
-    from swarm_env.world import World
-
-    return dict(World(make_config(config["scenario"], **config["task"]["overrides"]), 1).layout)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    from agents.evaluate import add_key_value_option
-    from swarm_env.cli import non_negative_int, positive_float, positive_int
+    from swarm_env.argtypes import non_negative_int, positive_float, positive_int
 
     p = argparse.ArgumentParser(prog="swarm-env train --backend benchmarl", description=__doc__.splitlines()[0])
     p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
@@ -344,7 +324,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """``swarm-env train --backend benchmarl``: train, then print the final held-out evaluation."""
-    from agents.evaluate import parsed_overrides
 
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -365,6 +344,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))
     return 0
+
+
+def load(run_dir: str | Path, world: Any = None) -> BenchMARLPolicy:
+    """The backend interface's ``load`` (:class:`agents.backends.Backend`): :func:`load_benchmarl_policy`."""
+    return load_benchmarl_policy(run_dir, world)
 
 
 if __name__ == "__main__":  # pragma: no cover

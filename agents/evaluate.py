@@ -32,121 +32,18 @@ import argparse
 import csv
 import json
 import re
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from swarm_env.config import WorldConfig, is_int
-from swarm_env.episodes import run_episodes
+from agents.backends import make_any_policy, policy_spec_problem
+from agents.metrics import COLUMNS, Rollout, rollout, summarise
+from agents.runs import add_key_value_option, parsed_overrides, set_threads
+from swarm_env.config import is_int
 from swarm_env.scenarios import make_config
-from swarm_env.world import StepResult, World
-
-REACH_TOLERANCE = 0.05
-COLUMNS = (
-    "policy",
-    "mean_error",
-    "tracking_error",
-    "final_error",
-    "time_to_reach",
-    "reached",
-    "speed_along",
-    "coverage",
-    "collisions",
-    "min_pair_distance",
-    "alive",
-)
-
-
-@dataclass
-class Rollout:
-    """Per-step figures of ``E`` episodes: arrays ``(T + 1, E)`` (index 0 is the start), except
-    ``speed_along`` ``(T, E)``; ``trail`` ``(T + 1, N, dim)`` are the positions of episode 0."""
-
-    t: np.ndarray
-    mean_error: np.ndarray
-    max_error: np.ndarray
-    coverage: np.ndarray
-    collisions: np.ndarray
-    min_pair_distance: np.ndarray
-    alive: np.ndarray
-    speed_along: np.ndarray
-    trail: np.ndarray
-    world: World
-
-
-def rollout(
-    config: WorldConfig,
-    policy: Any,
-    episodes: int,
-    seed: int,
-    steps: int | None = None,
-    on_step: Callable[[StepResult, np.ndarray], None] | None = None,
-    world: World | None = None,
-) -> Rollout:
-    """Run ``policy`` (``act_batch(obs) -> velocities``) on ``episodes`` envs reset with ``seed``
-    for ``steps`` steps (default ``max_cycles``) through :func:`swarm_env.episodes.run_episodes`;
-    no env is reset on the way. ``on_step(result, was_alive)`` sees each step's
-    :class:`~swarm_env.world.StepResult`. ``world`` (``episodes`` envs of ``config``) is used
-    instead of a new one when given."""
-    if world is None:
-        world = World(config, num_envs=episodes)
-    elif world.num_envs != episodes:
-        raise ValueError(f"world has {world.num_envs} envs, episodes is {episodes}")
-    run = run_episodes(world, policy, seed=seed, steps=steps, on_step=on_step)
-    # speed along the tangent sensed before each step, of the agents near the boundary then and alive after
-    v_along = np.sum(np.diff(run.positions, axis=0) * run.tangent[:-1], axis=-1) / config.dt
-    counted = run.alive[:-1] & (run.relative_error[:-1] < REACH_TOLERANCE) & run.alive[1:]
-    with np.errstate(invalid="ignore"):
-        speed_along = np.where(counted, v_along, 0.0).sum(axis=2) / np.where(
-            counted.any(axis=2), counted.sum(axis=2), np.nan
-        )
-    m = run.metrics
-    return Rollout(
-        t=run.t[:, 0],
-        mean_error=m["mean_relative_error"],
-        max_error=m["max_relative_error"],
-        coverage=m["coverage"],
-        collisions=m["collisions"],
-        min_pair_distance=m["min_pair_distance"],
-        alive=m["alive"] / config.n_agents,
-        speed_along=speed_along,
-        trail=run.positions[:, 0],
-        world=world,
-    )
-
-
-def _nanmean(x: np.ndarray) -> float:
-    x = np.asarray(x, dtype=float)
-    finite = np.isfinite(x)
-    return float(x[finite].mean()) if finite.any() else float("nan")
-
-
-def summarise(r: Rollout) -> dict[str, float]:
-    """The table's figures (see the module docstring) for one rollout."""
-    steps = r.mean_error.shape[0] - 1
-    reached_at = np.full(r.mean_error.shape[1], np.nan)
-    inside = r.max_error < REACH_TOLERANCE
-    for e in range(inside.shape[1]):  # over episodes, outside any hot path
-        hits = np.flatnonzero(inside[:, e])
-        if hits.size:
-            reached_at[e] = r.t[hits[0]]
-    half = max(1, steps // 2)
-    finite_pairs = r.min_pair_distance[np.isfinite(r.min_pair_distance)]
-    return {
-        "mean_error": _nanmean(r.mean_error[1:]),
-        "tracking_error": _nanmean(r.mean_error[half:]),
-        "final_error": _nanmean(r.mean_error[-1]),
-        "time_to_reach": _nanmean(reached_at),
-        "reached": int(np.isfinite(reached_at).sum()),
-        "speed_along": _nanmean(r.speed_along),
-        "coverage": _nanmean(r.coverage[-1]),
-        "collisions": float(r.collisions[1:].sum(axis=0).mean()),
-        "min_pair_distance": float(finite_pairs.min()) if finite_pairs.size else float("nan"),
-        "alive": float(r.alive[-1].mean()),
-    }
+from swarm_env.world import World
 
 
 # ---------------------------------------------------------------------------- tables and plots
@@ -229,11 +126,9 @@ def evaluate(
     plots: bool = True,
     **overrides: Any,
 ) -> list[dict[str, Any]]:
-    """Run every policy of ``policies`` (specs of :func:`agents.policies.make_any_policy`) on the
+    """Run every policy of ``policies`` (specs of :func:`agents.backends.make_any_policy`) on the
     same ``episodes`` seeded starts; return the summary rows and, with ``out``, write the tables
     and plots there (see the module docstring). ``overrides`` are WorldConfig fields."""
-    from agents.policies import make_any_policy
-
     if not policies:
         raise ValueError("policies must name at least one policy")
     if episodes < 1:
@@ -264,58 +159,8 @@ def evaluate(
     return rows
 
 
-def add_key_value_option(parser: argparse.ArgumentParser, *flags: str, help: str) -> None:
-    """A repeatable ``KEY=VALUE`` option (read back with :func:`parse_overrides`)."""
-    parser.add_argument(*flags, action="append", default=[], metavar="KEY=VALUE", help=help)
-
-
-def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
-    """``["start_jitter=0.05", "max_cycles=300"]`` -> dict; values are read as JSON when they
-    parse (numbers, booleans, lists), else kept as strings."""
-    result: dict[str, Any] = {}
-    for item in items:
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise ValueError(f"an override must look like key=value, got {item!r}")
-        try:
-            result[key] = json.loads(raw)
-        except json.JSONDecodeError:
-            result[key] = raw
-        if isinstance(result[key], list):
-            result[key] = tuple(tuple(x) if isinstance(x, list) else x for x in result[key])
-    return result
-
-
-def parsed_overrides(parser: argparse.ArgumentParser, flag: str, items: Sequence[str]) -> dict[str, Any]:
-    """:func:`parse_overrides` of a ``KEY=VALUE`` option; a malformed item exits like argparse."""
-    try:
-        return parse_overrides(items)
-    except ValueError as exc:
-        parser.error(f"argument {flag}: {exc}")
-
-
-def policy_spec_problem(spec: str) -> str | None:
-    """Why ``spec`` (see :func:`agents.policies.make_any_policy`) cannot name a policy, or None;
-    checks names and that a run directory holds a ``config.json``, without loading anything."""
-    from agents.policies import LEARNED_PREFIXES
-
-    prefix, sep, rest = spec.partition(":")
-    if sep and prefix in (*LEARNED_PREFIXES, "rllib", "benchmarl"):
-        if not rest:
-            return f"{spec!r} needs a run directory after the colon, e.g. {prefix}:runs/{prefix}"
-        if not (Path(rest) / "config.json").is_file():
-            return f"{spec!r}: no config.json in {rest!r} (is it a training output directory?)"
-        return None
-    from baselines import POLICY_NAMES
-
-    if spec not in POLICY_NAMES:
-        learned = ", ".join(f"{p}:DIR" for p in (*LEARNED_PREFIXES, "rllib", "benchmarl"))
-        return f"unknown policy {spec!r}; expected one of: {', '.join(POLICY_NAMES)}, {learned}"
-    return None
-
-
 def build_parser() -> argparse.ArgumentParser:
-    from swarm_env.cli import non_negative_int, positive_int
+    from swarm_env.argtypes import non_negative_int, positive_int
     from swarm_env.scenarios import list_scenarios
 
     p = argparse.ArgumentParser(prog="swarm-env eval", description="Compare policies on the same seeds.")
@@ -339,8 +184,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """``swarm-env eval``: print the Markdown table and write the files into ``--out``."""
-    from agents.train import set_threads
-
     parser = build_parser()
     args = parser.parse_args(argv)
     policies = [p.strip() for p in args.policies.split(",") if p.strip()]

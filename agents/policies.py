@@ -1,31 +1,23 @@
-"""Policies by name, acting on the world's batched observations.
+"""Learned policies acting on the world's batched observations: the SB3 one (:class:`LearnedPolicy`,
+:func:`load_policy`) and the observation check every backend's policy makes
+(:func:`checked_observations`). Policies by name (``make_any_policy``) are in :mod:`agents.backends`.
 
-Every policy here has ``act_batch(obs) -> velocities``: world observations ``(..., D)`` (the
+Every policy has ``act_batch(obs) -> velocities``: world observations ``(..., D)`` (the
 layout of :mod:`swarm_env.observations`) to world-frame velocities ``(..., dim)``, and the
 PettingZoo-style ``policy({agent: obs}) -> {agent: action}``.
-
-| spec | policy |
-| --- | --- |
-| ``snake``, ``snake-faithful``, ``gradient-tangent``, ... | ``baselines.make_policy(name, world)`` |
-| ``random`` | :class:`baselines.RandomPolicy` (uniform velocities in ``[-v_max, v_max]``, seeded with ``seed``) |
-| ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last) |
-| ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
-| ``benchmarl:DIR`` | the BenchMARL run in ``DIR`` of :func:`agents.benchmarl_train.train_benchmarl` (its final checkpoint; the ``benchmarl`` extra) |
 """
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from agents.runs import RunConfig, run_config
 from baselines.policies import BatchPolicy
 from swarm_env.vector import FRAMES, decode_action, encode_observation, frame_layout
-
-LEARNED_PREFIXES = ("ppo", "sac")
 
 
 def checked_observations(obs: np.ndarray, obs_size: int) -> np.ndarray:
@@ -132,14 +124,6 @@ class LearnedPolicy(BatchPolicy):
 
 
 
-def run_config(directory: str | Path) -> dict[str, Any]:
-    """The ``config.json`` that :func:`agents.train.train` wrote into ``directory``."""
-    path = Path(directory) / "config.json"
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} not found: is {directory} a training output directory?")
-    return json.loads(path.read_text())
-
-
 def model_files(directory: str | Path, which: str = "best") -> tuple[Path, Path]:
     """The model and ``VecNormalize`` files of a run: ``which`` is ``"best"`` (falls back to the
     last model when no evaluation has run) or ``"last"``."""
@@ -155,11 +139,7 @@ def model_files(directory: str | Path, which: str = "best") -> tuple[Path, Path]
 
 def trained_layout(config: Mapping[str, Any]) -> dict[str, slice]:
     """The observation layout of the world a run (its ``config.json``) was trained on."""
-    from agents.train import _world_overrides
-    from swarm_env.scenarios import make_config
-    from swarm_env.world import World
-
-    return World(make_config(config["scenario"], **_world_overrides(dict(config))), num_envs=1).layout
+    return RunConfig.of(config).layout()
 
 
 def check_layout(directory: str | Path, config: Mapping[str, Any], world_layout: Mapping[str, slice]) -> None:
@@ -206,21 +186,3 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
     return LearnedPolicy(
         model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"], **kwargs
     )
-
-
-def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
-    """The policy named by ``spec`` (see the module table) for a :class:`~swarm_env.world.World`."""
-    prefix, _, rest = spec.partition(":")
-    if prefix in LEARNED_PREFIXES and rest:
-        return load_policy(rest, world.layout)
-    if prefix == "rllib" and rest:  # an RLlib run of agents.rllib_train (needs the rllib extra)
-        from agents.rllib_train import load_rllib_policy
-
-        return load_rllib_policy(rest, world)
-    if prefix == "benchmarl" and rest:  # a BenchMARL run of agents.benchmarl_train (the benchmarl extra)
-        from agents.benchmarl_train import load_benchmarl_policy
-
-        return load_benchmarl_policy(rest, world)
-    from baselines import make_policy
-
-    return make_policy(spec, world, **({"seed": seed} if spec == "random" else {}))

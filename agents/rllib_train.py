@@ -65,9 +65,22 @@ from typing import Any
 
 import numpy as np
 
-from agents.train import _jsonable, _versions
+from agents.policies import checked_observations
+from agents.runs import (
+    RunConfig,
+    add_key_value_option,
+    append_row,
+    common_config,
+    default_env_kwargs,
+    evaluate_held_out,
+    jsonable,
+    parsed_overrides,
+    restored,
+    set_threads,
+    versions,
+    world_overrides,
+)
 from baselines.policies import BatchPolicy
-from swarm_env.scenarios import make_config
 
 POLICY_ID = "shared"
 CHECKPOINT_DIR = "checkpoint"
@@ -114,26 +127,19 @@ def build_config(
     world_overrides: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The JSON-able description of a run (what ``config.json`` holds); validates everything."""
-    from agents import train as sb3
-
-    default_eval = getattr(sb3, "DEFAULT_EVAL_OVERRIDES", {})
-
     if total_steps is None and iterations is None:
         raise ValueError("give total_steps (agent-steps) or iterations (or both: the first reached stops)")
     if num_env_runners < 0 or num_envs_per_env_runner < 1:
         raise ValueError(
             f"num_env_runners must be >= 0 and num_envs_per_env_runner >= 1, got {num_env_runners}, {num_envs_per_env_runner}"
         )
-    overrides = {**sb3.DEFAULT_WORLD_OVERRIDES, **dict(world_overrides or {})}
-    world = make_config(scenario, **overrides)  # validates the scenario and keywords now
-    eval_overrides = {**default_eval, **dict(eval_overrides or {})}
-    make_config(scenario, **{**overrides, **eval_overrides})
+    common = common_config(scenario, seed, world_overrides, eval_overrides, eval_episodes, eval_steps)
     hp = dict(RLLIB_PPO_DEFAULTS)
     unknown = sorted(set(hyperparams or {}) - set(hp))
     if unknown:
         raise TypeError(f"unknown hyper-parameter(s) {unknown}; valid: {sorted(hp)}")
     hp.update(hyperparams or {})
-    env_kwargs = sb3.default_env_kwargs(scenario, overrides)
+    env_kwargs = default_env_kwargs(scenario, restored(common["world_overrides"]))
     if frame is not None:
         env_kwargs["frame"] = frame
     if action_scale is not None:
@@ -146,34 +152,27 @@ def build_config(
         "iterations": None if iterations is None else int(iterations),
         "num_env_runners": int(num_env_runners),
         "num_envs_per_env_runner": int(num_envs_per_env_runner),
-        "seed": int(seed),
-        "eval_seed": int(seed) + sb3.EVAL_SEED_OFFSET,
+        "seed": common["seed"],
+        "eval_seed": common["eval_seed"],
         "env_kwargs": env_kwargs,
-        "world_overrides": _jsonable(overrides),
-        "world_config": _jsonable(world.flat()),
+        "world_overrides": common["world_overrides"],
+        "world_config": common["world_config"],
         "hyperparams": hp,
         "eval_every": None if eval_every is None else int(eval_every),
-        "eval_episodes": int(eval_episodes),
-        "eval_steps": None if eval_steps is None else int(eval_steps),
-        "eval_overrides": _jsonable(eval_overrides),
+        "eval_episodes": common["eval_episodes"],
+        "eval_steps": common["eval_steps"],
+        "eval_overrides": common["eval_overrides"],
         "policy_id": POLICY_ID,
-        "versions": _versions("ray"),
+        "versions": versions("ray"),
     }
 
-
-
-def _overrides_of(config: Mapping[str, Any], key: str = "world_overrides") -> dict[str, Any]:
-    """The saved world (or evaluation) overrides with JSON lists turned back into tuples."""
-    from agents.train import _world_overrides
-
-    return _world_overrides(dict(config), key)
 
 
 def env_config_of(config: Mapping[str, Any]) -> dict[str, Any]:
     """The ``env_config`` of :class:`agents.rllib_env.BoundaryMultiAgentEnv` for a run config."""
     return {
         "scenario": config["scenario"],
-        "overrides": _overrides_of(config),
+        "overrides": world_overrides(config),
         "frame": config["env_kwargs"]["frame"],
         "action_scale": config["env_kwargs"]["action_scale"],
     }
@@ -248,7 +247,6 @@ class RLlibPolicy(BatchPolicy):
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         """World observations ``(..., D)`` -> world-frame velocities ``(..., dim)``."""
-        from agents.policies import checked_observations
         from swarm_env.vector import decode_action, encode_observation
 
         obs = checked_observations(obs, self.obs_size)
@@ -271,9 +269,7 @@ def _world_layout(env: Any, config: Mapping[str, Any]) -> dict[str, slice]:
     """The world's observation layout of a World, ParallelEnv or RLlib env (or, with None, of the
     run's own scenario)."""
     if env is None:
-        from swarm_env.world import World
-
-        return dict(World(make_config(config["scenario"], **_overrides_of(config)), 1).layout)
+        return RunConfig.of(config).layout()
     for attr in ("world_layout", "layout", "obs_layout"):  # RLlib env, World, ParallelEnv
         if hasattr(env, attr):
             return dict(getattr(env, attr))
@@ -302,35 +298,6 @@ def load_rllib_policy(directory: str | Path, env: Any = None) -> RLlibPolicy:
     module = RLModule.from_checkpoint(str(module_path(directory)))
     kwargs = config["env_kwargs"]
     return RLlibPolicy(module, _world_layout(env, config), frame=kwargs["frame"], action_scale=kwargs["action_scale"])
-
-
-# ---------------------------------------------------------------------------- evaluation
-def evaluate_policy(policy: Any, config: Mapping[str, Any], steps: int | None = None) -> dict[str, float]:
-    """The SB3 path's held-out evaluation (:func:`agents.train.evaluate_model`) of a world policy:
-    the training overrides, the scenario's own ``max_cycles``, then the evaluation overrides; the
-    metrics of :func:`agents.evaluate.summarise` and ``reward``."""
-    from agents.evaluate import rollout, summarise
-    from agents.train import _RewardProbe
-
-    overrides = {
-        **_overrides_of(config),
-        "max_cycles": make_config(config["scenario"]).max_cycles,
-        **_overrides_of(config, "eval_overrides"),
-    }
-    eval_config = make_config(config["scenario"], **overrides)
-    probe = _RewardProbe(policy)
-    steps = config.get("eval_steps") if steps is None else steps
-    r = rollout(eval_config, probe, config["eval_episodes"], config["eval_seed"], steps, on_step=probe.record)
-    return {**summarise(r), "reward": probe.mean_reward()}
-
-
-def _append_csv(path: Path, row: Mapping[str, Any]) -> None:
-    new = not path.is_file()
-    with open(path, "a", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(row))
-        if new:
-            writer.writeheader()
-        writer.writerow(row)
 
 
 def _lifetime(results: Mapping[str, Any], key: str) -> int:
@@ -387,11 +354,7 @@ def train_rllib(
         verbose: print one line per iteration.
         **overrides: WorldConfig fields (on top of the SB3 path's ``DEFAULT_WORLD_OVERRIDES``).
     """
-    import ray
-
-    from agents.train import set_threads
-
-    set_threads(threads)
+    set_threads(threads)  # before anything runs, as the run itself does
     config = build_config(
         scenario,
         total_steps,
@@ -409,6 +372,24 @@ def train_rllib(
         world_overrides=overrides,
     )
     out = Path("runs/rllib" if out is None else out)
+    return run(config, out, ray_address=ray_address, num_cpus=num_cpus, threads=threads, verbose=verbose)
+
+
+def run(
+    config: dict[str, Any],
+    out: str | Path,
+    *,
+    ray_address: str | None = None,
+    num_cpus: int | None = None,
+    threads: int = 1,
+    verbose: bool = True,
+) -> dict[str, Any]:
+    """Train the run ``config`` (of :func:`build_config`) into ``out`` (see :func:`train_rllib`
+    for the options); returns the final held-out evaluation."""
+    import ray
+
+    set_threads(threads)
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for stale in ("progress.csv", "evaluations.csv"):  # a fresh run: no rows of an earlier one
         (out / stale).unlink(missing_ok=True)
@@ -445,17 +426,17 @@ def train_rllib(
                 "agent_steps_per_s": round((agent_steps - previous) / max(now - clock, 1e-9), 1),
             }
             clock = now
-            _append_csv(out / "progress.csv", row)
+            append_row(out / "progress.csv", row)
             if verbose:
-                print(json.dumps(_jsonable(row)), flush=True)
+                print(json.dumps(jsonable(row)), flush=True)
             done = (config["total_steps"] is not None and agent_steps >= config["total_steps"]) or (
                 config["iterations"] is not None and iteration >= config["iterations"]
             )
             if config["eval_every"] and agent_steps - last_eval >= config["eval_every"] and not done:
                 last_eval = agent_steps
                 policy = RLlibPolicy(algo.get_module(POLICY_ID), _world_layout(None, config), **_policy_kwargs(config))
-                figures = evaluate_policy(policy, config)
-                _append_csv(
+                figures = evaluate_held_out(policy, config)
+                append_row(
                     out / "evaluations.csv", {"steps": agent_steps, "wall_time": round(time.time(), 1), **figures}
                 )
             if done:
@@ -466,14 +447,14 @@ def train_rllib(
         algo.stop()
         if started_ray:
             ray.shutdown()
-    final = evaluate_policy(load_rllib_policy(out), config)
-    _append_csv(out / "evaluations.csv", {"steps": agent_steps, "wall_time": round(time.time(), 1), **final})
+    final = evaluate_held_out(load_rllib_policy(out), config)
+    append_row(out / "evaluations.csv", {"steps": agent_steps, "wall_time": round(time.time(), 1), **final})
     config["finished"] = {
         "iterations": iteration,
         "steps": agent_steps,
         "seconds": round(seconds, 1),
         "agent_steps_per_second": round(agent_steps / seconds, 1) if seconds > 0 else None,
-        "final_evaluation": _jsonable(final),
+        "final_evaluation": jsonable(final),
     }
     (out / "config.json").write_text(json.dumps(config, indent=2))
     return final
@@ -485,8 +466,7 @@ def _policy_kwargs(config: Mapping[str, Any]) -> dict[str, Any]:
 
 # ---------------------------------------------------------------------------- command line
 def build_parser() -> argparse.ArgumentParser:
-    from agents.evaluate import add_key_value_option
-    from swarm_env.cli import non_negative_int, positive_float, positive_int
+    from swarm_env.argtypes import non_negative_int, positive_float, positive_int
     from swarm_env.scenarios import list_scenarios
 
     p = argparse.ArgumentParser(
@@ -528,7 +508,6 @@ def main(argv: list[str] | None = None) -> int:
     """``swarm-env train --backend rllib``: train, then print the final held-out evaluation."""
     import sys
 
-    from agents.evaluate import parsed_overrides
 
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -564,8 +543,13 @@ def main(argv: list[str] | None = None) -> int:
         verbose=not args.quiet,
         **overrides,
     )
-    print(json.dumps({"out": str(args.out), "final_evaluation": _jsonable(final)}, indent=2))
+    print(json.dumps({"out": str(args.out), "final_evaluation": jsonable(final)}, indent=2))
     return 0
+
+
+def load(run_dir: str | Path, world: Any = None) -> RLlibPolicy:
+    """The backend interface's ``load`` (:class:`agents.backends.Backend`): :func:`load_rllib_policy`."""
+    return load_rllib_policy(run_dir, world)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -63,22 +63,33 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import platform
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from swarm_env.config import check_seed, is_int
+from agents.policies import LearnedPolicy, load_policy
+from agents.runs import (
+    DEFAULT_WORLD_OVERRIDES,
+    RunConfig,
+    add_key_value_option,
+    append_row,
+    check_count,
+    common_config,
+    default_env_kwargs,
+    evaluate_held_out,
+    is_better,
+    jsonable,
+    parsed_overrides,
+    run_config,
+    set_threads,
+    versions,
+    world_overrides,
+)
 from swarm_env.scenarios import make_config
 
 ALGOS = ("ppo", "sac")
-BACKENDS = ("sb3", "rllib", "benchmarl")  # agents.rllib_train, agents.benchmarl_train: behind their extras
-EVAL_SEED_OFFSET = 1_000_000
-DEFAULT_WORLD_OVERRIDES: dict[str, Any] = {"start_jitter": 0.2, "max_cycles": 300, "w_progress": 0.1}
-DEFAULT_EVAL_OVERRIDES: dict[str, Any] = {"start_jitter": 0.05}
-DEFAULT_ACTION_SCALE = 8.0
 PPO_DEFAULTS: dict[str, Any] = {
     "learning_rate": 3e-4,
     "lr_schedule": "linear",
@@ -108,24 +119,6 @@ SAC_DEFAULTS: dict[str, Any] = {
 }
 
 
-def set_threads(threads: int) -> None:
-    """Limit torch and numba (the world's kernels) to ``threads`` threads.
-
-    On a small shared machine the world's parallel kernels and torch's threads contend for the
-    same cores; one thread each is fastest there (measured: 27 ms per 8 x 25 step with numba on 2
-    threads under load, 0.3 ms on 1).
-    """
-    import torch
-
-    check_count("threads", threads)
-    torch.set_num_threads(threads)
-    try:
-        import numba
-    except ImportError:  # the world falls back to numpy
-        return
-    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-
-
 class LinearDecay:
     """Learning-rate schedule ``initial * progress_remaining`` (picklable, unlike a lambda)."""
 
@@ -137,12 +130,6 @@ class LinearDecay:
 
 
 # ---------------------------------------------------------------------------- configuration
-def default_env_kwargs(scenario: str, overrides: dict[str, Any]) -> dict[str, Any]:
-    """``frame`` and ``action_scale`` for the scenario (the gradient frame in 2D)."""
-    dim = make_config(scenario, **overrides).dim
-    return {"frame": "gradient" if dim == 2 else "world", "action_scale": DEFAULT_ACTION_SCALE}
-
-
 def build_config(
     scenario: str,
     algo: str,
@@ -173,64 +160,33 @@ def build_config(
     }
     for name, value in counts.items():
         check_count(name, value)
-    check_seed(seed, optional=False)
-    overrides = {**DEFAULT_WORLD_OVERRIDES, **env_overrides}
-    world = make_config(scenario, **overrides)  # validates scenario and keywords now
+    common = common_config(scenario, seed, env_overrides, eval_overrides, eval_episodes, eval_steps)
     hp = dict(PPO_DEFAULTS if algo == "ppo" else SAC_DEFAULTS)
     unknown = sorted(set(hyperparams or {}) - set(hp))
     if unknown:
         raise TypeError(f"unknown hyper-parameter(s) {unknown} for {algo}; valid: {sorted(hp)}")
     hp.update(hyperparams or {})
-    kwargs = {**default_env_kwargs(scenario, overrides), **(env_kwargs or {})}
-    eval_overrides = {**DEFAULT_EVAL_OVERRIDES, **(eval_overrides or {})}
-    make_config(scenario, **{**overrides, **eval_overrides})
+    kwargs = {**default_env_kwargs(scenario, world_overrides(common)), **(env_kwargs or {})}
     return {
         "scenario": scenario,
         "algo": algo,
         "total_steps": int(total_steps),
         "num_envs": int(num_envs),
-        "slots": int(num_envs) * world.n_agents,
-        "seed": int(seed),
-        "eval_seed": int(seed) + EVAL_SEED_OFFSET,
+        "slots": int(num_envs) * common["world_config"]["n_agents"],
+        "seed": common["seed"],
+        "eval_seed": common["eval_seed"],
         "env_kwargs": kwargs,
-        "world_overrides": _jsonable(overrides),
-        "world_config": _jsonable(world.flat()),
+        "world_overrides": common["world_overrides"],
+        "world_config": common["world_config"],
         "hyperparams": hp,
         "eval_every": int(eval_every),
-        "eval_episodes": int(eval_episodes),
-        "eval_steps": None if eval_steps is None else int(eval_steps),
-        "eval_overrides": _jsonable(eval_overrides),
+        "eval_episodes": common["eval_episodes"],
+        "eval_steps": common["eval_steps"],
+        "eval_overrides": common["eval_overrides"],
         "checkpoint_every": int(checkpoint_every),
         "threads": int(threads),
-        "versions": _versions(),
+        "versions": versions(),
     }
-
-
-def check_count(name: str, value: Any) -> None:
-    """Raise ``ValueError`` unless ``value`` is an int >= 1."""
-    if not (is_int(value) and value >= 1):
-        raise ValueError(f"{name} must be a positive int, got {value!r}")
-
-
-def _jsonable(value: Any) -> Any:
-    """``value`` as plain JSON data (anything unknown becomes its ``str``)."""
-    return json.loads(json.dumps(value, default=str))
-
-
-def _versions(*packages: str) -> dict[str, str]:
-    """Python's version and those of numpy, torch, gymnasium and ``packages`` (recorded in a run's config)."""
-    import importlib
-
-    names = ("numpy", "torch", "gymnasium") + (packages or ("stable_baselines3",))
-    return {"python": platform.python_version(), **{n: importlib.import_module(n).__version__ for n in names}}
-
-
-def _world_overrides(config: dict[str, Any], key: str = "world_overrides") -> dict[str, Any]:
-    """The world overrides of a saved config, with JSON lists turned back into tuples."""
-    out = {}
-    for k, v in config.get(key, {}).items():
-        out[k] = tuple(tuple(x) if isinstance(x, list) else x for x in v) if isinstance(v, list) else v
-    return out
 
 
 def make_vec_env(config: dict[str, Any]) -> Any:
@@ -240,7 +196,7 @@ def make_vec_env(config: dict[str, Any]) -> Any:
     from swarm_env.vector import BoundaryVecEnv
 
     env = BoundaryVecEnv(
-        config["scenario"], num_envs=config["num_envs"], **config["env_kwargs"], **_world_overrides(config)
+        config["scenario"], num_envs=config["num_envs"], **config["env_kwargs"], **world_overrides(config)
     )
     return VecMonitor(env)
 
@@ -265,8 +221,6 @@ def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -
 # ---------------------------------------------------------------------------- evaluation during training
 def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], env_kwargs: dict[str, Any]) -> Any:
     """The in-memory ``model`` with the current ``VecNormalize`` statistics as a world policy."""
-    from agents.policies import LearnedPolicy
-
     norm = venv if hasattr(venv, "obs_rms") else None
     stats: dict[str, Any] = {}
     if norm is not None and norm.norm_obs:
@@ -282,41 +236,14 @@ def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], e
 
 
 def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | None = None) -> dict[str, float]:
-    """Held-out evaluation: the metrics of :func:`agents.evaluate.summarise` and ``reward``, the
-    mean reward per living agent-step (the selection score)."""
-    from agents.evaluate import rollout, summarise
+    """Held-out evaluation (:func:`agents.runs.evaluate_held_out`) of the in-memory ``model``:
+    the metrics of :func:`agents.metrics.summarise` and ``reward``, the mean reward per living
+    agent-step (the selection score)."""
     from swarm_env.world import World
 
-    overrides = {
-        **_world_overrides(config),
-        "max_cycles": make_config(config["scenario"]).max_cycles,
-        **_world_overrides(config, "eval_overrides"),
-    }
-    eval_config = make_config(config["scenario"], **overrides)
-    layout = World(eval_config, 1).layout
-    policy = _RewardProbe(learned_policy_from(model, venv, layout, config["env_kwargs"]))
-    steps = config.get("eval_steps") if steps is None else steps
-    r = rollout(eval_config, policy, config["eval_episodes"], config["eval_seed"], steps, on_step=policy.record)
-    return {**summarise(r), "reward": policy.mean_reward()}
-
-
-class _RewardProbe:
-    """Wraps a policy and accumulates the world's rewards through the rollout's step hook."""
-
-    def __init__(self, policy: Any) -> None:
-        self.policy = policy
-        self.total = 0.0
-        self.count = 0
-
-    def act_batch(self, obs: np.ndarray) -> np.ndarray:
-        return self.policy.act_batch(obs)
-
-    def record(self, result: Any, was_alive: np.ndarray) -> None:
-        self.total += float(result.rewards[was_alive].sum())
-        self.count += int(was_alive.sum())
-
-    def mean_reward(self) -> float:
-        return self.total / max(self.count, 1)
+    layout = World(RunConfig.of(config).held_out_world(), 1).layout
+    policy = learned_policy_from(model, venv, layout, config["env_kwargs"])
+    return evaluate_held_out(policy, config, steps)
 
 
 def _eval_callback_class() -> type:
@@ -344,19 +271,13 @@ def _eval_callback_class() -> type:
             for key, value in figures.items():
                 self.logger.record(f"eval/{key}", value)
             row = {"steps": self.num_timesteps, "wall_time": round(time.time(), 1), **figures}
-            path = self.out / "evaluations.csv"
-            new = not path.is_file()
-            with open(path, "a", newline="") as fh:
-                writer = csv.DictWriter(fh, fieldnames=list(row))
-                if new:
-                    writer.writeheader()
-                writer.writerow(row)
-            if figures["reward"] > self.best_score:
+            append_row(self.out / "evaluations.csv", row)
+            if is_better(figures, self.best_score):
                 self.best_score = figures["reward"]
                 self.model.save(self.out / "best_model.zip")
                 if venv is not None:
                     venv.save(str(self.out / "best_vecnormalize.pkl"))
-                (self.out / "best.json").write_text(json.dumps(_jsonable(row), indent=2))
+                (self.out / "best.json").write_text(json.dumps(jsonable(row), indent=2))
             return figures
 
     return HeldOutEvaluation
@@ -459,18 +380,11 @@ def train(
         progress_bar: show SB3's progress bar.
         **env_overrides: WorldConfig fields (on top of ``DEFAULT_WORLD_OVERRIDES``).
     """
-    from stable_baselines3 import PPO, SAC
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
-    from stable_baselines3.common.vec_env import VecNormalize
-
     if resume is not None:
-        from agents.policies import run_config
-
         check_count("total_steps", total_steps)
         resume = Path(resume)
         config = run_config(resume)
-        found = _latest_checkpoint(resume)  # looked up before config.json is rewritten, used below
-        if found is None:
+        if _latest_checkpoint(resume) is None:
             raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
         config["total_steps"] = int(total_steps)
         out = resume if out is None else out
@@ -491,8 +405,33 @@ def train(
             eval_steps,
             eval_overrides,
         )
-    set_threads(threads)
     out = Path(f"runs/{config['algo']}" if out is None else out)
+    return run(config, out, resume, threads=threads, progress_bar=progress_bar)
+
+
+def run(
+    config: dict[str, Any],
+    out: str | Path,
+    resume: str | Path | None = None,
+    *,
+    threads: int | None = None,
+    progress_bar: bool = True,
+) -> dict[str, Any]:
+    """Train the run ``config`` (of :func:`build_config`, or a resumed run's ``config.json``) into
+    ``out``, continuing the run in ``resume`` when given, with ``threads`` torch and numba threads
+    (default the config's); returns the final held-out evaluation."""
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    set_threads(config["threads"] if threads is None else threads)
+    found = None
+    if resume is not None:
+        resume = Path(resume)
+        found = _latest_checkpoint(resume)  # looked up before config.json is rewritten, used below
+        if found is None:
+            raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(config, indent=2))
     venv = make_vec_env(config)
@@ -537,7 +476,7 @@ def train(
         "steps": int(model.num_timesteps),
         "seconds": round(elapsed, 1),
         "agent_steps_per_second": round(max(remaining, 0) / elapsed, 1) if elapsed > 0 else None,
-        "final_evaluation": _jsonable(final),
+        "final_evaluation": jsonable(final),
     }
     (out / "config.json").write_text(json.dumps(config, indent=2))
     plot_learning_curve(out)
@@ -546,16 +485,15 @@ def train(
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from agents.evaluate import add_key_value_option
-    from swarm_env.cli import existing_dir, non_negative_int, positive_float, positive_int
+    from swarm_env.argtypes import existing_dir, non_negative_int, positive_float, positive_int
     from swarm_env.scenarios import list_scenarios
 
     p = argparse.ArgumentParser(prog="swarm-env train", description="Train a policy shared by all agents (SB3).")
     p.add_argument(
         "--backend",
-        choices=BACKENDS,
+        choices=("sb3",),
         default="sb3",
-        help="sb3 (this parser), rllib or benchmarl (see swarm-env train --backend rllib -h, --backend benchmarl -h)",
+        help="sb3 (this parser); rllib and benchmarl: see swarm-env train --backend rllib -h, --backend benchmarl -h",
     )
     p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
     p.add_argument("--algo", choices=ALGOS, default="ppo")
@@ -584,8 +522,6 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
     """What the types of :func:`build_parser` cannot check alone, before anything runs or is
     written (exits like argparse); returns the parsed ``--hp``, ``--override`` and
     ``--eval-override`` dicts."""
-    from agents.evaluate import parsed_overrides
-
     parsed = {
         key: parsed_overrides(parser, flag, getattr(args, key))
         for key, flag in (("hp", "--hp"), ("override", "--override"), ("eval_override", "--eval-override"))
@@ -613,19 +549,8 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``swarm-env train``: train, then print the final held-out evaluation."""
-    # `--backend rllib` hands the rest of the command line to agents.rllib_train
-    backend = argparse.ArgumentParser(add_help=False)
-    backend.add_argument("--backend", choices=BACKENDS, default="sb3")
-    known, argv = backend.parse_known_args(argv)
-    if known.backend == "rllib":
-        from agents.rllib_train import main as rllib_main
-
-        return rllib_main(argv)
-    if known.backend == "benchmarl":
-        from agents.benchmarl_train import main as benchmarl_main
-
-        return benchmarl_main(argv)
+    """``swarm-env train [--backend sb3]``: train, then print the final held-out evaluation (the
+    other backends' command lines: :func:`agents.backends.train_main`)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     parsed = check_args(parser, args)
@@ -656,6 +581,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))
     return 0
+
+
+def load(run_dir: str | Path, world: Any) -> LearnedPolicy:
+    """The policy of the SB3 run in ``run_dir`` (its best model, else its last) for ``world`` (a
+    :class:`~swarm_env.world.World` or anything with its ``layout``)."""
+    return load_policy(run_dir, world.layout)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -348,7 +348,7 @@ def _groups(text: str) -> tuple[str, ...]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from swarm_env.cli import positive_int
+    from swarm_env.argtypes import positive_int
 
     parser = argparse.ArgumentParser(prog="swarm-env bench", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short runs, small batches, one repeat")

@@ -14,7 +14,7 @@ import numpy as np
 
 from baselines import make_policy
 from swarm_env import World, make_config
-from swarm_env.cli import non_negative_int, positive_int
+from swarm_env.argtypes import non_negative_int, positive_int
 from swarm_env.episodes import run_episodes
 
 FAULT_SCENARIOS = ("paper_2d_swarm", "paper_2d_swarm_noisy", "paper_2d_swarm_lossy", "paper_2d_swarm_lag", "paper_2d_swarm_failures")

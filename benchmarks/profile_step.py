@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from swarm_env import World, make_config
-from swarm_env.cli import positive_int
+from swarm_env.argtypes import positive_int
 from swarm_env.kernels import PARAM, build, dynamics, neighbours, observation, rewards, sensing, step_params
 from swarm_env.vector import BoundaryVecEnv
 

@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from swarm_env.cli import non_negative_int, positive_int
+from swarm_env.argtypes import non_negative_int, positive_int
 
 SCENARIO = "paper_2d_swarm"
 

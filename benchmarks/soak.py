@@ -12,7 +12,7 @@ import tracemalloc
 import numpy as np
 
 from swarm_env import World, list_scenarios, make_config
-from swarm_env.cli import positive_int
+from swarm_env.argtypes import positive_int
 
 FAULTS = {"noise_c": 0.01, "noise_grad": 0.05, "failure_rate": 0.02, "message_loss": 0.3, "actuation_lag": 0.05}
 

@@ -81,7 +81,7 @@ def reference_training(out: str, total_steps: int, seed: int, scenario: str = "p
 
 
 def main(argv: list[str] | None = None) -> int:
-    from swarm_env.cli import non_negative_int, positive_int
+    from swarm_env.argtypes import non_negative_int, positive_int
 
     p = argparse.ArgumentParser(prog="python -m benchmarks.train_ppo")
     sub = p.add_subparsers(dest="mode", required=True)

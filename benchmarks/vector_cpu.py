@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     import numba
     import torch
 
-    from swarm_env.cli import positive_int
+    from swarm_env.argtypes import positive_int
 
     parser = argparse.ArgumentParser(prog="python -m benchmarks.vector_cpu", description=__doc__.splitlines()[0])
     parser.add_argument("--threads", type=positive_int, default=None, help="torch and numba threads (default: theirs)")

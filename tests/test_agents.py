@@ -11,7 +11,8 @@ import pytest
 
 from agents import evaluate as evaluate_mod
 from agents import train as train_mod
-from agents.policies import load_policy, make_any_policy
+from agents.backends import make_any_policy
+from agents.policies import load_policy
 from swarm_env.vector import BoundaryVecEnv, decode_action
 from swarm_env.world import World
 

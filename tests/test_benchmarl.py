@@ -21,10 +21,11 @@ from torchrl.envs.utils import check_env_specs  # noqa: E402
 
 import swarm_env  # noqa: E402
 from agents import benchmarl_train  # noqa: E402
+from agents.backends import make_any_policy  # noqa: E402
 from agents.benchmarl_tasks import CONF_DIR, SwarmEnvTask, check_task_config, task_for  # noqa: E402
-from agents.policies import make_any_policy  # noqa: E402
+from agents.runs import evaluate_held_out  # noqa: E402
+from swarm_cli import main as cli  # noqa: E402
 from swarm_env import World, make_config  # noqa: E402
-from swarm_env.cli import main as cli  # noqa: E402
 
 # a few iterations of a few frames: 4 worlds x 10 steps a batch, episodes of 20 steps
 TINY = ["--total-steps", "2000", "--num-envs", "4", "--hp", "steps_per_batch=10", "--hp", "n_minibatch_iters=2",
@@ -92,7 +93,7 @@ def test_restored_policy_acts_as_the_trained_one(mappo_run):
     policy: its held-out evaluation is the one recorded at the end of training, number for number."""
     config = json.loads((mappo_run / "config.json").read_text())
     policy = benchmarl_train.load_benchmarl_policy(mappo_run)
-    again = benchmarl_train.evaluate_policy(policy, config)
+    again = evaluate_held_out(policy, config)
     assert again == pytest.approx(config["finished"]["final_evaluation"], nan_ok=True)
     world = World(make_config("paper_2d_swarm", **config["task"]["overrides"]), 3)
     world.reset(seed=1)

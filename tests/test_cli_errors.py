@@ -9,8 +9,8 @@ import pytest
 from agents import evaluate as evaluate_mod
 from agents import train as train_mod
 from agents.policies import LearnedPolicy, load_policy
+from swarm_cli import main
 from swarm_env import World, make_config
-from swarm_env.cli import main
 
 # small enough that the old code, which ran these, stayed fast too
 DEMO = ["demo", "--policy", "random", "--steps", "6", "--frames", "3"]

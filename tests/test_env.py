@@ -249,7 +249,7 @@ def test_link_c_is_the_linked_agents_sensed_c(scenario):
 
 
 def test_cli_scenarios_and_demo(tmp_path):
-    from swarm_env.cli import main
+    from swarm_cli import main
 
     assert main(["scenarios"]) == 0
     out = tmp_path / "demo.png"

@@ -184,7 +184,7 @@ def local_ray():
 @pytest.fixture(scope="module")
 def run_dir(local_ray, tmp_path_factory):
     """Four PPO iterations of 150 agent-steps on the failure scenario, through ``swarm-env train --backend rllib``."""
-    from agents import train as train_mod
+    from agents.backends import train_main
 
     out = tmp_path_factory.mktemp("rllib")
     argv = [
@@ -201,23 +201,23 @@ def run_dir(local_ray, tmp_path_factory):
     argv += ["--quiet", "-o", "n_agents=5", "-o", "max_cycles=50", "-o", "failure_schedule=[[0.05, 3]]"]
     for k, v in TINY_HP.items():
         argv += ["--hp", f"{k}={v}"]
-    assert train_mod.main(argv) == 0
+    assert train_main(argv) == 0
     return out
 
 
 def test_training_writes_checkpoint_config_and_logs(run_dir):
-    from agents import train as sb3
+    from agents import runs  # the task's defaults, shared by every backend
 
     config = json.loads((run_dir / "config.json").read_text())
     assert config["backend"] == "rllib" and config["seed"] == 3 and config["iterations"] == 4
     # the SB3 path's task: its frame and action scale, its world and evaluation overrides
     assert (
-        config["env_kwargs"] == sb3.default_env_kwargs("paper_2d_swarm", {})
+        config["env_kwargs"] == runs.default_env_kwargs("paper_2d_swarm", {})
         and config["env_kwargs"]["frame"] == "gradient"
     )
     extra = {"n_agents": 5, "max_cycles": 50, "failure_schedule": [[0.05, 3]]}
-    assert config["world_overrides"] == json.loads(json.dumps({**sb3.DEFAULT_WORLD_OVERRIDES, **extra}))
-    assert config["eval_overrides"] == json.loads(json.dumps(getattr(sb3, "DEFAULT_EVAL_OVERRIDES", {})))
+    assert config["world_overrides"] == json.loads(json.dumps({**runs.DEFAULT_WORLD_OVERRIDES, **extra}))
+    assert config["eval_overrides"] == json.loads(json.dumps(runs.DEFAULT_EVAL_OVERRIDES))
     assert config["hyperparams"]["train_batch_size"] == 150
     assert config["finished"]["iterations"] == 4 and config["finished"]["steps"] >= 4 * 30 * 4
     assert np.isfinite(config["finished"]["final_evaluation"]["reward"])
@@ -294,8 +294,8 @@ def test_loaded_policy_acts_as_the_module_did_in_the_training_env(run_dir):
 
 
 def test_loaded_policy_has_the_baselines_interface(run_dir):
+    from agents.backends import make_any_policy
     from agents.evaluate import evaluate
-    from agents.policies import make_any_policy
 
     world = World(swarm_env.make_config("paper_2d_swarm", n_agents=5), num_envs=2)
     policy = make_any_policy(f"rllib:{run_dir}", world)

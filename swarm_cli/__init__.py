@@ -6,74 +6,30 @@
 | ``swarm-env demo`` | run a policy on a scenario; write a PNG and an animated GIF; print the metrics |
 | ``swarm-env reproduce --out DIR`` | reproduce the paper's figures and claims (``baselines.reproduce``) |
 | ``swarm-env beyond --out DIR`` | the worlds past the paper: table and figures (``baselines.beyond``) |
-| ``swarm-env train ...`` | train an RL policy (``agents.train``) |
+| ``swarm-env train ...`` | train an RL policy with a backend of the registry (``agents.backends``) |
 | ``swarm-env eval ...`` | compare policies on the same seeds (``agents.evaluate``) |
 | ``swarm-env bench ...`` | speed against peers (``benchmarks/bench.py``) |
 
-Bad flags exit like argparse (code 2, the flag named) before any work: the argparse types here
-(:func:`positive_int`, :func:`non_negative_int`, :func:`positive_float`, :func:`existing_dir`)
-are shared by every subcommand's parser.
+Bad flags exit like argparse (code 2, the flag named) before any work: the argparse types of
+:mod:`swarm_env.argtypes` are shared by every subcommand's parser.
+
+This package sits above everything it dispatches to (:mod:`swarm_env`, :mod:`baselines`,
+:mod:`agents`, :mod:`benchmarks`): nothing below imports it. ``python -m swarm_cli`` runs it too.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from swarm_env.argtypes import non_negative_int, positive_int
 from swarm_env.scenarios import describe, list_scenarios, make_config
 
 SIMPLE_POLICIES = ("zero",)
-
-
-# ---------------------------------------------------------------------------- argparse types
-def positive_int(text: str) -> int:
-    """argparse type: an int >= 1 (a count)."""
-    value = _int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive int (>= 1), got {text!r}")
-    return value
-
-
-def non_negative_int(text: str) -> int:
-    """argparse type: an int >= 0 (a seed, or a count where 0 means "the default")."""
-    value = _int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative int (>= 0), got {text!r}")
-    return value
-
-
-def positive_float(text: str) -> float:
-    """argparse type: a finite float > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
-    return value
-
-
-def existing_dir(text: str) -> str:
-    """argparse type: the path of an existing directory (returned as given)."""
-    if not Path(text).is_dir():
-        raise argparse.ArgumentTypeError(f"expected an existing directory, got {text!r} ({_missing(Path(text))})")
-    return text
-
-
-def _int(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an int, got {text!r}") from None
-
-
-def _missing(path: Path) -> str:
-    return "not a directory" if path.exists() else "no such directory"
 
 
 def image_formats() -> list[str]:
@@ -175,13 +131,15 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _delegate(module: str, argv: list[str]) -> int:
+def _delegate(target: str, argv: list[str]) -> int:
+    """Run ``module:function`` (default function ``main``) on ``argv``."""
+    module, _, function = target.partition(":")
     try:
         mod = importlib.import_module(module)
     except ImportError as exc:
         print(f"swarm-env: {module} is not available: {exc}", file=sys.stderr)
         return 2
-    return int(mod.main(argv) or 0)
+    return int(getattr(mod, function or "main")(argv) or 0)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -200,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, module, text in (
         ("reproduce", "baselines.reproduce", "reproduce the paper's figures and claims"),
         ("beyond", "baselines.beyond", "the worlds past the paper: flows, splitting boundaries"),
-        ("train", "agents.train", "train an RL policy"),
+        ("train", "agents.backends:train_main", "train an RL policy (--backend sb3, rllib or benchmarl)"),
         ("eval", "agents.evaluate", "evaluate policies on the same seeds"),
         ("bench", "benchmarks.bench", "speed against peers"),
     ):
