@@ -15,7 +15,7 @@ native batched TorchRL env underneath) and writes into ``out``:
 checkpoint resumes training with BenchMARL's own API.
 
 ## Defaults and why
-The SB3 path's task (:mod:`agents.train`): the gradient frame in 2D, ``action_scale = 8``, its
+The SB3 path's task (:mod:`agents.train`, shared through :mod:`agents.runs`): the gradient frame in 2D, ``action_scale = 8``, its
 world overrides (``start_jitter = 0.2``, ``max_cycles = 300``, ``w_progress = 0.1``) and held-out
 evaluation (seeds ``seed + 1_000_000``, the scenario's own ``max_cycles``, ``start_jitter =
 0.05``). Its PPO budget per iteration: 8 worlds x 64 steps (12 800 agent-steps), minibatches of

@@ -21,7 +21,7 @@ key to ``terminateds`` and ``truncateds``. It holds no physics: every step is th
 observation in that frame and a normalised action ``a`` in ``[-1, 1]`` turned into the velocity
 ``action_scale * a`` (in the gradient frame, ``a`` is in the agent's own ``(n, t)`` frame of the
 observation it acted on). :mod:`agents.rllib_train` trains with the SB3 path's frame and action
-scale (:func:`agents.train.default_env_kwargs`), so the two backends learn the same task.
+scale (:func:`agents.runs.default_env_kwargs`), so the two backends learn the same task.
 
 ## Agents removed mid-episode
 An agent that leaves the domain, or fails (``failure_schedule``), is in the step's dicts once more

@@ -16,14 +16,14 @@ Step counts are agent-steps, as on the SB3 path, so the same ``total_steps`` is 
 for both backends. One training batch is ``train_batch_size / N`` env-steps of the ``N``-agent
 swarm (``count_steps_by="env_steps"``, see below), i.e. ``train_batch_size`` agent-steps, fewer
 when agents have been removed. The held-out evaluation is the SB3 path's:
-:func:`agents.evaluate.rollout` on seeds ``seed + 1_000_000`` of the scenario's full length,
+:func:`agents.runs.evaluate_held_out` on seeds ``seed + 1_000_000`` of the scenario's full length,
 scored by the mean reward per living agent-step.
 
 :func:`load_rllib_policy` turns a run directory into a world policy (``act_batch`` and the
 dict-to-dict ``__call__``), which is what ``swarm-env eval --policies rllib:DIR`` loads.
 
 ## Defaults and why
-The SB3 path's (see :mod:`agents.train`, read from it so the backends stay in step): its frame and
+The SB3 path's (see :mod:`agents.train`; shared through :mod:`agents.runs` so the backends stay in step): its frame and
 action scale (``default_env_kwargs``: the gradient frame in 2D), its world overrides
 (``DEFAULT_WORLD_OVERRIDES``) and evaluation overrides (``DEFAULT_EVAL_OVERRIDES``); PPO with ``gamma = 0.99``, ``lambda = 0.95``,
 ``clip = 0.2``, 5 epochs of 3200-sample minibatches, learning rate ``3e-4``, gradient clip 0.5, a

@@ -81,6 +81,7 @@ def test_demo_rejects(extra, flag, expected, capsys, workdir):
         (["-o", "n_agents=0"], "--override"),
         (["--eval-override", "start_jitter=-1"], "--eval-override"),
         (["--backend", "rllib", "--total-steps", "-5"], "--total-steps"),
+        (["--backend", "tf-agents"], "--backend"),
     ],
 )
 def test_train_rejects(extra, flag, capsys, workdir, monkeypatch):
