@@ -41,12 +41,12 @@ from typing import Any
 
 import numpy as np
 
-from agents.policies import checked_observations
 from agents.runs import (
     DEFAULT_ACTION_SCALE,
     DEFAULT_WORLD_OVERRIDES,
     RunConfig,
     add_key_value_option,
+    checked_observations,
     common_config,
     evaluate_held_out,
     parsed_overrides,

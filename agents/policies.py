@@ -1,6 +1,6 @@
 """Learned policies acting on the world's batched observations: the SB3 one (:class:`LearnedPolicy`,
 :func:`load_policy`) and the observation check every backend's policy makes
-(:func:`checked_observations`). Policies by name (``make_any_policy``) are in :mod:`agents.backends`.
+(:func:`agents.runs.checked_observations`). Policies by name (``make_any_policy``) are in :mod:`agents.backends`.
 
 Every policy has ``act_batch(obs) -> velocities``: world observations ``(..., D)`` (the
 layout of :mod:`swarm_env.observations`) to world-frame velocities ``(..., dim)``, and the
@@ -15,28 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from agents.runs import RunConfig, run_config
+from agents.runs import RunConfig, checked_observations, run_config
 from baselines.policies import BatchPolicy
 from swarm_env.vector import FRAMES, decode_action, encode_observation, frame_layout
-
-
-def checked_observations(obs: np.ndarray, obs_size: int) -> np.ndarray:
-    """World observations ``(..., obs_size)`` as float32, or ``ValueError`` naming what is wrong
-    (size, dtype, the first NaN or infinity): the check of every learned policy's ``act_batch``."""
-    obs = np.asarray(obs)
-    if obs.ndim == 0 or obs.shape[-1] != obs_size:
-        raise ValueError(f"observations must end in size {obs_size} (the env's layout), got shape {obs.shape}")
-    if obs.dtype.kind not in "iuf":
-        raise ValueError(f"observations must be real numbers, got dtype {obs.dtype}")
-    obs = obs.astype(np.float32)
-    bad = ~np.isfinite(obs)
-    if bad.any():
-        where = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(
-            f"observations must be finite, got {int(bad.sum())} NaN or infinite value(s) of {obs.size} "
-            f"(first at index {where}, value {obs[where]})"
-        )
-    return obs
 
 
 class LearnedPolicy(BatchPolicy):

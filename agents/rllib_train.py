@@ -65,11 +65,11 @@ from typing import Any
 
 import numpy as np
 
-from agents.policies import checked_observations
 from agents.runs import (
     RunConfig,
     add_key_value_option,
     append_row,
+    checked_observations,
     common_config,
     default_env_kwargs,
     evaluate_held_out,
@@ -507,7 +507,6 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """``swarm-env train --backend rllib``: train, then print the final held-out evaluation."""
     import sys
-
 
     parser = build_parser()
     args = parser.parse_args(argv)

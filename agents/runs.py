@@ -8,9 +8,10 @@ the best-checkpoint rule (the backends themselves are in the registry, :mod:`age
 | overrides | ``KEY=VALUE`` options: :func:`add_key_value_option`, :func:`parse_overrides`, :func:`parsed_overrides`; saved ones read back with :func:`world_overrides` |
 | held-out evaluation | :func:`evaluate_held_out` (seeds ``seed + 1_000_000``, the scenario's own ``max_cycles``, :data:`DEFAULT_EVAL_OVERRIDES`), scored by :class:`RewardProbe` |
 | best checkpoint | :func:`is_better` on :data:`SELECTION_SCORE`; :func:`append_row` writes ``evaluations.csv`` |
-| the rest | :func:`set_threads`, :func:`check_count`, :func:`jsonable`, :func:`versions` |
+| the rest | :func:`checked_observations` (every learned policy's ``act_batch``), :func:`set_threads`, :func:`check_count`, :func:`jsonable`, :func:`versions` |
 
-Imports no backend's framework and, of :mod:`agents`, only :mod:`agents.metrics`.
+Imports no backend's framework (nor torch, until :func:`set_threads`) and, of :mod:`agents`, only
+:mod:`agents.metrics`.
 """
 
 from __future__ import annotations
@@ -80,6 +81,25 @@ def default_env_kwargs(scenario: str, overrides: Mapping[str, Any]) -> dict[str,
     """``frame`` and ``action_scale`` for the scenario (the gradient frame in 2D)."""
     dim = make_config(scenario, **overrides).dim
     return {"frame": "gradient" if dim == 2 else "world", "action_scale": DEFAULT_ACTION_SCALE}
+
+
+def checked_observations(obs: np.ndarray, obs_size: int) -> np.ndarray:
+    """World observations ``(..., obs_size)`` as float32, or ``ValueError`` naming what is wrong
+    (size, dtype, the first NaN or infinity): the check of every learned policy's ``act_batch``."""
+    obs = np.asarray(obs)
+    if obs.ndim == 0 or obs.shape[-1] != obs_size:
+        raise ValueError(f"observations must end in size {obs_size} (the env's layout), got shape {obs.shape}")
+    if obs.dtype.kind not in "iuf":
+        raise ValueError(f"observations must be real numbers, got dtype {obs.dtype}")
+    obs = obs.astype(np.float32)
+    bad = ~np.isfinite(obs)
+    if bad.any():
+        where = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(
+            f"observations must be finite, got {int(bad.sum())} NaN or infinite value(s) of {obs.size} "
+            f"(first at index {where}, value {obs[where]})"
+        )
+    return obs
 
 
 # ---------------------------------------------------------------------------- overrides

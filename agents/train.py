@@ -69,7 +69,6 @@ from typing import Any
 
 import numpy as np
 
-from agents.policies import LearnedPolicy, load_policy
 from agents.runs import (
     DEFAULT_WORLD_OVERRIDES,
     RunConfig,
@@ -221,6 +220,8 @@ def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -
 # ---------------------------------------------------------------------------- evaluation during training
 def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], env_kwargs: dict[str, Any]) -> Any:
     """The in-memory ``model`` with the current ``VecNormalize`` statistics as a world policy."""
+    from agents.policies import LearnedPolicy
+
     norm = venv if hasattr(venv, "obs_rms") else None
     stats: dict[str, Any] = {}
     if norm is not None and norm.norm_obs:
@@ -583,9 +584,12 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def load(run_dir: str | Path, world: Any) -> LearnedPolicy:
-    """The policy of the SB3 run in ``run_dir`` (its best model, else its last) for ``world`` (a
-    :class:`~swarm_env.world.World` or anything with its ``layout``)."""
+def load(run_dir: str | Path, world: Any) -> Any:
+    """The policy of the SB3 run in ``run_dir`` (its best model, else its last:
+    :func:`agents.policies.load_policy`) for ``world`` (a :class:`~swarm_env.world.World` or
+    anything with its ``layout``)."""
+    from agents.policies import load_policy
+
     return load_policy(run_dir, world.layout)
 
 

@@ -24,7 +24,7 @@ def throughput(steps: int, num_envs: int, frame: str, threads: int) -> dict[str,
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     import swarm_env
-    from agents.train import set_threads
+    from agents.runs import set_threads
 
     set_threads(threads)
     raw = swarm_env.vector_env("paper_2d_swarm", num_envs=num_envs, frame=frame, start_jitter=0.05)

@@ -154,10 +154,13 @@ def test_the_command_is_the_cli_package():
 
 
 def test_backends_import_their_frameworks_lazily():
+    """Importing the registry, the harness, every backend's module and the CLI loads no framework
+    (not even torch): they load when a backend trains or loads a run."""
     code = (
         "import sys\n"
         "import agents.backends, agents.evaluate, agents.train, agents.rllib_train, agents.benchmarl_train, swarm_cli\n"
-        "print(sorted(m for m in ('ray', 'benchmarl', 'torchrl', 'tensordict', 'hydra') if m in sys.modules))\n"
+        "heavy = ('ray', 'benchmarl', 'torchrl', 'tensordict', 'hydra', 'stable_baselines3', 'torch')\n"
+        "print(sorted(m for m in heavy if m in sys.modules))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
