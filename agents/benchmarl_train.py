@@ -15,9 +15,9 @@ native batched TorchRL env underneath) and writes into ``out``:
 checkpoint resumes training with BenchMARL's own API.
 
 ## Defaults and why
-The SB3 path's task (:mod:`agents.train`, shared through :mod:`agents.runs`): the gradient frame in 2D, ``action_scale = 8``, its
-world overrides (``start_jitter = 0.2``, ``max_cycles = 300``, ``w_progress = 0.1``) and held-out
-evaluation (seeds ``seed + 1_000_000``, the scenario's own ``max_cycles``, ``start_jitter =
+The SB3 path's task (:mod:`agents.train`, shared through :mod:`agents.runs`): the gradient frame
+in 2D, ``action_scale = 8``, its world overrides (``start_jitter = 0.2``, ``max_cycles = 300``,
+``w_progress = 0.1``) and held-out evaluation (seeds ``seed + 1_000_000``, the scenario's own ``max_cycles``, ``start_jitter =
 0.05``). Its PPO budget per iteration: 8 worlds x 64 steps (12 800 agent-steps), minibatches of
 3200 agent-steps, 5 epochs (20 minibatch iterations), learning rate ``3e-4``, ``gamma = 0.99``,
 64 x 64 tanh MLPs, one set of parameters shared by every agent, and a Gaussian policy whose
@@ -236,7 +236,6 @@ def load_benchmarl_policy(directory: str | Path, world: Any = None) -> BenchMARL
     ``Experiment.reload_from_file``, logging off."""
     from benchmarl.experiment import Experiment
 
-
     ckpt = checkpoint_of(directory)
     config = json.loads((Path(directory) / "config.json").read_text())
     experiment = Experiment.reload_from_file(str(ckpt), experiment_patch={"loggers": [], "create_json": False})
@@ -324,7 +323,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """``swarm-env train --backend benchmarl``: train, then print the final held-out evaluation."""
-
     parser = build_parser()
     args = parser.parse_args(argv)
     parsed = {

@@ -104,7 +104,6 @@ class LearnedPolicy(BatchPolicy):
         return decode_action(actions, normal, self.action_scale) * alive[..., None]
 
 
-
 def model_files(directory: str | Path, which: str = "best") -> tuple[Path, Path]:
     """The model and ``VecNormalize`` files of a run: ``which`` is ``"best"`` (falls back to the
     last model when no evaluation has run) or ``"last"``."""

@@ -167,7 +167,6 @@ def build_config(
     }
 
 
-
 def env_config_of(config: Mapping[str, Any]) -> dict[str, Any]:
     """The ``env_config`` of :class:`agents.rllib_env.BoundaryMultiAgentEnv` for a run config."""
     return {
@@ -262,7 +261,6 @@ class RLlibPolicy(BatchPolicy):
         else:
             velocity = decode_action(actions, normal, self.action_scale)
         return velocity * alive[..., None]
-
 
 
 def _world_layout(env: Any, config: Mapping[str, Any]) -> dict[str, slice]:

@@ -102,3 +102,35 @@ def test_held_out_evaluation_is_the_same_for_every_backend_config():
 def test_best_checkpoint_rule():
     assert runs.is_better({"reward": -0.5}, -np.inf) and runs.is_better({"reward": -0.4}, -0.5)
     assert not runs.is_better({"reward": -0.5}, -0.5) and not runs.is_better({"reward": -0.6}, -0.5)
+
+
+def test_every_backend_config_has_the_shared_record_and_protocol():
+    """The run configs the backends' own ``build_config`` write (BenchMARL's where it is installed)
+    hold the same scenario, seeds, world and evaluation protocol, and evaluate alike."""
+    from agents import rllib_train
+
+    class Still:
+        def act_batch(self, obs):
+            return np.zeros(obs.shape[:-1] + (2,))
+
+    over = {"n_agents": 5, "max_cycles": 40}
+    configs = {"sb3": train_mod.build_config("paper_2d_swarm", "ppo", 320, 1, 2, over, None, None, 1, 2, 1, 1)}
+    try:  # each records its framework's version: where its extra is installed
+        configs["rllib"] = rllib_train.build_config("paper_2d_swarm", 320, None, 0, 2, eval_episodes=2, world_overrides=over)
+    except ImportError:
+        pass
+    try:
+        from agents import benchmarl_train
+
+        configs["benchmarl"] = benchmarl_train.build_config("paper_2d_swarm", "mappo", 320, 1, 2, eval_episodes=2, overrides=over)
+    except ImportError:
+        pass
+    records = {name: runs.RunConfig.of(c) for name, c in configs.items()}
+    for name, record in records.items():
+        assert (record.scenario, record.seed, record.eval_seed, record.eval_episodes) == ("paper_2d_swarm", 2, 2 + runs.EVAL_SEED_OFFSET, 2), name
+        assert record.eval_overrides == runs.DEFAULT_EVAL_OVERRIDES, name
+        assert (record.frame, record.action_scale) == ("gradient", runs.DEFAULT_ACTION_SCALE), name
+        assert record.world_config().n_agents == 5 and record.held_out_world().max_cycles == 1000, name
+    first = runs.evaluate_held_out(Still(), configs["sb3"], steps=8)
+    for name, config in configs.items():
+        np.testing.assert_equal(runs.evaluate_held_out(Still(), config, steps=8), first, err_msg=name)
