@@ -1,5 +1,8 @@
 """MAPPO, IPPO and MASAC on BenchMARL: ``swarm-env train --backend benchmarl``.
 
+The ``benchmarl`` backend of the registry (:mod:`agents.backends`): ``build_config``, ``run``,
+``load`` and ``main``; BenchMARL and TorchRL are imported only when it trains or loads.
+
 ``train_benchmarl("paper_2d_swarm", algo="mappo", total_steps=2_000_000, out="runs/benchmarl")``
 runs BenchMARL's ``Experiment`` on the swarm_env task family (:mod:`agents.benchmarl_tasks`, the
 native batched TorchRL env underneath) and writes into ``out``:

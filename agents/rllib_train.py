@@ -1,5 +1,8 @@
 """PPO on Ray RLlib with one policy shared by every agent: ``swarm-env train --backend rllib``.
 
+The ``rllib`` backend of the registry (:mod:`agents.backends`): ``build_config``, ``run``,
+``load`` and ``main``; Ray is imported only when it trains or loads.
+
 ``train_rllib("paper_2d_swarm", total_steps=2_000_000, num_env_runners=2, seed=0, out="runs/rllib")``
 trains RLlib's PPO (new API stack: ``EnvRunner``, ``RLModule``, ``Learner``) on
 :class:`agents.rllib_env.BoundaryMultiAgentEnv`, every agent mapped to the one module ``"shared"``

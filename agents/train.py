@@ -1,5 +1,8 @@
 """Train one policy shared by every agent: ``swarm-env train``.
 
+The ``sb3`` backend of the registry (:mod:`agents.backends`): ``build_config``, ``run``, ``load``
+and ``main``; what it shares with the other backends is in :mod:`agents.runs`.
+
 ``train("paper_2d_swarm", algo="ppo", total_steps=20_000_000, num_envs=8, seed=0, out="runs/ppo")``
 trains on :class:`swarm_env.vector.BoundaryVecEnv` (one slot per agent, so ``num_envs`` worlds of
 ``N`` agents give ``num_envs * N`` slots; every step count here is in agent-steps) under
@@ -492,8 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="swarm-env train", description="Train a policy shared by all agents (SB3).")
     p.add_argument(
         "--backend",
-        choices=("sb3",),
+        choices=("sb3",),  # the others are dispatched before this parser (agents.backends.train_main)
         default="sb3",
+        metavar="{sb3,rllib,benchmarl}",
         help="sb3 (this parser); rllib and benchmarl: see swarm-env train --backend rllib -h, --backend benchmarl -h",
     )
     p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
