@@ -190,13 +190,15 @@ def run_config(directory: str | Path) -> dict[str, Any]:
 @dataclass(frozen=True)
 class RunConfig:
     """What any backend's ``config.json`` says in common: the scenario and the world trained on,
-    the seeds, the encoding, and the held-out evaluation protocol. BenchMARL runs keep the world
+    the seeds, the budget (agent-steps; None for an RLlib run bounded by iterations only), the
+    encoding, and the held-out evaluation protocol. BenchMARL runs keep the world
     overrides and the encoding in their ``task``; the others at the top level."""
 
     backend: str
     algo: str
     scenario: str
     seed: int
+    total_steps: int | None
     world_overrides: dict[str, Any]
     frame: str | None
     action_scale: float
@@ -214,6 +216,7 @@ class RunConfig:
             algo=config.get("algo", "ppo"),
             scenario=config["scenario"],
             seed=int(config["seed"]),
+            total_steps=config.get("total_steps"),
             world_overrides=restored(task["overrides"]) if task is not None else world_overrides(config),
             frame=encoding["frame"],
             action_scale=float(encoding["action_scale"]),

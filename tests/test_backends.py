@@ -128,6 +128,7 @@ def test_every_backend_config_has_the_shared_record_and_protocol():
     records = {name: runs.RunConfig.of(c) for name, c in configs.items()}
     for name, record in records.items():
         assert (record.scenario, record.seed, record.eval_seed, record.eval_episodes) == ("paper_2d_swarm", 2, 2 + runs.EVAL_SEED_OFFSET, 2), name
+        assert record.total_steps == 320, name
         assert record.eval_overrides == runs.DEFAULT_EVAL_OVERRIDES, name
         assert (record.frame, record.action_scale) == ("gradient", runs.DEFAULT_ACTION_SCALE), name
         assert record.world_config().n_agents == 5 and record.held_out_world().max_cycles == 1000, name
