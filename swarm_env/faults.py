@@ -101,7 +101,9 @@ class MessageBuffer:
 
     A message from link ``l`` of agent ``i`` carries the linked agent's position relative to
     ``i`` and its sensed ``C``. Each step each message arrives with probability
-    ``1 - loss``; a link that changed (re-linking after a failure) is refreshed at once.
+    ``1 - loss``; a link that changed (re-linking after a failure) is refreshed at once. On links
+re-formed every step, :meth:`follow_sources` first moves each message to the slot its source
+holds now.
     """
 
     def __init__(self, shape: tuple[int, int, int], dim: int, loss: float) -> None:
@@ -110,6 +112,22 @@ class MessageBuffer:
         self.c = np.zeros(shape)
         self.age = np.zeros(shape)
         self.source = np.full(shape, -1, dtype=np.int64)
+
+    def follow_sources(self, link_idx: np.ndarray, link_mask: np.ndarray) -> None:
+        """Before :meth:`update` on links that are re-formed every step (a dynamic topology):
+        where a slot's new source ``link_idx`` (valid where ``link_mask``) held another slot of the
+        same agent last step, that slot's message, age and source move here, so that only a new
+        source is refreshed at once, not one that changed slot."""
+        new = np.where(link_mask, link_idx, -1)
+        match = (new[..., :, None] == self.source[..., None, :]) & (new[..., :, None] >= 0)  # (E, N, L, L)
+        found = match.any(axis=-1)
+        if not found.any():
+            return
+        old = np.argmax(match, axis=-1)  # the old slot of each new source (sources differ within an agent)
+        for name in ("c", "age", "source"):
+            buf = getattr(self, name)
+            buf[...] = np.where(found, np.take_along_axis(buf, old, axis=-1), buf)
+        self.rel[...] = np.where(found[..., None], np.take_along_axis(self.rel, old[..., None], axis=-2), self.rel)
 
     def update(
         self,

@@ -20,7 +20,8 @@ the targets of :mod:`swarm_env.targets`, the links of :mod:`swarm_env.topology` 
 | draws: failures, sensor noise | :func:`swarm_env.faults.step_draws` | same |
 | Euler step, termination, clock, field, circle/sphere target, relative error, neighbours, rewards, noise, observation | one pass per env, :func:`swarm_env.kernels.circle_world_step` | each stage over all envs (its batch kernel); any target's ``evaluate`` |
 | links, after agents left | the topology part's ``links``, then the observation refilled | rebuilt before sensing |
-| lossy links | :class:`swarm_env.faults.MessageBuffer` | same |
+| links of a dynamic topology (``sensed``), every step | its ``sensed_links`` from the sensed ``grad C`` at the new positions, then the observation refilled | the same, inside sensing |
+| lossy links | :class:`swarm_env.faults.MessageBuffer` (following each source from slot to slot on a dynamic topology) | same |
 """
 
 from __future__ import annotations
@@ -223,6 +224,7 @@ class World:
         #: to force the stage-by-stage path, which gives the same numbers (tests compare them).
         self.fused = True
         self._fusable = isinstance(self.field, BumpField) and self.target.fused
+        self._dynamic = config.topology.dynamic  # links re-formed every step from what agents sense
 
     # ------------------------------------------------------------------ reset and step
     def seed(self, seed: int | None) -> None:
@@ -396,8 +398,11 @@ class World:
         if k < prox_idx.shape[2]:  # k = 0: one slot searched for the collision term, none observed
             prox_idx, prox_mask = prox_idx[..., :k], prox_mask[..., :k]
         sensing = self.sensing = _FusedSensing(scalars, vectors)
-        if removed:  # agents left: links close around them, and the observations are refilled
-            self._links = cfg.topology.links(self.alive)
+        if removed or self._dynamic:  # links changed: agents left, or they are re-formed; refill
+            if self._dynamic:
+                self._links = cfg.topology.sensed_links(self.positions, self.alive, sensed_g)
+            else:
+                self._links = cfg.topology.links(self.alive)
             fill_observation(
                 obs, self.positions, self.alive, sensed_c, sensed_g, sensing.sample.level, sensing.sample.level_grad,
                 self._links[0], self._links[1], prox_idx, prox_mask, sensing.sample.nearest, sensing.sample.tangent,
@@ -424,12 +429,14 @@ class World:
             noise = faults.noise_draws(self.rng, self.positions.shape, cfg.noise_c, cfg.noise_grad)
         c, grad_c = self.field.evaluate(self.positions, self.t)
         sample = self.target.evaluate(self.field, self.positions, self.t)
-        if self._links is None:
+        if self._links is None and not self._dynamic:
             self._links = cfg.topology.links(self.alive)
         # k >= 1 even without proximity observations: the collision term needs the nearest distance
         prox_idx, prox_dist, prox_mask = proximity(self.positions, self.alive, max(cfg.proximity_k, 1), cfg.sensing_radius)
         k = cfg.proximity_k
         sensed_c, sensed_grad = sensor_noise(c, grad_c, *noise)
+        if self._dynamic:  # re-formed from what the agents sense here
+            self._links = cfg.topology.sensed_links(self.positions, self.alive, sensed_grad)
         self.sensing = Sensing(
             c=c,
             grad_c=grad_c,
@@ -449,6 +456,8 @@ class World:
         """Lossy links (:class:`swarm_env.faults.MessageBuffer`): what each link delivers this
         step, after sensing (the buffer's draws come after the noise's)."""
         if self.messages is not None:
+            if self._dynamic:  # each link's last message moves with its source to the slot it holds now
+                self.messages.follow_sources(self._links[0], self._links[1])
             self.messages.update(self.rng, self.positions, self._links[0], self._links[1], sensed_c, self._fresh)
             self._fresh[:] = False
 

@@ -27,6 +27,12 @@ FUSABLE = [
     ("paper_2d_swarm_lossy", {}),
     ("paper_2d_swarm_lossy", {"failure_rate": 2.0, "noise_c": 0.01, "actuation_lag": 0.05}),
     ("paper_3d_surface", {"message_loss": 0.4, "domain_radius": 1.3}),
+    # links re-formed every step from the sensed gradient (topology "sensed"): after the kernel
+    # on the fused path, inside sensing on the staged one
+    ("paper_2d_swarm", {"topology": "sensed"}),
+    ("paper_2d_swarm", {"topology": "sensed", "domain_radius": 2.25, "noise_grad": 0.05}),
+    ("paper_2d_time_varying", {"topology": "sensed", "link_radius": 0.6}),
+    ("paper_2d_swarm_lossy", {"topology": "sensed", "failure_rate": 2.0, "noise_grad": 0.05}),
 ]
 
 

@@ -5,6 +5,7 @@ from swarm_env.parts.base import FAMILIES, KINDS, Part, param
 from swarm_env.parts.faults import Faults
 from swarm_env.parts.field import BumpFieldPart, FieldPart, PaperField, RandomField
 from swarm_env.parts.reward import Reward
+from swarm_env.parts.sensed import SensedRing
 from swarm_env.parts.sensing import Proximity
 from swarm_env.parts.start import CurveStart, PointsStart, RandomRingStart, RingStart, SphereGridStart, StartPart
 from swarm_env.parts.topology import GridLinks, NoLinks, RingLinks, TopologyPart
@@ -13,6 +14,6 @@ from swarm_env.targets import CircleTarget, CurveTarget, LevelSetTarget, SphereT
 __all__ = [
     "FAMILIES", "KINDS", "Agents", "BumpFieldPart", "CircleTarget", "CurveStart", "CurveTarget", "Faults", "FieldPart", "GridLinks",
     "LevelSetTarget", "NoLinks", "PaperField", "Part", "PointsStart", "Proximity", "RandomField", "RandomRingStart",
-    "Reward", "RingLinks", "RingStart", "SphereGridStart", "SphereTarget", "StartPart", "TargetPart", "TopologyPart",
+    "Reward", "RingLinks", "RingStart", "SensedRing", "SphereGridStart", "SphereTarget", "StartPart", "TargetPart", "TopologyPart",
     "param",
 ]

@@ -6,6 +6,10 @@ computes them).
 | ``none`` | 0 | none |
 | ``ring`` | 4: ``i-2, i-1, i+1, i+2`` | ``link_rel`` (``4 dim``), ``link_C``, ``link_mask`` (4 each) |
 | ``grid`` | 12 on the periodic ``grid_shape`` grid | the same with 12 links |
+| ``sensed`` | 4 in the ring's slots, re-formed every step from sensed tangents (:mod:`swarm_env.parts.sensed`) | as ``ring`` |
+
+A ``dynamic`` kind re-forms its links every step from what the agents sense
+(:meth:`TopologyPart.sensed_links`); the fixed kinds rebuild theirs only when agents leave.
 """
 
 from __future__ import annotations
@@ -28,6 +32,8 @@ class TopologyPart(Part):
     selector: ClassVar[str | None] = "topology"
     n_links: ClassVar[int] = 0
     drawn_slots: ClassVar[tuple[int, ...]] = ()
+    #: True: the world re-forms the links every step by :meth:`sensed_links`, not by :meth:`links`.
+    dynamic: ClassVar[bool] = False
 
     def link_indices(self, alive: np.ndarray) -> np.ndarray:
         """Link indices ``(E, N, n_links)``."""
@@ -42,6 +48,11 @@ class TopologyPart(Part):
             return np.zeros((e, n, 0), dtype=np.int64), np.zeros((e, n, 0), dtype=bool)
         idx = self.link_indices(alive)
         return idx, link_mask(idx, alive)
+
+    def sensed_links(self, positions: np.ndarray, alive: np.ndarray, grad_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A dynamic kind's links ``(E, N, n_links)`` and mask from the positions, who is alive
+        and the sensed ``grad_c``; a fixed kind's are :meth:`links`."""
+        return self.links(alive)
 
     def obs_blocks(self, scenario: Any) -> list[tuple[str, int]]:
         links, dim = self.n_links, scenario.agents.dim
