@@ -80,6 +80,20 @@ def test_no_gradient_no_links_and_dead_or_unheard_agents_are_not_linked() -> Non
     assert mask[0, :, 1:3].all() and not mask[0, :, [0, 3]].any()
 
 
+def test_the_ends_of_a_chain_link_across_a_wide_gap() -> None:
+    """Agents over two thirds of a circle (a gap of 120 degrees, as failures can leave): the two
+    ends travel ways more than a right angle apart, and having nobody else on that side they link
+    to each other, closing the ring."""
+    n = 10
+    a = np.linspace(0.0, 4 * np.pi / 3, n)
+    pos = np.stack([np.cos(a), np.sin(a)], axis=-1)[None]
+    idx, mask = SensedRing().sensed_links(pos, np.ones((1, n), dtype=bool), -pos)
+    assert mask.all()
+    # clockwise travel: agent 0 (angle 0) has nobody ahead on its way but agent n-1 across the gap
+    assert idx[0, 0, 2] == n - 1 and idx[0, n - 1, 1] == 0
+    assert idx[0, 0].tolist() == [2, 1, n - 1, n - 2]
+
+
 def test_fixed_links_are_refused() -> None:
     with pytest.raises(TypeError, match="sensed_links"):
         SensedRing().links(np.ones((1, 4), dtype=bool))
