@@ -5,10 +5,10 @@ writes
 
 | file | content |
 | --- | --- |
-| ``results.md`` | per scenario and law (and the observation it used): error over all agents, coverage per component, time to re-cover after a split |
+| ``results.md`` | per scenario and law (and the observation it used): error over all agents, coverage per component, time to re-cover after a split; then the snake on the fixed ring against the snake on sensed links on the paper's 2D scenarios (:data:`PAPER_RUNS`) |
 | ``boundary_length.png`` | the length of ``C = c0`` over time, per scenario |
 | ``components.png`` | loops, loops tracked and the worst loop's coverage over time (``split_merge_2d``) |
-| ``<scenario>.gif`` | the swarm on the deforming boundary (first law) |
+| ``<scenario>.gif`` | the swarm on the deforming boundary (first law); ``split_merge_2d_sensed.gif``: the snake on sensed links |
 
 Figures cover all agents: the swarm's mean relative error, the worst agent's, and how many end
 more than 5% off. "Re-covered" after a split means every loop has an agent within 5% of it and
@@ -34,9 +34,18 @@ from swarm_env.world import World
 RUNS: list[tuple[str, dict, str, str | None]] = [
     ("gyre_2d", {}, "gradient-tangent", "none"),
     ("gyre_2d", {}, "snake", None),
+    ("gyre_2d", {}, "snake", "sensed"),
     ("split_merge_2d", {}, "gradient-tangent", "none"),
     ("split_merge_2d", {}, "snake", None),
+    ("split_merge_2d", {}, "snake", "sensed"),
 ]
+#: The paper's 2D swarm scenarios (and its four fault variants), for the snake on its fixed ring
+#: against the snake on sensed links (topology ``sensed``): nothing should be lost there.
+PAPER_SCENARIOS = (
+    "paper_2d_swarm", "paper_2d_time_varying", "paper_2d_swarm_noisy", "paper_2d_swarm_failures",
+    "paper_2d_swarm_lag", "paper_2d_swarm_lossy",
+)
+PAPER_RUNS: list[tuple[str, str]] = [(s, topology) for s in PAPER_SCENARIOS for topology in ("ring", "sensed")]
 #: What each law reads of the observation.
 INFORMATION = {
     "gradient-tangent": "C, grad C, C0, grad C0, proximity",
@@ -91,6 +100,52 @@ def run(scenario: str, overrides: dict, law: str, topology: str | None, steps: i
     )
 
 
+@dataclass
+class PaperResult:
+    """The snake on one paper scenario with one topology; errors over all agents from t = 1."""
+
+    scenario: str
+    topology: str
+    mean_error: float
+    worst_error: float
+    off_at_end: int
+    lost: int
+    n_agents: int
+    mean_coverage: float
+    final_coverage: float
+
+
+def run_paper(scenario: str, topology: str, steps: int | None = None) -> PaperResult:
+    """The tuned snake on ``scenario`` with ``topology`` (``"ring"`` or ``"sensed"``)."""
+    config = make_config(scenario, topology=topology)
+    world = World(config)
+    record = episodes.run_episodes(world, make_policy("snake", world), seed=0, steps=steps)
+    late = record.t[:, 0] >= SETTLE
+    alive = record.alive[:, 0]
+    err = np.where(alive, record.relative_error[:, 0], np.nan)
+    final = err[-1][alive[-1]]
+    coverage = record.metrics["coverage"][:, 0]
+    return PaperResult(
+        scenario=scenario, topology=topology,
+        mean_error=float(np.nanmean(np.nanmean(err[late], axis=1))), worst_error=float(np.nanmax(err[late])),
+        off_at_end=int((final > 0.05).sum()), lost=int((~alive[-1]).sum()), n_agents=config.n_agents,
+        mean_coverage=float(coverage[late].mean()), final_coverage=float(coverage[-1]),
+    )
+
+
+def paper_table(results: Sequence[PaperResult]) -> str:
+    rows = [
+        "| scenario | links | mean error (t >= 1) | worst agent (t >= 1) | off > 5% at end | lost (failed or left) | coverage (mean, t >= 1) | coverage at end |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in results:
+        rows.append(
+            f"| {r.scenario} | {r.topology} | {100 * r.mean_error:.2f}% | {100 * r.worst_error:.2f}% | "
+            f"{r.off_at_end} of {r.n_agents - r.lost} | {r.lost} | {r.mean_coverage:.2f} | {r.final_coverage:.2f} |"
+        )
+    return "\n".join(rows)
+
+
 def table(results: Sequence[Result]) -> str:
     rows = [
         "| scenario | law | links | information used | mean error (t >= 1) | worst agent (t >= 1) | off > 5% at end | worst loop's coverage (mean) | loops tracked | splits: re-covered, time to re-cover (median, worst) |",
@@ -140,7 +195,7 @@ def _plots(results: Sequence[Result], out: str) -> None:
     plt.close(fig)
 
 
-def _gif(result: Result, out: str, frames: int = 30) -> None:
+def _gif(result: Result, out: str, frames: int = 30, name: str | None = None) -> None:
     from swarm_env.render import Renderer, _pyplot, save_gif
 
     world = World(result.record.world.config)
@@ -156,21 +211,31 @@ def _gif(result: Result, out: str, frames: int = 30) -> None:
         ax = renderer.draw(title=f"{result.scenario} ({result.law}, {result.topology})  t = {rec.t[i, 0]:.1f}")
         images.append(renderer.to_rgb(ax))
         _pyplot().close(ax.figure)
-    save_gif(images, os.path.join(out, f"{result.scenario}.gif"), fps=8)
+    save_gif(images, os.path.join(out, f"{name or result.scenario}.gif"), fps=8)
 
 
-def beyond(out: str, steps: int | None = None, gifs: bool = True) -> list[Result]:
-    """Run :data:`RUNS`, write the files of the module table into ``out``, return the results."""
+def beyond(out: str, steps: int | None = None, gifs: bool = True) -> tuple[list[Result], list[PaperResult]]:
+    """Run :data:`RUNS` and :data:`PAPER_RUNS`, write the files of the module table into ``out``,
+    return the results."""
     os.makedirs(out, exist_ok=True)
     results = [run(*spec, steps=steps) for spec in RUNS]
-    text = "# Worlds past the paper\n\nWritten by `python -m baselines.beyond`.\n\n" + table(results) + "\n"
+    paper = [run_paper(*spec, steps=steps) for spec in PAPER_RUNS]
+    text = (
+        "# Worlds past the paper\n\nWritten by `python -m baselines.beyond`.\n\n" + table(results) + "\n\n"
+        "## The snake on sensed links on the paper's scenarios\n\n"
+        "The tuned snake on its fixed ring of indices and on links re-formed every step from what each "
+        "agent senses (topology `sensed`), same constants, seed 0, over all agents.\n\n" + paper_table(paper) + "\n"
+    )
     with open(os.path.join(out, "results.md"), "w") as fh:
         fh.write(text)
     _plots(results, out)
     if gifs:
         for scenario in ("gyre_2d", "split_merge_2d"):
             _gif(next(r for r in results if r.scenario == scenario), out)
-    return results
+        sensed = [r for r in results if r.scenario == "split_merge_2d" and r.topology == "sensed"]
+        if sensed:
+            _gif(sensed[0], out, name="split_merge_2d_sensed")
+    return results, paper
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -178,8 +243,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", default="docs/beyond", help="output directory (default: docs/beyond)")
     parser.add_argument("--quick", action="store_true", help="300 steps per run and no GIFs (a smoke test)")
     args = parser.parse_args(argv)
-    results = beyond(args.out, steps=300 if args.quick else None, gifs=not args.quick)
+    results, paper = beyond(args.out, steps=300 if args.quick else None, gifs=not args.quick)
     print(table(results))
+    print(paper_table(paper))
     return 0
 
 
