@@ -1,0 +1,98 @@
+"""The flow-carried field's cost per agent-step beside the paper field's (issue 17's bench row).
+
+``python -m benchmarks.flow_step [--threads 1]`` times ``World.step`` + ``observe`` on
+``paper_2d_swarm`` (the fused step) and on ``gyre_2d`` (the puff field carried by the double
+gyre, and the level-set target; the staged path) at E = 1 and E = 64, in this process, and prints
+microseconds per agent-step and their ratio. :func:`measure` returns the same figures as a dict
+(what ``benchmarks/bench.py`` may show as a row).
+
+A gyre step evaluates the puffs five times (the level-set target's three Newton steps, the
+tangent at the nearest point, and the agents' own ``C``), each over all puffs, and advances the
+puffs by one RK4 step in numpy. Per round: the fastest of 7 timings after a warm-up; with
+``threads=1`` numba runs one thread and the clock is the thread's CPU time (steadiest on a shared
+machine), else wall time with numba's default threads. The figures are in ``benchmarks/README.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+#: ``(scenario, envs)`` timed, paper field first.
+ROWS = [("paper_2d_swarm", 1), ("gyre_2d", 1), ("paper_2d_swarm", 64), ("gyre_2d", 64)]
+
+
+def _time_rows(cpu_clock: bool) -> dict[str, float]:
+    import numpy as np
+
+    from swarm_env import World, make_config
+
+    clock = time.thread_time if cpu_clock else time.perf_counter
+    out = {}
+    for scenario, envs in ROWS:
+        world = World(make_config(scenario, max_cycles=10**9), envs)
+        world.reset(seed=0)
+        a = np.random.default_rng(0).normal(0.0, 0.05, world.positions.shape)
+        actions = [a, -a]  # back and forth: nobody drifts out of the domain
+
+        def call(i: int, world=world, actions=actions) -> None:
+            world.step(actions[i & 1])
+            world.observe()
+
+        for i in range(30):  # warm-up: numba compiles or loads its cache on first use
+            call(i)
+        calls, start = 1, time.perf_counter()
+        while time.perf_counter() - start < 0.1:
+            call(calls)
+            calls += 1
+        best = float("inf")
+        for _ in range(7):
+            start = clock()
+            for i in range(calls):
+                call(i)
+            best = min(best, (clock() - start) / calls)
+        out[f"{scenario}, E = {envs}"] = best * 1e6 / (envs * world.n_agents)
+    return out
+
+
+def measure(threads: int | None = None) -> dict[str, float]:
+    """Microseconds per agent-step of each of :data:`ROWS` (keys ``"<scenario>, E = <envs>"``),
+    and ``"gyre_2d / paper_2d_swarm, E = <envs>"``, their ratio. ``threads``: NUMBA_NUM_THREADS
+    of a child process that does the timing (1: thread CPU time); None: this process, wall time."""
+    if threads is None:
+        out = _time_rows(cpu_clock=False)
+    else:
+        env = {**os.environ, "NUMBA_NUM_THREADS": str(threads)}
+        done = subprocess.run([sys.executable, "-m", "benchmarks.flow_step", "--child", "--threads", str(threads)],
+                              env=env, capture_output=True, text=True, check=True)
+        out = json.loads(done.stdout.strip().splitlines()[-1])
+    for envs in sorted({e for _, e in ROWS}):
+        out[f"gyre_2d / paper_2d_swarm, E = {envs}"] = out[f"gyre_2d, E = {envs}"] / out[f"paper_2d_swarm, E = {envs}"]
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.flow_step", description=__doc__.splitlines()[0])
+    parser.add_argument("--threads", type=int, default=0, help="NUMBA_NUM_THREADS (0: numba's default, this process)")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.child:
+        print(json.dumps(_time_rows(cpu_clock=args.threads == 1)))
+        return 0
+    figures = measure(args.threads or None)
+    clock = "thread CPU time, 1 thread" if args.threads == 1 else f"wall time, threads {args.threads or 'default'}"
+    print(f"us per agent-step ({clock})\n")
+    print("| envs | paper_2d_swarm (fused) | gyre_2d (carried, level set) | ratio |")
+    print("| --- | --- | --- | --- |")
+    for envs in sorted({e for _, e in ROWS}):
+        p, g = figures[f"paper_2d_swarm, E = {envs}"], figures[f"gyre_2d, E = {envs}"]
+        print(f"| {envs} | {p:.2f} | {g:.2f} | {g / p:.1f}x |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
