@@ -23,17 +23,18 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from swarm_env.flows import Flow
+from swarm_env.kernels.build import _renamed, pick
 
 
-@njit(cache=True, nogil=True)
 def _puff_sum(points, centres, shapes, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
     """``C = tanh(F - offset)`` and ``grad C`` of the puffs at ``points`` ``(E, K, 2)``:
     ``F = sum_m w_m exp(-d^T S_m^-1 d)``, ``grad F = sum_m -2 w_m exp(...) S_m^-1 d``,
-    ``d = x - c_m``; zero-height puffs (padding) are skipped."""
-    for e in range(points.shape[0]):
+    ``d = x - c_m``; zero-height puffs (padding) are skipped. Envs in parallel (each env's sums
+    in the same order either way)."""
+    for e in prange(points.shape[0]):
         for k in range(points.shape[1]):
             c_out[e, k] = 0.0
             grad_out[e, k, 0] = 0.0
@@ -60,6 +61,11 @@ def _puff_sum(points, centres, shapes, weights, offset, c_out, grad_out):  # pra
             c_out[e, k] = cq
             grad_out[e, k, 0] *= 1.0 - cq * cq
             grad_out[e, k, 1] *= 1.0 - cq * cq
+
+
+# plain njit, without the kernels' FMA contraction: the sums keep the bits they always had
+_puff_sum_serial = njit(cache=True, nogil=True)(_puff_sum)
+_puff_sum_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_puff_sum, "_parallel"))
 
 
 @dataclass
@@ -94,6 +100,7 @@ class PuffField:
         self._state["t"][envs] = 0.0
         self._state["c"][envs] = self.centres0[envs]
         self._state["s"][envs] = self.shapes0[envs]
+        self._state.pop("w", None)  # the heights of the state, computed on first use
 
     def _rates(self, c: np.ndarray, s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u = self.flow.velocity(c, t)
@@ -122,14 +129,15 @@ class PuffField:
             st["c"] = c + hc / 6.0 * (k1c + 2 * k2c + 2 * k3c + k4c)
             st["s"] = s + hs / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
             st["t"] = np.where(todo, t0 + h, t0)
+            st.pop("w", None)
 
     def puffs_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Centres ``(E, M, 2)``, shapes ``(E, M, 2, 2)`` and heights ``(E, M)`` at times ``t``."""
         self._advance(np.asarray(t, dtype=float))
-        c, s = self._state["c"], self._state["s"]
-        det0 = np.linalg.det(self.shapes0)
-        weights = self.weights0 * np.sqrt(det0 / np.linalg.det(s))
-        return c, s, weights
+        st = self._state
+        if "w" not in st:  # once per state: a step evaluates the puffs five times at one time
+            st["w"] = self.weights0 * np.sqrt(np.linalg.det(self.shapes0) / np.linalg.det(st["s"]))
+        return st["c"], st["s"], st["w"]
 
     def evaluate(self, points: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``C`` ``(E, K)`` and ``grad C`` ``(E, K, 2)`` at ``points`` ``(E, K, 2)`` and times ``t``."""
@@ -137,7 +145,9 @@ class PuffField:
         points = np.ascontiguousarray(points, dtype=np.float64)
         conc = np.empty(points.shape[:2])
         grad = np.empty(points.shape)
-        _puff_sum(points, c, s, w, float(self.offset), conc, grad)
+        pick(_puff_sum_serial, _puff_sum_parallel, points.shape[0], points.shape[1])(
+            points, c, s, w, float(self.offset), conc, grad
+        )
         return conc, grad
 
     def frame_offset(self, t: np.ndarray) -> np.ndarray:

@@ -52,6 +52,24 @@ def test_carried_field_gradient_matches_finite_differences():
         np.testing.assert_allclose(grad, np.stack(fd, axis=-1), atol=1e-6)
 
 
+def test_puff_heights_are_those_of_the_current_state():
+    """The heights are computed once per state and reused by the evaluations at the same time; a
+    later time, a restart or new weights (a reset's random blobs) give the heights of that state."""
+    field = PuffField(np.array([[[0.6, 0.4], [1.2, 0.5]]]), np.array([[0.01 * np.eye(2), 0.02 * np.eye(2)]]),
+                      np.array([[1.0, 2.0]]), DoubleGyre(), diffusivity=0.01)
+
+    def fresh(t):
+        _, s, _ = field.puffs_at(t)
+        return field.weights0 * np.sqrt(np.linalg.det(field.shapes0) / np.linalg.det(s))
+
+    for t in (0.5, 0.5, 1.0):
+        np.testing.assert_array_equal(field.puffs_at(np.array([t]))[2], fresh(np.array([t])))
+    assert field.puffs_at(np.array([1.0]))[2][0, 0] < 1.0  # diffusion lowers the heights
+    field.weights0[0] = [3.0, 4.0]
+    field.restart(np.array([0]))
+    np.testing.assert_array_equal(field.puffs_at(np.array([0.0]))[2], [[3.0, 4.0]])
+
+
 def test_puffs_follow_the_flow_and_keep_their_mass():
     """A puff's centre against an independent fine Euler integration of dc/dt = u; without
     diffusion det S is constant (the flow is incompressible)."""
