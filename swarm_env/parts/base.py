@@ -102,8 +102,13 @@ class Part:
     # ------------------------------------------------------------------ parameters
     @classmethod
     def params(cls) -> tuple[str, ...]:
-        """The flat keywords of this kind: its dataclass fields."""
-        return tuple(f.name for f in dataclasses.fields(cls) if f.init)
+        """The flat keywords of this kind: its dataclass fields (looked up once per class: every
+        flat read of a scenario, ``config.dt``, asks each part for them)."""
+        names = cls.__dict__.get("_param_names")
+        if names is None:
+            names = tuple(f.name for f in dataclasses.fields(cls) if f.init)
+            type.__setattr__(cls, "_param_names", names)
+        return names
 
     def check_fields(self) -> None:
         """Each field on its own against its rule (type, NaN, infinity, range)."""
