@@ -160,3 +160,24 @@ def test_the_snake_runs_on_sensed_links(scenario: str) -> None:
     assert np.isfinite(w.positions).all()
     assert w.sensing.link_mask[w.alive].any()
     assert np.isfinite(w.metrics()["mean_relative_error"]).all()
+
+
+def test_paper_harness_measures_what_its_table_says() -> None:
+    """baselines.beyond's paper-scenario figures against a record run here (not its own strings),
+    for both topologies; failures count as lost, not as off."""
+    from baselines import beyond
+    from swarm_env import episodes
+
+    for topology in ("ring", "sensed"):
+        result = beyond.run_paper("paper_2d_swarm_failures", topology, steps=350)
+        w = World(make_config("paper_2d_swarm_failures", topology=topology))
+        rec = episodes.run_episodes(w, make_policy("snake", w), seed=0, steps=350)
+        late = rec.t[:, 0] >= beyond.SETTLE
+        err = np.where(rec.alive[:, 0], rec.relative_error[:, 0], np.nan)[late]
+        assert result.topology == topology
+        assert result.mean_error == pytest.approx(np.nanmean(np.nanmean(err, axis=1)))
+        assert result.worst_error == pytest.approx(np.nanmax(err))
+        assert result.lost == 5 and result.n_agents == 25  # agents 10 to 14 fail at t = 3
+        assert result.mean_coverage == pytest.approx(rec.metrics["coverage"][late, 0].mean())
+        text = beyond.paper_table([result])
+        assert f"| {topology} | {100 * result.mean_error:.2f}% |" in text and "of 20 | 5 |" in text
