@@ -102,8 +102,8 @@ class MessageBuffer:
     A message from link ``l`` of agent ``i`` carries the linked agent's position relative to
     ``i`` and its sensed ``C``. Each step each message arrives with probability
     ``1 - loss``; a link that changed (re-linking after a failure) is refreshed at once. On links
-re-formed every step, :meth:`follow_sources` first moves each message to the slot its source
-holds now.
+    re-formed every step, :meth:`follow_sources` first moves each message to the slot its source
+    holds now.
     """
 
     def __init__(self, shape: tuple[int, int, int], dim: int, loss: float) -> None:
