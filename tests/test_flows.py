@@ -174,3 +174,18 @@ def test_beyond_harness_measures_what_its_table_says(tmp_path):
     assert result.topology == "none" and "links" not in result.information
     text = beyond.table([result])
     assert f"{100 * result.mean_error:.2f}%" in text
+
+
+@pytest.mark.parametrize("scenario", ["split_merge_2d", "gyre_2d"])
+def test_committed_policy_loads_and_acts(scenario):
+    """The models the README's tables cite load from the repository and drive an episode."""
+    from pathlib import Path
+
+    from agents.policies import make_any_policy
+    from swarm_env import World, episodes, make_config
+
+    run_dir = Path(__file__).resolve().parents[1] / "docs" / "beyond" / "rl" / f"ppo_{scenario}"
+    world = World(make_config(scenario, max_cycles=40))
+    record = episodes.run_episodes(world, make_any_policy(f"ppo:{run_dir}", world), seed=1)
+    assert record.steps == 40 and np.isfinite(record.actions).all()
+    assert np.abs(record.actions).max() > 0  # it acts
