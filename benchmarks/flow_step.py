@@ -29,6 +29,7 @@ ROWS = [("paper_2d_swarm", 1), ("gyre_2d", 1), ("paper_2d_swarm", 64), ("gyre_2d
 def _time_rows(cpu_clock: bool) -> dict[str, float]:
     import numpy as np
 
+    from benchmarks.paired_step import best_time
     from swarm_env import World, make_config
 
     clock = time.thread_time if cpu_clock else time.perf_counter
@@ -43,19 +44,7 @@ def _time_rows(cpu_clock: bool) -> dict[str, float]:
             world.step(actions[i & 1])
             world.observe()
 
-        for i in range(30):  # warm-up: numba compiles or loads its cache on first use
-            call(i)
-        calls, start = 1, time.perf_counter()
-        while time.perf_counter() - start < 0.1:
-            call(calls)
-            calls += 1
-        best = float("inf")
-        for _ in range(7):
-            start = clock()
-            for i in range(calls):
-                call(i)
-            best = min(best, (clock() - start) / calls)
-        out[f"{scenario}, E = {envs}"] = best * 1e6 / (envs * world.n_agents)
+        out[f"{scenario}, E = {envs}"] = best_time(call, clock, 0.1) * 1e6 / (envs * world.n_agents)
     return out
 
 

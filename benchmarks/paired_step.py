@@ -34,6 +34,24 @@ ROWS = [
 ]
 
 
+def best_time(call, clock, seconds: float) -> float:
+    """Seconds per ``call(i)``: after a warm-up (numba compiles or loads its cache on first use),
+    as many calls as take ``seconds``, timed 7 times by ``clock``; the fastest."""
+    for i in range(30):
+        call(i)
+    calls, start = 1, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        call(calls)
+        calls += 1
+    best = float("inf")
+    for _ in range(7):
+        start = clock()
+        for i in range(calls):
+            call(i)
+        best = min(best, (clock() - start) / calls)
+    return best
+
+
 def _child(cpu_clock: bool) -> None:
     import numpy as np
 
@@ -61,19 +79,7 @@ def _child(cpu_clock: bool) -> None:
             def call(i: int, world=world, actions=actions) -> None:
                 world.step(actions[i & 1])
                 world.observe()
-        for i in range(30):  # warm-up: numba compiles or loads its cache on first use
-            call(i)
-        calls, start = 1, time.perf_counter()
-        while time.perf_counter() - start < 0.05:
-            call(calls)
-            calls += 1
-        best = float("inf")
-        for _ in range(7):
-            start = clock()
-            for i in range(calls):
-                call(i)
-            best = min(best, (clock() - start) / calls)
-        out[f"{label}, E = {envs}"] = best
+        out[f"{label}, E = {envs}"] = best_time(call, clock, 0.05)
     print(json.dumps(out))
 
 
