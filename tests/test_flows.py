@@ -181,7 +181,7 @@ def test_committed_policy_loads_and_acts(scenario):
     """The models the README's tables cite load from the repository and drive an episode."""
     from pathlib import Path
 
-    from agents.policies import make_any_policy
+    from agents.backends import make_any_policy
     from swarm_env import World, episodes, make_config
 
     run_dir = Path(__file__).resolve().parents[1] / "docs" / "beyond" / "rl" / f"ppo_{scenario}"
