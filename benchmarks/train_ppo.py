@@ -24,7 +24,7 @@ def throughput(steps: int, num_envs: int, frame: str, threads: int) -> dict[str,
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     import swarm_env
-    from agents.train import set_threads
+    from agents.runs import set_threads
 
     set_threads(threads)
     raw = swarm_env.vector_env("paper_2d_swarm", num_envs=num_envs, frame=frame, start_jitter=0.05)
@@ -81,7 +81,7 @@ def reference_training(out: str, total_steps: int, seed: int, scenario: str = "p
 
 
 def main(argv: list[str] | None = None) -> int:
-    from swarm_env.cli import non_negative_int, positive_int
+    from swarm_env.argtypes import non_negative_int, positive_int
 
     p = argparse.ArgumentParser(prog="python -m benchmarks.train_ppo")
     sub = p.add_subparsers(dest="mode", required=True)

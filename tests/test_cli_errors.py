@@ -9,8 +9,8 @@ import pytest
 from agents import evaluate as evaluate_mod
 from agents import train as train_mod
 from agents.policies import LearnedPolicy, load_policy
+from swarm_cli import main
 from swarm_env import World, make_config
-from swarm_env.cli import main
 
 # small enough that the old code, which ran these, stayed fast too
 DEMO = ["demo", "--policy", "random", "--steps", "6", "--frames", "3"]
@@ -81,6 +81,7 @@ def test_demo_rejects(extra, flag, expected, capsys, workdir):
         (["-o", "n_agents=0"], "--override"),
         (["--eval-override", "start_jitter=-1"], "--eval-override"),
         (["--backend", "rllib", "--total-steps", "-5"], "--total-steps"),
+        (["--backend", "tf-agents"], "--backend"),
     ],
 )
 def test_train_rejects(extra, flag, capsys, workdir, monkeypatch):
