@@ -15,10 +15,8 @@ import pytest
 ray = pytest.importorskip("ray")
 pytest.importorskip("ray.rllib")
 
-from ray.rllib.env.multi_agent_env import MultiAgentEnv  # noqa: E402
 from ray.rllib.env.multi_agent_env_runner import MultiAgentEnvRunner  # noqa: E402
 from ray.rllib.utils.pre_checks.env import check_multiagent_environments  # noqa: E402
-from ray.tune.registry import ENV_CREATOR, _global_registry  # noqa: E402
 
 import swarm_env  # noqa: E402
 from agents import rllib_train  # noqa: E402
@@ -54,11 +52,24 @@ def run_episode(env: BoundaryMultiAgentEnv, seed: int = 0, action=None):
 
 # ---------------------------------------------------------------------------- the adapter
 def test_registered_under_the_documented_name():
+    """Importing agents.rllib_env registers the env; checked in a fresh process, since a Ray
+    session started and shut down by an earlier test (the README's RLlib example) takes the
+    process's local registrations with it."""
+    import subprocess
+    import sys
+
     assert ENV_NAME == "swarm_env_boundary"
-    assert _global_registry.contains(ENV_CREATOR, ENV_NAME)
-    env = _global_registry.get(ENV_CREATOR, ENV_NAME)({"scenario": "paper_2d_swarm", "overrides": SMALL})
-    assert isinstance(env, BoundaryMultiAgentEnv) and isinstance(env, MultiAgentEnv)
-    assert env.config.n_agents == 5
+    code = (
+        "import agents.rllib_env as m\n"
+        "from ray.tune.registry import ENV_CREATOR, _global_registry\n"
+        "assert _global_registry.contains(ENV_CREATOR, 'swarm_env_boundary')\n"
+        "env = _global_registry.get(ENV_CREATOR, 'swarm_env_boundary')({'scenario': 'paper_2d_swarm', 'overrides': {'n_agents': 5}})\n"
+        "from ray.rllib.env.multi_agent_env import MultiAgentEnv\n"
+        "assert isinstance(env, m.BoundaryMultiAgentEnv) and isinstance(env, MultiAgentEnv)\n"
+        "assert env.config.n_agents == 5\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
 
 
 @pytest.mark.parametrize("frame", [None, "world", "gradient"])
