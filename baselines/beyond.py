@@ -77,7 +77,7 @@ def run(scenario: str, overrides: dict, law: str, topology: str | None, steps: i
     """One scenario with one law; ``topology`` swaps the scenario's (e.g. ``"sensed"``)."""
     config = make_config(scenario, **overrides, **({"topology": topology} if topology else {}))
     world = World(config)
-    record = episodes.run_episodes(world, make_policy(law, world), seed=0, steps=steps)
+    record = episodes.run_episodes(world, make_policy(law, world), seed=0, steps=steps, target_metrics=True)
     t = record.t[:, 0]
     late = t >= SETTLE
     alive = record.alive[:, 0]

@@ -21,7 +21,7 @@ The record, :class:`Episodes` (``T`` steps taken, ``E`` envs, ``N`` agents; inde
 | ``alive`` | ``(T + 1, E, N)`` | agents still in the episode |
 | ``relative_error`` | ``(T + 1, E, N)`` | the env's relative error (:mod:`swarm_env.targets`) |
 | ``tangent`` | ``(T + 1, E, N, dim)`` | unit tangent of the boundary at each agent's nearest point |
-| ``metrics`` | name -> ``(T + 1, E)`` | :meth:`World.metrics <swarm_env.world.World.metrics>` |
+| ``metrics`` | name -> ``(T + 1, E)`` | :meth:`World.swarm_metrics <swarm_env.world.World.swarm_metrics>` (with ``target_metrics``, :meth:`World.metrics <swarm_env.world.World.metrics>`) |
 | ``actions`` | ``(T, E, N, dim)`` | the commands given to the world (zero for dead agents), before it clips them |
 | ``rewards`` | ``(T, E, N)`` | each step's rewards |
 | ``speed_clipped`` | ``(T, E, N)`` | which commands the world clipped to ``v_max`` |
@@ -94,6 +94,7 @@ def run_episodes(
     seed: int | None = 0,
     steps: int | None = None,
     on_step: StepHook | None = None,
+    target_metrics: bool = False,
 ) -> Episodes:
     """Reset ``world`` with ``seed``, run ``policy`` for ``steps`` steps (default the config's
     ``max_cycles``; fewer if every agent has left) and return the record (module table).
@@ -105,6 +106,7 @@ def run_episodes(
     | ``seed`` | the reset's seed (starts, random fields, faults) |
     | ``steps`` | a positive int, or None for ``max_cycles`` |
     | ``on_step`` | ``on_step(result, was_alive)`` after each step, while the world is at its end |
+    | ``target_metrics`` | record :meth:`World.metrics` (the target's figures too, e.g. a level set's per-component ones) instead of :meth:`World.swarm_metrics` |
     """
     if steps is None:
         steps = world.config.max_cycles
@@ -122,7 +124,7 @@ def run_episodes(
             ("relative_error", s.relative_error), ("tangent", s.sample.tangent),
         ):
             states[key].append(np.array(value, copy=True))
-        for key, value in world.metrics().items():
+        for key, value in (world.metrics() if target_metrics else world.swarm_metrics()).items():
             metrics.setdefault(key, []).append(np.asarray(value, dtype=float))
 
     record()

@@ -522,6 +522,11 @@ class World:
         return np.concatenate([pos, self.alive.astype(float), self.t[:, None]], axis=1).astype(np.float32)
 
     def metrics(self) -> dict[str, np.ndarray]:
+        """:meth:`swarm_metrics` and the figures the target adds (the level set's per-component
+        ones, :mod:`swarm_env.components`: several times the cost of a step to compute)."""
+        return self.swarm_metrics() | self.target.metrics(self)
+
+    def swarm_metrics(self) -> dict[str, np.ndarray]:
         """Swarm-level figures per env, each ``(E,)``.
 
         | key | meaning |
@@ -531,16 +536,13 @@ class World:
         | ``min_pair_distance`` | smallest distance between two living agents |
         | ``collisions`` | living agents closer than ``min_distance`` to another |
         | ``alive`` | living agents |
-
-        A target may add its own (the level set adds per-component figures:
-        :mod:`swarm_env.components`).
         """
         s = self.sensing
         if s is None:
             raise RuntimeError("metrics() before reset(): call reset() first")
         coordinate = self.target.coordinate(self.field, s.sample, self.t)
         return rewards.metrics(self.positions, self.alive, s.relative_error, coordinate, s.prox_dist[..., 0],
-                               self.config.min_distance) | self.target.metrics(self)
+                               self.config.min_distance)
 
     def snapshot(self) -> dict:
         """A deep copy of the mutable state (for rollback and for tests)."""

@@ -189,3 +189,18 @@ def test_committed_policy_loads_and_acts(scenario):
     record = episodes.run_episodes(world, make_any_policy(f"ppo:{run_dir}", world), seed=1)
     assert record.steps == 40 and np.isfinite(record.actions).all()
     assert np.abs(record.actions).max() > 0  # it acts
+
+
+def test_the_episode_loop_records_the_targets_figures_only_when_asked():
+    """Per-component figures cost several steps each: the loop records them only with
+    target_metrics (the evaluation, which reads the swarm figures, does not pay for them)."""
+    from swarm_env import World, episodes, make_config
+
+    world = World(make_config("split_merge_2d"))
+    law = make_policy("gradient-tangent", world)
+    plain = episodes.run_episodes(world, law, seed=0, steps=3)
+    full = episodes.run_episodes(world, law, seed=0, steps=3, target_metrics=True)
+    assert set(plain.metrics) == set(world.swarm_metrics()) and "components" not in plain.metrics
+    assert set(full.metrics) == set(world.metrics()) and full.metrics["components"].shape == (4, 1)
+    for key in plain.metrics:
+        np.testing.assert_array_equal(plain.metrics[key], full.metrics[key])
