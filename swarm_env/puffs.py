@@ -84,6 +84,8 @@ class PuffField:
     offset: float = 0.75
     diffusivity: float = 0.0
     max_step: float = 0.01
+    #: ``(E, 2)``: where each env released its first blob (a blob start places the agents there).
+    blob_centres: np.ndarray | None = None
     _state: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -161,7 +163,8 @@ class PuffField:
     def env(self, e: int) -> PuffField:
         """A one-env copy of env ``e``, its puffs where they are now."""
         one = PuffField(self.centres0[e : e + 1], self.shapes0[e : e + 1], self.weights0[e : e + 1], self.flow,
-                        self.offset, self.diffusivity, self.max_step)
+                        self.offset, self.diffusivity, self.max_step,
+                        None if self.blob_centres is None else self.blob_centres[e : e + 1].copy())
         one._state = {key: value[e : e + 1].copy() for key, value in self._state.items()}
         return one
 

@@ -46,7 +46,7 @@ from swarm_env.parts import (
 )
 from swarm_env.targets import CircleTarget, TargetPart
 
-#: The part slots of a scenario, in the order they are validated.
+#: The part slots of a scenario, in the order they are validated; each is named after its part family.
 SLOTS: tuple[str, ...] = (
     "agents", "sensing", "reward", "faults", "target", "topology", "field", "start", "observation",
 )
@@ -59,19 +59,11 @@ SELECTORS: dict[str, str] = {
 BLOCK_ORDER: tuple[str, ...] = BLOCKS
 
 
-def _kinds_of(slot: str) -> dict[str, type[Part]]:
-    return KINDS[_family_of(slot)]
-
-
-def _family_of(slot: str) -> str:
-    return {"sensing": "sensing"}.get(slot, slot)
-
-
 def flat_keywords() -> tuple[str, ...]:
     """Every flat keyword: ``name``, the selectors, and the fields of every registered kind."""
     names = ["name", *SELECTORS]
     for slot in SLOTS:
-        for cls in [FAMILIES[_family_of(slot)], *_kinds_of(slot).values()]:
+        for cls in [FAMILIES[slot], *KINDS[slot].values()]:
             names += [p for p in cls.params() if p not in names]
     return tuple(names)
 
@@ -148,7 +140,7 @@ class Scenario:
         if slots:
             return slots
         for slot in SLOTS:
-            owners = [kind for kind, cls in _kinds_of(slot).items() if name in cls.params()]
+            owners = [kind for kind, cls in KINDS[slot].items() if name in cls.params()]
             if owners:
                 selector = next(s for s, sl in SELECTORS.items() if sl == slot)
                 raise TypeError(
@@ -174,7 +166,7 @@ class Scenario:
         for selector, slot in SELECTORS.items():
             if selector in overrides:
                 kind = overrides.pop(selector)
-                kinds = _kinds_of(slot)
+                kinds = KINDS[slot]
                 if not (isinstance(kind, str) and kind in kinds):
                     raise ValueError(f"{selector} must be one of {tuple(kinds)}, got {kind!r}")
                 old, cls = parts[slot], kinds[kind]
@@ -195,7 +187,7 @@ class Scenario:
         """Raise ``ValueError`` naming the first inconsistent parameter and what it must be: each
         part's own fields first, then the rules that involve the rest of the scenario."""
         for slot in SLOTS:
-            part, family = getattr(self, slot), FAMILIES[_family_of(slot)]
+            part, family = getattr(self, slot), FAMILIES[slot]
             if not isinstance(part, family):
                 raise ValueError(f"the {slot} of a scenario must be a {family.__module__}.{family.__name__}, got {part!r}")
             part.check_fields()

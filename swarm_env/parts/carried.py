@@ -82,9 +82,10 @@ class CarriedField(FieldPart):
             centres[:] = self._puffs(self.blobs)
             weights[:] = self._height()
         shapes = np.broadcast_to(self.puff_spacing**2 * np.eye(2), (num_envs, m, 2, 2)).copy()
-        field = PuffField(centres, shapes, weights, self.flow, self.offset, self.diffusivity)
-        field.blob_centres = np.broadcast_to(np.asarray([b[:2] for b in self.blobs[:1]] or [(1.0, 0.5)]), (num_envs, 2)).copy()
-        return field
+        # random blobs are drawn (and their centres set) at each reset
+        first = self.blobs[0][:2] if self.blobs else (0.0, 0.0)
+        return PuffField(centres, shapes, weights, self.flow, self.offset, self.diffusivity,
+                         blob_centres=np.tile(np.asarray(first, dtype=float), (num_envs, 1)))
 
     def resample(self, field: PuffField, rng: np.random.Generator, envs: np.ndarray) -> None:
         if self.random_blobs > 0:
