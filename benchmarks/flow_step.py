@@ -27,23 +27,12 @@ ROWS = [("paper_2d_swarm", 1), ("gyre_2d", 1), ("paper_2d_swarm", 64), ("gyre_2d
 
 
 def _time_rows(cpu_clock: bool) -> dict[str, float]:
-    import numpy as np
-
-    from benchmarks.paired_step import best_time
-    from swarm_env import World, make_config
+    from benchmarks.paired_step import best_time, world_step_call
 
     clock = time.thread_time if cpu_clock else time.perf_counter
     out = {}
     for scenario, envs in ROWS:
-        world = World(make_config(scenario, max_cycles=10**9), envs)
-        world.reset(seed=0)
-        a = np.random.default_rng(0).normal(0.0, 0.05, world.positions.shape)
-        actions = [a, -a]  # back and forth: nobody drifts out of the domain
-
-        def call(i: int, world=world, actions=actions) -> None:
-            world.step(actions[i & 1])
-            world.observe()
-
+        world, call = world_step_call(scenario, envs, 0.05)
         out[f"{scenario}, E = {envs}"] = best_time(call, clock, 0.1) * 1e6 / (envs * world.n_agents)
     return out
 

@@ -34,6 +34,27 @@ ROWS = [
 ]
 
 
+def world_step_call(scenario: str, envs: int, speed: float, fused: bool = True):
+    """A world of ``envs`` envs of ``scenario`` and ``call(i)``, one ``step`` + ``observe`` with
+    Gaussian velocities of std ``speed``, back and forth (odd calls undo even ones, so nobody
+    drifts out of the domain)."""
+    import numpy as np
+
+    from swarm_env import World, make_config
+
+    world = World(make_config(scenario, max_cycles=10**9), envs)
+    world.fused = fused
+    world.reset(seed=0)
+    a = np.random.default_rng(0).normal(0.0, speed, world.positions.shape)
+    actions = [a, -a]
+
+    def call(i: int) -> None:
+        world.step(actions[i & 1])
+        world.observe()
+
+    return world, call
+
+
 def best_time(call, clock, seconds: float) -> float:
     """Seconds per ``call(i)``: after a warm-up (numba compiles or loads its cache on first use),
     as many calls as take ``seconds``, timed 7 times by ``clock``; the fastest."""
@@ -56,7 +77,6 @@ def _child(cpu_clock: bool) -> None:
     import numpy as np
 
     import swarm_env
-    from swarm_env import World, make_config
 
     clock = time.thread_time if cpu_clock else time.perf_counter
     out = {}
@@ -70,15 +90,7 @@ def _child(cpu_clock: bool) -> None:
             def call(i: int, env=env, actions=actions) -> None:
                 env.step(actions[i & 1])
         else:
-            world = World(make_config(scenario, max_cycles=10**9), envs)
-            world.fused = how == "fused"
-            world.reset(seed=0)
-            a = np.random.default_rng(0).normal(0.0, 0.5, world.positions.shape)
-            actions = [a, -a]  # back and forth: nobody drifts out of the domain
-
-            def call(i: int, world=world, actions=actions) -> None:
-                world.step(actions[i & 1])
-                world.observe()
+            _, call = world_step_call(scenario, envs, 0.5, fused=how == "fused")
         out[f"{label}, E = {envs}"] = best_time(call, clock, 0.05)
     print(json.dumps(out))
 
