@@ -125,6 +125,8 @@ LIVE_FIELDS = frozenset(
         "progress_speed",
         "progress_band",
         "min_distance",
+        "error_scale",
+        "separation_distance",
         "start_jitter",
         "start_radius",
         "start_angle",

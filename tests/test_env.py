@@ -64,6 +64,31 @@ def test_reward_is_the_weighted_sum_of_its_terms():
 
 
 @pytest.mark.parametrize("fused", [True, False])
+def test_log_error_and_ramped_separation_terms(fused):
+    """error_scale = s: error = -s log(1 + r / s); separation_distance = S > min_distance = m:
+    collision = -(S - d) / (S - m) for m <= d < S, -1 below m, 0 beyond S (computed here by hand
+    from the step's own relative errors and nearest distances)."""
+    world = World(make_config("paper_2d_swarm", error_scale=1e-3, separation_distance=0.2, min_distance=0.05),
+                  num_envs=2)
+    world.fused = fused
+    world.reset(seed=0)
+    # the start ring of radius 0.4 has neighbours 0.1 apart, inside the separation ramp
+    result = world.step(np.zeros((2, 25, 2)))
+    r = world.sensing.relative_error
+    np.testing.assert_allclose(result.terms["error"], -1e-3 * np.log1p(r / 1e-3), rtol=1e-12)
+    d = world.sensing.prox_dist[..., 0]
+    expected = np.where(d < 0.05, -1.0, np.where(d < 0.2, -(0.2 - d) / 0.15, 0.0))
+    np.testing.assert_allclose(result.terms["collision"], expected, rtol=1e-12)
+    assert np.all((d > 0.05) & (d < 0.2)) and np.all(result.terms["collision"] < 0)
+
+
+@pytest.mark.parametrize("bad", [{"separation_distance": 0.04}, {"separation_distance": 0.6}, {"error_scale": -1.0}])
+def test_bad_reward_shaping_is_refused(bad):
+    with pytest.raises(ValueError, match=next(iter(bad))):
+        make_config("paper_2d_swarm", **bad)
+
+
+@pytest.mark.parametrize("fused", [True, False])
 def test_reward_weights_changed_on_a_running_world_act_from_the_next_step(fused):
     """The fused step keeps the config's parameters between steps: a change of the config (here
     an assignment to a reward weight and to v_max) must reach the very next step."""

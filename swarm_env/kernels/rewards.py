@@ -2,7 +2,7 @@
 
 | stage (per env) | batch kernel | computes |
 | --- | --- | --- |
-| :func:`_reward_env` | :func:`reward_terms` | ``error = -relative_error``; ``progress = clip(v_t / progress_speed, -1, 1) max(0, 1 - relative_error / progress_band)``; ``collision = -1`` if the nearest agent is closer than ``min_distance``; ``total = w_error error + w_progress progress + w_collision collision`` |
+| :func:`_reward_env` | :func:`reward_terms` | ``error = -relative_error`` (``-error_scale log(1 + relative_error / error_scale)`` when ``error_scale > 0``); ``progress = clip(v_t / progress_speed, -1, 1) max(0, 1 - relative_error / progress_band)``; ``collision = -1`` if the nearest agent is closer than ``min_distance`` (and ``-(separation_distance - d) / (separation_distance - min_distance)`` for ``min_distance <= d < separation_distance``); ``total = w_error error + w_progress progress + w_collision collision`` |
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
     dt, progress_speed, progress_band = params[PARAM.dt], params[PARAM.progress_speed], params[PARAM.progress_band]
     min_distance = params[PARAM.min_distance]
     w_error, w_progress, w_collision = params[PARAM.w_error], params[PARAM.w_progress], params[PARAM.w_collision]
+    error_scale, separation = params[PARAM.error_scale], params[PARAM.separation_distance]
     for i in range(displacement.shape[1]):
         if not alive[e, i]:
             error[e, i] = 0.0
@@ -36,9 +37,18 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
         speed /= dt * progress_speed
         speed = min(1.0, max(-1.0, speed))
         gate = max(0.0, 1.0 - relative_error[e, i] / progress_band)
-        error[e, i] = -relative_error[e, i]
+        if error_scale > 0.0:
+            error[e, i] = -error_scale * np.log1p(relative_error[e, i] / error_scale)
+        else:
+            error[e, i] = -relative_error[e, i]
         progress[e, i] = speed * gate
-        collision[e, i] = -1.0 if nearest_distance[e, i, 0] < min_distance else 0.0
+        near = nearest_distance[e, i, 0]
+        if near < min_distance:
+            collision[e, i] = -1.0
+        elif near < separation:
+            collision[e, i] = -(separation - near) / (separation - min_distance)
+        else:
+            collision[e, i] = 0.0
         total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i]
 
 

@@ -12,7 +12,14 @@ from swarm_env.parts.base import Part, param
 class Reward(Part):
     """``w_error * error + w_progress * progress + w_collision * collision`` (see
     :mod:`swarm_env.rewards`); ``min_distance`` is the collision distance, ``progress_speed`` and
-    ``progress_band`` shape the progress term."""
+    ``progress_band`` shape the progress term.
+
+    Two optional shapings, off by default (the terms are then exactly the paper-style ones):
+    ``error_scale > 0`` makes the error term ``-error_scale log(1 + relative_error / error_scale)``,
+    whose slope at the boundary is 1 / error_scale times the linear term's (a policy keeps being
+    paid for precision well below 0.1%, where the linear term pays almost nothing), and ``separation_distance
+    > min_distance`` ramps the collision term from 0 at that distance to -1 at ``min_distance``, so
+    that a policy learns to keep clear before it touches."""
 
     family: ClassVar[str] = "reward"
 
@@ -22,10 +29,18 @@ class Reward(Part):
     min_distance: float = param(0.05, "positive")
     progress_speed: float = param(2.0, "positive")
     progress_band: float = param(0.05, "positive")
+    error_scale: float = param(0.0, "non-negative")
+    separation_distance: float = param(0.0, "non-negative")
 
     def validate(self, scenario: Any) -> None:
         radius = scenario.sensing.sensing_radius
         if not self.min_distance <= radius:
             raise ValueError(
                 f"min_distance must be positive and at most sensing_radius ({radius}), got {self.min_distance!r}"
+            )
+        sep = self.separation_distance
+        if sep != 0.0 and not self.min_distance < sep <= radius:
+            raise ValueError(
+                f"separation_distance must be 0 (off) or above min_distance ({self.min_distance}) and at most "
+                f"sensing_radius ({radius}), got {sep!r}"
             )
