@@ -56,6 +56,7 @@ from agents.runs import (
     set_threads,
     versions,
 )
+from swarm_env.frames import FRAMES
 from swarm_env.scenarios import list_scenarios, make_config
 
 ALGOS = ("mappo", "ippo", "masac")
@@ -205,7 +206,7 @@ class BenchMARLPolicy:
         from tensordict import TensorDict
         from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-        from swarm_env.vector import decode_action, encode_observation
+        from swarm_env.frames import decode_action, encode_observation
 
         obs = checked_observations(obs, self.obs_size)
         if obs.ndim != 3:
@@ -315,7 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=non_negative_int, default=0)
     p.add_argument("--out", default=None, help="output directory (default runs/benchmarl-<algo>)")
     p.add_argument("--eval-episodes", type=positive_int, default=4)
-    p.add_argument("--frame", choices=("world", "gradient"), default=None)
+    p.add_argument("--frame", choices=FRAMES, default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
     p.add_argument("--threads", type=positive_int, default=1, help="torch and numba threads (1: see the README)")
     add_key_value_option(p, "--hp", help=f"an experiment setting, of {', '.join(EXPERIMENT_DEFAULTS)}")

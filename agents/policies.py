@@ -17,7 +17,7 @@ import numpy as np
 
 from agents.runs import RunConfig, checked_observations, run_config
 from baselines.policies import BatchPolicy
-from swarm_env.vector import FRAMES, decode_action, encode_observation, frame_layout
+from swarm_env.frames import FRAMES, LOCAL_FRAMES, decode_action, encode_observation, frame_layout
 
 
 class LearnedPolicy(BatchPolicy):
@@ -58,7 +58,7 @@ class LearnedPolicy(BatchPolicy):
         self.deterministic = deterministic
         self.obs_size = max(s.stop for s in self.layout.values())
         self.dim = self.layout["grad_C"].stop - self.layout["grad_C"].start
-        if frame == "gradient" and self.dim != 2:
+        if frame in LOCAL_FRAMES and self.dim != 2:
             raise ValueError(f"the gradient frame is 2D only, but this layout is {self.dim}D (grad_C has size {self.dim})")
         self.feature_size = max(s.stop for s in frame_layout(self.layout, frame).values())
         self._check_model()
@@ -73,7 +73,7 @@ class LearnedPolicy(BatchPolicy):
                 "it is not the layout the model was trained on"
             )
         action_space = getattr(self.model, "action_space", None)
-        expected = 2 if self.frame == "gradient" else self.dim
+        expected = 2 if self.frame in LOCAL_FRAMES else self.dim
         if action_space is not None and action_space.shape != (expected,):
             raise ValueError(
                 f"the model's actions have shape {action_space.shape}, expected ({expected},) for a "

@@ -54,7 +54,7 @@ from ray.rllib.env.multi_agent_env import MultiAgentEnv
 from ray.tune.registry import register_env
 
 from swarm_env.boundary_v0 import parallel_env
-from swarm_env.vector import DEFAULT_ACTION_SCALE, FRAMES, decode_action, encode_observation, frame_layout
+from swarm_env.frames import DEFAULT_ACTION_SCALE, FRAMES, LOCAL_FRAMES, decode_action, encode_observation, frame_layout
 
 ENV_NAME = "swarm_env_boundary"
 ENV_CONFIG_KEYS = ("scenario", "overrides", "frame", "action_scale")
@@ -85,7 +85,7 @@ class BoundaryMultiAgentEnv(MultiAgentEnv):
         self.action_scale = float(DEFAULT_ACTION_SCALE if scale is None else scale)
         self.env = parallel_env(self.scenario, **dict(config.get("overrides") or {}))
         world_config = self.env.config
-        if self.frame == "gradient" and world_config.dim != 2:
+        if self.frame in LOCAL_FRAMES and world_config.dim != 2:
             raise ValueError(f"frame='gradient' needs a 2D scenario; {self.scenario!r} is {world_config.dim}D")
         self.world_layout = self.env.obs_layout
         self.possible_agents = list(self.env.possible_agents)
@@ -131,7 +131,7 @@ class BoundaryMultiAgentEnv(MultiAgentEnv):
             return dict(action_dict)
         names = list(action_dict)
         actions = np.stack([np.asarray(action_dict[a], dtype=np.float64) for a in names])
-        normal = self._normals[[self._index[a] for a in names]] if self.frame == "gradient" else None
+        normal = self._normals[[self._index[a] for a in names]] if self.frame in LOCAL_FRAMES else None
         velocity = decode_action(actions, normal, self.action_scale)
         return {a: velocity[i] for i, a in enumerate(names)}
 

@@ -84,6 +84,7 @@ from agents.runs import (
     world_overrides,
 )
 from baselines.policies import BatchPolicy
+from swarm_env.frames import FRAMES
 
 POLICY_ID = "shared"
 CHECKPOINT_DIR = "checkpoint"
@@ -249,7 +250,7 @@ class RLlibPolicy(BatchPolicy):
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         """World observations ``(..., D)`` -> world-frame velocities ``(..., dim)``."""
-        from swarm_env.vector import decode_action, encode_observation
+        from swarm_env.frames import decode_action, encode_observation
 
         obs = checked_observations(obs, self.obs_size)
         alive = np.any(obs != 0, axis=-1)
@@ -494,7 +495,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=positive_int, default=4)
     p.add_argument("--eval-steps", type=positive_int, default=None, help="steps per evaluation episode")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
-    p.add_argument("--frame", choices=("world", "gradient"), default=None)
+    p.add_argument("--frame", choices=FRAMES, default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
     p.add_argument("--ray-address", default=None, help="cluster to join (default: $RAY_ADDRESS, else a local Ray)")
     p.add_argument("--num-cpus", type=positive_int, default=None, help="CPUs of a local Ray (default: all)")

@@ -89,6 +89,7 @@ from agents.runs import (
     versions,
     world_overrides,
 )
+from swarm_env.frames import FRAMES
 from swarm_env.scenarios import make_config
 
 ALGOS = ("ppo", "sac")
@@ -513,7 +514,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=positive_int, default=4)
     p.add_argument("--eval-steps", type=positive_int, default=None, help="steps per evaluation episode")
     p.add_argument("--checkpoint-every", type=positive_int, default=2_000_000)
-    p.add_argument("--frame", choices=("world", "gradient"), default=None)
+    p.add_argument("--frame", choices=FRAMES, default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
     p.add_argument("--threads", type=positive_int, default=1)
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10")

@@ -16,6 +16,8 @@ import argparse
 import json
 import time
 
+from swarm_env.frames import FRAMES
+
 
 def throughput(steps: int, num_envs: int, frame: str, threads: int) -> dict[str, float]:
     """Agent-steps per second of PPO training and of the env alone."""
@@ -88,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("throughput")
     t.add_argument("--steps", type=positive_int, default=256_000)
     t.add_argument("--num-envs", type=positive_int, default=8)
-    t.add_argument("--frame", choices=("world", "gradient"), default="gradient")
+    t.add_argument("--frame", choices=FRAMES, default="gradient")
     t.add_argument("--threads", type=positive_int, default=1)
     r = sub.add_parser("train")
     r.add_argument("--out", default="runs/ppo_paper")

@@ -70,8 +70,8 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from swarm_env.config import WorldConfig
+from swarm_env.frames import FRAMES, LOCAL_FRAMES, decode_action, encode_observation, frame_layout
 from swarm_env.scenarios import make_config
-from swarm_env.vector import FRAMES, decode_action, encode_observation, frame_layout
 from swarm_env.world import World
 
 GROUP = "agents"
@@ -110,10 +110,10 @@ class BoundaryTorchRLEnv(EnvBase):
             and np.isfinite(action_scale) and action_scale > 0
         ):
             raise ValueError(f"action_scale must be None or a positive number, got {action_scale!r}")
-        if frame == "gradient" and action_scale is None:
+        if frame in LOCAL_FRAMES and action_scale is None:
             raise ValueError("frame 'gradient' needs an action_scale (its actions are in [-1, 1]), e.g. 8.0")
         config = make_config(scenario, **overrides)
-        if frame == "gradient" and config.dim != 2:
+        if frame in LOCAL_FRAMES and config.dim != 2:
             raise ValueError(f"frame 'gradient' needs a 2D scenario, {config.name!r} has dim={config.dim}")
         world = World(config, num_envs=num_envs)  # checks num_envs
         super().__init__(device=device, batch_size=torch.Size([world.num_envs]))

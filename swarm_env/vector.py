@@ -38,13 +38,21 @@ heading. The frame is built from the agent's own sensing only (no absolute posit
 | ``C_minus_C0`` | 1 | ``C - C0`` (zero on the boundary) |
 | ``grad_norm`` | 1 | ``abs(grad(C - C0))`` |
 | ``distance_estimate`` | 1 | ``(C - C0) / abs(grad(C - C0))`` clipped to ``[-2, 2]``: a Newton estimate of the signed distance along ``n`` |
-| ``grad_C``, ``grad_C0`` | 2, 2 | in ``(n, t)`` components |
+| ``distance_log`` | 1 | (``frame="gradient_log"`` only) ``sign(d) log(1 + abs(d) / 0.001)`` of that estimate ``d``: the same information, resolved as finely at 0.0001 as at 1 |
+| ``grad_C``, ``grad_C0`` | 2, 2 | in ``(n, t)`` components (no ``grad_C0`` with ``observe="paper"``) |
 | ``link_rel`` | 2 L | linked agents' relative positions in ``(n, t)`` |
 | ``link_dC`` | L | their ``C`` minus this agent's (masked) |
 | ``link_mask`` | L | 1 where the link is live |
 | ``proximity_rel``, ``proximity_mask`` | 2 k, k | the proximity slots, relative positions in ``(n, t)`` |
 
-Where ``grad(C - C0)`` vanishes (far from every bump) ``n`` falls back to the x axis.
+Where ``grad(C - C0)`` vanishes (far from every bump) ``n`` falls back to the x axis. On the
+paper's information set (``observe="paper"``, no ``grad_C0``) the frame is built from ``grad C``
+alone, and ``abs(grad C)`` stands for ``abs(grad(C - C0))``: what the paper's agents can compute.
+
+``frame="gradient_log"`` is the gradient frame with one more block, ``distance_log``. A policy
+normalised by running statistics sees the distance estimate in units of its spread over training,
+mostly the approach (order 1), so holding the boundary to 0.01% of its radius means acting on
+inputs of order 1e-4: the log block gives the same precision an order-one input.
 
 The gradient frame has no ``link_age`` block: with message loss the agents see the last values
 received, without their age, so the layout is the same with and without faults and a policy
@@ -101,7 +109,6 @@ next reset). ``env_method(name)`` calls the method once and repeats the result p
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -110,12 +117,20 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn, tile_images
 
 from swarm_env.config import WorldConfig, check_seed
-from swarm_env.kernels import all_finite, clip_scale
+from swarm_env.frames import (  # noqa: F401 (re-exported: the frames were defined here first)
+    DEFAULT_ACTION_SCALE,
+    DISTANCE_LOG_SCALE,
+    FRAMES,
+    LOCAL_FRAMES,
+    decode_action,
+    encode_observation,
+    frame_layout,
+    gradient_frame,
+)
+from swarm_env.kernels import all_finite
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World
 
-FRAMES = ("world", "gradient")
-DEFAULT_ACTION_SCALE = 5.0
 # config fields that may change while the world runs (rewards now, starts at the next reset)
 LIVE_FIELDS = frozenset(
     {
@@ -133,7 +148,6 @@ LIVE_FIELDS = frozenset(
     }
 )
 _PER_SLOT = ("env_index", "agent_index", "alive")
-_DISTANCE_CLIP = 2.0
 
 
 class EmptyInfo(dict):
@@ -159,114 +173,6 @@ class EmptyInfo(dict):
 EMPTY_INFO = EmptyInfo()
 
 
-# ---------------------------------------------------------------------------- the observation frames
-def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]:
-    """The observation layout of ``frame`` (name -> slice), given the world's layout."""
-    if frame == "world":
-        return dict(world_layout)
-    if frame != "gradient":
-        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
-    size = {name: s.stop - s.start for name, s in world_layout.items()}
-    sizes = [("C", 1), ("C_minus_C0", 1), ("grad_norm", 1), ("distance_estimate", 1), ("grad_C", 2), ("grad_C0", 2)]
-    if "link_rel" in size:
-        sizes += [("link_rel", size["link_rel"]), ("link_dC", size["link_C"]), ("link_mask", size["link_mask"])]
-    if "proximity_rel" in size:
-        sizes += [("proximity_rel", size["proximity_rel"]), ("proximity_mask", size["proximity_mask"])]
-    layout, start = {}, 0
-    for name, n in sizes:
-        layout[name] = slice(start, start + n)
-        start += n
-    return layout
-
-
-def gradient_frame(obs: np.ndarray, world_layout: dict[str, slice]) -> np.ndarray:
-    """The unit normal ``n = grad(C - C0) / abs(grad(C - C0))`` of each agent, ``(..., 2)``
-    (the x axis where the gradient vanishes)."""
-    g = obs[..., world_layout["grad_C"]] - obs[..., world_layout["grad_C0"]]
-    return np.stack(_unit_normal(g[..., 0], g[..., 1])[:2], axis=-1)
-
-
-def _unit_normal(g0: np.ndarray, g1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Components of ``g / abs(g)`` (``(1, 0)`` where ``g`` vanishes) and ``abs(g)``."""
-    norm = np.sqrt(g0 * g0 + g1 * g1)
-    ok = norm > 1e-9
-    inv = np.where(ok, 1.0 / np.where(ok, norm, 1.0), 0.0)
-    return np.where(ok, g0 * inv, 1.0), g1 * inv, norm
-
-
-_VECTOR_GROUPS = ("grad_C", "grad_C0", "link_rel", "proximity_rel")
-
-
-@functools.lru_cache(maxsize=32)
-def _plan(world_key: tuple[tuple[str, int, int], ...]) -> tuple[dict[str, slice], np.ndarray, np.ndarray]:
-    """The gradient-frame layout and the (x, y) column pairs of every 2D vector, source and
-    destination, for a world layout given as ``((name, start, stop), ...)``."""
-    wl = {name: slice(a, b) for name, a, b in world_key}
-    layout = frame_layout(wl, "gradient")
-    groups = [name for name in _VECTOR_GROUPS if name in wl]
-    src = np.concatenate([np.arange(wl[n].start, wl[n].stop) for n in groups]).reshape(-1, 2)
-    dst = np.concatenate([np.arange(layout[n].start, layout[n].stop) for n in groups]).reshape(-1, 2)
-    return layout, src, dst
-
-
-def encode_observation(
-    obs: np.ndarray, world_layout: dict[str, slice], frame: str, alive: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray | None]:
-    """The observation in ``frame`` and the normal used (None in the world frame).
-
-    ``obs`` is the world's observation ``(..., D)``; the result is float32 ``(..., D')`` laid out
-    as :func:`frame_layout` says. Dead agents (``alive`` False, or an all-zero observation when
-    ``alive`` is not given) stay all zero.
-    """
-    if frame == "world":
-        return obs, None
-    if frame != "gradient":
-        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
-    wl = world_layout
-    layout, src, dst = _plan(tuple((k, s.start, s.stop) for k, s in wl.items()))
-    gc, gc0 = wl["grad_C"].start, wl["grad_C0"].start
-    n0, n1, gnorm = _unit_normal(obs[..., gc] - obs[..., gc0], obs[..., gc + 1] - obs[..., gc0 + 1])
-    out = np.zeros(obs.shape[:-1] + (max(s.stop for s in layout.values()),), dtype=np.float32)
-    c = obs[..., wl["C"].start]
-    diff = c - obs[..., wl["C0"].start]
-    out[..., layout["C"].start] = c
-    out[..., layout["C_minus_C0"].start] = diff
-    out[..., layout["grad_norm"].start] = gnorm
-    out[..., layout["distance_estimate"].start] = np.clip(
-        diff / np.maximum(gnorm, 1e-6), -_DISTANCE_CLIP, _DISTANCE_CLIP
-    )
-    # every 2D vector of the observation, rotated into (n, t) in one pass
-    vx, vy = obs[..., src[:, 0]], obs[..., src[:, 1]]
-    a0, a1 = n0[..., None], n1[..., None]
-    out[..., dst[:, 0]] = vx * a0 + vy * a1
-    out[..., dst[:, 1]] = vy * a0 - vx * a1
-    if "link_rel" in layout:
-        mask = obs[..., wl["link_mask"]]
-        out[..., layout["link_dC"]] = (obs[..., wl["link_C"]] - c[..., None]) * mask
-        out[..., layout["link_mask"]] = mask
-    if "proximity_rel" in layout:
-        out[..., layout["proximity_mask"]] = obs[..., wl["proximity_mask"]]
-    # a dead agent's observation is all zero: keep it all zero here too
-    if alive is None:
-        alive = np.any(obs != 0, axis=-1)
-    out *= alive[..., None]
-    return out, np.stack([n0, n1], axis=-1)
-
-
-def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: float) -> np.ndarray:
-    """World-frame velocities ``(..., dim)`` from normalised actions in ``[-1, 1]``.
-
-    ``normal`` is the frame of :func:`encode_observation` (None: the world frame).
-    """
-    a = clip_scale(actions, action_scale)  # to the action space [-1, 1], in one compiled pass
-    if normal is None:
-        return a
-    n = normal
-    return np.stack(
-        [a[..., 0] * n[..., 0] - a[..., 1] * n[..., 1], a[..., 0] * n[..., 1] + a[..., 1] * n[..., 0]], axis=-1
-    )
-
-
 # ---------------------------------------------------------------------------- the VecEnv
 class BoundaryVecEnv(VecEnv):
     """SB3 ``VecEnv`` over a batched world, one slot per (env, agent); see the module docstring.
@@ -274,7 +180,7 @@ class BoundaryVecEnv(VecEnv):
     Args:
         scenario: a scenario name (``swarm_env.list_scenarios()``) or a ready ``WorldConfig``.
         num_envs: ``E``, the number of independent worlds (the VecEnv has ``E * N`` slots).
-        frame: ``"world"`` or ``"gradient"`` (2D only), the observation and action frame.
+        frame: ``"world"``, ``"gradient"`` or ``"gradient_log"`` (2D only), the observation and action frame.
         action_scale: the speed of an action component of 1.
         render_mode: None or ``"rgb_array"``.
         **overrides: fields of :class:`~swarm_env.config.WorldConfig`.
@@ -299,8 +205,8 @@ class BoundaryVecEnv(VecEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.config = make_config(scenario, **overrides)
-        if frame == "gradient" and self.config.dim != 2:
-            raise ValueError(f"frame 'gradient' needs a 2D scenario, {self.config.name!r} has dim={self.config.dim}")
+        if frame in LOCAL_FRAMES and self.config.dim != 2:
+            raise ValueError(f"frame {frame!r} needs a 2D scenario, {self.config.name!r} has dim={self.config.dim}")
         self.world = World(self.config, num_envs=num_envs)
         self.frame = frame
         self.action_scale = float(action_scale)

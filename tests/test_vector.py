@@ -26,7 +26,7 @@ def outward(env: BoundaryVecEnv, slots: np.ndarray) -> np.ndarray:
     return a
 
 
-@pytest.mark.parametrize("frame", ["world", "gradient"])
+@pytest.mark.parametrize("frame", ["world", "gradient", "gradient_log"])
 def test_shapes_spaces_and_layout(frame):
     env = small(frame)
     assert env.num_envs == E * N
@@ -236,6 +236,30 @@ def test_gradient_frame_actions_move_along_normal_and_tangent():
     env._observe()
     _, rewards, _, _ = env.step(np.tile(np.float32([0.0, 0.4]), (E * N, 1)))
     assert (env.world.sensing.relative_error < 0.01).all() and (rewards > 0).all()
+
+
+@pytest.mark.parametrize("observe", ["full", "paper"])
+def test_gradient_log_frame_adds_the_log_distance_and_works_on_the_paper_set(observe):
+    """``gradient_log`` is the gradient frame plus ``distance_log = sign(d) log(1 + |d| / 1e-3)``
+    of the distance estimate d; on ``observe="paper"`` (no grad_C0) the frame is built from grad C
+    alone and ``d = (C - C0) / |grad C|``."""
+    env = small("gradient_log", start_jitter=0.05, observe=observe)
+    obs = env.reset()
+    lay = env.obs_layout
+    assert ("grad_C0" in lay) == (observe == "full")
+    world_obs = env.world.observe().reshape(E * N, -1)
+    wl = env.world.layout
+    g = world_obs[:, wl["grad_C"]] - (world_obs[:, wl["grad_C0"]] if observe == "full" else 0.0)
+    d = (world_obs[:, wl["C"]] - world_obs[:, wl["C0"]])[:, 0] / np.linalg.norm(g, axis=-1)
+    np.testing.assert_allclose(obs[:, lay["distance_estimate"]][:, 0], np.clip(d, -2, 2), rtol=1e-4)
+    np.testing.assert_allclose(obs[:, lay["distance_log"]][:, 0], np.sign(d) * np.log1p(np.abs(np.clip(d, -2, 2)) / 1e-3),
+                               rtol=1e-4)
+    assert np.all(np.abs(obs[:, lay["distance_log"]]) > 5)  # the start ring is far inside the circle
+    # without the log block it is the gradient frame exactly
+    plain = small("gradient", start_jitter=0.05, observe=observe)
+    plain_obs = plain.reset()
+    for k in plain.obs_layout:
+        np.testing.assert_array_equal(obs[:, lay[k]], plain_obs[:, plain.obs_layout[k]])
 
 
 def test_gradient_frame_link_dc_is_the_neighbours_c_minus_the_agents_own():

@@ -1,0 +1,142 @@
+"""The observation and action frames of the learning adapters (``frame=`` of
+:class:`swarm_env.vector.BoundaryVecEnv`, the RLlib, TorchRL and BenchMARL envs and
+:class:`agents.policies.LearnedPolicy`); their layout tables are in :mod:`swarm_env.vector`.
+
+Plain numpy (no learning framework imported), so every backend shares the one encoding.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from swarm_env.kernels import clip_scale
+
+#: The speed of an action component of 1 (``action_scale``) unless a run says otherwise.
+DEFAULT_ACTION_SCALE = 5.0
+FRAMES = ("world", "gradient", "gradient_log")
+#: The frames in the agent's own ``(n, t)`` axes (2D only; actions decoded in the same axes).
+LOCAL_FRAMES = ("gradient", "gradient_log")
+#: ``distance_log = sign(d) log(1 + abs(d) / DISTANCE_LOG_SCALE)`` of the ``gradient_log`` frame.
+DISTANCE_LOG_SCALE = 1e-3
+_DISTANCE_CLIP = 2.0
+
+
+def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]:
+    """The observation layout of ``frame`` (name -> slice), given the world's layout."""
+    if frame == "world":
+        return dict(world_layout)
+    if frame not in LOCAL_FRAMES:
+        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
+    size = {name: s.stop - s.start for name, s in world_layout.items()}
+    sizes = [("C", 1), ("C_minus_C0", 1), ("grad_norm", 1), ("distance_estimate", 1)]
+    if frame == "gradient_log":
+        sizes.append(("distance_log", 1))
+    sizes.append(("grad_C", 2))
+    if "grad_C0" in size:  # not on the paper's information set (observe="paper")
+        sizes.append(("grad_C0", 2))
+    if "link_rel" in size:
+        sizes += [("link_rel", size["link_rel"]), ("link_dC", size["link_C"]), ("link_mask", size["link_mask"])]
+    if "proximity_rel" in size:
+        sizes += [("proximity_rel", size["proximity_rel"]), ("proximity_mask", size["proximity_mask"])]
+    layout, start = {}, 0
+    for name, n in sizes:
+        layout[name] = slice(start, start + n)
+        start += n
+    return layout
+
+
+def gradient_frame(obs: np.ndarray, world_layout: dict[str, slice]) -> np.ndarray:
+    """The unit normal ``n = grad(C - C0) / abs(grad(C - C0))`` of each agent, ``(..., 2)``
+    (the x axis where the gradient vanishes; ``grad C`` alone on the paper's information set)."""
+    g = obs[..., world_layout["grad_C"]]
+    if "grad_C0" in world_layout:
+        g = g - obs[..., world_layout["grad_C0"]]
+    return np.stack(_unit_normal(g[..., 0], g[..., 1])[:2], axis=-1)
+
+
+def _unit_normal(g0: np.ndarray, g1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Components of ``g / abs(g)`` (``(1, 0)`` where ``g`` vanishes) and ``abs(g)``."""
+    norm = np.sqrt(g0 * g0 + g1 * g1)
+    ok = norm > 1e-9
+    inv = np.where(ok, 1.0 / np.where(ok, norm, 1.0), 0.0)
+    return np.where(ok, g0 * inv, 1.0), g1 * inv, norm
+
+
+_VECTOR_GROUPS = ("grad_C", "grad_C0", "link_rel", "proximity_rel")
+
+
+@functools.lru_cache(maxsize=32)
+def _plan(world_key: tuple[tuple[str, int, int], ...], frame: str) -> tuple[dict[str, slice], np.ndarray, np.ndarray]:
+    """The local frame's layout and the (x, y) column pairs of every 2D vector, source and
+    destination, for a world layout given as ``((name, start, stop), ...)``."""
+    wl = {name: slice(a, b) for name, a, b in world_key}
+    layout = frame_layout(wl, frame)
+    groups = [name for name in _VECTOR_GROUPS if name in wl]
+    src = np.concatenate([np.arange(wl[n].start, wl[n].stop) for n in groups]).reshape(-1, 2)
+    dst = np.concatenate([np.arange(layout[n].start, layout[n].stop) for n in groups]).reshape(-1, 2)
+    return layout, src, dst
+
+
+def encode_observation(
+    obs: np.ndarray, world_layout: dict[str, slice], frame: str, alive: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """The observation in ``frame`` and the normal used (None in the world frame).
+
+    ``obs`` is the world's observation ``(..., D)``; the result is float32 ``(..., D')`` laid out
+    as :func:`frame_layout` says. Dead agents (``alive`` False, or an all-zero observation when
+    ``alive`` is not given) stay all zero.
+    """
+    if frame == "world":
+        return obs, None
+    if frame not in LOCAL_FRAMES:
+        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
+    wl = world_layout
+    layout, src, dst = _plan(tuple((k, s.start, s.stop) for k, s in wl.items()), frame)
+    gc = wl["grad_C"].start
+    g0, g1 = obs[..., gc], obs[..., gc + 1]
+    if "grad_C0" in wl:
+        gc0 = wl["grad_C0"].start
+        g0, g1 = g0 - obs[..., gc0], g1 - obs[..., gc0 + 1]
+    n0, n1, gnorm = _unit_normal(g0, g1)
+    out = np.zeros(obs.shape[:-1] + (max(s.stop for s in layout.values()),), dtype=np.float32)
+    c = obs[..., wl["C"].start]
+    diff = c - obs[..., wl["C0"].start]
+    out[..., layout["C"].start] = c
+    out[..., layout["C_minus_C0"].start] = diff
+    out[..., layout["grad_norm"].start] = gnorm
+    distance = np.clip(diff / np.maximum(gnorm, 1e-6), -_DISTANCE_CLIP, _DISTANCE_CLIP)
+    out[..., layout["distance_estimate"].start] = distance
+    if "distance_log" in layout:
+        out[..., layout["distance_log"].start] = np.sign(distance) * np.log1p(np.abs(distance) / DISTANCE_LOG_SCALE)
+    # every 2D vector of the observation, rotated into (n, t) in one pass
+    vx, vy = obs[..., src[:, 0]], obs[..., src[:, 1]]
+    a0, a1 = n0[..., None], n1[..., None]
+    out[..., dst[:, 0]] = vx * a0 + vy * a1
+    out[..., dst[:, 1]] = vy * a0 - vx * a1
+    if "link_rel" in layout:
+        mask = obs[..., wl["link_mask"]]
+        out[..., layout["link_dC"]] = (obs[..., wl["link_C"]] - c[..., None]) * mask
+        out[..., layout["link_mask"]] = mask
+    if "proximity_rel" in layout:
+        out[..., layout["proximity_mask"]] = obs[..., wl["proximity_mask"]]
+    # a dead agent's observation is all zero: keep it all zero here too
+    if alive is None:
+        alive = np.any(obs != 0, axis=-1)
+    out *= alive[..., None]
+    return out, np.stack([n0, n1], axis=-1)
+
+
+def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: float) -> np.ndarray:
+    """World-frame velocities ``(..., dim)`` from normalised actions in ``[-1, 1]``.
+
+    ``normal`` is the frame of :func:`encode_observation` (None: the world frame).
+    """
+    a = clip_scale(actions, action_scale)  # to the action space [-1, 1], in one compiled pass
+    if normal is None:
+        return a
+    n = normal
+    return np.stack(
+        [a[..., 0] * n[..., 0] - a[..., 1] * n[..., 1], a[..., 0] * n[..., 1] + a[..., 1] * n[..., 0]], axis=-1
+    )
