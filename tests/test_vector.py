@@ -244,6 +244,7 @@ def test_gradient_log_frame_adds_the_log_distance_and_works_on_the_paper_set(obs
     of the distance estimate d; on ``observe="paper"`` (no grad_C0) the frame is built from grad C
     alone and ``d = (C - C0) / |grad C|``."""
     env = small("gradient_log", start_jitter=0.05, observe=observe)
+    env.seed(3)
     obs = env.reset()
     lay = env.obs_layout
     assert ("grad_C0" in lay) == (observe == "full")
@@ -257,6 +258,7 @@ def test_gradient_log_frame_adds_the_log_distance_and_works_on_the_paper_set(obs
     assert np.all(np.abs(obs[:, lay["distance_log"]]) > 5)  # the start ring is far inside the circle
     # without the log block it is the gradient frame exactly
     plain = small("gradient", start_jitter=0.05, observe=observe)
+    plain.seed(3)
     plain_obs = plain.reset()
     for k in plain.obs_layout:
         np.testing.assert_array_equal(obs[:, lay[k]], plain_obs[:, plain.obs_layout[k]])
