@@ -44,6 +44,7 @@ class LearnedPolicy(BatchPolicy):
         clip_obs: float = 10.0,
         epsilon: float = 1e-8,
         deterministic: bool = True,
+        critic_pad: int = 0,
     ) -> None:
         if frame not in FRAMES:
             raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
@@ -60,7 +61,10 @@ class LearnedPolicy(BatchPolicy):
         self.dim = self.layout["grad_C"].stop - self.layout["grad_C"].start
         if frame in LOCAL_FRAMES and self.dim != 2:
             raise ValueError(f"the gradient frame is 2D only, but this layout is {self.dim}D (grad_C has size {self.dim})")
-        self.feature_size = max(s.stop for s in frame_layout(self.layout, frame).values())
+        # a centralised critic's block (critic_state) ends the model's input; the actor never reads
+        # it, so it is zero-filled here, for any swarm size
+        self.critic_pad = int(critic_pad)
+        self.feature_size = max(s.stop for s in frame_layout(self.layout, frame).values()) + self.critic_pad
         self._check_model()
 
     def _check_model(self) -> None:
@@ -98,7 +102,10 @@ class LearnedPolicy(BatchPolicy):
         obs = self.check(obs)
         alive = np.any(obs != 0, axis=-1)
         features, normal = encode_observation(obs, self.layout, self.frame, alive)
-        flat = self.normalise(features.reshape(-1, features.shape[-1]))
+        flat = features.reshape(-1, features.shape[-1])
+        if self.critic_pad:
+            flat = np.concatenate([flat, np.zeros((flat.shape[0], self.critic_pad), np.float32)], axis=1)
+        flat = self.normalise(flat)
         actions, _ = self.model.predict(flat, deterministic=self.deterministic)
         actions = np.asarray(actions).reshape(obs.shape[:-1] + (-1,))
         return decode_action(actions, normal, self.action_scale) * alive[..., None]
@@ -164,5 +171,15 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
             }
     env_kwargs = config["env_kwargs"]
     return LearnedPolicy(
-        model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"], **kwargs
+        model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
+        critic_pad=critic_pad(config, model.observation_space.shape[-1]), **kwargs
     )
+
+
+def critic_pad(config: Mapping[str, Any], model_size: int) -> int:
+    """Size of the ``critic_state`` block a run's model takes after the frame's features (0
+    without a centralised critic): what :class:`LearnedPolicy` zero-fills."""
+    if not config["env_kwargs"].get("critic_state"):
+        return 0
+    frame_size = max(s.stop for s in frame_layout(trained_layout(config), config["env_kwargs"]["frame"]).values())
+    return int(model_size) - frame_size

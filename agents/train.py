@@ -107,6 +107,8 @@ PPO_DEFAULTS: dict[str, Any] = {
     "max_grad_norm": 0.5,
     "net_arch": [64, 64],
     "log_std_init": -1.0,
+    "encoder": "mlp",
+    "critic": "local",
 }
 SAC_DEFAULTS: dict[str, Any] = {
     "learning_rate": 3e-4,
@@ -148,6 +150,7 @@ def build_config(
     threads: int,
     eval_steps: int | None = None,
     eval_overrides: dict[str, Any] | None = None,
+    train_faults: list[str] | None = None,
 ) -> dict[str, Any]:
     """The JSON-able description of a run (what ``config.json`` holds)."""
     if algo not in ALGOS:
@@ -169,7 +172,20 @@ def build_config(
     if unknown:
         raise TypeError(f"unknown hyper-parameter(s) {unknown} for {algo}; valid: {sorted(hp)}")
     hp.update(hyperparams or {})
+    if algo == "ppo":
+        from agents.encoders import CRITICS, ENCODERS
+
+        if hp["encoder"] not in ENCODERS:
+            raise ValueError(f"hyper-parameter encoder must be one of {ENCODERS}, got {hp['encoder']!r}")
+        if hp["critic"] not in CRITICS:
+            raise ValueError(f"hyper-parameter critic must be one of {CRITICS}, got {hp['critic']!r}")
     kwargs = {**default_env_kwargs(scenario, world_overrides(common)), **(env_kwargs or {})}
+    if hp.get("critic") == "central":
+        kwargs["critic_state"] = True
+    if train_faults:
+        from agents.fault_mix import check_fault_kinds
+
+        check_fault_kinds(scenario, train_faults)
     return {
         "scenario": scenario,
         "algo": algo,
@@ -188,6 +204,7 @@ def build_config(
         "eval_overrides": common["eval_overrides"],
         "checkpoint_every": int(checkpoint_every),
         "threads": int(threads),
+        "train_faults": list(train_faults or []),
         "versions": versions(),
     }
 
@@ -198,9 +215,15 @@ def make_vec_env(config: dict[str, Any]) -> Any:
 
     from swarm_env.vector import BoundaryVecEnv
 
-    env = BoundaryVecEnv(
-        config["scenario"], num_envs=config["num_envs"], **config["env_kwargs"], **world_overrides(config)
-    )
+    if config.get("train_faults"):
+        from agents.fault_mix import FaultMixVecEnv
+
+        env = FaultMixVecEnv(config["scenario"], config["num_envs"], config["train_faults"], seed=config["seed"],
+                             env_kwargs=config["env_kwargs"], overrides=world_overrides(config))
+    else:
+        env = BoundaryVecEnv(
+            config["scenario"], num_envs=config["num_envs"], **config["env_kwargs"], **world_overrides(config)
+        )
     return VecMonitor(env)
 
 
@@ -216,7 +239,16 @@ def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -
     common = {"seed": config["seed"], "device": "cpu", "verbose": 0, "tensorboard_log": tensorboard_log}
     if config["algo"] == "ppo":
         policy_kwargs = {"net_arch": {"pi": list(net), "vf": list(net)}, "log_std_init": hp.pop("log_std_init")}
-        return PPO("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
+        encoder, critic = hp.pop("encoder", "mlp"), hp.pop("critic", "local")
+        policy: Any = "MlpPolicy"
+        if (encoder, critic) != ("mlp", "local"):
+            from agents.encoders import SwarmFeatures, SwarmPolicy
+
+            layout = {k: (s.start, s.stop) for k, s in venv.get_attr("obs_layout", [0])[0].items()}
+            policy = SwarmPolicy
+            policy_kwargs |= {"features_extractor_class": SwarmFeatures,
+                              "features_extractor_kwargs": {"layout": layout, "encoder": encoder, "critic": critic}}
+        return PPO(policy, venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
     policy_kwargs = {"net_arch": list(net)}
     return SAC("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
 
@@ -236,8 +268,16 @@ def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], e
             "epsilon": norm.epsilon,
         }
     return LearnedPolicy(
-        model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"], **stats
+        model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
+        critic_pad=model.observation_space.shape[-1] - _frame_size(world_layout, env_kwargs["frame"])
+        if env_kwargs.get("critic_state") else 0, **stats
     )
+
+
+def _frame_size(world_layout: dict[str, slice], frame: str) -> int:
+    from swarm_env.frames import frame_layout
+
+    return max(s.stop for s in frame_layout(world_layout, frame).values())
 
 
 def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | None = None) -> dict[str, float]:
@@ -360,6 +400,7 @@ def train(
     checkpoint_every: int = 2_000_000,
     threads: int = 1,
     progress_bar: bool = True,
+    train_faults: list[str] | None = None,
     **env_overrides: Any,
 ) -> dict[str, Any]:
     """Train ``algo`` on ``scenario`` for ``total_steps`` agent-steps; returns the final held-out
@@ -383,6 +424,8 @@ def train(
             ``DEFAULT_EVAL_OVERRIDES``; ``max_cycles`` is the scenario's unless given here.
         threads: torch and numba threads (see :func:`set_threads`).
         progress_bar: show SB3's progress bar.
+        train_faults: fault kinds drawn at random per episode in training
+            (:mod:`agents.fault_mix`), e.g. ``["clean", "noisy", "failures", "lossy", "lag"]``.
         **env_overrides: WorldConfig fields (on top of ``DEFAULT_WORLD_OVERRIDES``).
     """
     if resume is not None:
@@ -409,6 +452,7 @@ def train(
             threads,
             eval_steps,
             eval_overrides,
+            train_faults,
         )
     out = Path(f"runs/{config['algo']}" if out is None else out)
     return run(config, out, resume, threads=threads, progress_bar=progress_bar)
@@ -452,7 +496,9 @@ def run(
             best = json.loads((resume / "best.json").read_text())
             best_score, last_eval = float(best["reward"]), int(model.num_timesteps)
     else:
-        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=gamma)
+        # the deepsets encoder reads the masks as 0 and 1: no running normalisation of its inputs
+        norm_obs = config["hyperparams"].get("encoder", "mlp") == "mlp"
+        venv = VecNormalize(venv, norm_obs=norm_obs, norm_reward=True, clip_obs=10.0, gamma=gamma)
         model = make_model(config, venv, tb)
     slots = venv.num_envs
     evaluation = _eval_callback_class()(config, out, best_score, last_eval)
@@ -517,7 +563,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frame", choices=FRAMES, default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
     p.add_argument("--threads", type=positive_int, default=1)
-    add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10")
+    p.add_argument("--train-faults", default=None, metavar="KINDS",
+                   help="fault kinds drawn per training episode, comma-separated, from clean,noisy,failures,lossy,lag")
+    add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10 or encoder=deepsets, critic=central")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
     p.add_argument("--no-progress-bar", action="store_true")
@@ -534,6 +582,13 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
     }
     if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
         parser.error(f"argument --out: {args.out!r} exists and is not a directory")
+    if args.train_faults is not None:
+        from agents.fault_mix import check_fault_kinds
+
+        try:
+            check_fault_kinds(args.scenario, args.train_faults.split(","))
+        except ValueError as exc:
+            parser.error(f"argument --train-faults: {exc}")
     if args.resume is not None:
         resume = Path(args.resume)
         if not (resume / "config.json").is_file():
@@ -583,6 +638,7 @@ def main(argv: list[str] | None = None) -> int:
         checkpoint_every=args.checkpoint_every,
         threads=args.threads,
         progress_bar=not args.no_progress_bar,
+        train_faults=args.train_faults.split(",") if args.train_faults else None,
         **parsed["override"],
     )
     print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))

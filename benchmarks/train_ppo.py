@@ -1,9 +1,11 @@
 """PPO throughput and the reference training run (long: not part of the tests).
 
 ``python -m benchmarks.train_ppo throughput`` measures end-to-end training speed, rollout and
-update together, in agent-steps per second, with the issue's setting: 8 worlds of 25 agents
-(200 slots) under ``VecMonitor`` and ``VecNormalize``, SB3 PPO with ``n_steps = 64``,
-``batch_size = 3200``, ``n_epochs = 5`` and a 64 x 64 MLP. It also times the env alone.
+update together, in agent-steps per second, of each training setup of :data:`VARIANTS` (the
+MLP, the deepsets encoder, the centralised critic, random faults) with the training defaults of
+:mod:`agents.train` (8 worlds of 25 agents, 200 slots, ``n_steps = 64``, ``batch_size = 3200``,
+``n_epochs = 5``, 64 x 64 heads; ``--hp`` changes one for all), one after the other in one
+process so that their ratios are comparable on a shared machine. It also times the env alone.
 
 ``python -m benchmarks.train_ppo train --out runs/ppo_paper`` runs the reference training of
 :func:`agents.train.train` on ``paper_2d_swarm`` and then compares the best checkpoint with the
@@ -16,44 +18,51 @@ import argparse
 import json
 import time
 
-from swarm_env.frames import FRAMES
+#: The training setups timed side by side by ``throughput`` (name: hyper-parameters, env
+#: kwargs, fault kinds drawn per episode): the issue's MLP baseline first.
+VARIANTS: dict[str, tuple[dict, dict, list]] = {
+    "mlp (gradient frame)": ({}, {"frame": "gradient"}, []),
+    "deepsets (gradient_log)": ({"encoder": "deepsets"}, {"frame": "gradient_log"}, []),
+    "deepsets + central critic": ({"encoder": "deepsets", "critic": "central"}, {"frame": "gradient_log"}, []),
+    "deepsets + random faults": ({"encoder": "deepsets"}, {"frame": "gradient_log"},
+                                 ["clean", "noisy", "failures", "lossy", "lag"]),
+}
 
 
-def throughput(steps: int, num_envs: int, frame: str, threads: int) -> dict[str, float]:
-    """Agent-steps per second of PPO training and of the env alone."""
+def throughput(steps: int, num_envs: int, threads: int, variants: list[str] | None = None,
+               hyperparams: dict | None = None) -> dict[str, float]:
+    """Agent-steps per second of PPO training (rollout and update: the path of
+    :func:`agents.train.run`, with its ``VecMonitor`` + ``VecNormalize``) for each of
+    :data:`VARIANTS` in this process, one after the other, and of the env alone."""
     import numpy as np
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+    from stable_baselines3.common.vec_env import VecNormalize
 
     import swarm_env
     from agents.runs import set_threads
+    from agents.train import build_config, make_model, make_vec_env
 
     set_threads(threads)
-    raw = swarm_env.vector_env("paper_2d_swarm", num_envs=num_envs, frame=frame, start_jitter=0.05)
-    venv = VecNormalize(VecMonitor(raw))
-    model = PPO(
-        "MlpPolicy",
-        venv,
-        n_steps=64,
-        batch_size=3200,
-        n_epochs=5,
-        policy_kwargs={"net_arch": [64, 64]},
-        device="cpu",
-        seed=0,
-    )
-    model.learn(64 * raw.num_envs)  # warm-up
-    start = time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
-    train_rate = steps / (time.perf_counter() - start)
-    env = swarm_env.vector_env("paper_2d_swarm", num_envs=num_envs, frame=frame, start_jitter=0.05)
+    out: dict[str, float] = {}
+    for name in variants or list(VARIANTS):
+        hp, env_kwargs, faults = VARIANTS[name]
+        config = build_config("paper_2d_swarm", "ppo", steps, num_envs, 0, {}, {**hp, **(hyperparams or {})},
+                              env_kwargs, 10**12, 1, 10**12, threads, train_faults=faults)
+        raw = make_vec_env(config)
+        venv = VecNormalize(raw, norm_obs=config["hyperparams"]["encoder"] == "mlp", gamma=0.99)
+        model = make_model(config, venv, None)
+        model.learn(64 * venv.num_envs)  # warm-up
+        start = time.perf_counter()
+        model.learn(steps, reset_num_timesteps=False)
+        out[name] = round(steps / (time.perf_counter() - start))
+    env = swarm_env.vector_env("paper_2d_swarm", num_envs=num_envs, frame="gradient", start_jitter=0.05)
     env.reset()
     actions = np.random.default_rng(0).uniform(-0.2, 0.2, (env.num_envs, 2)).astype(np.float32)
     start = time.perf_counter()
     n = 500
     for _ in range(n):
         env.step(actions)
-    env_rate = n * env.num_envs / (time.perf_counter() - start)
-    return {"ppo_agent_steps_per_s": round(train_rate), "env_agent_steps_per_s": round(env_rate), "slots": raw.num_envs}
+    out["env alone"] = round(n * env.num_envs / (time.perf_counter() - start))
+    return out
 
 
 def reference_training(out: str, total_steps: int, seed: int, scenario: str = "paper_2d_swarm") -> str:
@@ -90,8 +99,9 @@ def main(argv: list[str] | None = None) -> int:
     t = sub.add_parser("throughput")
     t.add_argument("--steps", type=positive_int, default=256_000)
     t.add_argument("--num-envs", type=positive_int, default=8)
-    t.add_argument("--frame", choices=FRAMES, default="gradient")
     t.add_argument("--threads", type=positive_int, default=1)
+    t.add_argument("--variants", default=None, help=f"comma-separated, from: {'; '.join(VARIANTS)} (default all)")
+    t.add_argument("--hp", action="append", default=[], metavar="KEY=VALUE", help="a hyper-parameter for every variant")
     r = sub.add_parser("train")
     r.add_argument("--out", default="runs/ppo_paper")
     r.add_argument("--total-steps", type=positive_int, default=15_000_000)
@@ -99,7 +109,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--scenario", default="paper_2d_swarm")
     args = p.parse_args(argv)
     if args.mode == "throughput":
-        print(json.dumps(throughput(args.steps, args.num_envs, args.frame, args.threads)))
+        hp = {k: json.loads(v) if v[:1].isdigit() else v for k, v in (kv.split("=", 1) for kv in args.hp)}
+        variants = args.variants.split(",") if args.variants else None
+        print(json.dumps(throughput(args.steps, args.num_envs, args.threads, variants, hp), indent=1))
     else:
         print(reference_training(args.out, args.total_steps, args.seed, args.scenario))
     return 0

@@ -173,6 +173,26 @@ class EmptyInfo(dict):
 EMPTY_INFO = EmptyInfo()
 
 
+# ---------------------------------------------------------------------------- the critic's state
+def critic_state_size(n_agents: int, dim: int) -> int:
+    return dim + 1 + n_agents * (dim + 1)
+
+
+def critic_state_block(world: World) -> np.ndarray:
+    """``(E, N, dim + 1 + N (dim + 1))`` float32: for each agent, its own position, the episode's
+    time over its length, then :meth:`World.state`'s positions and alive flags of every agent;
+    zero for dead agents. What a centralised critic (MAPPO) reads; a decentralised actor must not
+    (the world frame and other agents' absolute places are not what a vehicle senses)."""
+    e, n, dim = world.positions.shape
+    alive = world.alive[..., None]
+    pos = np.where(alive, world.positions, 0.0)
+    others = np.concatenate([pos, alive], axis=-1).reshape(e, 1, n * (dim + 1))
+    time = (world.t / (world.config.max_cycles * world.config.dt))[:, None, None]
+    block = np.concatenate([pos, np.broadcast_to(time, (e, n, 1)), np.broadcast_to(others, (e, n, n * (dim + 1)))],
+                           axis=-1)
+    return (block * alive).astype(np.float32)
+
+
 # ---------------------------------------------------------------------------- the VecEnv
 class BoundaryVecEnv(VecEnv):
     """SB3 ``VecEnv`` over a batched world, one slot per (env, agent); see the module docstring.
@@ -181,6 +201,8 @@ class BoundaryVecEnv(VecEnv):
         scenario: a scenario name (``swarm_env.list_scenarios()``) or a ready ``WorldConfig``.
         num_envs: ``E``, the number of independent worlds (the VecEnv has ``E * N`` slots).
         frame: ``"world"``, ``"gradient"`` or ``"gradient_log"`` (2D only), the observation and action frame.
+        critic_state: append the block ``critic_state`` (:func:`critic_state_block`) for a
+            centralised critic; a policy's actor must ignore it.
         action_scale: the speed of an action component of 1.
         render_mode: None or ``"rgb_array"``.
         **overrides: fields of :class:`~swarm_env.config.WorldConfig`.
@@ -195,6 +217,7 @@ class BoundaryVecEnv(VecEnv):
         *,
         frame: str = "world",
         action_scale: float = DEFAULT_ACTION_SCALE,
+        critic_state: bool = False,
         render_mode: str | None = None,
         **overrides: Any,
     ) -> None:
@@ -214,6 +237,10 @@ class BoundaryVecEnv(VecEnv):
         self.n_agents = self.world.n_agents
         self.obs_layout = frame_layout(self.world.layout, frame)
         obs_size = max(s.stop for s in self.obs_layout.values())
+        self.critic_state = bool(critic_state)
+        if self.critic_state:
+            self.obs_layout["critic_state"] = slice(obs_size, obs_size + critic_state_size(self.n_agents, self.config.dim))
+            obs_size = self.obs_layout["critic_state"].stop
         observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (obs_size,), np.float32)
         action_space = gymnasium.spaces.Box(-1.0, 1.0, (self.config.dim,), np.float32)
         self.render_mode = render_mode
@@ -242,6 +269,8 @@ class BoundaryVecEnv(VecEnv):
 
     def _observe(self) -> np.ndarray:
         obs, self._normal = encode_observation(self.world.observe(), self.world.layout, self.frame, self.world.alive)
+        if self.critic_state:
+            obs = np.concatenate([obs, critic_state_block(self.world)], axis=-1)
         return obs.reshape(self.num_envs, -1)
 
     # ------------------------------------------------------------------ seeding and reset

@@ -15,9 +15,10 @@ class Reward(Part):
     ``progress_band`` shape the progress term.
 
     Two optional shapings, off by default (the terms are then exactly the paper-style ones):
-    ``error_scale > 0`` makes the error term ``-error_scale log(1 + relative_error / error_scale)``,
-    whose slope at the boundary is 1 / error_scale times the linear term's (a policy keeps being
-    paid for precision well below 0.1%, where the linear term pays almost nothing), and ``separation_distance
+    ``error_scale > 0`` makes the error term ``-error_scale log(1 + relative_error / error_scale)``:
+    equal to the linear term near the boundary, it grows only logarithmically beyond
+    ``error_scale``, so a large ``w_error`` pays for precision near the boundary without letting the
+    large errors of the approach swamp the reward; and ``separation_distance
     > min_distance`` ramps the collision term from 0 at that distance to -1 at ``min_distance``, so
     that a policy learns to keep clear before it touches."""
 

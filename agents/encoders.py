@@ -1,0 +1,164 @@
+"""Policy networks for the shared-parameter swarm policy: a permutation-invariant neighbour
+encoder and a centralised critic, as Stable-Baselines3 parts (``policy_kwargs`` of :mod:`agents.train`).
+
+| ``encoder`` | the actor's features |
+| --- | --- |
+| ``"mlp"`` | the flat observation as laid out (SB3's default extractor); the slot order of the link and proximity blocks is part of the input |
+| ``"deepsets"`` | ``symlog`` of the agent's own blocks (everything but the link and proximity blocks), then the masked mean and max of ``phi(entity)`` over its neighbours |
+
+An entity of ``"deepsets"`` is one live link or one occupied proximity slot, six numbers: its
+relative position ``(n, t)`` in the agent's frame, its distance, ``link_dC`` (0 for proximity
+slots), and a one-hot of its kind (link or proximity). ``phi`` is a 2-layer tanh MLP shared by
+all entities, so the features do not depend on the order of the slots or on how many are live:
+the same network runs with any swarm size and any ``proximity_k``. (Only the layout of the
+training run fixes the number of slots the input holds.)
+
+| ``critic`` | the value network's features |
+| --- | --- |
+| ``"local"`` | the actor's (IPPO: each agent's value from its own observation) |
+| ``"central"`` | the actor's, and the block ``critic_state`` (:func:`swarm_env.vector.critic_state_block`: this agent's own position, the time, and every agent's position and alive flag from ``World.state()``): MAPPO's centralised critic on the global state, fed to the value MLP as it is (the critic is used in training only, at the training swarm size; a pooled set encoder of the other agents cost 4 times the training time of the whole IPPO run, measured with ``python -m benchmarks.train_ppo throughput``) |
+
+:class:`SwarmPolicy` keeps the two apart: its actor reads only the actor's features, its critic
+reads both, so a decentralised actor never sees ``critic_state`` (at evaluation the block is
+zero-filled, :class:`agents.policies.LearnedPolicy`).
+
+The observation must not be normalised by running statistics for ``"deepsets"`` (the masks must
+stay 0 and 1; :mod:`agents.train` sets ``norm_obs=False`` for it); ``symlog`` keeps the large
+values of ``grad_C0`` and ``grad_norm`` near the bumps' peaks in range instead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import gymnasium
+import torch
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+ENCODERS = ("mlp", "deepsets")
+CRITICS = ("local", "central")
+#: Blocks read as neighbour entities, not as the agent's own features.
+_NEIGHBOUR_BLOCKS = ("link_rel", "link_dC", "link_mask", "link_C", "link_age", "proximity_rel", "proximity_mask")
+ENTITY_SIZE = 6
+
+
+def symlog(x: torch.Tensor) -> torch.Tensor:
+    """``sign(x) log(1 + |x|)``: identity-like near 0, logarithmic in the tails."""
+    return torch.sign(x) * torch.log1p(torch.abs(x))
+
+
+def _pool(phi: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Masked mean and max over the entity axis: ``(B, M, H), (B, M) -> (B, 2H)`` (zeros where
+    no entity is live)."""
+    m = mask.unsqueeze(-1)
+    count = m.sum(dim=1).clamp(min=1.0)
+    mean = (phi * m).sum(dim=1) / count
+    big = torch.where(m > 0, phi, torch.full_like(phi, -1e9)).amax(dim=1)
+    big = torch.where(mask.sum(dim=1, keepdim=True) > 0, big, torch.zeros_like(big))
+    return torch.cat([mean, big], dim=-1)
+
+
+class SwarmFeatures(BaseFeaturesExtractor):
+    """The actor's features (``encoder``) followed by the critic's extra ones (``critic``), see
+    the module tables; ``actor_dim`` says where the first part ends.
+
+    ``layout`` maps block names to ``(start, stop)`` of the flat observation (the run's
+    ``obs_layout``, stored in its ``config.json``)."""
+
+    def __init__(self, observation_space: gymnasium.spaces.Box, layout: Mapping[str, tuple[int, int]],
+                 encoder: str = "deepsets", critic: str = "local", hidden: int = 32) -> None:
+        if encoder not in ENCODERS:
+            raise ValueError(f"encoder must be one of {ENCODERS}, got {encoder!r}")
+        if critic not in CRITICS:
+            raise ValueError(f"critic must be one of {CRITICS}, got {critic!r}")
+        lay = {k: slice(int(a), int(b)) for k, (a, b) in layout.items()}
+        if critic == "central" and "critic_state" not in lay:
+            raise ValueError("critic='central' needs the observation block 'critic_state' (BoundaryVecEnv(critic_state=True))")
+        own = [k for k in lay if k not in _NEIGHBOUR_BLOCKS and k != "critic_state"]
+        self._own = torch.tensor([i for k in own for i in range(lay[k].start, lay[k].stop)], dtype=torch.long)
+        self.encoder, self.critic = encoder, critic
+        if encoder == "mlp":
+            flat = [i for k in lay if k != "critic_state" for i in range(lay[k].start, lay[k].stop)]
+            self._flat = torch.tensor(sorted(flat), dtype=torch.long)
+            actor_dim = len(flat)
+        else:
+            actor_dim = len(self._own) + 2 * hidden
+        critic_dim = 0
+        if critic == "central":
+            block = lay["critic_state"]
+            self._state = (block.start, block.stop)
+            critic_dim = block.stop - block.start
+        super().__init__(observation_space, actor_dim + critic_dim)
+        self.actor_dim = actor_dim
+        self._lay = lay
+        if encoder == "deepsets":
+            self.phi = nn.Sequential(nn.Linear(ENTITY_SIZE, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh())
+
+    def _entities(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(B, L + k, 6)`` entities and ``(B, L + k)`` masks of the link and proximity blocks."""
+        parts, masks = [], []
+        b = obs.shape[0]
+        for rel, mask, dc, kind in (("link_rel", "link_mask", "link_dC", 0), ("proximity_rel", "proximity_mask", None, 1)):
+            if rel not in self._lay:
+                continue
+            r = obs[:, self._lay[rel]].reshape(b, -1, 2)
+            m = obs[:, self._lay[mask]]
+            c = obs[:, self._lay[dc]] if dc is not None and dc in self._lay else torch.zeros_like(m)
+            onehot = torch.zeros(b, r.shape[1], 2, dtype=obs.dtype, device=obs.device)
+            onehot[..., kind] = 1.0
+            parts.append(torch.cat([r, r.norm(dim=-1, keepdim=True), c.unsqueeze(-1), onehot], dim=-1))
+            masks.append(m)
+        return torch.cat(parts, dim=1), torch.cat(masks, dim=1)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        if self.encoder == "mlp":
+            feats = obs[:, self._flat]
+        else:
+            ent, mask = self._entities(obs)
+            feats = torch.cat([symlog(obs[:, self._own]), _pool(self.phi(ent), mask)], dim=-1)
+        if self.critic == "local":
+            return feats
+        a, z = self._state
+        return torch.cat([feats, obs[:, a:z]], dim=-1)
+
+
+class _SplitExtractor(nn.Module):
+    """SB3's ``mlp_extractor`` contract (``latent_dim_pi``, ``latent_dim_vf``, ``forward``,
+    ``forward_actor``, ``forward_critic``) with the actor on the first ``actor_dim`` features only."""
+
+    def __init__(self, features_dim: int, actor_dim: int, pi: list[int], vf: list[int], activation: type[nn.Module]):
+        super().__init__()
+        self.actor_dim = actor_dim
+
+        def mlp(n_in: int, sizes: list[int]) -> nn.Sequential:
+            layers: list[nn.Module] = []
+            for size in sizes:
+                layers += [nn.Linear(n_in, size), activation()]
+                n_in = size
+            return nn.Sequential(*layers)
+
+        self.policy_net, self.value_net = mlp(actor_dim, pi), mlp(features_dim, vf)
+        self.latent_dim_pi = pi[-1] if pi else actor_dim
+        self.latent_dim_vf = vf[-1] if vf else features_dim
+
+    def forward(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.forward_actor(features), self.forward_critic(features)
+
+    def forward_actor(self, features: torch.Tensor) -> torch.Tensor:
+        return self.policy_net(features[:, : self.actor_dim])
+
+    def forward_critic(self, features: torch.Tensor) -> torch.Tensor:
+        return self.value_net(features)
+
+
+class SwarmPolicy(ActorCriticPolicy):
+    """``ActorCriticPolicy`` over :class:`SwarmFeatures` whose actor reads the actor's features
+    only (``net_arch`` as a dict ``{"pi": [...], "vf": [...]}`` or a list for both)."""
+
+    def _build_mlp_extractor(self) -> None:
+        arch = self.net_arch
+        pi, vf = (arch.get("pi", []), arch.get("vf", [])) if isinstance(arch, dict) else (list(arch), list(arch))
+        self.mlp_extractor = _SplitExtractor(self.features_dim, self.features_extractor.actor_dim, pi, vf,
+                                             self.activation_fn)

@@ -1,0 +1,135 @@
+"""The parts of issue 16's learned swarm: the deepsets encoder, the centralised critic's state,
+training with faults drawn per episode, and a run of all three that loads and acts at any size."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from agents import train as train_mod
+from agents.backends import make_any_policy
+from agents.encoders import SwarmFeatures
+from agents.fault_mix import FaultMixVecEnv, fault_overrides
+from swarm_env import make_config
+from swarm_env.vector import BoundaryVecEnv, critic_state_block
+from swarm_env.world import World
+
+
+def _env(**kw) -> BoundaryVecEnv:
+    return BoundaryVecEnv("paper_2d_swarm", num_envs=2, frame="gradient_log", n_agents=8, start_jitter=0.05, **kw)
+
+
+def _features(encoder: str, env: BoundaryVecEnv, critic: str = "local") -> SwarmFeatures:
+    torch.manual_seed(0)
+    layout = {k: (s.start, s.stop) for k, s in env.obs_layout.items()}
+    return SwarmFeatures(env.observation_space, layout, encoder=encoder, critic=critic)
+
+
+def _permute_proximity(obs: np.ndarray, layout: dict, order: list[int]) -> np.ndarray:
+    out = obs.copy()
+    rel = obs[:, layout["proximity_rel"]].reshape(len(obs), -1, 2)
+    out[:, layout["proximity_rel"]] = rel[:, order].reshape(len(obs), -1)
+    out[:, layout["proximity_mask"]] = obs[:, layout["proximity_mask"]][:, order]
+    return out
+
+
+def test_deepsets_features_ignore_the_order_and_the_dead_slots_of_the_neighbours():
+    env = _env()
+    obs = env.reset()
+    lay = env.obs_layout
+    order = [2, 0, 3, 1]
+    shuffled = _permute_proximity(obs, lay, order)
+    ds, mlp = _features("deepsets", env), _features("mlp", env)
+    with torch.no_grad():
+        a, b = ds(torch.as_tensor(obs)), ds(torch.as_tensor(shuffled))
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-6)
+        # the flat MLP's input is the layout itself: a permutation changes it
+        assert not torch.allclose(mlp(torch.as_tensor(obs)), mlp(torch.as_tensor(shuffled)))
+        # a masked slot's contents are not read
+        masked = obs.copy()
+        assert obs[:, lay["proximity_mask"].start].all()  # every agent has a nearest neighbour
+        masked[:, lay["proximity_mask"].start] = 0.0
+        garbage = masked.copy()
+        garbage[:, lay["proximity_rel"].start: lay["proximity_rel"].start + 2] = 123.0
+        torch.testing.assert_close(ds(torch.as_tensor(masked)), ds(torch.as_tensor(garbage)))
+        assert not torch.allclose(ds(torch.as_tensor(masked)), a)
+
+
+def test_critic_state_block_is_the_world_state_seen_from_each_agent():
+    env = _env(critic_state=True)
+    obs = env.reset()
+    env.step(np.zeros((16, 2), np.float32))
+    obs, *_ = env.step(np.zeros((16, 2), np.float32))
+    block = obs[:, env.obs_layout["critic_state"]].reshape(2, 8, -1)
+    world = env.world
+    np.testing.assert_allclose(block[..., :2], world.positions, rtol=1e-6)
+    np.testing.assert_allclose(block[..., 2], 2 * world.config.dt / (world.config.max_cycles * world.config.dt))
+    state = world.state()  # positions (N * 2), alive (N), time
+    others = block[0, 0, 3:].reshape(8, 3)
+    np.testing.assert_allclose(others[:, :2].reshape(-1), state[0, :16], rtol=1e-6)
+    np.testing.assert_array_equal(others[:, 2], state[0, 16:24])
+    assert block.shape[-1] == critic_state_block(world).shape[-1] == 3 + 8 * 3
+
+
+def test_central_critic_is_never_read_by_the_actor(tmp_path):
+    final = train_mod.train("paper_2d_swarm", total_steps=1600, num_envs=2, seed=0, out=tmp_path,
+                            hyperparams={"n_steps": 16, "batch_size": 160, "n_epochs": 1, "encoder": "deepsets",
+                                         "critic": "central"},
+                            env_kwargs={"frame": "gradient_log"}, eval_every=10**9, eval_episodes=1, eval_steps=5,
+                            progress_bar=False, n_agents=10, max_cycles=40)
+    assert np.isfinite(final["mean_error"])
+    config = json.loads((tmp_path / "config.json").read_text())
+    assert config["env_kwargs"]["critic_state"] is True
+    from stable_baselines3 import PPO
+
+    model = PPO.load(tmp_path / "model.zip", device="cpu")
+    env = BoundaryVecEnv("paper_2d_swarm", num_envs=1, frame="gradient_log", critic_state=True, n_agents=10)
+    obs = torch.as_tensor(env.reset())
+    other = obs.clone()
+    other[:, env.obs_layout["critic_state"]] += 1.0
+    with torch.no_grad():
+        torch.testing.assert_close(model.policy.get_distribution(obs).distribution.mean,
+                                   model.policy.get_distribution(other).distribution.mean)
+        assert not torch.allclose(model.policy.predict_values(obs), model.policy.predict_values(other))
+
+
+def test_fault_mix_draws_faults_per_episode_and_keeps_the_autoreset_contract():
+    kinds = ["clean", "noisy", "failures", "lossy", "lag"]
+    env = FaultMixVecEnv("paper_2d_swarm", 4, kinds, seed=1, env_kwargs={"frame": "gradient_log"},
+                         overrides={"n_agents": 6, "max_cycles": 5})
+    obs = env.reset()
+    assert obs.shape == (24, env.observation_space.shape[0])
+    seen = set(env.kinds_now)
+    configs = {m: w.config for m, w in enumerate(env.worlds)}
+    for step in range(5 * 6):
+        obs, rew, done, info = env.step(np.zeros((24, 2), np.float32))
+        if (step + 1) % 5 == 0:  # every world's episode ends together here
+            assert done.all() and all("terminal_observation" in i for i in info)
+            seen |= set(env.kinds_now)
+    assert seen == set(kinds)
+    assert any(env.worlds[m].config is not configs[m] for m in configs)  # worlds were rebuilt
+    for m, world in enumerate(env.worlds):
+        cfg = world.config
+        kind = env.kinds_now[m]
+        assert (cfg.noise_c > 0) == (kind == "noisy") and (cfg.message_loss > 0) == (kind == "lossy")
+        assert (cfg.actuation_lag > 0) == (kind == "lag") and (cfg.failure_rate > 0) == (kind == "failures")
+    # intensities are the fault scenario's, scaled by the factor
+    assert fault_overrides("paper_2d_swarm", "noisy", 1.5)["noise_c"] == pytest.approx(1.5 * 0.01)
+    with pytest.raises(ValueError, match="unknown fault kind 'gusts'"):
+        FaultMixVecEnv("paper_2d_swarm", 2, ["gusts"])
+
+
+def test_a_deepsets_policy_trained_with_faults_runs_on_any_swarm_size(tmp_path):
+    train_mod.train("paper_2d_swarm", total_steps=1600, num_envs=2, seed=0, out=tmp_path,
+                    hyperparams={"n_steps": 16, "batch_size": 160, "n_epochs": 1, "encoder": "deepsets"},
+                    env_kwargs={"frame": "gradient_log"}, eval_every=800, eval_episodes=1, eval_steps=5,
+                    progress_bar=False, train_faults=["clean", "noisy", "lag"], n_agents=10, max_cycles=40)
+    for n in (5, 10, 40):
+        world = World(make_config("paper_2d_swarm", n_agents=n, start_jitter=0.05), num_envs=2)
+        world.reset(seed=0)
+        policy = make_any_policy(f"ppo:{tmp_path}", world)
+        v = policy.act_batch(world.observe())
+        assert v.shape == (2, n, 2) and np.isfinite(v).all() and np.abs(v).max() > 0
