@@ -42,8 +42,9 @@ Per agent, ``w_error * (-relative_error) + w_progress * progress + w_collision *
 (defaults 1, 0.05, 1); each term is in ``infos[agent]["reward_<term>"]``. ``progress`` is the speed
 along the boundary tangent over ``progress_speed``, clipped to [-1, 1], counted only within
 ``progress_band`` relative error of the boundary; ``collision`` is -1 when another agent is
-closer than ``min_distance``. Off by default: ``error_scale`` (a logarithmic error term) and
-``separation_distance`` (a collision term that ramps in before ``min_distance``). See
+closer than ``min_distance``. Off by default: ``error_scale`` (a logarithmic error term),
+``separation_distance`` (a collision term that ramps in before ``min_distance``) and
+``alive_bonus`` (added to every living agent's reward, as MuJoCo's ``healthy_reward``). See
 :mod:`swarm_env.rewards`.
 
 ## Starting state

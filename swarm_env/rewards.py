@@ -1,6 +1,7 @@
 """Reward terms and swarm metrics.
 
-Each agent's reward is ``w_error * error + w_progress * progress + w_collision * collision``:
+Each agent's reward is ``w_error * error + w_progress * progress + w_collision * collision +
+alive_bonus`` (``alive_bonus`` 0 by default):
 
 | term | value | meaning |
 | --- | --- | --- |

@@ -142,6 +142,7 @@ LIVE_FIELDS = frozenset(
         "min_distance",
         "error_scale",
         "separation_distance",
+        "alive_bonus",
         "start_jitter",
         "start_radius",
         "start_angle",

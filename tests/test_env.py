@@ -68,8 +68,8 @@ def test_log_error_and_ramped_separation_terms(fused):
     """error_scale = s: error = -s log(1 + r / s); separation_distance = S > min_distance = m:
     collision = -(S - d) / (S - m) for m <= d < S, -1 below m, 0 beyond S (computed here by hand
     from the step's own relative errors and nearest distances)."""
-    world = World(make_config("paper_2d_swarm", error_scale=1e-3, separation_distance=0.2, min_distance=0.05),
-                  num_envs=2)
+    world = World(make_config("paper_2d_swarm", error_scale=1e-3, separation_distance=0.2, min_distance=0.05,
+                              alive_bonus=0.3, w_progress=0.0), num_envs=2)
     world.fused = fused
     world.reset(seed=0)
     # the start ring of radius 0.4 has neighbours 0.1 apart, inside the separation ramp
@@ -80,6 +80,7 @@ def test_log_error_and_ramped_separation_terms(fused):
     expected = np.where(d < 0.05, -1.0, np.where(d < 0.2, -(0.2 - d) / 0.15, 0.0))
     np.testing.assert_allclose(result.terms["collision"], expected, rtol=1e-12)
     assert np.all((d > 0.05) & (d < 0.2)) and np.all(result.terms["collision"] < 0)
+    np.testing.assert_allclose(result.rewards, result.terms["error"] + result.terms["collision"] + 0.3, rtol=1e-12)
 
 
 @pytest.mark.parametrize("bad", [{"separation_distance": 0.04}, {"separation_distance": 0.6}, {"error_scale": -1.0}])

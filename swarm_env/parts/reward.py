@@ -20,7 +20,10 @@ class Reward(Part):
     ``error_scale``, so a large ``w_error`` pays for precision near the boundary without letting the
     large errors of the approach swamp the reward; and ``separation_distance
     > min_distance`` ramps the collision term from 0 at that distance to -1 at ``min_distance``, so
-    that a policy learns to keep clear before it touches."""
+    that a policy learns to keep clear before it touches. ``alive_bonus`` is added to every living
+    agent's reward at every step (Gymnasium's MuJoCo ``healthy_reward``): with a negative error term
+    and agents removed when they leave the domain, leaving early is otherwise the cheapest way to
+    end the penalties, which a learner finds first."""
 
     family: ClassVar[str] = "reward"
 
@@ -32,6 +35,7 @@ class Reward(Part):
     progress_band: float = param(0.05, "positive")
     error_scale: float = param(0.0, "non-negative")
     separation_distance: float = param(0.0, "non-negative")
+    alive_bonus: float = param(0.0, "finite")
 
     def validate(self, scenario: Any) -> None:
         radius = scenario.sensing.sensing_radius
