@@ -133,3 +133,25 @@ def test_a_deepsets_policy_trained_with_faults_runs_on_any_swarm_size(tmp_path):
         policy = make_any_policy(f"ppo:{tmp_path}", world)
         v = policy.act_batch(world.observe())
         assert v.shape == (2, n, 2) and np.isfinite(v).all() and np.abs(v).max() > 0
+
+
+def test_side_by_side_gif_and_learning_curves_of_several_runs(tmp_path):
+    from PIL import Image
+
+    from agents.curves import plot_curves
+    from agents.side_by_side import side_by_side
+
+    gif = side_by_side("paper_2d_swarm", ["snake", "gradient-tangent"], 3, str(tmp_path / "s.gif"), frames=3,
+                       steps=6, n_agents=8)
+    with Image.open(gif) as im:
+        assert im.n_frames == 3 and im.size[0] > 1.8 * im.size[1]  # two panels side by side
+    for name, speed in (("a", 1.0), ("b", 2.0)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "evaluations.csv").write_text(
+            "steps,mean_error,tracking_error,speed_along,collisions\n"
+            f"1000,0.1,0.05,{speed},3\n2000,0.05,0.01,{speed},1\n")
+    out = plot_curves([str(tmp_path / "a"), str(tmp_path / "b")], ["IPPO", "MAPPO"], str(tmp_path / "c.png"))
+    with Image.open(out) as im:
+        assert im.size[0] > 3 * im.size[1]
+    with pytest.raises(ValueError, match="one label per run"):
+        plot_curves([str(tmp_path / "a")], ["x", "y"], str(tmp_path / "d.png"))
