@@ -29,6 +29,7 @@ Not in the paper (the tuned setting of :mod:`baselines.policies`; each says why)
 | :func:`tangential_projection` | remove the part of a force across the boundary |
 | :func:`contact_slide` | separate a pair stacked across the boundary |
 | :func:`collision_governor` | cap the closing speed so one Euler step keeps a safe gap |
+| :func:`goal_priority` | remove the part of the other terms that pushes an agent away from the boundary |
 | :func:`law_stability_bound` | the forward-Euler bound of the internal forces and the goal gains together |
 
 Departures from the paper's literal text (each cited where it is made; see
@@ -240,6 +241,34 @@ def collision_governor(
         excess = np.where(live[..., k], np.maximum(0.0, closing - allowed), 0.0)
         v = v - excess[..., None] * u
     return v
+
+
+def goal_priority(force: np.ndarray, goal: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """``force`` without the part that opposes the goal term (not in the paper).
+
+    With ``u = goal / abs(goal)`` the unit direction in which the goal term moves the agent, the
+    component ``min(0, force . u)`` (the push back, away from the boundary) is removed, scaled by
+    ``weight``; the rest of ``force`` (along ``u`` towards the boundary, and across it) is kept.
+    Where the goal term is zero (on the boundary) ``force`` is unchanged.
+
+    Why: on the paper's information set an agent that lags inside the circle is held there when
+    the ring's pull and its neighbours' sparsing push add up to the capped goal term (measured on
+    ``paper_2d_time_varying``, A0 = 0.15, seed 0: an agent sat 12-15% off from t = 0.9 to 1.06
+    with goal (-6.7, -4.9), ring (1.1, 5.9) and sparsing (5.1, 0.2)). With the push back removed
+    the goal always wins the direction across the boundary; the internal forces and sparsing still
+    order and space the swarm along it.
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``force`` | ``(..., dim)`` | the sum of the other terms (internal forces, sparsing) |
+    | ``goal`` | ``(..., dim)`` | the goal term (its direction only is used) |
+    | ``weight`` | ``(..., 1)`` | 0 (``force`` unchanged) to 1 (the whole push back removed) |
+    """
+    norm = np.linalg.norm(goal, axis=-1, keepdims=True)
+    ok = norm > TINY
+    u = np.where(ok, goal / np.where(ok, norm, 1.0), 0.0)
+    against = np.minimum(0.0, np.sum(force * u, axis=-1, keepdims=True))
+    return force - weight * against * u
 
 
 def second_difference(minus: np.ndarray, plus: np.ndarray) -> np.ndarray:

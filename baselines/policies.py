@@ -35,13 +35,14 @@ every law shares are one frozen record, :class:`LawConstants`, checked once when
 | ``contact_radius`` | 0 | 0.1 | closer than this the full push acts, with a slide apart in 2D (:func:`~baselines.laws.contact_slide`) |
 | ``safe_distance`` | None | 0.06 | speed governor keeping pairs apart (:func:`~baselines.laws.collision_governor`) |
 | ``max_speed`` | None | 12 | cap on the commanded speed, so that one step (0.12) stays short of the 4th neighbour the governor cannot see past |
+| ``priority_band`` | None | None (0.2 on the paper set's 2D ring) | beyond this estimated distance of the boundary, internal forces and sparsing may not push an agent away from it (:func:`~baselines.laws.goal_priority`) |
 
 On the paper's information set (``observe="paper"``: no ``grad_C0``, no curve blocks) a law
 reads what is there: ``g = grad C`` wherever the table says ``C-C0`` (the paper's ``P = f(C)``),
 travel along the chord through the ring neighbours where ``perp(grad(C - C0))`` or
 ``curve_tangent`` is missing (:meth:`LawPolicy.tangent_source`), and the tuned setting takes
-:data:`PAPER_SET_DEFAULTS` (``k_n = 100``, ``band = 0.3``, ``k_s = 0``) and, on the surface,
-:data:`PAPER_SET_SURFACE`. :func:`both_ways` runs half the agents at ``-omega`` (the curve
+:data:`PAPER_SET_DEFAULTS` (``k_n = 100``, ``band = 0.3``, ``k_s = 0``), on the 2D ring
+:data:`PAPER_SET_RING` and, on the surface, :data:`PAPER_SET_SURFACE`. :func:`both_ways` runs half the agents at ``-omega`` (the curve
 "traveled ... in opposite directions", Sec. V).
 
 The paper's constants are defaults in both: ``alpha = 0.01``, ``beta = 1e-4``, ``omega = 2``,
@@ -94,6 +95,7 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
         "contact_radius": 0.0,
         "safe_distance": None,
         "max_speed": None,
+        "priority_band": None,
     },
     "tuned": {
         "k_p": 100.0,
@@ -109,6 +111,7 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
         "contact_radius": 0.1,
         "safe_distance": 0.06,
         "max_speed": 12.0,
+        "priority_band": None,
     },
 }
 #: The tuned setting's defaults on the paper's information set (``observe="paper"``: no
@@ -118,11 +121,22 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
 #: internal forces act in full farther out (band 0.3). The ring's spacing term ``k_s`` is off
 #: there (:class:`SnakePolicy`): along the ring chord it bunches the swarm (3.3% mean with it).
 PAPER_SET_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"k_n": 100.0, "band": 0.3}}
-#: The tuned ring's elasticity on the paper's set in 2D (the paper's is 0.01). Descending ``C``
-#: alone, an agent whose ``-grad C`` points inwards first moves away from the circle; a stiffer
-#: ring brings it along with its neighbours (measured, paper_2d_swarm, seed 0: the worst agent
-#: at t = 0.63 goes from 15.8% to 0.8%, and after it from 15.8% to 1.4%).
-PAPER_SET_RING_ALPHA = 0.05
+#: The tuned ring on the paper's set in 2D, where it differs from the tuned defaults (measured on
+#: ``paper_2d_swarm`` and ``paper_2d_time_varying``, seed 0, then checked on start-jittered seeds):
+#:
+#: - ``alpha = 0.05`` (the paper's is 0.01). Descending ``C`` alone, an agent whose ``-grad C``
+#:   points inwards first moves away from the circle; a stiffer ring brings it along with its
+#:   neighbours (paper_2d_swarm: the worst agent at t = 0.63 goes from 15.8% to 0.8%).
+#: - ``priority_band = 0.2`` (:func:`~baselines.laws.goal_priority`): farther than 0.2 from the
+#:   circle (the agent's Newton estimate) neither the ring nor sparsing may push an agent away
+#:   from it; nearer, the push back fades out linearly. The stiff ring and the sparsing push
+#:   otherwise hold a lagging agent inside the circle against the capped goal term.
+#: - ``contact_radius = 0.05`` (0.1 elsewhere): the full push of eq. (4) acts only on a pair
+#:   closer than the env's own ``min_distance``; farther pushes go along the boundary.
+#:
+#: Together, on paper_2d_time_varying after t = 1 the agents off by more than 5% at some step fall
+#: from 4 (A0 = 0.1) and 6 (A0 = 0.15) of 25 to none (baselines.reproduce).
+PAPER_SET_RING: dict[str, float] = {"alpha": 0.05, "priority_band": 0.2, "contact_radius": 0.05}
 #: The tuned surface snake on the paper's set: elasticity ``w10 = w01 = 0.1`` (the paper gives no
 #: values; 0.01 elsewhere) and ``band = 0.01``. Descending ``P = (C - C0)^2`` stops some agents at
 #: the spurious roots of the radial target inside the sphere (PAPER_NOTES item 11); a stiffer
@@ -262,7 +276,7 @@ class LawConstants:
     | --- | --- | --- |
     | ``k_p``, ``k_n``, ``goal_gradient``, ``goal_speed`` | setting | the goal term (eq. (1); module table) |
     | ``tangent``, ``k_c`` | setting | travel along ``perp(g)`` (which ``g``); pull to a 3D curve |
-    | ``band``, ``cr``, ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``max_speed`` | setting | module table |
+    | ``band``, ``cr``, ``sparsing_mode``, ``contact_radius``, ``safe_distance``, ``max_speed``, ``priority_band`` | setting | module table |
     | ``omega`` | 2.0 | speed along the boundary (the paper's); its sign chooses the direction |
     | ``sparsing`` | True | add eq. (4) over the proximity neighbours |
     | ``lr``, ``cutoff`` | 0.5, 0.3 | ``lr`` and the cutoff ``R`` of eq. (4) (the paper's ``lr``; PAPER_NOTES item 6) |
@@ -281,6 +295,7 @@ class LawConstants:
     contact_radius: float
     safe_distance: float | None
     max_speed: float | None
+    priority_band: float | None
     omega: float = 2.0
     sparsing: bool = True
     lr: float = 0.5
@@ -306,6 +321,7 @@ class LawConstants:
             "contact_radius": _number("contact_radius", self.contact_radius),
             "safe_distance": _number("safe_distance", self.safe_distance, optional=True),
             "max_speed": _number("max_speed", self.max_speed, optional=True),
+            "priority_band": _number("priority_band", self.priority_band, optional=True),
         }
         for name, value in checked.items():
             object.__setattr__(self, name, value)  # frozen: the checked value replaces the given one
@@ -454,10 +470,9 @@ class LawPolicy(ObservationPolicy):
         return along + weight * (force - along)
 
     # ------------------------------------------------------------------ the terms
-    def goal_and_travel(self, obs: np.ndarray) -> np.ndarray:
+    def goal(self, obs: np.ndarray) -> np.ndarray:
         """The goal term (eq. (1): ``-k_p grad P``, or the adaptive :func:`~baselines.laws.goal_newton`
-        when ``k_n`` is set; capped at ``goal_speed``) plus travel: ``omega perp(g)/abs(g)`` in 2D,
-        ``omega * curve_tangent + k_c * curve_offset`` on a 3D curve, nothing on a sphere."""
+        when ``k_n`` is set), capped at ``goal_speed``."""
         c = self.read(obs, "C")[..., 0]
         c0 = self.read(obs, "C0")[..., 0]
         which = self.constants.goal_gradient
@@ -467,12 +482,21 @@ class LawPolicy(ObservationPolicy):
             goal = laws.goal_newton(c, c0, g, self.constants.k_n, self.gradient_scale(obs, which), diff)
         else:
             goal = laws.goal_descent(c, c0, g, self.constants.k_p)
-        velocity = laws.saturate(goal, self.constants.goal_speed)
+        return laws.saturate(goal, self.constants.goal_speed)
+
+    def travel(self, obs: np.ndarray) -> np.ndarray:
+        """Travel along the boundary: ``omega perp(g)/abs(g)`` (or the ring chord) in 2D,
+        ``omega * curve_tangent + k_c * curve_offset`` on a 3D curve, nothing on a sphere."""
+        velocity = np.zeros(obs.shape[:-1] + (self.dim,))
         if self.constants.omega:
             velocity = velocity + self.constants.omega * self.boundary_tangent(obs)
         if self.curve and self.constants.k_c:
             velocity = velocity + laws.curve_pull(self.read(obs, "curve_offset"), self.constants.k_c)
         return velocity
+
+    def goal_and_travel(self, obs: np.ndarray) -> np.ndarray:
+        """:meth:`goal` plus :meth:`travel`."""
+        return self.goal(obs) + self.travel(obs)
 
     def sparsing_velocity(self, obs: np.ndarray) -> np.ndarray:
         """Eq. (4) over the observed proximity neighbours (zero when sparsing is off).
@@ -509,7 +533,13 @@ class LawPolicy(ObservationPolicy):
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         obs = self.check(obs)
-        velocity = self.internal_force(obs) + self.goal_and_travel(obs) + self.sparsing_velocity(obs)
+        goal = self.goal(obs)
+        others = self.internal_force(obs) + self.sparsing_velocity(obs)
+        if self.constants.priority_band:
+            # the goal first: beyond priority_band of the boundary nothing pushes the agent away from it
+            weight = np.clip(self.boundary_distance(obs) / self.constants.priority_band, 0.0, 1.0)[..., None]
+            others = laws.goal_priority(others, goal, weight)
+        velocity = goal + self.travel(obs) + others
         return self.govern(obs, laws.saturate(velocity, self.constants.max_speed))
 
     def _check_time_step(self, internal_bound: float, internal: str) -> None:
@@ -578,7 +608,7 @@ class SnakePolicy(LawPolicy):
     | argument | default | meaning |
     | --- | --- | --- |
     | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
-    | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values; tuned on the paper's set in 2D: ``alpha = 0.05``, :data:`PAPER_SET_RING_ALPHA`) |
+    | ``alpha``, ``beta`` | 0.01, 1e-4 | elasticity and rigidity (the paper's values; tuned on the paper's set in 2D: ``alpha = 0.05``, :data:`PAPER_SET_RING`) |
     | ``h`` | 0.1 (2D), 0.5 (3D curve) | spacing of the discretisation (PAPER_NOTES item 3: ``1/N`` is unstable) |
     | ``k_s`` | setting (0 on the curve) | spacing along the boundary |
     | ``**constants`` | :class:`LawConstants` | the shared constants (``sparsing`` on: eq. (4) is part of eq. (eqdisc2)) |
@@ -599,12 +629,16 @@ class SnakePolicy(LawPolicy):
         k_s: float | None = None,
         **constants: Any,
     ) -> None:
+        paper_ring = setting == "tuned" and "grad_C0" not in layout and dim == 2
+        if paper_ring:
+            for name in ("priority_band", "contact_radius"):
+                constants.setdefault(name, PAPER_SET_RING[name])
         super().__init__(layout, dim, setting, **constants)
         if self._link_count() != 4:
             raise ValueError(f"SnakePolicy needs the ring topology (4 links per agent), this env has {self._link_count()}")
         h = (CURVE_H if self.curve else RING_H) if h is None else h
         if alpha is None:
-            alpha = PAPER_SET_RING_ALPHA if (setting == "tuned" and not self.knows_grad_c0 and dim == 2) else 0.01
+            alpha = PAPER_SET_RING["alpha"] if paper_ring else 0.01
         self.alpha, self.beta = _number("alpha", alpha), _number("beta", beta)
         self.h = _number("h", h, strict=True)
         # on the curve the spacing term fights the figure-eight's crossing (measured): off there
