@@ -30,6 +30,7 @@ Not in the paper (the tuned setting of :mod:`baselines.policies`; each says why)
 | :func:`contact_slide` | separate a pair stacked across the boundary |
 | :func:`collision_governor` | cap the closing speed so one Euler step keeps a safe gap |
 | :func:`goal_priority` | remove the part of the other terms that pushes an agent away from the boundary |
+| :func:`neighbour_sphere`, :func:`lag_weight` | the sphere through an agent's grid neighbours, and how far the agent lags inside it |
 | :func:`law_stability_bound` | the forward-Euler bound of the internal forces and the goal gains together |
 
 Departures from the paper's literal text (each cited where it is made; see
@@ -269,6 +270,51 @@ def goal_priority(force: np.ndarray, goal: np.ndarray, weight: np.ndarray) -> np
     u = np.where(ok, goal / np.where(ok, norm, 1.0), 0.0)
     against = np.minimum(0.0, np.sum(force * u, axis=-1, keepdims=True))
     return force - weight * against * u
+
+
+def neighbour_sphere(link_rel: np.ndarray, link_mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The least-squares sphere through an agent's live links (not in the paper): its centre
+    relative to the agent ``(..., 3)`` and its radius ``(...)``.
+
+    Each live link ``p`` (relative to the agent) gives ``2 p . c + k = abs(p)^2`` in the unknowns
+    ``c`` (the centre) and ``k = rho^2 - abs(c)^2``; the normal equations of the ``(K, 4)`` system
+    are solved per agent. Fewer than 4 live links in general position leave the fit undefined:
+    the radius is then 0 (see :func:`lag_weight`).
+
+    | argument | shape | meaning |
+    | --- | --- | --- |
+    | ``link_rel`` | ``(..., K, 3)`` | neighbour positions relative to the agent |
+    | ``link_mask`` | ``(..., K)`` | 1 where the link is live |
+    """
+    live = (np.asarray(link_mask) > 0.5)[..., None].astype(np.float64)
+    a = np.concatenate([2.0 * link_rel, np.ones(link_rel.shape[:-1] + (1,))], axis=-1) * live
+    b = np.sum(link_rel * link_rel, axis=-1, keepdims=True) * live
+    ata = np.einsum("...ki,...kj->...ij", a, a)
+    atb = np.einsum("...ki,...kj->...ij", a, b)[..., 0]
+    # a relative ridge keeps a degenerate fit (coplanar or missing links) solvable; it is 1e-12
+    # of the system's own scale, far below the rounding of any well-posed fit
+    ridge = 1e-12 * np.maximum(np.trace(ata, axis1=-2, axis2=-1), TINY)[..., None, None] * np.eye(4)
+    solution = np.linalg.solve(ata + ridge, atb[..., None])[..., 0]
+    centre, k = solution[..., :3], solution[..., 3]
+    radius = np.sqrt(np.maximum(k + np.sum(centre * centre, axis=-1), 0.0))
+    return centre, radius
+
+
+def lag_weight(centre: np.ndarray, radius: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """How far an agent lags inside the sphere through its neighbours (not in the paper), as the
+    weight of its escape ``(..., 1)`` and the outward direction ``(..., 3)``.
+
+    The lag is ``(rho - abs(c)) / rho``: 0 when the agent lies on its neighbours' sphere (any
+    agent of a swarm spread over a sphere), positive inside it. The weight rises linearly from 0
+    at ``lag = threshold`` to 1 at ``2 threshold``; the direction is ``-c / abs(c)``, away from
+    the fitted centre. Where the fit is undefined (radius 0) the weight is 0.
+    """
+    distance = np.linalg.norm(centre, axis=-1)
+    ok = (radius > TINY) & (distance > TINY)
+    lag = np.where(ok, (radius - distance) / np.where(ok, radius, 1.0), 0.0)
+    weight = np.clip((lag - threshold) / threshold, 0.0, 1.0)[..., None]
+    outward = np.where(ok[..., None], -centre / np.where(ok, distance, 1.0)[..., None], 0.0)
+    return weight, outward
 
 
 def second_difference(minus: np.ndarray, plus: np.ndarray) -> np.ndarray:

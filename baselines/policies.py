@@ -42,7 +42,10 @@ reads what is there: ``g = grad C`` wherever the table says ``C-C0`` (the paper'
 travel along the chord through the ring neighbours where ``perp(grad(C - C0))`` or
 ``curve_tangent`` is missing (:meth:`LawPolicy.tangent_source`), and the tuned setting takes
 :data:`PAPER_SET_DEFAULTS` (``k_n = 100``, ``band = 0.3``, ``k_s = 0``), on the 2D ring
-:data:`PAPER_SET_RING` and, on the surface, :data:`PAPER_SET_SURFACE`. :func:`both_ways` runs half the agents at ``-omega`` (the curve
+:data:`PAPER_SET_RING`. The tuned surface snake is the same on both sets (:data:`SURFACE_TUNED`):
+it descends along ``grad C``, and an agent lagging inside the sphere through its neighbours
+moves out (the exact gradient stops agents at the spurious roots of the radial target inside
+the sphere). :func:`both_ways` runs half the agents at ``-omega`` (the curve
 "traveled ... in opposite directions", Sec. V).
 
 The paper's constants are defaults in both: ``alpha = 0.01``, ``beta = 1e-4``, ``omega = 2``,
@@ -137,14 +140,33 @@ PAPER_SET_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"k_n": 100.0, "band":
 #: Together, on paper_2d_time_varying after t = 1 the agents off by more than 5% at some step fall
 #: from 4 (A0 = 0.1) and 6 (A0 = 0.15) of 25 to none (baselines.reproduce).
 PAPER_SET_RING: dict[str, float] = {"alpha": 0.05, "priority_band": 0.2, "contact_radius": 0.05}
-#: The tuned surface snake on the paper's set: elasticity ``w10 = w01 = 0.1`` (the paper gives no
-#: values; 0.01 elsewhere) and ``band = 0.01``. Descending ``P = (C - C0)^2`` stops some agents at
-#: the spurious roots of the radial target inside the sphere (PAPER_NOTES item 11); a stiffer
-#: membrane whose pull across the boundary is faded only very near it draws those agents out
-#: along with their neighbours (measured, seed 0: every one of the 125 agents within 5% at the
-#: last step on paper_3d_surface, paper_3d_time_varying and paper_3d_deforming, against 1, 2
-#: and 0 with the ring's 0.01 and band 0.3).
-PAPER_SET_SURFACE: dict[str, float] = {"elasticity": 0.1, "band": 0.01}
+#: The tuned surface snake on both sets.
+#:
+#: - The goal is the Newton descent of ``P = (C - C0)^2`` along ``grad C`` (the paper's
+#:   ``P = f(C)``), with ``k_n = 100``, not along the exact ``grad(C - C0)``. With the radial
+#:   target, ``C = C0`` also holds on sheets inside the sphere (PAPER_NOTES item 11). A Newton step
+#:   along the exact gradient makes every simple root of ``C - C0`` attracting, and 15 of 125
+#:   agents of ``paper_3d_surface`` stop on those sheets. Along ``grad C``, ``C - C0`` decays at
+#:   the rate ``k_n grad C . grad(C - C0) / abs(grad C)^2``. That rate is ``k_n`` on the sphere, but
+#:   at the first root inside each of the 8 start rays that hold one it is -0.89 to 0.80 times
+#:   ``k_n`` (5 of the 8 below 0.06). Most agents leave those sheets, slowly, and some do not.
+#: - ``lag_threshold = 0.03``, ``k_out = 2``: an escape from the inner sheets
+#:   (:func:`~baselines.laws.neighbour_sphere`, :func:`~baselines.laws.lag_weight`). An agent
+#:   lying more than 3% of its radius inside the least-squares sphere through its 12 grid
+#:   neighbours has its goal term faded out. By 6% it is gone, replaced by a move outwards, away
+#:   from the fitted centre, at speed ``k_out``. On the sphere, and on the slightly deformed sphere
+#:   of ``paper_3d_deforming``, an agent lies on its neighbours' sphere and the goal acts alone.
+#:   Nothing in the paper corresponds to this; it plays the part of Cohen's "balloon" force in
+#:   deformable models, but acts only where the surface has a dimple. Threshold 0.01 misfires on the
+#:   deforming sphere (10 of 125 off at the last step, full set).
+#: - elasticity ``w10 = w01 = 0.01`` on both sets (the ring's ``alpha``; the paper gives no values).
+#:   Before the escape, the paper set used 0.1 and ``band = 0.01`` to drag stuck agents out with
+#:   their neighbours. With the escape, 0.1 leaves 2 of 125 agents 6.5% inside the sphere for good.
+#:
+#: Measured (``swarm-env reproduce``, seed 0, and start-jittered seeds in the README): every
+#: agent within 5% after t = 1 on paper_3d_surface, paper_3d_time_varying and paper_3d_deforming,
+#: on both sets.
+SURFACE_TUNED: dict[str, Any] = {"goal_gradient": "C", "k_n": 100.0, "lag_threshold": 0.03, "k_out": 2.0}
 GRADIENTS = ("C", "C-C0")
 SPARSING_MODES = ("full", "tangential")
 #: Default ``h`` of the ring snake in 2D: about the start spacing of ``paper_2d_swarm`` (PAPER_NOTES item 3).
@@ -670,10 +692,11 @@ class SurfaceSnakePolicy(LawPolicy):
     | argument | default | meaning |
     | --- | --- | --- |
     | ``setting`` | ``"tuned"`` | ``"faithful"`` or ``"tuned"`` (module table) |
-    | ``w10``, ``w01`` | 0.01, 0.01 (tuned on the paper's set: 0.1, :data:`PAPER_SET_SURFACE`) | elasticity (the ring's ``alpha``; the paper gives no values) |
+    | ``w10``, ``w01`` | 0.01, 0.01 | elasticity (the ring's ``alpha``; the paper gives no values) |
     | ``w11`` | 1e-4 | resistance to twist |
     | ``w20``, ``w02`` | 1e-4, 1e-4 | rigidity (the ring's ``beta``) |
     | ``h_s``, ``h_r`` | 1.0, 0.2 | grid spacings: the start spacings of ``paper_3d_surface`` (``0.8 * 2 pi / 5``, ``0.8 * 2 pi / 25``) |
+    | ``lag_threshold``, ``k_out`` | faithful: 0 (off); tuned: 0.03, 2 (:data:`SURFACE_TUNED`) | the escape of an agent lagging inside the sphere through its neighbours (:meth:`goal`) |
     | ``**constants`` | :class:`LawConstants` | the shared constants but ``omega``, ``tangent`` and ``k_c`` (no travel); ``cutoff`` defaults to 0.05, below the grid's tightest spacing (about 0.06 near the poles) |
 
     ``dt`` at or above :func:`baselines.laws.surface_stability_bound`, or the bound of the whole
@@ -697,15 +720,19 @@ class SurfaceSnakePolicy(LawPolicy):
         w02: float = 1e-4,
         h_s: float = 1.0,
         h_r: float = 0.2,
+        lag_threshold: float | None = None,
+        k_out: float | None = None,
         **constants: Any,
     ) -> None:
-        paper_set = setting == "tuned" and "grad_C0" not in layout
-        if paper_set:
-            constants.setdefault("band", PAPER_SET_SURFACE["band"])
+        tuned = setting == "tuned"
+        if tuned:
+            for name in ("goal_gradient", "k_n"):
+                constants.setdefault(name, SURFACE_TUNED[name])
         super().__init__(layout, dim, setting, **constants)
-        elasticity = PAPER_SET_SURFACE["elasticity"] if paper_set else 0.01
-        w10 = elasticity if w10 is None else w10
-        w01 = elasticity if w01 is None else w01
+        w10 = 0.01 if w10 is None else w10
+        w01 = 0.01 if w01 is None else w01
+        self.lag_threshold = _number("lag_threshold", (SURFACE_TUNED["lag_threshold"] if tuned else 0.0) if lag_threshold is None else lag_threshold)
+        self.k_out = _number("k_out", (SURFACE_TUNED["k_out"] if tuned else 0.0) if k_out is None else k_out)
         if self._link_count() != 12:
             raise ValueError(f"SurfaceSnakePolicy needs the grid topology (12 links per agent), this env has {self._link_count()}")
         weights = {"w10": w10, "w01": w01, "w11": w11, "w20": w20, "w02": w02}
@@ -717,6 +744,19 @@ class SurfaceSnakePolicy(LawPolicy):
             f"(lambda_max = 4 w10/h_s^2 + 4 w01/h_r^2 + 32 w11/(h_s^2 h_r^2) + 16 w20/h_s^4 + 16 w02/h_r^4, "
             f"h_s = {self.h_s}, h_r = {self.h_r}, {self.weights})",
         )
+
+    def goal(self, obs: np.ndarray) -> np.ndarray:
+        """The goal term of :meth:`LawPolicy.goal`, faded out, and replaced by a move outwards at
+        speed ``k_out``, where the agent lags inside the sphere through its grid neighbours by
+        more than ``lag_threshold`` (:func:`~baselines.laws.lag_weight`; not in the paper: the
+        escape from the spurious roots of :data:`SURFACE_TUNED`). Off when ``k_out`` or
+        ``lag_threshold`` is 0."""
+        goal = super().goal(obs)
+        if not (self.k_out and self.lag_threshold):
+            return goal
+        centre, radius = laws.neighbour_sphere(self.read_vectors(obs, "link_rel"), self.read(obs, "link_mask"))
+        weight, outward = laws.lag_weight(centre, radius, self.lag_threshold)
+        return (1.0 - weight) * goal + weight * self.k_out * outward
 
     def internal_force(self, obs: np.ndarray) -> np.ndarray:
         """Eq. (ELtemp)'s internal terms from the observed grid links."""

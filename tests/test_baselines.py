@@ -52,12 +52,14 @@ def _f32(x: np.ndarray) -> np.ndarray:
     return np.asarray(x, dtype=np.float32).astype(np.float64)
 
 
-def _global_law(world: World, pol, internal: np.ndarray) -> np.ndarray:
+def _global_law(world: World, pol, internal: np.ndarray, links: np.ndarray | None = None) -> np.ndarray:
     """The policy's law recomputed from the world's global state, ``(N, dim)``.
 
     Nothing here reads the observation vector: the field, the target, the positions and the
     given ``internal`` force (computed by the caller from ring or grid indices) are the inputs.
-    Each sensed quantity is rounded to float32, as the agents' sensors report it.
+    Each sensed quantity is rounded to float32, as the agents' sensors report it. ``links``
+    ``(N, K, dim)``: the offsets of each agent's grid links (from grid indices), for the surface
+    snake's escape from a dimple (a sphere fitted by ``np.linalg.lstsq``).
     """
     x = world.positions[0]
     n, dim = x.shape
@@ -90,7 +92,17 @@ def _global_law(world: World, pol, internal: np.ndarray) -> np.ndarray:
     else:
         goal = -pol.constants.k_p * 2 * (c - c0)[:, None] * g
     if pol.constants.goal_speed is not None:
-        goal = goal * np.minimum(1.0, pol.constants.goal_speed / np.linalg.norm(goal, axis=1, keepdims=True))
+        norm = np.maximum(np.linalg.norm(goal, axis=1, keepdims=True), 1e-300)  # a zero goal (on a root) stays zero
+        goal = goal * np.minimum(1.0, pol.constants.goal_speed / norm)
+    if links is not None and getattr(pol, "k_out", 0.0):
+        for i in range(n):  # |p - c|^2 = rho^2 for each link p: 2 p.c + (rho^2 - |c|^2) = |p|^2
+            a = np.concatenate([2 * links[i], np.ones((len(links[i]), 1))], axis=1)
+            (cx, cy, cz, k), *_ = np.linalg.lstsq(a, np.sum(links[i] ** 2, axis=1), rcond=None)
+            centre = np.array([cx, cy, cz])
+            rho = np.sqrt(k + centre @ centre)
+            lag = (rho - np.linalg.norm(centre)) / rho
+            w = np.clip((lag - pol.lag_threshold) / pol.lag_threshold, 0.0, 1.0)
+            goal[i] = (1 - w) * goal[i] - w * pol.k_out * centre / np.linalg.norm(centre)
 
     # the k nearest agents within the sensing radius, nearest first, from all-pairs distances
     neighbours, offsets = [], []
@@ -205,7 +217,10 @@ def test_surface_policy_is_decentralised(name: str) -> None:
     pol = make_policy(name, world)
     assert isinstance(pol, SurfaceSnakePolicy)
     _run(world, pol, 15)
-    action = pol.act_batch(world.observe())[0]
+    obs = world.observe()
+    action = pol.act_batch(obs)[0]
+    if name == "snake":  # the escape from a dimple acts in this state (5 agents lag > 3%)
+        assert np.abs(make_policy(name, world, k_out=0.0).act_batch(obs)[0] - action).max() > 1e-3
 
     ns, nr = world.config.grid_shape
     v = world.positions[0].reshape(ns, nr, 3)
@@ -228,7 +243,9 @@ def test_surface_policy_is_decentralised(name: str) -> None:
     v_rrrr = (sh(0, -2) - 4 * sh(0, -1) + 6 * v - 4 * sh(0, 1) + sh(0, 2)) / pol.h_r**4
     w = pol.weights
     internal = w["w10"] * v_ss + w["w01"] * v_rr - 2 * w["w11"] * v_ssrr - w["w20"] * v_ssss - w["w02"] * v_rrrr
-    expected = _global_law(world, pol, _fade_internal(world, pol, internal.reshape(-1, 3)))
+    shifts = [(-2, 0), (-1, 0), (1, 0), (2, 0), (0, -2), (0, -1), (0, 1), (0, 2), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+    links = np.stack([(sh(ds, dr) - v).reshape(-1, 3) for ds, dr in shifts], axis=1)
+    expected = _global_law(world, pol, _fade_internal(world, pol, internal.reshape(-1, 3)), links)
     np.testing.assert_allclose(action, expected, atol=1e-6, rtol=0)
 
 
@@ -450,14 +467,23 @@ def test_swarm_target_on_the_paper_information_set() -> None:
 @pytest.mark.parametrize("observe", ["full", "paper"])
 def test_time_varying_target_tuned(a0: float, observe: str) -> None:
     """paper_2d_time_varying: the mean error of all agents after t = 1 below the paper's average
-    (3.6% at A0 = 0.1, 5.3% at 0.15), on both information sets."""
+    (3.6% at A0 = 0.1, 5.3% at 0.15), and every agent within 5% at every step after t = 1, on
+    both information sets (on the paper set thanks to the goal's priority, PAPER_SET_RING)."""
     world = _world("paper_2d_time_varying", A0=a0, observe=observe)
-    assert _start_error(world).mean() > MOVING_MEAN[a0]
+    assert _start_error(world).mean() > MOVING_MEAN[a0] and _start_error(world).min() > ERROR_3D
     times, err, closest = _run_with_min_pair(world, make_policy("snake", world), 250)
     assert err[times >= 1.0].mean() < MOVING_MEAN[a0]
-    if observe == "full":
-        assert err[times >= 1.0].max() < ERROR_3D  # and every agent within 5%
+    assert err[times >= 1.0].max() < ERROR_3D  # every agent within 5%
     assert closest >= world.config.min_distance
+
+
+def test_time_varying_paper_set_needs_the_goal_priority() -> None:
+    """The check above can fail: on the paper set at A0 = 0.15 without the goal's priority and
+    with the full-set contact radius (the law before PAPER_SET_RING), an agent lags more than 5%
+    off after t = 1 (15% at t = 1.03, seed 0)."""
+    world = _world("paper_2d_time_varying", A0=0.15, observe="paper")
+    times, err, _ = _run_with_min_pair(world, make_policy("snake", world, priority_band=None, contact_radius=0.1), 150)
+    assert err[times >= 1.0].max() > ERROR_3D
 
 
 def test_3d_curve_tuned() -> None:
@@ -511,21 +537,73 @@ def test_policy_per_agent_picks_each_agents_law() -> None:
 
 def test_3d_moving_surface_mean_on_the_paper_set() -> None:
     """paper_3d_time_varying with observe="paper": the mean of all 125 agents after t = 1 below
-    the paper's 5% (not every agent: see test_spurious_roots_of_the_radial_target)."""
+    the paper's 5% (every agent: test_the_surface_reaches_the_sphere)."""
     world = _world("paper_3d_time_varying", observe="paper")
     assert _start_error(world).mean() > ERROR_3D
     times, err, _ = _run_with_min_pair(world, make_policy("snake", world), 150)
     assert err[times >= 1.0].mean() < ERROR_3D
 
 
+@pytest.mark.parametrize("observe", ["full", "paper"])
 @pytest.mark.parametrize("scenario", ["paper_3d_surface", "paper_3d_time_varying", "paper_3d_deforming"])
-def test_the_surface_reaches_the_sphere_on_the_paper_set(scenario: str) -> None:
-    """Every one of the 125 agents within 5% of the sphere at t = 10, static, moving and
-    deforming (the tuned surface snake on observe="paper", policies.PAPER_SET_SURFACE)."""
-    world = _world(scenario, observe="paper")
-    assert _start_error(world).max() > ERROR_3D
-    _, err, _ = _run_with_min_pair(world, make_policy("snake", world), 1000)
-    assert err.shape[1] == 125 and err[-1].max() < ERROR_3D
+def test_the_surface_reaches_the_sphere(scenario: str, observe: str) -> None:
+    """Every one of the 125 agents within 5% of the sphere at every step after t = 1, static,
+    moving and deforming, on both information sets (the tuned surface snake,
+    policies.SURFACE_TUNED), from a start 20% inside it (on the moving fields, the sphere has
+    moved by t = 0: most agents, not all, start more than 5% off)."""
+    world = _world(scenario, observe=observe)
+    assert (_start_error(world) > ERROR_3D).sum() >= 100
+    times, err, _ = _run_with_min_pair(world, make_policy("snake", world), 400)
+    assert err.shape[1] == 125 and err[times >= 1.0].max() < ERROR_3D
+
+
+def test_the_surface_stops_at_spurious_roots_without_the_tuned_goal() -> None:
+    """The check above can fail: the surface snake descending the exact gradient grad(C - C0)
+    with k_n = 40 and no escape (the tuned law before SURFACE_TUNED) leaves agents of
+    paper_3d_surface on the inner sheets where C = C0 (15 of 125 at t = 10, seed 0; at least 10
+    by t = 4); descending along grad C without the escape still leaves some more than 5% off
+    after t = 1."""
+    world = _world("paper_3d_surface")
+    exact = make_policy("snake", world, goal_gradient="C-C0", k_n=40.0, k_out=0.0)
+    _, err, _ = _run_with_min_pair(world, exact, 400)
+    assert (err[-1] > ERROR_3D).sum() >= 10
+    world = _world("paper_3d_surface")
+    times, err, _ = _run_with_min_pair(world, make_policy("snake", world, k_out=0.0), 400)
+    assert err[times >= 1.0].max() > ERROR_3D
+
+
+def test_neighbour_sphere_and_lag() -> None:
+    """laws.neighbour_sphere recovers a sphere from 12 points on it; laws.lag_weight is 0 for an
+    agent on its neighbours' sphere, 1 for one 10% inside it (threshold 3%), pointing away from
+    the centre, and 0 where the fit is undefined (no live links)."""
+    rng = np.random.default_rng(3)
+    centre, rho = np.array([0.3, -0.2, 0.5]), 1.3
+    u = rng.normal(size=(13, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    points = centre + rho * u
+    agent, links = points[0], points[1:]
+    fit_c, fit_r = laws.neighbour_sphere((links - agent)[None], np.ones((1, 12)))
+    np.testing.assert_allclose(fit_c[0] + agent, centre, atol=1e-9)
+    np.testing.assert_allclose(fit_r[0], rho, atol=1e-9)
+    weight, _ = laws.lag_weight(fit_c, fit_r, 0.03)
+    assert weight[0, 0] == pytest.approx(0.0, abs=1e-9)
+    inside = centre + 0.9 * rho * u[0]
+    fit_c, fit_r = laws.neighbour_sphere((links - inside)[None], np.ones((1, 12)))
+    weight, outward = laws.lag_weight(fit_c, fit_r, 0.03)
+    assert weight[0, 0] == 1.0
+    np.testing.assert_allclose(outward[0], u[0], atol=1e-9)
+    fit_c, fit_r = laws.neighbour_sphere(np.zeros((1, 12, 3)), np.zeros((1, 12)))
+    assert laws.lag_weight(fit_c, fit_r, 0.03)[0][0, 0] == 0.0
+
+
+def test_goal_priority() -> None:
+    """laws.goal_priority removes only the part of a force against the goal's direction."""
+    goal = np.array([[2.0, 0.0], [2.0, 0.0], [0.0, 0.0]])
+    force = np.array([[-3.0, 1.0], [3.0, 1.0], [-3.0, 1.0]])
+    out = laws.goal_priority(force, goal, np.array([[1.0], [1.0], [1.0]]))
+    np.testing.assert_allclose(out, [[0.0, 1.0], [3.0, 1.0], [-3.0, 1.0]])
+    half = laws.goal_priority(force[:1], goal[:1], np.array([[0.5]]))
+    np.testing.assert_allclose(half, [[-1.5, 1.0]])
 
 
 def test_spurious_roots_of_the_radial_target() -> None:
