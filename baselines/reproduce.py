@@ -6,7 +6,7 @@
 
 | file | content |
 | --- | --- |
-| ``results.md`` | one row per claim of the paper and information set (``observe="full"`` and ``"paper"``): scenario, the paper's figure, the information used, ours (faithful, tuned) over every agent (mean / worst / agents off by more than 5%); then the speeds the laws command |
+| ``results.md`` | one row per claim of the paper and information set (``observe="full"`` and ``"paper"``): scenario, the paper's figure, the information used, ours (faithful, tuned) over every agent (mean / worst / agents off by more than 5%); the tuned laws on held-out (start-jittered) starts; then the speeds the laws command |
 | ``fig01_single_surface.png`` ... ``fig12_3d_error.png`` | the counterparts of the paper's Figs. 1-12 (tuned law on the full set; the faithful one, and the paper set, where the paper's figure compares); error plots show the mean and the worst of all agents |
 | ``fig_surface.png`` | the 3D surface swarm of ``paper_3d_surface`` (no figure in the paper) |
 
@@ -145,6 +145,44 @@ def run_all(quick: bool = False, progress: bool = True) -> dict[tuple[str, str, 
         pair = run_episodes(scenario, names, 120 if quick else None, snaps, {**overrides, "observe": info}, **constants)
         runs[key, "faithful", info], runs[key, "tuned", info] = pair
     return runs
+
+
+# ---------------------------------------------------------------------------------------- held out
+#: Starts the tuned constants were not chosen on (they were measured on seed 0 of the unjittered
+#: scenarios): Gaussian start jitter of this standard deviation, on this many envs, reset with
+#: this seed (:data:`_HELD_OUT`).
+HELD_OUT_JITTER, HELD_OUT_ENVS, HELD_OUT_SEED = 0.02, 4, 1
+#: (scenario label, scenario, overrides, law, both_ways, measured from t0); each runs the tuned law
+#: on both information sets
+_HELD_OUT: list[tuple[str, str, dict, str, bool, float]] = [
+    ("paper_2d_swarm", "paper_2d_swarm", {}, "snake", False, 0.63),
+    ("paper_2d_time_varying", "paper_2d_time_varying", {}, "snake", False, 1.0),
+    ("paper_2d_time_varying (A0 = 0.15)", "paper_2d_time_varying", {"A0": 0.15}, "snake", False, 1.0),
+    ("paper_3d_surface", "paper_3d_surface", {}, "snake", False, 1.0),
+    ("paper_3d_time_varying", "paper_3d_time_varying", {}, "snake", False, 1.0),
+    ("paper_3d_deforming", "paper_3d_deforming", {}, "snake", False, 1.0),
+    ("paper_3d_curve (both ways)", "paper_3d_curve", {}, "snake", True, 1.0),
+]
+
+
+def held_out(progress: bool = True) -> list[dict]:
+    """The tuned laws on held-out starts (:data:`HELD_OUT_JITTER` etc.): one row per entry of
+    :data:`_HELD_OUT` and information set, with each env's :class:`SwarmError` after ``t0``
+    (``values``) and how many envs had no agent off by more than 5%."""
+    from tqdm import tqdm
+
+    rows = []
+    jobs = [(entry, info) for entry in _HELD_OUT for info in INFORMATION]
+    for (label, scenario, overrides, law, two_ways, t0), info in tqdm(jobs, desc="held out", disable=not progress, unit="run"):
+        config = make_config(scenario, **{**overrides, "observe": info, "start_jitter": HELD_OUT_JITTER})
+        world = World(config, num_envs=HELD_OUT_ENVS)
+        policy = (both_ways if two_ways else make_policy)(law, world)
+        run = episodes.run_episodes(world, policy, seed=HELD_OUT_SEED)
+        selected = run.t[1:, 0] >= t0 - 1e-9
+        errors = [swarm_error(run.relative_error[1:][selected, e]) for e in range(HELD_OUT_ENVS)]
+        rows.append({"scenario": label, "information": info, "t0": t0, "values": errors,
+                     "met": sum(e.over_5pct == 0 for e in errors)})
+    return rows
 
 
 # ---------------------------------------------------------------------------------------- claims
@@ -292,7 +330,7 @@ def speed_rows(runs: dict[tuple[str, str, str], Run]) -> list[dict[str, str]]:
     return out
 
 
-def write_results(path: str, rows: list[dict], speeds: list[dict[str, str]], quick: bool) -> None:
+def write_results(path: str, rows: list[dict], speeds: list[dict[str, str]], quick: bool, held: list[dict] | None = None) -> None:
     lines = [
         "# Reproduction of Triandaf & Schwartz (2005)",
         "",
@@ -320,6 +358,23 @@ def write_results(path: str, rows: list[dict], speeds: list[dict[str, str]], qui
     lines += [
         f"| {r['scenario']} | {r['claim']} | {r['paper']} | {r['information']} | {r['faithful']} | {r['tuned']} |" for r in rows
     ]
+    if held:
+        lines += [
+            "",
+            "## Held-out starts (tuned laws)",
+            "",
+            "The tuned constants were chosen on seed 0 of the unjittered scenarios. Here each run starts with Gaussian",
+            f"jitter of standard deviation {HELD_OUT_JITTER} on every coordinate, on {HELD_OUT_ENVS} envs reset with seed {HELD_OUT_SEED};",
+            "each env's figure is **mean / worst / agents off by more than 5%** after the time named.",
+            "",
+            "| scenario | information used | from t | envs with every agent within 5% | each env |",
+            "| --- | --- | --- | --- | --- |",
+        ]
+        lines += [
+            f"| {h['scenario']} | {h['information']} | {h['t0']:g} | {h['met']} of {len(h['values'])} | "
+            + "; ".join(str(v) for v in h["values"]) + " |"
+            for h in held
+        ]
     lines += [
         "",
         "## Speeds commanded by the laws (before the env clips them to v_max)",
@@ -504,7 +559,8 @@ def reproduce(out_dir: str, progress: bool = True, quick: bool = False) -> list[
     os.makedirs(out_dir, exist_ok=True)
     runs = run_all(quick=quick, progress=progress)
     rows = claims(runs)
-    write_results(os.path.join(out_dir, "results.md"), rows, speed_rows(runs), quick)
+    held = [] if quick else held_out(progress=progress)
+    write_results(os.path.join(out_dir, "results.md"), rows, speed_rows(runs), quick, held)
     write_figures(out_dir, runs)
     return rows
 
