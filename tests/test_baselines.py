@@ -789,3 +789,43 @@ def test_law_constants_refuse_bad_values_by_name():
     grid = _world("paper_3d_surface")
     with pytest.raises(TypeError, match="SurfaceSnakePolicy takes no omega"):
         make_policy("surface-snake", grid, omega=2.0)
+
+
+@pytest.mark.parametrize("phi", [0.3, 1.0, 2.0, 4.0])
+def test_the_paper_set_cannot_locate_the_curve(phi: float) -> None:
+    """Why the 3D curve is not met on the paper's information set: with C0 taken at the nearest
+    point of the curve of eq. (exquisite), C = C0 holds on a surface through the curve, not on
+    the curve alone. Around the curve point at each phi, on the circle of radius 0.15 in the
+    normal plane (15% off, relative to the unit sphere), there are points where C - C0 = 0 to
+    float64 precision: there P = (C - C0)^2 = 0, and C, C0 (and so every goal built from them)
+    read as on the curve. Only the withheld blocks (curve_offset, or grad_C0 with
+    curve_tangent) tell such a point from the curve."""
+    from swarm_env.targets import viviani_curve
+
+    world = _world("paper_3d_curve", observe="paper")
+    assert "curve_offset" not in world.layout and "grad_C0" not in world.layout
+    p, d1, _ = viviani_curve(np.array(phi))
+    tangent = d1 / np.linalg.norm(d1)
+    n1 = np.cross(tangent, p)
+    n1 /= np.linalg.norm(n1)
+    n2 = np.cross(tangent, n1)
+
+    def difference(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = p + 0.15 * (np.cos(theta)[:, None] * n1 + np.sin(theta)[:, None] * n2)
+        c, _ = world.field.evaluate(x[None], world.t)
+        sample = world.target.evaluate(world.field, x[None], world.t)
+        return c[0] - sample.level[0], sample.distance[0]
+
+    theta = np.linspace(0.0, 2 * np.pi, 361)
+    f, _ = difference(theta)
+    k = int(np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:]))[0])
+    lo, hi = theta[k], theta[k + 1]
+    for _ in range(60):  # bisection on the sign change
+        mid = 0.5 * (lo + hi)
+        if np.sign(difference(np.array([mid]))[0][0]) == np.sign(difference(np.array([lo]))[0][0]):
+            lo = mid
+        else:
+            hi = mid
+    f_root, distance = difference(np.array([0.5 * (lo + hi)]))
+    assert abs(f_root[0]) < 1e-12
+    assert distance[0] == pytest.approx(0.15, abs=1e-9)  # 15% off the curve, yet P = 0
