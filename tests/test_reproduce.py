@@ -96,3 +96,24 @@ def test_main_cli(tmp_path, capsys) -> None:
     assert main(["--out", str(tmp_path / "out"), "--quick", "--no-progress"]) == 0
     assert "wrote" in capsys.readouterr().out
     assert (tmp_path / "out" / "results.md").exists()
+
+
+def test_held_out_rows_are_the_values_of_independent_runs(monkeypatch) -> None:
+    """The held-out table: each env's figure equals a run made here from the same jittered
+    starts (the jitter draws differ per env, so the envs differ), and ``met`` counts the envs
+    with no agent off by more than 5%. One entry, 2D, full length (the claim is after t = 1)."""
+    from baselines import reproduce
+    from swarm_env import episodes
+
+    monkeypatch.setattr(reproduce, "_HELD_OUT", [("tv", "paper_2d_time_varying", {"A0": 0.15}, "snake", False, 1.0)])
+    monkeypatch.setattr(reproduce, "INFORMATION", ("paper",))
+    (row,) = reproduce.held_out(progress=False)
+    world = World(make_config("paper_2d_time_varying", A0=0.15, observe="paper", start_jitter=reproduce.HELD_OUT_JITTER),
+                  num_envs=reproduce.HELD_OUT_ENVS)
+    run = episodes.run_episodes(world, make_policy("snake", world), seed=reproduce.HELD_OUT_SEED)
+    after = run.relative_error[1:][run.t[1:, 0] >= 1.0 - 1e-9]
+    assert len({v.mean for v in row["values"]}) == reproduce.HELD_OUT_ENVS  # the starts differ
+    for e, value in enumerate(row["values"]):
+        assert value.worst == pytest.approx(after[:, e].max(), rel=1e-12)
+        assert value.over_5pct == int((after[:, e].max(axis=0) > 0.05).sum())
+    assert row["met"] == sum(v.over_5pct == 0 for v in row["values"]) == 4  # every start, every agent within 5%
