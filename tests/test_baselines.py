@@ -797,9 +797,9 @@ def test_the_paper_set_cannot_locate_the_curve(phi: float) -> None:
     point of the curve of eq. (exquisite), C = C0 holds on a surface through the curve, not on
     the curve alone. Around the curve point at each phi, on the circle of radius 0.15 in the
     normal plane (15% off, relative to the unit sphere), there are points where C - C0 = 0 to
-    float64 precision: there P = (C - C0)^2 = 0, and C, C0 (and so every goal built from them)
-    read as on the curve. Only the withheld blocks (curve_offset, or grad_C0 with
-    curve_tangent) tell such a point from the curve."""
+    float64 precision: there P = (C - C0)^2 = 0, so no goal built from P holds an agent on the
+    curve rather than on that surface. What tells them apart is the derivative of C0 (withheld:
+    grad_C0; on the curve grad C0 = (grad C . T) T) or the withheld curve_offset."""
     from swarm_env.targets import viviani_curve
 
     world = _world("paper_3d_curve", observe="paper")
