@@ -68,6 +68,12 @@ the nearest curve point, which makes the curve itself (not the surface) the attr
 ``h = 0.5`` (the agents' spacing along the unit curve) with no spacing term (the ring is spread
 from the start; the figure-eight's crossing makes ``k_s`` counterproductive there). The faithful
 setting keeps the paper's goal ``-grad P`` alone.
+
+On the paper's information set (no ``curve_offset``, ``curve_tangent`` or ``grad_C0``) both
+settings travel along the ring chord and descend ``P`` along ``grad C``; neither holds the agents
+on the curve (over 30% mean error). ``P = 0`` holds at points 15% off the curve
+(``tests/test_baselines.py::test_the_paper_set_cannot_locate_the_curve``), and what would tell
+them from the curve, the derivative of ``C0``, is not observed.
 """
 
 from __future__ import annotations
