@@ -143,6 +143,7 @@ LIVE_FIELDS = frozenset(
         "error_scale",
         "separation_distance",
         "alive_bonus",
+        "progress_peak",
         "start_jitter",
         "start_radius",
         "start_angle",

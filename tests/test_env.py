@@ -83,7 +83,24 @@ def test_log_error_and_ramped_separation_terms(fused):
     np.testing.assert_allclose(result.rewards, result.terms["error"] + result.terms["collision"] + 0.3, rtol=1e-12)
 
 
-@pytest.mark.parametrize("bad", [{"separation_distance": 0.04}, {"separation_distance": 0.6}, {"error_scale": -1.0}])
+@pytest.mark.parametrize("fused", [True, False])
+def test_peaked_progress_pays_most_at_progress_speed(fused):
+    """At 0.5, 1.5 and 3 times progress_speed along the tangent the progress term is 0.5, 1 and
+    1 (clipped); with progress_peak 0.5, 2 - 1.5 = 0.5 and 2 - 3 = -1."""
+    got = {}
+    for peak in (False, True):
+        world = World(make_config("paper_2d_single", progress_peak=peak, progress_speed=1.0), num_envs=3)
+        world.fused = fused
+        world.reset(positions=np.array([[[2.0, 0.0]]] * 3))
+        # at (2, 0) the direction of travel is -y; speeds 0.5, 1.5 and 3 times progress_speed
+        result = world.step(np.array([[[0.0, -0.5]], [[0.0, -1.5]], [[0.0, -3.0]]]))
+        got[peak] = result.terms["progress"][:, 0]
+    np.testing.assert_allclose(got[False], [0.5, 1.0, 1.0], atol=0.02)
+    np.testing.assert_allclose(got[True], [0.5, 0.5, -1.0], atol=0.02)
+
+
+@pytest.mark.parametrize("bad", [{"separation_distance": 0.04}, {"separation_distance": 0.6}, {"error_scale": -1.0},
+                                 {"progress_peak": 1}])
 def test_bad_reward_shaping_is_refused(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         make_config("paper_2d_swarm", **bad)

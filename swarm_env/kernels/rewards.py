@@ -2,7 +2,7 @@
 
 | stage (per env) | batch kernel | computes |
 | --- | --- | --- |
-| :func:`_reward_env` | :func:`reward_terms` | ``error = -relative_error`` (``-error_scale log(1 + relative_error / error_scale)`` when ``error_scale > 0``); ``progress = clip(v_t / progress_speed, -1, 1) max(0, 1 - relative_error / progress_band)``; ``collision = -1`` if the nearest agent is closer than ``min_distance`` (and ``-(separation_distance - d) / (separation_distance - min_distance)`` for ``min_distance <= d < separation_distance``); ``total = w_error error + w_progress progress + w_collision collision + alive_bonus`` |
+| :func:`_reward_env` | :func:`reward_terms` | ``error = -relative_error`` (``-error_scale log(1 + relative_error / error_scale)`` when ``error_scale > 0``); ``progress = clip(v_t / progress_speed, -1, 1) max(0, 1 - relative_error / progress_band)`` (with ``progress_peak``, ``v_t / progress_speed`` above 1 counts as ``2 - v_t / progress_speed``); ``collision = -1`` if the nearest agent is closer than ``min_distance`` (and ``-(separation_distance - d) / (separation_distance - min_distance)`` for ``min_distance <= d < separation_distance``); ``total = w_error error + w_progress progress + w_collision collision + alive_bonus`` |
 """
 
 from __future__ import annotations
@@ -36,6 +36,8 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
         for d in range(displacement.shape[2]):
             speed += displacement[e, i, d] * tangent[e, i, d]
         speed /= dt * progress_speed
+        if params[PARAM.progress_peak] > 0.0 and speed > 1.0:
+            speed = 2.0 - speed  # pays most at progress_speed, less beyond
         speed = min(1.0, max(-1.0, speed))
         gate = max(0.0, 1.0 - relative_error[e, i] / progress_band)
         if error_scale > 0.0:

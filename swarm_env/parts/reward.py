@@ -23,7 +23,9 @@ class Reward(Part):
     that a policy learns to keep clear before it touches. ``alive_bonus`` is added to every living
     agent's reward at every step (Gymnasium's MuJoCo ``healthy_reward``): with a negative error term
     and agents removed when they leave the domain, leaving early is otherwise the cheapest way to
-    end the penalties, which a learner finds first."""
+    end the penalties, which a learner finds first. ``progress_peak`` makes the progress term pay
+    most at ``progress_speed`` and less above it (``2 - v_t / progress_speed``), as the snake
+    travels at one speed: agents that travel at one speed keep their spacing."""
 
     family: ClassVar[str] = "reward"
 
@@ -36,6 +38,7 @@ class Reward(Part):
     error_scale: float = param(0.0, "non-negative")
     separation_distance: float = param(0.0, "non-negative")
     alive_bonus: float = param(0.0, "finite")
+    progress_peak: bool = param(False)
 
     def validate(self, scenario: Any) -> None:
         radius = scenario.sensing.sensing_radius
@@ -43,6 +46,8 @@ class Reward(Part):
             raise ValueError(
                 f"min_distance must be positive and at most sensing_radius ({radius}), got {self.min_distance!r}"
             )
+        if not isinstance(self.progress_peak, bool):
+            raise ValueError(f"progress_peak must be True or False, got {self.progress_peak!r}")
         sep = self.separation_distance
         if sep != 0.0 and not self.min_distance < sep <= radius:
             raise ValueError(
