@@ -51,12 +51,12 @@ def symlog(x: torch.Tensor) -> torch.Tensor:
 
 def _pool(phi: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     """Masked mean and max over the entity axis: ``(B, M, H), (B, M) -> (B, 2H)`` (zeros where
-    no entity is live)."""
+    no entity is live). ``phi`` is a tanh output, in (-1, 1): a masked entry moved to -2 never
+    wins the max (cheaper than a ``where``, which was a third of the encoder's time)."""
     m = mask.unsqueeze(-1)
-    count = m.sum(dim=1).clamp(min=1.0)
-    mean = (phi * m).sum(dim=1) / count
-    big = torch.where(m > 0, phi, torch.full_like(phi, -1e9)).amax(dim=1)
-    big = torch.where(mask.sum(dim=1, keepdim=True) > 0, big, torch.zeros_like(big))
+    live = phi * m
+    mean = live.sum(dim=1) / m.sum(dim=1).clamp(min=1.0)
+    big = (live - 2.0 * (1.0 - m)).amax(dim=1) * (mask.sum(dim=1, keepdim=True) > 0)
     return torch.cat([mean, big], dim=-1)
 
 
