@@ -21,6 +21,7 @@ where it keeps one (SB3; RLlib and BenchMARL keep their final checkpoint).
 | ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last) |
 | ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
 | ``benchmarl:DIR`` | the BenchMARL run in ``DIR`` of :func:`agents.benchmarl_train.train_benchmarl` (its final checkpoint; the ``benchmarl`` extra) |
+| ``<spec>+shield`` | ``<spec>`` behind the separation shield of :mod:`agents.shield` |
 """
 
 from __future__ import annotations
@@ -86,8 +87,16 @@ def backend(name: str) -> Backend:
     return BACKENDS[name]
 
 
+SHIELD_SUFFIX = "+shield"
+
+
 def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
-    """The policy named by ``spec`` (see the module table) for a :class:`~swarm_env.world.World`."""
+    """The policy named by ``spec`` (see the module table) for a :class:`~swarm_env.world.World`;
+    a spec ending in ``+shield`` is that policy behind :class:`agents.shield.SeparationShield`."""
+    if spec.endswith(SHIELD_SUFFIX):
+        from agents.shield import shielded
+
+        return shielded(make_any_policy(spec[: -len(SHIELD_SUFFIX)], world, seed), world)
     prefix, _, rest = spec.partition(":")
     if prefix in PREFIXES and rest:
         return PREFIXES[prefix].load(rest, world)
@@ -99,6 +108,8 @@ def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
 def policy_spec_problem(spec: str) -> str | None:
     """Why ``spec`` (see :func:`make_any_policy`) cannot name a policy, or None; checks names and
     that a run directory holds a ``config.json``, without loading anything."""
+    if spec.endswith(SHIELD_SUFFIX):
+        return policy_spec_problem(spec[: -len(SHIELD_SUFFIX)])
     prefix, sep, rest = spec.partition(":")
     if sep and prefix in PREFIXES:
         if not rest:

@@ -155,3 +155,27 @@ def test_side_by_side_gif_and_learning_curves_of_several_runs(tmp_path):
         assert im.size[0] > 3 * im.size[1]
     with pytest.raises(ValueError, match="one label per run"):
         plot_curves([str(tmp_path / "a")], ["x", "y"], str(tmp_path / "d.png"))
+
+
+#: The models docs/rl/README.md's tables cite, committed with their normalisation and config.
+COMMITTED = ["ppo_deepsets", "ppo_mlp", "ppo_deepsets_faults", "mappo_deepsets", "ppo_deepsets_paper"]
+
+
+@pytest.mark.parametrize("name", COMMITTED)
+def test_committed_learned_swarm_loads_and_acts(name):
+    """Each committed model loads from the repository (no training) and drives an episode on the
+    scenario and information set it was trained for, at its training size and at N = 50."""
+    from pathlib import Path
+
+    from swarm_env import episodes
+
+    run_dir = Path(__file__).resolve().parents[1] / "docs" / "rl" / name
+    assert (run_dir / "best_model.zip").is_file() and (run_dir / "config.json").is_file()
+    config = json.loads((run_dir / "config.json").read_text())
+    observe = config["world_overrides"].get("observe", "full")
+    for n in (25, 50):
+        world = World(make_config(config["scenario"], observe=observe, n_agents=n, max_cycles=30), num_envs=2)
+        record = episodes.run_episodes(world, make_any_policy(f"ppo:{run_dir}", world), seed=1)
+        assert record.steps == 30 and np.isfinite(record.actions).all()
+        # it acts: every living agent moves outwards from the start ring towards the circle
+        assert record.relative_error[-1].mean() < record.relative_error[0].mean()

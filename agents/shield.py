@@ -1,0 +1,73 @@
+"""A separation shield around any policy: ``swarm-env eval --policies ppo:DIR+shield``.
+
+A learned policy is a function fitted to rewards; nothing in it guarantees that two vehicles never
+touch. Robots add a safety layer between the policy and the motors that overrides the command
+only when it must (shielding, control barrier functions). :class:`SeparationShield` is the
+simplest such layer that acts on what an agent senses: its ``proximity_rel`` slots (the nearest
+agents within the sensing radius, relative positions, the world frame).
+
+For every sensed neighbour, with ``u`` the unit vector towards it and ``d`` its distance, the
+agent's speed towards it, ``v . u``, may be at most ``(d - keep) / (2 dt)``, where ``keep`` is
+``margin`` times the scenario's ``min_distance``:
+
+| neighbour | the rule |
+| --- | --- |
+| far (``d > keep``) | it may approach, by at most half the free gap ``d - keep`` in the step |
+| too close (``d < keep``) | it must move away, by half the missing gap |
+
+A command that breaks the rule loses the excess of ``v . u`` along ``u`` (three sweeps over the
+neighbours, since removing an excess towards one may add some towards another); the rest of the
+command passes unchanged.
+
+Every agent runs the same rule on its own sensing, so the two agents of a pair close at most
+``d - keep`` in a step, and a pair closer than ``keep`` opens to ``keep``: no pair that both agents
+sense comes closer than ``keep`` after a step (closing speeds that lateral motion only reduces).
+Agents beyond the sensing radius ``r`` cannot meet in one step while the commands stay below
+``(r - keep) / (2 dt)`` (22 on the paper's scenarios, the learned policies command at most 17).
+On the paper's circle the 25 agents are 0.5 apart and the shield does not act in steady state. It is not in the
+paper (whose sparsing term, eq. (spars), is a soft repulsion within ``R``), and it is not
+learned: the tables report each learned policy with and without it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+_SWEEPS = 3
+
+
+class SeparationShield:
+    """``policy`` (``act_batch(obs) -> (E, N, dim)`` world-frame velocities) with the module's
+    rule applied to its commands; ``layout`` is the world's observation layout."""
+
+    def __init__(self, policy: Any, layout: dict[str, slice], dt: float, min_distance: float,
+                 margin: float = 1.2) -> None:
+        if "proximity_rel" not in layout:
+            raise ValueError("the shield reads the proximity blocks, which this layout does not have")
+        if not (np.isfinite(margin) and margin >= 1.0):
+            raise ValueError(f"margin must be a number >= 1 (keep = margin * min_distance), got {margin!r}")
+        self.policy, self.layout, self.dt = policy, dict(layout), float(dt)
+        self.keep = float(margin * min_distance)
+        self.dim = layout["grad_C"].stop - layout["grad_C"].start
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        v = np.array(self.policy.act_batch(obs), dtype=np.float64, copy=True)
+        rel = obs[..., self.layout["proximity_rel"]].reshape(obs.shape[:-1] + (-1, self.dim)).astype(np.float64)
+        mask = obs[..., self.layout["proximity_mask"]] > 0
+        d = np.linalg.norm(rel, axis=-1)
+        seen = mask & (d > 0)
+        u = np.where(seen[..., None], rel / np.where(seen, d, 1.0)[..., None], 0.0)  # (E, N, k, dim)
+        allowed = np.where(seen, (d - self.keep) / (2.0 * self.dt), np.inf)
+        for _ in range(_SWEEPS):
+            for k in range(rel.shape[-2]):
+                excess = np.sum(v * u[..., k, :], axis=-1) - allowed[..., k]
+                v -= np.where(excess > 0, excess, 0.0)[..., None] * u[..., k, :]
+        return v
+
+
+def shielded(policy: Any, world: Any) -> SeparationShield:
+    """``policy`` behind a :class:`SeparationShield` with ``world``'s layout, ``dt`` and
+    ``min_distance`` (and the default margin, 1.2)."""
+    return SeparationShield(policy, world.layout, world.config.dt, world.config.min_distance)
