@@ -6,7 +6,9 @@
 
 ``u = -d psi / dy``, ``v = d psi / dx``: the flow is incompressible (``tr grad u = 0``). Any object
 with ``velocity(points, t)`` and ``velocity_gradient(points, t)`` (the :class:`Flow` protocol) can
-drive :class:`swarm_env.puffs.PuffField`.
+drive :class:`swarm_env.puffs.PuffField`, whose puffs then advance in numpy. A flow that also has
+``compiled()``, returning a compiled ``rates(x, y, t, params)`` and its ``params`` (see
+:mod:`swarm_env.kernels.carried`), advances them in one compiled pass instead.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+
+from swarm_env.kernels.carried import double_gyre_rates
 
 
 class Flow(Protocol):
@@ -38,6 +42,11 @@ class DoubleGyre:
     A: float = 0.1
     eps: float = 0.25
     omega: float = 2 * math.pi / 10
+
+    def compiled(self) -> tuple:
+        """The compiled form: :func:`swarm_env.kernels.carried.double_gyre_rates` and its
+        parameters ``(A, eps, omega)``."""
+        return double_gyre_rates, np.array([self.A, self.eps, self.omega])
 
     def _f(self, x: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         s = self.eps * np.sin(self.omega * t)[:, None]

@@ -19,62 +19,25 @@ incompressible flow ``det S`` is constant, so without diffusion the heights neve
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit, prange
 
 from swarm_env.flows import Flow
-from swarm_env.kernels.build import _renamed, pick
-
-
-def _puff_sum(points, centres, shapes, weights, offset, c_out, grad_out):  # pragma: no cover - compiled
-    """``C = tanh(F - offset)`` and ``grad C`` of the puffs at ``points`` ``(E, K, 2)``:
-    ``F = sum_m w_m exp(-d^T S_m^-1 d)``, ``grad F = sum_m -2 w_m exp(...) S_m^-1 d``,
-    ``d = x - c_m``; zero-height puffs (padding) are skipped. Envs in parallel (each env's sums
-    in the same order either way)."""
-    for e in prange(points.shape[0]):
-        for k in range(points.shape[1]):
-            c_out[e, k] = 0.0
-            grad_out[e, k, 0] = 0.0
-            grad_out[e, k, 1] = 0.0
-        for m in range(centres.shape[1]):
-            w = weights[e, m]
-            if w == 0.0:
-                continue
-            a, b, d = shapes[e, m, 0, 0], shapes[e, m, 0, 1], shapes[e, m, 1, 1]
-            det = a * d - b * b
-            i00, i01, i11 = d / det, -b / det, a / det
-            cx, cy = centres[e, m, 0], centres[e, m, 1]
-            for k in range(points.shape[1]):
-                dx = points[e, k, 0] - cx
-                dy = points[e, k, 1] - cy
-                sx = i00 * dx + i01 * dy
-                sy = i01 * dx + i11 * dy
-                bump = w * math.exp(-(dx * sx + dy * sy))
-                c_out[e, k] += bump
-                grad_out[e, k, 0] -= 2.0 * bump * sx
-                grad_out[e, k, 1] -= 2.0 * bump * sy
-        for k in range(points.shape[1]):
-            cq = math.tanh(c_out[e, k] - offset)
-            c_out[e, k] = cq
-            grad_out[e, k, 0] *= 1.0 - cq * cq
-            grad_out[e, k, 1] *= 1.0 - cq * cq
-
-
-# plain njit, without the kernels' FMA contraction: the sums keep the bits they always had
-_puff_sum_serial = njit(cache=True, nogil=True)(_puff_sum)
-_puff_sum_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_puff_sum, "_parallel"))
+from swarm_env.kernels.carried import advance_kernel, puff_field, puff_level_set
 
 
 @dataclass
 class PuffField:
     """A batched puff field: ``centres0`` ``(E, M, 2)``, ``shapes0`` ``(E, M, 2, 2)`` and
-    ``weights0`` ``(E, M)`` at ``t = 0``, carried by ``flow``.
+    ``weights0`` ``(E, M)`` at ``t = 0`` (zero weights are padding), carried by ``flow``.
 
     The state is integrated forward on demand: :meth:`evaluate` at times later than the stored
     state's advances it; an earlier time (a render of the past) integrates again from ``t = 0``.
+    A flow with a compiled form (``flow.compiled()``, :mod:`swarm_env.kernels.carried`) advances
+    in one compiled pass; any other in numpy (:meth:`advance_numpy`). With ``shared`` (every env
+    released the same puffs, as a scenario's fixed blobs) the state is a function of time alone,
+    so envs whose clocks agree are advanced once (in lockstep: one env's work, not ``E``).
     """
 
     centres0: np.ndarray
@@ -86,9 +49,15 @@ class PuffField:
     max_step: float = 0.01
     #: ``(E, 2)``: where each env released its first blob (a blob start places the agents there).
     blob_centres: np.ndarray | None = None
+    #: every env holds the same puffs at ``t = 0`` (its state is then a function of time alone)
+    shared: bool = False
     _state: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
+        compiled = getattr(self.flow, "compiled", None)
+        self._compiled = compiled() if callable(compiled) else None
+        if self._compiled is not None:
+            self._advance_compiled = advance_kernel(self._compiled[0])
         self.restart(np.arange(self.centres0.shape[0]))
 
     @property
@@ -98,11 +67,14 @@ class PuffField:
     def restart(self, envs: np.ndarray) -> None:
         """Set the puffs of ``envs`` back to their state at ``t = 0``."""
         if not self._state:
-            self._state = {"t": np.zeros(self.centres0.shape[0]), "c": self.centres0.copy(), "s": self.shapes0.copy()}
-        self._state["t"][envs] = 0.0
-        self._state["c"][envs] = self.centres0[envs]
-        self._state["s"][envs] = self.shapes0[envs]
-        self._state.pop("w", None)  # the heights of the state, computed on first use
+            self._state = {"t": np.zeros(self.centres0.shape[0]), "c": self.centres0.copy(), "s": self.shapes0.copy(),
+                           "w": self.weights0.copy()}
+        st = self._state
+        st["t"][envs] = 0.0
+        st["c"][envs] = self.centres0[envs]
+        st["s"][envs] = self.shapes0[envs]
+        st["w"][envs] = self.weights0[envs]
+        self._known = None  # the last evaluation at the agents (see level_set)
 
     def _rates(self, c: np.ndarray, s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u = self.flow.velocity(c, t)
@@ -112,15 +84,16 @@ class PuffField:
             ds = ds + 4.0 * self.diffusivity * np.eye(2)
         return u, ds
 
-    def _advance(self, t: np.ndarray) -> None:
+    def advance_numpy(self, t: np.ndarray) -> None:
+        """The stored state forward to ``t`` (not before it) in numpy, by RK4 on substeps of at
+        most ``max_step``, through the flow's ``velocity`` and ``velocity_gradient``; then the
+        heights ``weights0 sqrt(det S0 / det S)``, which keep each puff's mass."""
         st = self._state
-        if np.any(t < st["t"] - 1e-12):
-            self.restart(np.flatnonzero(t < st["t"] - 1e-12))
         while True:
             left = t - st["t"]
             todo = left > 1e-12
             if not todo.any():
-                return
+                break
             h = np.where(todo, np.minimum(left, self.max_step), 0.0)
             c, s, t0 = st["c"], st["s"], st["t"]
             hc, hs = h[:, None, None], h[:, None, None, None]
@@ -131,26 +104,67 @@ class PuffField:
             st["c"] = c + hc / 6.0 * (k1c + 2 * k2c + 2 * k3c + k4c)
             st["s"] = s + hs / 6.0 * (k1s + 2 * k2s + 2 * k3s + k4s)
             st["t"] = np.where(todo, t0 + h, t0)
-            st.pop("w", None)
+
+        def det(s):
+            return s[..., 0, 0] * s[..., 1, 1] - s[..., 0, 1] * s[..., 1, 0]
+
+        st["w"] = np.where(self.weights0 != 0.0, self.weights0 * np.sqrt(det(self.shapes0) / det(st["s"])), 0.0)
+
+    def _advance(self, t: np.ndarray) -> None:
+        st = self._state
+        behind = t < st["t"] - 1e-12
+        if behind.any():
+            self.restart(np.flatnonzero(behind))
+        if not (t - st["t"] > 1e-12).any():
+            return
+        self._known = None
+        if self._compiled is None:
+            self.advance_numpy(t)
+            return
+        rates_params = np.asarray(self._compiled[1], dtype=np.float64)
+        args = (self.weights0, self.shapes0)
+        if self.shared and (st["t"] == st["t"][0]).all() and (t == t[0]).all():
+            one = slice(0, 1)  # in lockstep: advance env 0, and give every env its state
+            self._advance_compiled(st["c"][one], st["s"][one], st["w"][one], args[0][one], args[1][one], st["t"][one],
+                                   t[one], float(self.max_step), 4.0 * self.diffusivity, rates_params)
+            for key in ("c", "s", "w", "t"):
+                st[key][1:] = st[key][0]
+        else:
+            self._advance_compiled(st["c"], st["s"], st["w"], *args, st["t"], np.ascontiguousarray(t, dtype=np.float64),
+                                   float(self.max_step), 4.0 * self.diffusivity, rates_params)
 
     def puffs_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Centres ``(E, M, 2)``, shapes ``(E, M, 2, 2)`` and heights ``(E, M)`` at times ``t``."""
         self._advance(np.asarray(t, dtype=float))
         st = self._state
-        if "w" not in st:  # once per state: a step evaluates the puffs five times at one time
-            st["w"] = self.weights0 * np.sqrt(np.linalg.det(self.shapes0) / np.linalg.det(st["s"]))
         return st["c"], st["s"], st["w"]
 
     def evaluate(self, points: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``C`` ``(E, K)`` and ``grad C`` ``(E, K, 2)`` at ``points`` ``(E, K, 2)`` and times ``t``."""
         c, s, w = self.puffs_at(t)
-        points = np.ascontiguousarray(points, dtype=np.float64)
-        conc = np.empty(points.shape[:2])
-        grad = np.empty(points.shape)
-        pick(_puff_sum_serial, _puff_sum_parallel, points.shape[0], points.shape[1])(
-            points, c, s, w, float(self.offset), conc, grad
-        )
+        conc, grad = puff_field(points, c, s, w, self.offset)
+        # kept for level_set, which starts where the agents are: the world evaluates the field there
+        # just before the target, and the projection then needs one evaluation fewer
+        self._known = (np.array(points, dtype=np.float64), np.array(t, dtype=np.float64), conc.copy(), grad.copy())
         return conc, grad
+
+    def level_set(self, points: np.ndarray, t: np.ndarray, c0: float, newton_steps: int,
+                  max_step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nearest point ``(E, K, 2)`` of ``C = c0``, the distance ``(E, K)`` to it and the
+        unit tangent ``(E, K, 2)`` there, by the Newton steps of
+        :class:`swarm_env.targets.LevelSetTarget` (compiled,
+        :func:`swarm_env.kernels.carried.puff_level_set`)."""
+        c, s, w = self.puffs_at(t)
+        points = np.asarray(points, dtype=np.float64)
+        t = np.asarray(t, dtype=np.float64)
+        e, k, _ = points.shape
+        known = self._known
+        if known is not None and known[0].shape == points.shape and known[1].shape == t.shape:
+            same = (known[1] == t) & (known[0] == points).all(axis=(1, 2))
+            conc, grad = known[2].copy(), known[3].copy()
+        else:
+            same, conc, grad = np.zeros(e, dtype=bool), np.empty((e, k)), np.empty((e, k, 2))
+        return puff_level_set(points, c, s, w, self.offset, c0, newton_steps, max_step, same, conc, grad)
 
     def frame_offset(self, t: np.ndarray) -> np.ndarray:
         """A carried field has no rigid frame: zero (prescribed targets do not apply to it)."""
@@ -164,7 +178,7 @@ class PuffField:
         """A one-env copy of env ``e``, its puffs where they are now."""
         one = PuffField(self.centres0[e : e + 1], self.shapes0[e : e + 1], self.weights0[e : e + 1], self.flow,
                         self.offset, self.diffusivity, self.max_step,
-                        None if self.blob_centres is None else self.blob_centres[e : e + 1].copy())
+                        None if self.blob_centres is None else self.blob_centres[e : e + 1].copy(), self.shared)
         one._state = {key: value[e : e + 1].copy() for key, value in self._state.items()}
         return one
 

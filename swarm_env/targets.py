@@ -340,7 +340,8 @@ class LevelSetTarget(TargetPart):
     the distance is the length of that path's chord. Relative error divides it by
     ``level_scale`` (default 2, the radius of the paper's circle, so figures compare with the paper
     scenarios). The tangent is ``perp(grad C) / |grad C|`` in 2D (the paper's direction of travel),
-    zero in 3D.
+    zero in 3D. A field with ``level_set(points, t, c0, newton_steps, max_step)`` (the carried
+    puffs, :meth:`swarm_env.puffs.PuffField.level_set`) does the same steps compiled.
     """
 
     kind: ClassVar[str] = "level_set"
@@ -380,6 +381,10 @@ class LevelSetTarget(TargetPart):
         ax.contour(xx, yy, c[0].reshape(xx.shape), levels=[self.c0], colors="r", linestyles="--", linewidths=1.2)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
+        if hasattr(field, "level_set"):  # a field with a compiled projection (the carried puffs)
+            nearest, distance, tangent = field.level_set(points, t, self.c0, self.newton_steps, self.max_step)
+            return TargetSample(level=np.full(points.shape[:-1], self.c0), level_grad=np.zeros_like(points),
+                                nearest=nearest, distance=distance, tangent=tangent)
         x = points
         for _ in range(self.newton_steps):
             c, g = field.evaluate(x, t)

@@ -63,7 +63,7 @@ def test_puff_heights_are_those_of_the_current_state():
         return field.weights0 * np.sqrt(np.linalg.det(field.shapes0) / np.linalg.det(s))
 
     for t in (0.5, 0.5, 1.0):
-        np.testing.assert_array_equal(field.puffs_at(np.array([t]))[2], fresh(np.array([t])))
+        np.testing.assert_allclose(field.puffs_at(np.array([t]))[2], fresh(np.array([t])), rtol=1e-14)
     assert field.puffs_at(np.array([1.0]))[2][0, 0] < 1.0  # diffusion lowers the heights
     field.weights0[0] = [3.0, 4.0]
     field.restart(np.array([0]))

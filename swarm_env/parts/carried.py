@@ -85,7 +85,8 @@ class CarriedField(FieldPart):
         # random blobs are drawn (and their centres set) at each reset
         first = self.blobs[0][:2] if self.blobs else (0.0, 0.0)
         return PuffField(centres, shapes, weights, self.flow, self.offset, self.diffusivity,
-                         blob_centres=np.tile(np.asarray(first, dtype=float), (num_envs, 1)))
+                         blob_centres=np.tile(np.asarray(first, dtype=float), (num_envs, 1)),
+                         shared=self.random_blobs == 0)
 
     def resample(self, field: PuffField, rng: np.random.Generator, envs: np.ndarray) -> None:
         if self.random_blobs > 0:

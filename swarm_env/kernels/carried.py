@@ -1,0 +1,271 @@
+"""The carried field's compiled stages (:mod:`swarm_env.puffs`): the puffs at points, the level
+set ``C = c0`` found from the agents, and the puffs' advance by a compiled flow.
+
+| stage (per env) | batch kernel | computes |
+| --- | --- | --- |
+| :func:`_puff_points` | :func:`puff_field` | ``C = tanh(F - offset)`` and ``grad C`` of the puffs at a batch of points |
+| :func:`_level_set_env` | :func:`puff_level_set` | Newton's projection onto ``C = c0`` (:class:`swarm_env.targets.LevelSetTarget`): nearest point, distance, unit tangent |
+| :func:`_advance_env` | :func:`advance_kernel` ``(rates)`` | RK4 of every puff's centre and shape to a time, and the heights that keep its mass |
+| :func:`double_gyre_rates` | | ``u`` and ``grad u`` of :class:`swarm_env.flows.DoubleGyre` at one point |
+
+A flow has a compiled form when it names a compiled ``rates(x, y, t, params) -> (u, v, du/dx,
+du/dy, dv/dx, dv/dy)`` (:meth:`swarm_env.flows.DoubleGyre.compiled`); :func:`advance_kernel`
+builds the advance of each such ``rates`` once. Other flows advance in numpy
+(:meth:`swarm_env.puffs.PuffField.advance_numpy`).
+"""
+
+from __future__ import annotations
+
+import math
+import types
+from collections.abc import Callable
+
+import numpy as np
+from numba import prange
+
+from swarm_env.kernels.build import DIGEST, FLAGS, kernel, pick, serial_and_parallel
+from swarm_env.kernels.fastmath import _exp, _tanh
+
+_EPS = 1e-12  # as swarm_env.targets: below it a gradient or a step counts as zero
+
+
+@kernel(inline="always")
+def _puff_points(px, py, npts, cx, cy, i00, i01, i11, w, n_puffs, offset, c, g0, g1):  # pragma: no cover
+    """``C = tanh(F - offset)``, ``F = sum_m w_m exp(-d^T S_m^-1 d)``, ``d = x - c_m``, and
+    ``grad C = (1 - C^2) sum_m -2 w_m exp(...) S_m^-1 d`` at the ``npts`` points ``(px, py)``,
+    into ``c``, ``g0``, ``g1``. The puffs are given by their centres ``(cx, cy)``, the entries
+    ``i00, i01, i11`` of ``S_m^-1`` and their heights ``w``, the first ``n_puffs`` of each array.
+    As :func:`swarm_env.kernels.sensing._field_points`, the loop over points is innermost (it runs
+    on vectors of points) and the puffs are summed in order."""
+    for q in range(npts):
+        c[q] = 0.0
+        g0[q] = 0.0
+        g1[q] = 0.0
+    for m in range(n_puffs):
+        wm, a, b, d, x0, y0 = w[m], i00[m], i01[m], i11[m], cx[m], cy[m]
+        for q in range(npts):
+            dx = px[q] - x0
+            dy = py[q] - y0
+            sx = a * dx + b * dy
+            sy = b * dx + d * dy
+            bump = wm * _exp(-(dx * sx + dy * sy))
+            c[q] += bump
+            g0[q] -= 2.0 * bump * sx
+            g1[q] -= 2.0 * bump * sy
+    for q in range(npts):
+        cq = _tanh(c[q] - offset)
+        s = 1.0 - cq * cq
+        c[q] = cq
+        g0[q] *= s
+        g1[q] *= s
+
+
+@kernel(inline="always")
+def _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w):  # pragma: no cover - compiled
+    """The puffs of env ``e`` with a height (zero heights are padding) into the arrays of
+    :func:`_puff_points`; returns their number."""
+    n = 0
+    for m in range(centres.shape[1]):
+        if heights[e, m] == 0.0:
+            continue
+        a, b, d = shapes[e, m, 0, 0], shapes[e, m, 0, 1], shapes[e, m, 1, 1]
+        det = a * d - b * b
+        cx[n], cy[n], i00[n], i01[n], i11[n], w[n] = centres[e, m, 0], centres[e, m, 1], d / det, -b / det, a / det, heights[e, m]
+        n += 1
+    return n
+
+
+@kernel
+def _level_set_env(points, e, centres, shapes, heights, offset, c0, newton_steps, max_step, known,
+                   c_out, grad_out, nearest, distance, tangent):  # pragma: no cover - compiled
+    """The level-set target of :class:`swarm_env.targets.LevelSetTarget` for the agents of env
+    ``e``: ``newton_steps`` steps of ``x <- x - (C - c0) grad C / |grad C|^2`` from each point
+    (each at most ``max_step`` long; none where ``|grad C|^2 <= 1e-12``), the distance from the
+    point to where they end, and the unit tangent ``perp(grad C) / |grad C|`` there (``(1, 0)``
+    where ``grad C`` vanishes). ``C`` and ``grad C`` at the points are read from ``c_out`` and
+    ``grad_out`` if ``known`` (the field was just evaluated there), else computed into them."""
+    n, m = points.shape[1], centres.shape[1]
+    buf = np.empty((7, n))
+    px, py, f, g0, g1, x0, y0 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
+    pbuf = np.empty((6, m))
+    cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
+    n_puffs = _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w)
+    for q in range(n):
+        px[q] = x0[q] = points[e, q, 0]
+        py[q] = y0[q] = points[e, q, 1]
+    if known:
+        for q in range(n):
+            f[q], g0[q], g1[q] = c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1]
+    else:
+        _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
+        for q in range(n):
+            c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = f[q], g0[q], g1[q]
+    for _ in range(newton_steps):
+        for q in range(n):
+            g2 = g0[q] * g0[q] + g1[q] * g1[q]
+            if g2 > _EPS:
+                k = (f[q] - c0) / g2
+                sx, sy = k * g0[q], k * g1[q]
+                scale = min(1.0, max_step / max(math.sqrt(sx * sx + sy * sy), _EPS))
+                px[q] -= sx * scale
+                py[q] -= sy * scale
+        _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
+    for q in range(n):
+        nearest[e, q, 0], nearest[e, q, 1] = px[q], py[q]
+        dx, dy = x0[q] - px[q], y0[q] - py[q]
+        distance[e, q] = math.sqrt(dx * dx + dy * dy)
+        norm = math.sqrt(g0[q] * g0[q] + g1[q] * g1[q])
+        if norm > _EPS:
+            tangent[e, q, 0], tangent[e, q, 1] = -g1[q] / norm, g0[q] / norm
+        else:
+            tangent[e, q, 0], tangent[e, q, 1] = 1.0, 0.0
+
+
+def _puff_field(points, centres, shapes, heights, offset, c_out, grad_out):  # pragma: no cover - compiled
+    """:func:`_puff_points` at every point of every env."""
+    n, m = points.shape[1], centres.shape[1]
+    for e in prange(points.shape[0]):
+        buf = np.empty((5, n))
+        px, py, f, g0, g1 = buf[0], buf[1], buf[2], buf[3], buf[4]
+        pbuf = np.empty((6, m))
+        cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
+        n_puffs = _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w)
+        for q in range(n):
+            px[q], py[q] = points[e, q, 0], points[e, q, 1]
+        _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
+        for q in range(n):
+            c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = f[q], g0[q], g1[q]
+
+
+def _puff_level_set(points, centres, shapes, heights, offset, c0, newton_steps, max_step, known,
+                    c_out, grad_out, nearest, distance, tangent):  # pragma: no cover - compiled
+    """:func:`_level_set_env` for every env; ``known`` ``(E,)``: which envs' ``C`` and ``grad C``
+    at the points are given."""
+    for e in prange(points.shape[0]):
+        _level_set_env(points, e, centres, shapes, heights, offset, c0, newton_steps, max_step, known[e],
+                       c_out, grad_out, nearest, distance, tangent)
+
+
+_puff_field_serial, _puff_field_parallel = serial_and_parallel(_puff_field)
+_puff_level_set_serial, _puff_level_set_parallel = serial_and_parallel(_puff_level_set)
+
+
+def puff_field(points, centres, shapes, heights, offset: float) -> tuple[np.ndarray, np.ndarray]:
+    """``C`` ``(E, K)`` and ``grad C`` ``(E, K, 2)`` of the puffs (centres ``(E, M, 2)``, shapes
+    ``(E, M, 2, 2)``, heights ``(E, M)``) at ``points`` ``(E, K, 2)``."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    e, k, _ = points.shape
+    c, grad = np.empty((e, k)), np.empty((e, k, 2))
+    pick(_puff_field_serial, _puff_field_parallel, e, k)(points, centres, shapes, heights, float(offset), c, grad)
+    return c, grad
+
+
+def puff_level_set(points, centres, shapes, heights, offset: float, c0: float, newton_steps: int, max_step: float,
+                   known: np.ndarray, c: np.ndarray, grad: np.ndarray):
+    """Nearest point ``(E, K, 2)``, distance ``(E, K)`` and unit tangent ``(E, K, 2)`` of
+    :func:`_level_set_env`; ``c`` ``(E, K)`` and ``grad`` ``(E, K, 2)`` hold ``C`` and ``grad C``
+    at the points for the envs where ``known``, and receive them for the others."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    e, k, _ = points.shape
+    nearest, distance, tangent = np.empty((e, k, 2)), np.empty((e, k)), np.empty((e, k, 2))
+    pick(_puff_level_set_serial, _puff_level_set_parallel, e, k)(
+        points, centres, shapes, heights, float(offset), float(c0), int(newton_steps), float(max_step), known,
+        c, grad, nearest, distance, tangent,
+    )
+    return nearest, distance, tangent
+
+
+# ---------------------------------------------------------------------------------- the advance
+@kernel(inline="always")
+def double_gyre_rates(x, y, t, params):  # pragma: no cover - compiled
+    """``(u, v, du/dx, du/dy, dv/dx, dv/dy)`` of the double gyre of :mod:`swarm_env.flows` at
+    ``(x, y)`` and time ``t``; ``params = (A, eps, omega)``."""
+    amp, eps, omega = params[0], params[1], params[2]
+    s = eps * math.sin(omega * t)
+    f = s * x * x + (1.0 - 2.0 * s) * x
+    fx = 2.0 * s * x + (1.0 - 2.0 * s)
+    fxx = 2.0 * s
+    sf, cf = math.sin(math.pi * f), math.cos(math.pi * f)
+    sy, cy = math.sin(math.pi * y), math.cos(math.pi * y)
+    pa, p2a = math.pi * amp, math.pi * math.pi * amp
+    return (-pa * sf * cy, pa * cf * sy * fx,
+            -p2a * cf * fx * cy, p2a * sf * sy,
+            -p2a * sf * fx * fx * sy + pa * cf * sy * fxx, p2a * cf * cy * fx)
+
+
+def _puff_rates(x, y, a, b, d, t, params, k4):  # pragma: no cover - compiled
+    """``dc/dt = u(c)`` and ``dS/dt = J S + S J^T + 4 K I`` (``S = [[a, b], [b, d]]``, ``J =
+    grad u(c)``, ``k4 = 4 K``) of one puff, by the flow's ``flow_rates`` (a global of each build)."""
+    u, v, j00, j01, j10, j11 = flow_rates(x, y, t, params)  # noqa: F821 - set by advance_kernel
+    return (u, v, 2.0 * (j00 * a + j01 * b) + k4, j00 * b + j01 * d + j10 * a + j11 * b,
+            2.0 * (j10 * b + j11 * d) + k4)
+
+
+def _advance_env(centres, shapes, heights, weights0, shapes0, t, t_to, max_step, k4, params, e):  # pragma: no cover
+    """Env ``e``'s puffs from ``t[e]`` to ``t_to[e]`` by RK4 on substeps of at most ``max_step``
+    (as :meth:`swarm_env.puffs.PuffField.advance_numpy`; padding, ``weights0 = 0``, stays), then
+    the heights ``weights0 sqrt(det S0 / det S)``."""
+    now = t[e]
+    while t_to[e] - now > 1e-12:
+        h = min(t_to[e] - now, max_step)
+        for m in range(centres.shape[1]):
+            if weights0[e, m] == 0.0:
+                continue
+            x, y = centres[e, m, 0], centres[e, m, 1]
+            a, b, d = shapes[e, m, 0, 0], shapes[e, m, 0, 1], shapes[e, m, 1, 1]
+            r1 = puff_rates(x, y, a, b, d, now, params, k4)  # noqa: F821 - set by advance_kernel
+            r2 = puff_rates(x + 0.5 * h * r1[0], y + 0.5 * h * r1[1], a + 0.5 * h * r1[2], b + 0.5 * h * r1[3],  # noqa: F821
+                            d + 0.5 * h * r1[4], now + 0.5 * h, params, k4)
+            r3 = puff_rates(x + 0.5 * h * r2[0], y + 0.5 * h * r2[1], a + 0.5 * h * r2[2], b + 0.5 * h * r2[3],  # noqa: F821
+                            d + 0.5 * h * r2[4], now + 0.5 * h, params, k4)
+            r4 = puff_rates(x + h * r3[0], y + h * r3[1], a + h * r3[2], b + h * r3[3], d + h * r3[4],  # noqa: F821
+                            now + h, params, k4)
+            centres[e, m, 0] = x + h / 6.0 * (r1[0] + 2.0 * r2[0] + 2.0 * r3[0] + r4[0])
+            centres[e, m, 1] = y + h / 6.0 * (r1[1] + 2.0 * r2[1] + 2.0 * r3[1] + r4[1])
+            shapes[e, m, 0, 0] = a + h / 6.0 * (r1[2] + 2.0 * r2[2] + 2.0 * r3[2] + r4[2])
+            shapes[e, m, 0, 1] = shapes[e, m, 1, 0] = b + h / 6.0 * (r1[3] + 2.0 * r2[3] + 2.0 * r3[3] + r4[3])
+            shapes[e, m, 1, 1] = d + h / 6.0 * (r1[4] + 2.0 * r2[4] + 2.0 * r3[4] + r4[4])
+        now += h
+    t[e] = now
+    for m in range(centres.shape[1]):
+        s0 = shapes0[e, m, 0, 0] * shapes0[e, m, 1, 1] - shapes0[e, m, 0, 1] * shapes0[e, m, 1, 0]
+        s = shapes[e, m, 0, 0] * shapes[e, m, 1, 1] - shapes[e, m, 0, 1] * shapes[e, m, 1, 0]
+        heights[e, m] = weights0[e, m] * math.sqrt(s0 / s) if weights0[e, m] != 0.0 else 0.0
+
+
+def _advance(centres, shapes, heights, weights0, shapes0, t, t_to, max_step, k4, params):  # pragma: no cover
+    """:func:`_advance_env` for every env."""
+    for e in prange(centres.shape[0]):
+        advance_env(centres, shapes, heights, weights0, shapes0, t, t_to, max_step, k4, params, e)  # noqa: F821
+
+
+_ADVANCES: dict[Callable, tuple[Callable, Callable]] = {}
+
+
+def _with_globals(fn: Callable, name: str, **names) -> Callable:
+    """A copy of ``fn`` named ``name`` whose globals also hold ``names`` (how a build calls the
+    flow it was made for)."""
+    copy = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, name, fn.__defaults__, fn.__closure__)
+    copy.__qualname__ = name
+    copy.__doc__ = fn.__doc__
+    return copy
+
+
+def advance_kernel(rates: Callable) -> Callable:
+    """The compiled advance ``advance(centres, shapes, heights, weights0, shapes0, t, t_to,
+    max_step, 4 K, params)`` (in place) for the compiled flow ``rates``, built once per
+    ``rates``. Only the flows of this module are cached on disk (numba's cache would not notice
+    an edit of another module's ``rates``)."""
+    if rates not in _ADVANCES:
+        ours = rates.py_func.__module__ == __name__
+        tag = f"{rates.py_func.__name__}_{DIGEST}"
+        flags = FLAGS if ours else {**FLAGS, "cache": False}
+        from numba import njit
+
+        puff_rates = njit(**flags, inline="always")(_with_globals(_puff_rates, f"_puff_rates_{tag}", flow_rates=rates))
+        env = njit(**flags, inline="always")(_with_globals(_advance_env, f"_advance_env_{tag}", puff_rates=puff_rates))
+        serial = njit(**flags)(_with_globals(_advance, f"_advance_{tag}", advance_env=env))
+        parallel = njit(**flags, parallel=True)(_with_globals(_advance, f"_advance_{tag}_parallel", advance_env=env))
+        _ADVANCES[rates] = (serial, parallel)
+    serial, parallel = _ADVANCES[rates]
+    return lambda centres, *args: pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)
