@@ -204,3 +204,98 @@ def test_the_episode_loop_records_the_targets_figures_only_when_asked():
     assert set(full.metrics) == set(world.metrics()) and full.metrics["components"].shape == (4, 1)
     for key in plain.metrics:
         np.testing.assert_array_equal(plain.metrics[key], full.metrics[key])
+
+
+class _NumpyGyre:
+    """The double gyre without its compiled form: puffs carried by it advance in numpy."""
+
+    def __init__(self) -> None:
+        self._gyre = DoubleGyre()
+
+    def velocity(self, points, t):
+        return self._gyre.velocity(points, t)
+
+    def velocity_gradient(self, points, t):
+        return self._gyre.velocity_gradient(points, t)
+
+
+def _two_puff_fields(diffusivity):
+    args = (np.array([[[0.6, 0.4], [1.2, 0.5], [0.0, 0.0]]]), np.array([[0.01 * np.eye(2), 0.02 * np.eye(2), np.eye(2)]]),
+            np.array([[1.0, 2.0, 0.0]]))  # the third puff is padding
+    return (PuffField(*[a.copy() for a in args], DoubleGyre(), diffusivity=diffusivity),
+            PuffField(*[a.copy() for a in args], _NumpyGyre(), diffusivity=diffusivity))
+
+
+@pytest.mark.parametrize("diffusivity", [0.0, 0.01])
+def test_compiled_and_numpy_advance_agree(diffusivity):
+    """A flow with a compiled form advances the puffs in one compiled pass; any other Python flow in
+    numpy. The two are the same RK4 (to rounding), also after a restart to an earlier time; padding
+    (zero weight) stays where it is in the compiled pass, height zero in both."""
+    fast, slow = _two_puff_fields(diffusivity)
+    assert fast._compiled is not None and slow._compiled is None
+    for t in (0.5, 3.0, 7.25, 1.0, 12.0):
+        for a, b in zip(fast.puffs_at(np.array([t])), slow.puffs_at(np.array([t]))):
+            np.testing.assert_allclose(a[:, :2], b[:, :2], rtol=1e-11, atol=1e-13)
+        assert fast.puffs_at(np.array([t]))[2][0, 2] == slow.puffs_at(np.array([t]))[2][0, 2] == 0.0
+    pts = np.random.default_rng(2).uniform((0.0, 0.0), (2.0, 1.0), (1, 30, 2))
+    for a, b in zip(fast.evaluate(pts, np.array([12.0])), slow.evaluate(pts, np.array([12.0]))):
+        np.testing.assert_allclose(a, b, atol=1e-10)
+
+
+def test_numpy_flow_scenario_runs():
+    """gyre_2d with a Python flow (no compiled form) takes the numpy advance and tracks the same
+    field as the compiled double gyre."""
+    envs = [swarm_env.parallel_env("gyre_2d", flow=flow) for flow in (DoubleGyre(), _NumpyGyre())]
+    obs = [env.reset(seed=3)[0] for env in envs]
+    assert envs[1].world.field._compiled is None
+    for _ in range(40):
+        actions = {a: np.full(2, 0.05, dtype=np.float32) for a in envs[0].agents}
+        obs = [env.step(actions)[0] for env in envs]
+    np.testing.assert_allclose(np.stack(list(obs[0].values())), np.stack(list(obs[1].values())), atol=1e-6)
+
+
+def test_compiled_level_set_is_the_numpy_one():
+    """The carried field's compiled projection (PuffField.level_set) takes the Newton steps of
+    LevelSetTarget's numpy path, which any field without it takes."""
+    from swarm_env.targets import LevelSetTarget
+
+    env = swarm_env.parallel_env("gyre_2d")
+    env.reset(seed=0)
+    field = env.world.field
+
+    class Plain:  # the field's evaluate only
+        def evaluate(self, points, t):
+            return field.evaluate(points, t)
+
+    target = LevelSetTarget(c0=0.0, max_step=0.1)
+    rng = np.random.default_rng(4)
+    for t in (0.0, 4.0, 9.5):
+        tt = np.array([t])
+        pts = rng.uniform((0.2, 0.1), (1.8, 0.9), (1, 50, 2))
+        field.evaluate(pts, tt)  # as the world does just before the target: the first evaluation is reused
+        fast = target.evaluate(field, pts, tt)
+        slow = target.evaluate(Plain(), pts, tt)
+        for name in ("nearest", "distance", "tangent", "level", "level_grad"):
+            np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), atol=1e-12, err_msg=name)
+        field._known = None  # and without the reuse
+        np.testing.assert_allclose(target.evaluate(field, pts, tt).nearest, slow.nearest, atol=1e-12)
+
+
+def test_lockstep_envs_share_one_advance():
+    """gyre_2d's puffs are the same in every env, so envs in lockstep advance once; the states are
+    bit for bit those of envs advanced each on its own, also after one env is reset."""
+    from swarm_env import World, make_config
+
+    worlds = [World(make_config("gyre_2d"), 3) for _ in range(2)]
+    worlds[1].field.shared = False
+    assert worlds[0].field.shared
+    for world in worlds:
+        world.reset(seed=0)
+        rng = np.random.default_rng(0)
+        for i in range(60):
+            world.step(rng.normal(0, 0.05, world.positions.shape))
+            if i == 30:
+                world.reset(envs=np.array([1]))
+    for a, b in zip(worlds[0].field.puffs_at(worlds[0].t), worlds[1].field.puffs_at(worlds[1].t)):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(worlds[0].positions, worlds[1].positions)

@@ -28,6 +28,10 @@ from swarm_env.kernels.fastmath import _exp, _tanh
 
 _EPS = 1e-12  # as swarm_env.targets: below it a gradient or a step counts as zero
 
+#: A puff farther than this (``d^T S^-1 d``) adds nothing: its share, below ``e^-600 = 3e-261``,
+#: would only turn subnormal in the products that follow (a hundred times slower to compute).
+_FAR = 600.0
+
 
 @kernel(inline="always")
 def _puff_points(px, py, npts, cx, cy, i00, i01, i11, w, n_puffs, offset, c, g0, g1):  # pragma: no cover
@@ -48,7 +52,8 @@ def _puff_points(px, py, npts, cx, cy, i00, i01, i11, w, n_puffs, offset, c, g0,
             dy = py[q] - y0
             sx = a * dx + b * dy
             sy = b * dx + d * dy
-            bump = wm * _exp(-(dx * sx + dy * sy))
+            quad = dx * sx + dy * sy
+            bump = wm * _exp(-quad) if quad < _FAR else 0.0
             c[q] += bump
             g0[q] -= 2.0 * bump * sx
             g1[q] -= 2.0 * bump * sy
@@ -268,4 +273,8 @@ def advance_kernel(rates: Callable) -> Callable:
         parallel = njit(**flags, parallel=True)(_with_globals(_advance, f"_advance_{tag}_parallel", advance_env=env))
         _ADVANCES[rates] = (serial, parallel)
     serial, parallel = _ADVANCES[rates]
-    return lambda centres, *args: pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)
+
+    def advance(centres, *args) -> None:
+        pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)
+
+    return advance
