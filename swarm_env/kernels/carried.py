@@ -264,7 +264,9 @@ def advance_kernel(rates: Callable) -> Callable:
     if rates not in _ADVANCES:
         ours = rates.py_func.__module__ == __name__
         tag = f"{rates.py_func.__name__}_{DIGEST}"
-        flags = FLAGS if ours else {**FLAGS, "cache": False}
+        # no FMA contraction: where the compiler fuses depends on the build, and the serial and
+        # the parallel build (one env in lockstep, or all) must give the same bits
+        flags = {**FLAGS, "fastmath": False, "cache": ours}
         from numba import njit
 
         puff_rates = njit(**flags, inline="always")(_with_globals(_puff_rates, f"_puff_rates_{tag}", flow_rates=rates))
