@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swarm_env.flows import Flow
-from swarm_env.kernels.carried import advance_kernel, puff_field, puff_level_set
+from swarm_env.kernels.carried import NOT_KNOWN, advance_kernel, puff_field, puff_level_set
 
 
 @dataclass
@@ -58,6 +58,7 @@ class PuffField:
         self._compiled = compiled() if callable(compiled) else None
         if self._compiled is not None:
             self._advance_compiled = advance_kernel(self._compiled[0])
+            self._rates_params = np.ascontiguousarray(self._compiled[1], dtype=np.float64)
         self.restart(np.arange(self.centres0.shape[0]))
 
     @property
@@ -112,30 +113,23 @@ class PuffField:
 
     def _advance(self, t: np.ndarray) -> None:
         st = self._state
-        behind = t < st["t"] - 1e-12
-        if behind.any():
-            self.restart(np.flatnonzero(behind))
-        if not (t - st["t"] > 1e-12).any():
-            return
-        self._known = None
-        if self._compiled is None:
-            self.advance_numpy(t)
-            return
-        rates_params = np.asarray(self._compiled[1], dtype=np.float64)
-        args = (self.weights0, self.shapes0)
-        if self.shared and (st["t"] == st["t"][0]).all() and (t == t[0]).all():
-            one = slice(0, 1)  # in lockstep: advance env 0, and give every env its state
-            self._advance_compiled(st["c"][one], st["s"][one], st["w"][one], args[0][one], args[1][one], st["t"][one],
-                                   t[one], float(self.max_step), 4.0 * self.diffusivity, rates_params)
-            for key in ("c", "s", "w", "t"):
-                st[key][1:] = st[key][0]
+        if self._compiled is not None:  # restarts, lockstep envs and RK4 in one compiled pass
+            changed = self._advance_compiled(st["c"], st["s"], st["w"], self.centres0, self.shapes0, self.weights0,
+                                             st["t"], t, float(self.max_step), 4.0 * self.diffusivity,
+                                             self._rates_params, bool(self.shared))
         else:
-            self._advance_compiled(st["c"], st["s"], st["w"], *args, st["t"], np.ascontiguousarray(t, dtype=np.float64),
-                                   float(self.max_step), 4.0 * self.diffusivity, rates_params)
+            behind = t < st["t"] - 1e-12
+            if behind.any():
+                self.restart(np.flatnonzero(behind))
+            changed = (t - st["t"] > 1e-12).any()
+            if changed:
+                self.advance_numpy(t)
+        if changed:
+            self._known = None
 
     def puffs_at(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Centres ``(E, M, 2)``, shapes ``(E, M, 2, 2)`` and heights ``(E, M)`` at times ``t``."""
-        self._advance(np.asarray(t, dtype=float))
+        self._advance(np.ascontiguousarray(t, dtype=np.float64))
         st = self._state
         return st["c"], st["s"], st["w"]
 
@@ -154,17 +148,10 @@ class PuffField:
         unit tangent ``(E, K, 2)`` there, by the Newton steps of
         :class:`swarm_env.targets.LevelSetTarget` (compiled,
         :func:`swarm_env.kernels.carried.puff_level_set`)."""
+        t = np.ascontiguousarray(t, dtype=np.float64)
         c, s, w = self.puffs_at(t)
-        points = np.asarray(points, dtype=np.float64)
-        t = np.asarray(t, dtype=np.float64)
-        e, k, _ = points.shape
-        known = self._known
-        if known is not None and known[0].shape == points.shape and known[1].shape == t.shape:
-            same = (known[1] == t) & (known[0] == points).all(axis=(1, 2))
-            conc, grad = known[2].copy(), known[3].copy()
-        else:
-            same, conc, grad = np.zeros(e, dtype=bool), np.empty((e, k)), np.empty((e, k, 2))
-        return puff_level_set(points, c, s, w, self.offset, c0, newton_steps, max_step, same, conc, grad)
+        return puff_level_set(points, t, c, s, w, self.offset, c0, newton_steps, max_step,
+                              NOT_KNOWN if self._known is None else self._known)
 
     def frame_offset(self, t: np.ndarray) -> np.ndarray:
         """A carried field has no rigid frame: zero (prescribed targets do not apply to it)."""

@@ -81,30 +81,32 @@ def _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w):  # pra
 
 
 @kernel
-def _level_set_env(points, e, centres, shapes, heights, offset, c0, newton_steps, max_step, known,
-                   c_out, grad_out, nearest, distance, tangent):  # pragma: no cover - compiled
+def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_steps, max_step,
+                   known_points, known_t, known_c, known_g, nearest, distance, tangent):  # pragma: no cover - compiled
     """The level-set target of :class:`swarm_env.targets.LevelSetTarget` for the agents of env
     ``e``: ``newton_steps`` steps of ``x <- x - (C - c0) grad C / |grad C|^2`` from each point
     (each at most ``max_step`` long; none where ``|grad C|^2 <= 1e-12``), the distance from the
     point to where they end, and the unit tangent ``perp(grad C) / |grad C|`` there (``(1, 0)``
-    where ``grad C`` vanishes). ``C`` and ``grad C`` at the points are read from ``c_out`` and
-    ``grad_out`` if ``known`` (the field was just evaluated there), else computed into them."""
+    where ``grad C`` vanishes). Where ``known_points`` and ``known_t`` are env ``e``'s points and
+    time (the field was just evaluated there), ``C`` and ``grad C`` there are read from
+    ``known_c`` and ``known_g`` instead of computed again."""
     n, m = points.shape[1], centres.shape[1]
     buf = np.empty((7, n))
     px, py, f, g0, g1, x0, y0 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
     pbuf = np.empty((6, m))
     cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
     n_puffs = _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w)
+    known = known_t.shape[0] == points.shape[0] and known_points.shape[1] == n and known_t[e] == t[e]
     for q in range(n):
         px[q] = x0[q] = points[e, q, 0]
         py[q] = y0[q] = points[e, q, 1]
+        if known and (known_points[e, q, 0] != px[q] or known_points[e, q, 1] != py[q]):
+            known = False
     if known:
         for q in range(n):
-            f[q], g0[q], g1[q] = c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1]
+            f[q], g0[q], g1[q] = known_c[e, q], known_g[e, q, 0], known_g[e, q, 1]
     else:
         _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
-        for q in range(n):
-            c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = f[q], g0[q], g1[q]
     for _ in range(newton_steps):
         for q in range(n):
             g2 = g0[q] * g0[q] + g1[q] * g1[q]
@@ -142,13 +144,12 @@ def _puff_field(points, centres, shapes, heights, offset, c_out, grad_out):  # p
             c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = f[q], g0[q], g1[q]
 
 
-def _puff_level_set(points, centres, shapes, heights, offset, c0, newton_steps, max_step, known,
-                    c_out, grad_out, nearest, distance, tangent):  # pragma: no cover - compiled
-    """:func:`_level_set_env` for every env; ``known`` ``(E,)``: which envs' ``C`` and ``grad C``
-    at the points are given."""
+def _puff_level_set(points, t, centres, shapes, heights, offset, c0, newton_steps, max_step,
+                    known_points, known_t, known_c, known_g, nearest, distance, tangent):  # pragma: no cover - compiled
+    """:func:`_level_set_env` for every env."""
     for e in prange(points.shape[0]):
-        _level_set_env(points, e, centres, shapes, heights, offset, c0, newton_steps, max_step, known[e],
-                       c_out, grad_out, nearest, distance, tangent)
+        _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_steps, max_step,
+                       known_points, known_t, known_c, known_g, nearest, distance, tangent)
 
 
 _puff_field_serial, _puff_field_parallel = serial_and_parallel(_puff_field)
@@ -165,17 +166,21 @@ def puff_field(points, centres, shapes, heights, offset: float) -> tuple[np.ndar
     return c, grad
 
 
-def puff_level_set(points, centres, shapes, heights, offset: float, c0: float, newton_steps: int, max_step: float,
-                   known: np.ndarray, c: np.ndarray, grad: np.ndarray):
+#: No known evaluation (:func:`puff_level_set`): arrays of no env.
+NOT_KNOWN = (np.empty((0, 0, 2)), np.empty(0), np.empty((0, 0)), np.empty((0, 0, 2)))
+
+
+def puff_level_set(points, t, centres, shapes, heights, offset: float, c0: float, newton_steps: int, max_step: float,
+                   known: tuple = NOT_KNOWN):
     """Nearest point ``(E, K, 2)``, distance ``(E, K)`` and unit tangent ``(E, K, 2)`` of
-    :func:`_level_set_env`; ``c`` ``(E, K)`` and ``grad`` ``(E, K, 2)`` hold ``C`` and ``grad C``
-    at the points for the envs where ``known``, and receive them for the others."""
+    :func:`_level_set_env` at ``points`` ``(E, K, 2)`` and times ``t`` ``(E,)``; ``known``: the
+    points, times, ``C`` and ``grad C`` of the field's last evaluation (or :data:`NOT_KNOWN`)."""
     points = np.ascontiguousarray(points, dtype=np.float64)
     e, k, _ = points.shape
     nearest, distance, tangent = np.empty((e, k, 2)), np.empty((e, k)), np.empty((e, k, 2))
     pick(_puff_level_set_serial, _puff_level_set_parallel, e, k)(
-        points, centres, shapes, heights, float(offset), float(c0), int(newton_steps), float(max_step), known,
-        c, grad, nearest, distance, tangent,
+        points, t, centres, shapes, heights, float(offset), float(c0), int(newton_steps), float(max_step), *known,
+        nearest, distance, tangent,
     )
     return nearest, distance, tangent
 
@@ -206,11 +211,19 @@ def _puff_rates(x, y, a, b, d, t, params, k4):  # pragma: no cover - compiled
             2.0 * (j10 * b + j11 * d) + k4)
 
 
-def _advance_env(centres, shapes, heights, weights0, shapes0, t, t_to, max_step, k4, params, e):  # pragma: no cover
+def _advance_env(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max_step, k4, params, e):  # pragma: no cover
     """Env ``e``'s puffs from ``t[e]`` to ``t_to[e]`` by RK4 on substeps of at most ``max_step``
     (as :meth:`swarm_env.puffs.PuffField.advance_numpy`; padding, ``weights0 = 0``, stays), then
-    the heights ``weights0 sqrt(det S0 / det S)``."""
+    the heights ``weights0 sqrt(det S0 / det S)``. A time before ``t[e]`` starts again from the
+    state at ``t = 0``. Returns whether the state changed."""
     now = t[e]
+    if t_to[e] < now - 1e-12:
+        centres[e] = centres0[e]
+        shapes[e] = shapes0[e]
+        heights[e] = weights0[e]
+        now = 0.0
+    elif t_to[e] - now <= 1e-12:
+        return 0
     while t_to[e] - now > 1e-12:
         h = min(t_to[e] - now, max_step)
         for m in range(centres.shape[1]):
@@ -236,12 +249,28 @@ def _advance_env(centres, shapes, heights, weights0, shapes0, t, t_to, max_step,
         s0 = shapes0[e, m, 0, 0] * shapes0[e, m, 1, 1] - shapes0[e, m, 0, 1] * shapes0[e, m, 1, 0]
         s = shapes[e, m, 0, 0] * shapes[e, m, 1, 1] - shapes[e, m, 0, 1] * shapes[e, m, 1, 0]
         heights[e, m] = weights0[e, m] * math.sqrt(s0 / s) if weights0[e, m] != 0.0 else 0.0
+    return 1
 
 
-def _advance(centres, shapes, heights, weights0, shapes0, t, t_to, max_step, k4, params):  # pragma: no cover
-    """:func:`_advance_env` for every env."""
-    for e in prange(centres.shape[0]):
-        advance_env(centres, shapes, heights, weights0, shapes0, t, t_to, max_step, k4, params, e)  # noqa: F821
+def _advance(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max_step, k4, params, shared):  # pragma: no cover
+    """:func:`_advance_env` for every env; returns how many changed. With ``shared`` (every env
+    holds the same puffs at ``t = 0``) an env whose clock and target time are env 0's takes env
+    0's new state instead of integrating it again: envs stepped in lockstep have taken the same
+    steps from the same state, so the bits are those it would compute."""
+    t_first, to_first = t[0], t_to[0]
+    changed = advance_env(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max_step, k4, params, 0)  # noqa: F821
+    for e in prange(1, centres.shape[0]):
+        if shared and t[e] == t_first and t_to[e] == to_first:
+            if changed:
+                centres[e] = centres[0]
+                shapes[e] = shapes[0]
+                heights[e] = heights[0]
+                t[e] = t[0]
+                changed += 1
+        else:
+            changed += advance_env(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max_step, k4,  # noqa: F821
+                                   params, e)
+    return changed
 
 
 _ADVANCES: dict[Callable, tuple[Callable, Callable]] = {}
@@ -257,8 +286,9 @@ def _with_globals(fn: Callable, name: str, **names) -> Callable:
 
 
 def advance_kernel(rates: Callable) -> Callable:
-    """The compiled advance ``advance(centres, shapes, heights, weights0, shapes0, t, t_to,
-    max_step, 4 K, params)`` (in place) for the compiled flow ``rates``, built once per
+    """The compiled advance ``advance(centres, shapes, heights, centres0, shapes0, weights0, t,
+    t_to, max_step, 4 K, params, shared) -> changed`` (:func:`_advance`, the state in place) for
+    the compiled flow ``rates``, built once per
     ``rates``. Only the flows of this module are cached on disk (numba's cache would not notice
     an edit of another module's ``rates``)."""
     if rates not in _ADVANCES:
@@ -276,7 +306,7 @@ def advance_kernel(rates: Callable) -> Callable:
         _ADVANCES[rates] = (serial, parallel)
     serial, parallel = _ADVANCES[rates]
 
-    def advance(centres, *args) -> None:
-        pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)
+    def advance(centres, *args) -> int:
+        return pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)
 
     return advance
