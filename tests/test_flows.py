@@ -299,3 +299,19 @@ def test_lockstep_envs_share_one_advance():
     for a, b in zip(worlds[0].field.puffs_at(worlds[0].t), worlds[1].field.puffs_at(worlds[1].t)):
         np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(worlds[0].positions, worlds[1].positions)
+
+
+def test_lockstep_advance_integrates_one_env():
+    """In lockstep the compiled advance integrates env 0 and copies it: it reports every env as
+    changed, and a later env's own integration is not needed (its state is env 0's)."""
+    from swarm_env import World, make_config
+
+    world = World(make_config("gyre_2d"), 8)
+    world.reset(seed=0)
+    field = world.field
+    st = field._state
+    changed = field._advance_compiled(st["c"], st["s"], st["w"], field.centres0, field.shapes0, field.weights0,
+                                      st["t"], np.full(8, 0.5), 0.01, 0.0, field._rates_params, True)
+    assert changed == 8
+    for key in ("c", "s", "w", "t"):
+        np.testing.assert_array_equal(st[key], np.broadcast_to(st[key][:1], st[key].shape))

@@ -258,10 +258,11 @@ def _advance(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max
     0's new state instead of integrating it again: envs stepped in lockstep have taken the same
     steps from the same state, so the bits are those it would compute."""
     t_first, to_first = t[0], t_to[0]
-    changed = advance_env(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max_step, k4, params, 0)  # noqa: F821
+    first = advance_env(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max_step, k4, params, 0)  # noqa: F821
+    changed = first  # a reduction: read only after the loop
     for e in prange(1, centres.shape[0]):
         if shared and t[e] == t_first and t_to[e] == to_first:
-            if changed:
+            if first:
                 centres[e] = centres[0]
                 shapes[e] = shapes[0]
                 heights[e] = heights[0]
