@@ -11,6 +11,7 @@
 | 5 | 3D: ``paper_3d_surface`` (125 agents) through the vector env | agent-steps/s | VMAS ``dispersion`` at the same E |
 | 6 | SB3 PPO end to end (64x64 MLP, 8 envs x 25 agents, n_steps 64, batch 3200, 5 epochs) | agent-steps/s | |
 | 7 | the native TorchRL env (``swarm_env.torchrl_env``), E = 1024 x 25, ``step_and_maybe_reset`` | agent-steps/s | the SB3 vector env, same E, same run |
+| 8 | the flow-carried field: ``gyre_2d`` (puffs in the double gyre, level-set target), E = 1 and 64 | us per agent-step of ``World.step`` + ``observe`` | the paper field, ``paper_2d_swarm``, in the same child process (:mod:`benchmarks.flow_step`, one numba thread, thread CPU time) |
 
 The machine is shared and noisy, so each figure is the median of ``--repeats`` runs and every ratio
 is taken pair by pair (ours and the peer measured back to back) before its median. Peers come from
@@ -221,7 +222,7 @@ def _versions(names: tuple[str, ...]) -> dict[str, str | None]:
     return out
 
 
-TASK_GROUPS = ("parallel", "vector", "surface", "scaling", "first", "torchrl", "ppo")
+TASK_GROUPS = ("parallel", "vector", "surface", "scaling", "first", "torchrl", "flow", "ppo")
 
 
 def run(
@@ -252,6 +253,7 @@ def run(
     tasks = ["parallel"] + [f"vector{e}" for e in sizes] + [f"surface{e}" for e in sizes] + ["scaling", "first"]
     if have_torchrl:
         tasks.append("torchrl")
+    tasks.append("flow")
     missing = [name for name, have in (("mpe2", have_mpe), ("vmas", have_vmas), ("torchrl", have_torchrl)) if not have]
     if missing:  # reported, not faked: their columns stay empty, the TorchRL row is left out
         results["missing_peers"] = missing
@@ -295,6 +297,10 @@ def run(
             r["num_envs"] = e
             r["step_cost_vs_vector"] = 1.0 / r["ratio"]
             results["torchrl_env"] = r
+        elif task == "flow":
+            from benchmarks.flow_step import measure
+
+            results["flow_field_us_per_agent_step"] = measure(threads=1)  # its own best of 7, in a child
         elif task == "ppo":
             results["ppo_agent_steps_per_s"] = ppo_throughput(20_000 if quick else 200_000)
     if out:
@@ -331,6 +337,14 @@ def table(results: dict) -> str:
             f"| TorchRL env E={r['num_envs']} x 25, agent-steps/s | {r['ours']:,.0f} | {r['peer']:,.0f} (SB3 vector env) "
             f"| {r['ratio']:.2f}x | step cost {r['step_cost_vs_vector']:.2f} x the vector env's; target <= 1.5x |"
         )
+    if "flow_field_us_per_agent_step" in results:
+        f = results["flow_field_us_per_agent_step"]
+        for e in (1, 64):
+            rows.append(
+                f"| flow-carried field gyre_2d, E={e}, us per agent-step | {f[f'gyre_2d, E = {e}']:.2f} "
+                f"| {f[f'paper_2d_swarm, E = {e}']:.2f} (paper field, paper_2d_swarm) | {f[f'gyre_2d / paper_2d_swarm, E = {e}']:.1f}x "
+                "| one thread, same process; target <= 3x |"
+            )
     if "ppo_agent_steps_per_s" in results:
         rows.append(f"| SB3 PPO end to end, agent-steps/s | {results['ppo_agent_steps_per_s']:,.0f} | | | target >= 50,000 |")
     if "first_call" in results:

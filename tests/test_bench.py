@@ -38,3 +38,14 @@ def test_vector_cpu_measures_wall_and_cpu_time():
 
     r = measure(num_envs=4, steps=3, repeats=1)
     assert r["wall_ms"] > 0 and r["cpu_ms"] >= 0
+
+
+def test_flow_field_row_is_tabled():
+    """``swarm-env bench`` has the flow-carried field's row (issue 17): its figures come from
+    benchmarks.flow_step.measure, the paper field's beside it, and their ratio."""
+    assert "flow" in bench.TASK_GROUPS
+    figures = {"paper_2d_swarm, E = 1": 0.5, "gyre_2d, E = 1": 2.0, "paper_2d_swarm, E = 64": 0.2, "gyre_2d, E = 64": 1.0,
+               "gyre_2d / paper_2d_swarm, E = 1": 4.0, "gyre_2d / paper_2d_swarm, E = 64": 5.0}
+    text = bench.table({"flow_field_us_per_agent_step": figures})
+    assert "flow-carried field gyre_2d, E=1, us per agent-step | 2.00 | 0.50 (paper field, paper_2d_swarm) | 4.0x" in text
+    assert "E=64" in text and "5.0x" in text
