@@ -34,15 +34,15 @@ ROWS = [
 ]
 
 
-def world_step_call(scenario: str, envs: int, speed: float, fused: bool = True):
-    """A world of ``envs`` envs of ``scenario`` and ``call(i)``, one ``step`` + ``observe`` with
-    Gaussian velocities of std ``speed``, back and forth (odd calls undo even ones, so nobody
-    drifts out of the domain)."""
+def world_step_call(scenario: str, envs: int, speed: float, fused: bool = True, **overrides):
+    """A world of ``envs`` envs of ``scenario`` (with the flat ``overrides``) and ``call(i)``, one
+    ``step`` + ``observe`` with Gaussian velocities of std ``speed``, back and forth (odd calls
+    undo even ones, so nobody drifts out of the domain)."""
     import numpy as np
 
     from swarm_env import World, make_config
 
-    world = World(make_config(scenario, max_cycles=10**9), envs)
+    world = World(make_config(scenario, max_cycles=10**9, **overrides), envs)
     world.fused = fused
     world.reset(seed=0)
     a = np.random.default_rng(0).normal(0.0, speed, world.positions.shape)

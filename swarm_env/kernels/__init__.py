@@ -12,6 +12,7 @@
 | :mod:`~swarm_env.kernels.rewards` | the reward terms |
 | :mod:`~swarm_env.kernels.observation` | the observation fill |
 | :mod:`~swarm_env.kernels.step` | the fused schedule: all the stages, per env, in one pass |
+| :mod:`~swarm_env.kernels.carried` | the carried field's puffs at points, their level set, their advance by a compiled flow |
 
 Each stage is one compiled function of one env, ``_<stage>_env(..., e, ...)``, the only
 implementation of what it computes. A step runs them on one of two schedules:
@@ -22,7 +23,8 @@ implementation of what it computes. A step runs them on one of two schedules:
   stage looped over all envs by its batch kernel (:func:`euler_step`, :func:`terminate`,
   :func:`clock`, :func:`bump_field`, :func:`circle_target`, :func:`relative_error`,
   :func:`nearest_k`, :func:`sensor_noise`, :func:`reward_terms`, :func:`fill_observation`), with
-  the numpy targets of :mod:`swarm_env.targets` (curve, level set) in between.
+  the numpy targets of :mod:`swarm_env.targets` (curve, level set) in between; the carried field
+  (:mod:`swarm_env.puffs`) takes this path with its own compiled stages (:mod:`~swarm_env.kernels.carried`).
 
 So the two give the same numbers, bit for bit (``tests/test_fused.py``), and a new fault or
 observation block is written once, as a stage, and called from both schedules. The batch kernels
