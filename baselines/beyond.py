@@ -5,10 +5,10 @@ writes
 
 | file | content |
 | --- | --- |
-| ``results.md`` | per scenario and law (and the observation it used): error over all agents, coverage per component, time to re-cover after a split; then the snake on the fixed ring against the snake on sensed links on the paper's 2D scenarios (:data:`PAPER_RUNS`) |
+| ``results.md`` | per scenario and law (and the observation it used): error over all agents, coverage per component, time to re-cover after a split; the gyre's laws on other blobs (:data:`GYRE_LAWS` on ``random_gyre_2d``, :data:`GYRE_SEEDS`); then the snake on the fixed ring against the snake on sensed links on the paper's 2D scenarios (:data:`PAPER_RUNS`) |
 | ``boundary_length.png`` | the length of ``C = c0`` over time, per scenario |
 | ``components.png`` | loops, loops tracked and the worst loop's coverage over time (``split_merge_2d``) |
-| ``<scenario>.gif`` | the swarm on the deforming boundary (first law); ``split_merge_2d_sensed.gif``: the snake on sensed links |
+| ``<scenario>.gif`` | the swarm on the deforming boundary (first law); ``split_merge_2d_sensed.gif``: the snake on sensed links; ``gyre_2d_snake.gif``: the snake with its lengths scaled to the blob (:data:`GYRE_SNAKE`) |
 
 Figures cover all agents: the swarm's mean relative error, the worst agent's, and how many end
 more than 5% off. "Re-covered" after a split means every loop has an agent within 5% of it and
@@ -30,11 +30,21 @@ from swarm_env import episodes
 from swarm_env.scenarios import make_config
 from swarm_env.world import World
 
-#: (scenario, overrides, law, topology override or None)
-RUNS: list[tuple[str, dict, str, str | None]] = [
+#: The tuned snake's lengths are set for the paper's circle of radius 2: the sparsing length ``lr``
+#: 0.5 and cutoff 0.3, the contact radius 0.1 and the governor's safe distance 0.06. The gyre's
+#: blob has radius 0.25, so its snake divides them by 8, and the push ``cr / lr`` by 8 too (``cr``
+#: 5 -> 5 / 64). With the circle's lengths every agent on the small blob pushes every other off it
+#: (mean error 33%); the ring's ``h`` and gains are unchanged. Also run on other blobs
+#: (:func:`run_gyre_seeds`).
+GYRE_SNAKE: dict[str, float] = {"lr": 0.5 / 8, "cutoff": 0.3 / 8, "contact_radius": 0.1 / 8,
+                                "safe_distance": 0.06 / 8, "cr": 5.0 / 64}
+#: (scenario, overrides, law, topology override or None[, the law's constants and their label])
+RUNS: list[tuple] = [
     ("gyre_2d", {}, "gradient-tangent", "none"),
     ("gyre_2d", {}, "snake", None),
     ("gyre_2d", {}, "snake", "sensed"),
+    ("gyre_2d", {}, "snake", None, GYRE_SNAKE, "snake, lengths / 8"),
+    ("gyre_2d", {}, "snake", "sensed", GYRE_SNAKE, "snake, lengths / 8"),
     ("split_merge_2d", {}, "gradient-tangent", "none"),
     ("split_merge_2d", {}, "snake", None),
     ("split_merge_2d", {}, "snake", "sensed"),
@@ -73,11 +83,14 @@ class Result:
     record: episodes.Episodes
 
 
-def run(scenario: str, overrides: dict, law: str, topology: str | None, steps: int | None = None) -> Result:
-    """One scenario with one law; ``topology`` swaps the scenario's (e.g. ``"sensed"``)."""
+def run(scenario: str, overrides: dict, law: str, topology: str | None, constants: dict | None = None,
+        label: str | None = None, steps: int | None = None) -> Result:
+    """One scenario with one law (with ``constants`` for its constructor, and shown as ``label``);
+    ``topology`` swaps the scenario's (e.g. ``"sensed"``)."""
     config = make_config(scenario, **overrides, **({"topology": topology} if topology else {}))
     world = World(config)
-    record = episodes.run_episodes(world, make_policy(law, world), seed=0, steps=steps, target_metrics=True)
+    record = episodes.run_episodes(world, make_policy(law, world, **(constants or {})), seed=0, steps=steps,
+                                   target_metrics=True)
     t = record.t[:, 0]
     late = t >= SETTLE
     alive = record.alive[:, 0]
@@ -90,7 +103,7 @@ def run(scenario: str, overrides: dict, law: str, topology: str | None, steps: i
         recover.append(float(t[i + np.argmax(ok)] - t[i]) if ok.any() else float("inf"))
     final = err[-1][alive[-1]]
     return Result(
-        scenario=scenario, law=law, topology=config.topology.kind,
+        scenario=scenario, law=label or law, topology=config.topology.kind,
         information=INFORMATION[law],
         mean_error=float(np.nanmean(np.nanmean(err[late], axis=1))), worst_error=float(np.nanmax(err[late])),
         off_at_end=int((final > 0.05).sum() + (~alive[-1]).sum()), n_agents=config.n_agents,
@@ -131,6 +144,49 @@ def run_paper(scenario: str, topology: str, steps: int | None = None) -> PaperRe
         off_at_end=int((final > 0.05).sum()), lost=int((~alive[-1]).sum()), n_agents=config.n_agents,
         mean_coverage=float(coverage[late].mean()), final_coverage=float(coverage[-1]),
     )
+
+
+#: The gyre's laws on other blobs: ``random_gyre_2d``, one random blob per seed.
+GYRE_SEEDS = tuple(range(1, 7))
+#: (law, topology override or None, constants or None, label)
+GYRE_LAWS: list[tuple] = [
+    ("gradient-tangent", "none", None, "gradient-tangent"),
+    ("snake", None, None, "snake"),
+    ("snake", None, GYRE_SNAKE, "snake, lengths / 8"),
+]
+
+
+def run_gyre_seeds(steps: int | None = None) -> list[dict]:
+    """Each of :data:`GYRE_LAWS` on ``random_gyre_2d`` for every seed of :data:`GYRE_SEEDS`: the
+    means over the seeds of the mean error (t >= 1, all agents), that error before the filament
+    beads (1 <= t < 5), the agents off by more than 5% (or lost) at the end, and the coverage."""
+    rows = []
+    for law, topology, constants, label in GYRE_LAWS:
+        figures = []
+        for seed in GYRE_SEEDS:
+            config = make_config("random_gyre_2d", **({"topology": topology} if topology else {}))
+            world = World(config)
+            record = episodes.run_episodes(world, make_policy(law, world, **(constants or {})), seed=seed, steps=steps)
+            t, alive = record.t[:, 0], record.alive[:, 0]
+            err = np.where(alive, record.relative_error[:, 0], np.nan)
+            final = err[-1][alive[-1]]
+            figures.append((np.nanmean(np.nanmean(err[t >= SETTLE], axis=1)),
+                            np.nanmean(np.nanmean(err[(t >= SETTLE) & (t < 5.0)], axis=1)),
+                            (final > 0.05).sum() + (~alive[-1]).sum(), record.metrics["coverage"][t >= SETTLE, 0].mean()))
+        mean, early, off, coverage = (float(np.mean(column)) for column in zip(*figures))
+        rows.append({"law": label, "mean_error": mean, "early_error": early, "off_at_end": off, "coverage": coverage})
+    return rows
+
+
+def gyre_seeds_table(rows: Sequence[dict]) -> str:
+    lines = [
+        "| law | mean error (t >= 1) | mean error (1 <= t < 5) | off > 5% at end (of 25) | coverage (mean, t >= 1) |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        lines.append(f"| {r['law']} | {100 * r['mean_error']:.2f}% | {100 * r['early_error']:.2f}% | "
+                     f"{r['off_at_end']:.1f} | {r['coverage']:.2f} |")
+    return "\n".join(lines)
 
 
 def paper_table(results: Sequence[PaperResult]) -> str:
@@ -220,8 +276,11 @@ def beyond(out: str, steps: int | None = None, gifs: bool = True) -> tuple[list[
     os.makedirs(out, exist_ok=True)
     results = [run(*spec, steps=steps) for spec in RUNS]
     paper = [run_paper(*spec, steps=steps) for spec in PAPER_RUNS]
+    seeds = run_gyre_seeds(steps=steps)
     text = (
         "# Worlds past the paper\n\nWritten by `python -m baselines.beyond`.\n\n" + table(results) + "\n\n"
+        f"## The gyre's laws on other blobs\n\n`random_gyre_2d`, one random blob per seed, seeds "
+        f"{GYRE_SEEDS[0]}-{GYRE_SEEDS[-1]}, means over the seeds (the snake on its fixed ring).\n\n" + gyre_seeds_table(seeds) + "\n\n"
         "## The snake on sensed links on the paper's scenarios\n\n"
         "The tuned snake on its fixed ring of indices and on links re-formed every step from what each "
         "agent senses (topology `sensed`), same constants, seed 0, over all agents.\n\n" + paper_table(paper) + "\n"
@@ -232,6 +291,9 @@ def beyond(out: str, steps: int | None = None, gifs: bool = True) -> tuple[list[
     if gifs:
         for scenario in ("gyre_2d", "split_merge_2d"):
             _gif(next(r for r in results if r.scenario == scenario), out)
+        scaled = [r for r in results if r.scenario == "gyre_2d" and r.law == "snake, lengths / 8" and r.topology == "ring"]
+        if scaled:
+            _gif(scaled[0], out, name="gyre_2d_snake")
         sensed = [r for r in results if r.scenario == "split_merge_2d" and r.topology == "sensed"]
         if sensed:
             _gif(sensed[0], out, name="split_merge_2d_sensed")

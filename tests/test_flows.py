@@ -176,6 +176,18 @@ def test_beyond_harness_measures_what_its_table_says(tmp_path):
     assert f"{100 * result.mean_error:.2f}%" in text
 
 
+def test_snake_with_lengths_scaled_to_the_blob_tracks_the_gyre():
+    """The tuned snake's sparsing, contact and governor lengths are the paper circle's (radius 2);
+    divided by 8 for the gyre's blob (radius 0.25, baselines.beyond.GYRE_SNAKE) it reaches the
+    edge and holds it through the first stretch, where the unscaled snake pushes agents off."""
+    from baselines import beyond
+
+    scaled = beyond.run("gyre_2d", {}, "snake", None, beyond.GYRE_SNAKE, "snake, lengths / 8", steps=400)
+    plain = beyond.run("gyre_2d", {}, "snake", None, steps=400)
+    assert scaled.law == "snake, lengths / 8" and "snake, lengths / 8" in beyond.table([scaled])
+    assert scaled.mean_error < 0.02 < 0.1 < plain.mean_error
+
+
 @pytest.mark.parametrize("scenario", ["split_merge_2d", "gyre_2d"])
 def test_committed_policy_loads_and_acts(scenario):
     """The models the README's tables cite load from the repository and drive an episode."""
