@@ -327,3 +327,46 @@ def test_lockstep_advance_integrates_one_env():
     assert changed == 8
     for key in ("c", "s", "w", "t"):
         np.testing.assert_array_equal(st[key], np.broadcast_to(st[key][:1], st[key].shape))
+
+
+def test_snapshot_restore_of_a_carried_field():
+    """A snapshot holds the puffs' state (and the reuse of the last evaluation): after a restore
+    the same actions give the same trajectory, bit for bit."""
+    from swarm_env import World, make_config
+
+    world = World(make_config("gyre_2d"), 2)
+    world.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        world.step(rng.normal(0, 0.05, world.positions.shape))
+    snap = world.snapshot()
+    for _ in range(10):
+        world.step(np.full(world.positions.shape, 0.1))
+    ahead = world.positions.copy()
+    world.restore(snap)
+    for _ in range(10):
+        world.step(np.full(world.positions.shape, 0.1))
+    np.testing.assert_array_equal(world.positions, ahead)
+
+
+def test_puff_kernels_serial_and_parallel_builds_agree():
+    """The carried field's batch kernels give the same bits from their serial and parallel builds
+    (which one runs depends on the batch size)."""
+    from swarm_env import World, make_config
+    from swarm_env.kernels import carried as kc
+
+    world = World(make_config("gyre_2d"), 8)
+    world.reset(seed=0)
+    c, s, h = world.field.puffs_at(world.t + 3.0)
+    pts = np.ascontiguousarray(world.positions + np.random.default_rng(0).normal(0, 0.1, world.positions.shape))
+    t = world.t + 3.0
+    outs = []
+    for field_build, level_build in ((kc._puff_field_serial, kc._puff_level_set_serial),
+                                     (kc._puff_field_parallel, kc._puff_level_set_parallel)):
+        conc, grad = np.empty((8, 25)), np.empty((8, 25, 2))
+        field_build(pts, c, s, h, 0.75, conc, grad)
+        near, dist, tan = np.empty((8, 25, 2)), np.empty((8, 25)), np.empty((8, 25, 2))
+        level_build(pts, t, c, s, h, 0.75, 0.0, 3, 0.1, *kc.NOT_KNOWN, near, dist, tan)
+        outs.append((conc, grad, near, dist, tan))
+    for a, b in zip(*outs):
+        np.testing.assert_array_equal(a, b)
