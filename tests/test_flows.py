@@ -370,3 +370,40 @@ def test_puff_kernels_serial_and_parallel_builds_agree():
         outs.append((conc, grad, near, dist, tan))
     for a, b in zip(*outs):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_flow_of_ones_own_with_a_compiled_form():
+    """Any flow may bring its compiled rates (a numba function): the advance is built for it, and
+    gives the numpy advance's puffs; rates that are not compiled are a TypeError."""
+    from numba import njit
+
+    @njit
+    def shear_rates(x, y, t, params):
+        return params[0] * y, 0.0, 0.0, params[0], 0.0, 0.0  # u = (k y, 0)
+
+    class Shear:
+        def velocity(self, points, t):
+            return np.stack([0.3 * points[..., 1], np.zeros(points.shape[:-1])], axis=-1)
+
+        def velocity_gradient(self, points, t):
+            j = np.zeros(points.shape + (2,))
+            j[..., 0, 1] = 0.3
+            return j
+
+    class CompiledShear(Shear):
+        def compiled(self):
+            return shear_rates, np.array([0.3])
+
+    args = (np.array([[[0.5, 0.4]]]), np.array([[0.01 * np.eye(2)]]), np.ones((1, 1)))
+    fast = PuffField(*[a.copy() for a in args], CompiledShear())
+    slow = PuffField(*[a.copy() for a in args], Shear())
+    for a, b in zip(fast.puffs_at(np.array([2.0])), slow.puffs_at(np.array([2.0]))):
+        np.testing.assert_allclose(a, b, rtol=1e-12)
+    np.testing.assert_allclose(fast.puffs_at(np.array([2.0]))[0][0, 0], [0.5 + 0.3 * 0.4 * 2.0, 0.4])
+
+    class NotCompiled(Shear):
+        def compiled(self):
+            return (lambda x, y, t, params: (0.0,) * 6), np.zeros(1)
+
+    with pytest.raises(TypeError, match="numba function"):
+        PuffField(*[a.copy() for a in args], NotCompiled())

@@ -292,6 +292,8 @@ def advance_kernel(rates: Callable) -> Callable:
     the compiled flow ``rates``, built once per
     ``rates``. Only the flows of this module are cached on disk (numba's cache would not notice
     an edit of another module's ``rates``)."""
+    if not hasattr(rates, "py_func"):
+        raise TypeError(f"a flow's compiled rates must be a numba function (numba.njit), got {rates!r}")
     if rates not in _ADVANCES:
         ours = rates.py_func.__module__ == __name__
         tag = f"{rates.py_func.__name__}_{DIGEST}"
