@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swarm_env.flows import Flow
-from swarm_env.kernels.carried import NOT_KNOWN, advance_kernel, puff_field, puff_level_set
+from swarm_env.kernels.carried import NOT_KNOWN, advance_puffs, puff_field, puff_level_set
 
 
 @dataclass
@@ -57,8 +57,13 @@ class PuffField:
         compiled = getattr(self.flow, "compiled", None)
         self._compiled = compiled() if callable(compiled) else None
         if self._compiled is not None:
-            self._advance_compiled = advance_kernel(self._compiled[0])
-            self._rates_params = np.ascontiguousarray(self._compiled[1], dtype=np.float64)
+            rates, params = self._compiled
+            if not hasattr(rates, "py_func"):
+                raise TypeError(f"a flow's compiled rates must be a numba function (numba.njit), got {rates!r}")
+            self._compiled = (rates, np.ascontiguousarray(params, dtype=np.float64))
+        if self.shared and not ((self.centres0 == self.centres0[:1]).all() and (self.weights0 == self.weights0[:1]).all()
+                                and (self.shapes0 == self.shapes0[:1]).all()):
+            raise ValueError("shared=True needs the same puffs in every env at t = 0 (centres0, shapes0, weights0)")
         self.restart(np.arange(self.centres0.shape[0]))
 
     @property
@@ -114,9 +119,9 @@ class PuffField:
     def _advance(self, t: np.ndarray) -> None:
         st = self._state
         if self._compiled is not None:  # restarts, lockstep envs and RK4 in one compiled pass
-            changed = self._advance_compiled(st["c"], st["s"], st["w"], self.centres0, self.shapes0, self.weights0,
-                                             st["t"], t, float(self.max_step), 4.0 * self.diffusivity,
-                                             self._rates_params, bool(self.shared))
+            rates, params = self._compiled
+            changed = advance_puffs(rates, st["c"], st["s"], st["w"], self.centres0, self.shapes0, self.weights0,
+                                    st["t"], t, float(self.max_step), 4.0 * self.diffusivity, params, bool(self.shared))
         else:
             behind = t < st["t"] - 1e-12
             if behind.any():

@@ -317,13 +317,15 @@ def test_lockstep_advance_integrates_one_env():
     """In lockstep the compiled advance integrates env 0 and copies it: it reports every env as
     changed, and a later env's own integration is not needed (its state is env 0's)."""
     from swarm_env import World, make_config
+    from swarm_env.kernels.carried import advance_puffs
 
     world = World(make_config("gyre_2d"), 8)
     world.reset(seed=0)
     field = world.field
     st = field._state
-    changed = field._advance_compiled(st["c"], st["s"], st["w"], field.centres0, field.shapes0, field.weights0,
-                                      st["t"], np.full(8, 0.5), 0.01, 0.0, field._rates_params, True)
+    rates, params = field._compiled
+    changed = advance_puffs(rates, st["c"], st["s"], st["w"], field.centres0, field.shapes0, field.weights0,
+                            st["t"], np.full(8, 0.5), 0.01, 0.0, params, True)
     assert changed == 8
     for key in ("c", "s", "w", "t"):
         np.testing.assert_array_equal(st[key], np.broadcast_to(st[key][:1], st[key].shape))
@@ -407,3 +409,18 @@ def test_a_flow_of_ones_own_with_a_compiled_form():
 
     with pytest.raises(TypeError, match="numba function"):
         PuffField(*[a.copy() for a in args], NotCompiled())
+
+
+def test_carried_env_pickles_and_shared_needs_equal_puffs():
+    """A gyre env pickles (its field holds the flow and plain arrays, the compiled advance is
+    looked up by the flow's rates); ``shared`` with puffs that differ between envs is an error."""
+    import pickle
+
+    env = swarm_env.parallel_env("gyre_2d")
+    obs, _ = env.reset(seed=0)
+    again = pickle.loads(pickle.dumps(env))
+    step = {a: np.full(2, 0.1, dtype=np.float32) for a in env.agents}
+    np.testing.assert_array_equal(np.stack(list(env.step(step)[0].values())), np.stack(list(again.step(step)[0].values())))
+    with pytest.raises(ValueError, match="same puffs"):
+        PuffField(np.array([[[0.5, 0.5]], [[0.6, 0.5]]]), np.broadcast_to(0.01 * np.eye(2), (2, 1, 2, 2)).copy(),
+                  np.ones((2, 1)), DoubleGyre(), shared=True)

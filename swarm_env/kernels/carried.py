@@ -5,12 +5,12 @@ set ``C = c0`` found from the agents, and the puffs' advance by a compiled flow.
 | --- | --- | --- |
 | :func:`_puff_points` | :func:`puff_field` | ``C = tanh(F - offset)`` and ``grad C`` of the puffs at a batch of points |
 | :func:`_level_set_env` | :func:`puff_level_set` | Newton's projection onto ``C = c0`` (:class:`swarm_env.targets.LevelSetTarget`): nearest point, distance, unit tangent |
-| :func:`_advance_env` | :func:`advance_kernel` ``(rates)`` | RK4 of every puff's centre and shape to a time, and the heights that keep its mass |
+| :func:`_advance_env` | :func:`advance_puffs` ``(rates, ...)`` | RK4 of every puff's centre and shape to a time, and the heights that keep its mass |
 | :func:`double_gyre_rates` | | ``u`` and ``grad u`` of :class:`swarm_env.flows.DoubleGyre` at one point |
 
 A flow has a compiled form when it names a compiled ``rates(x, y, t, params) -> (u, v, du/dx,
-du/dy, dv/dx, dv/dy)`` (:meth:`swarm_env.flows.DoubleGyre.compiled`); :func:`advance_kernel`
-builds the advance of each such ``rates`` once. Other flows advance in numpy
+du/dy, dv/dx, dv/dy)`` (:meth:`swarm_env.flows.DoubleGyre.compiled`); :func:`advance_puffs`
+builds the advance of each such ``rates`` on its first use. Other flows advance in numpy
 (:meth:`swarm_env.puffs.PuffField.advance_numpy`).
 """
 
@@ -206,7 +206,7 @@ def double_gyre_rates(x, y, t, params):  # pragma: no cover - compiled
 def _puff_rates(x, y, a, b, d, t, params, k4):  # pragma: no cover - compiled
     """``dc/dt = u(c)`` and ``dS/dt = J S + S J^T + 4 K I`` (``S = [[a, b], [b, d]]``, ``J =
     grad u(c)``, ``k4 = 4 K``) of one puff, by the flow's ``flow_rates`` (a global of each build)."""
-    u, v, j00, j01, j10, j11 = flow_rates(x, y, t, params)  # noqa: F821 - set by advance_kernel
+    u, v, j00, j01, j10, j11 = flow_rates(x, y, t, params)  # noqa: F821 - set by advance_puffs
     return (u, v, 2.0 * (j00 * a + j01 * b) + k4, j00 * b + j01 * d + j10 * a + j11 * b,
             2.0 * (j10 * b + j11 * d) + k4)
 
@@ -231,7 +231,7 @@ def _advance_env(centres, shapes, heights, centres0, shapes0, weights0, t, t_to,
                 continue
             x, y = centres[e, m, 0], centres[e, m, 1]
             a, b, d = shapes[e, m, 0, 0], shapes[e, m, 0, 1], shapes[e, m, 1, 1]
-            r1 = puff_rates(x, y, a, b, d, now, params, k4)  # noqa: F821 - set by advance_kernel
+            r1 = puff_rates(x, y, a, b, d, now, params, k4)  # noqa: F821 - set by advance_puffs
             r2 = puff_rates(x + 0.5 * h * r1[0], y + 0.5 * h * r1[1], a + 0.5 * h * r1[2], b + 0.5 * h * r1[3],  # noqa: F821
                             d + 0.5 * h * r1[4], now + 0.5 * h, params, k4)
             r3 = puff_rates(x + 0.5 * h * r2[0], y + 0.5 * h * r2[1], a + 0.5 * h * r2[2], b + 0.5 * h * r2[3],  # noqa: F821
@@ -286,15 +286,15 @@ def _with_globals(fn: Callable, name: str, **names) -> Callable:
     return copy
 
 
-def advance_kernel(rates: Callable) -> Callable:
-    """The compiled advance ``advance(centres, shapes, heights, centres0, shapes0, weights0, t,
-    t_to, max_step, 4 K, params, shared) -> changed`` (:func:`_advance`, the state in place) for
-    the compiled flow ``rates``, built once per
-    ``rates``. Only the flows of this module are cached on disk (numba's cache would not notice
-    an edit of another module's ``rates``)."""
-    if not hasattr(rates, "py_func"):
-        raise TypeError(f"a flow's compiled rates must be a numba function (numba.njit), got {rates!r}")
+def advance_puffs(rates: Callable, centres, *args) -> int:
+    """The compiled advance :func:`_advance` ``(centres, shapes, heights, centres0, shapes0,
+    weights0, t, t_to, max_step, 4 K, params, shared) -> changed`` (the state in place) for the
+    compiled flow ``rates`` (a numba function), built on its first use. Only the flows of this
+    module are cached on disk (numba's cache would not notice an edit of another module's
+    ``rates``)."""
     if rates not in _ADVANCES:
+        if not hasattr(rates, "py_func"):
+            raise TypeError(f"a flow's compiled rates must be a numba function (numba.njit), got {rates!r}")
         ours = rates.py_func.__module__ == __name__
         tag = f"{rates.py_func.__name__}_{DIGEST}"
         # no FMA contraction: where the compiler fuses depends on the build, and the serial and
@@ -308,8 +308,4 @@ def advance_kernel(rates: Callable) -> Callable:
         parallel = njit(**flags, parallel=True)(_with_globals(_advance, f"_advance_{tag}_parallel", advance_env=env))
         _ADVANCES[rates] = (serial, parallel)
     serial, parallel = _ADVANCES[rates]
-
-    def advance(centres, *args) -> int:
-        return pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)
-
-    return advance
+    return pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)
