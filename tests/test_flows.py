@@ -63,7 +63,7 @@ def test_puff_heights_are_those_of_the_current_state():
         return field.weights0 * np.sqrt(np.linalg.det(field.shapes0) / np.linalg.det(s))
 
     for t in (0.5, 0.5, 1.0):
-        np.testing.assert_array_equal(field.puffs_at(np.array([t]))[2], fresh(np.array([t])))
+        np.testing.assert_allclose(field.puffs_at(np.array([t]))[2], fresh(np.array([t])), rtol=1e-14)
     assert field.puffs_at(np.array([1.0]))[2][0, 0] < 1.0  # diffusion lowers the heights
     field.weights0[0] = [3.0, 4.0]
     field.restart(np.array([0]))
@@ -176,6 +176,18 @@ def test_beyond_harness_measures_what_its_table_says(tmp_path):
     assert f"{100 * result.mean_error:.2f}%" in text
 
 
+def test_snake_with_lengths_scaled_to_the_blob_tracks_the_gyre():
+    """The tuned snake's sparsing, contact and governor lengths are the paper circle's (radius 2);
+    divided by 8 for the gyre's blob (radius 0.25, baselines.beyond.GYRE_SNAKE) it reaches the
+    edge and holds it through the first stretch, where the unscaled snake pushes agents off."""
+    from baselines import beyond
+
+    scaled = beyond.run("gyre_2d", {}, "snake", None, beyond.GYRE_SNAKE, "snake, lengths / 8", steps=400)
+    plain = beyond.run("gyre_2d", {}, "snake", None, steps=400)
+    assert scaled.law == "snake, lengths / 8" and "snake, lengths / 8" in beyond.table([scaled])
+    assert scaled.mean_error < 0.02 < 0.1 < plain.mean_error
+
+
 @pytest.mark.parametrize("scenario", ["split_merge_2d", "gyre_2d"])
 def test_committed_policy_loads_and_acts(scenario):
     """The models the README's tables cite load from the repository and drive an episode."""
@@ -204,3 +216,211 @@ def test_the_episode_loop_records_the_targets_figures_only_when_asked():
     assert set(full.metrics) == set(world.metrics()) and full.metrics["components"].shape == (4, 1)
     for key in plain.metrics:
         np.testing.assert_array_equal(plain.metrics[key], full.metrics[key])
+
+
+class _NumpyGyre:
+    """The double gyre without its compiled form: puffs carried by it advance in numpy."""
+
+    def __init__(self) -> None:
+        self._gyre = DoubleGyre()
+
+    def velocity(self, points, t):
+        return self._gyre.velocity(points, t)
+
+    def velocity_gradient(self, points, t):
+        return self._gyre.velocity_gradient(points, t)
+
+
+def _two_puff_fields(diffusivity):
+    args = (np.array([[[0.6, 0.4], [1.2, 0.5], [0.0, 0.0]]]), np.array([[0.01 * np.eye(2), 0.02 * np.eye(2), np.eye(2)]]),
+            np.array([[1.0, 2.0, 0.0]]))  # the third puff is padding
+    return (PuffField(*[a.copy() for a in args], DoubleGyre(), diffusivity=diffusivity),
+            PuffField(*[a.copy() for a in args], _NumpyGyre(), diffusivity=diffusivity))
+
+
+@pytest.mark.parametrize("diffusivity", [0.0, 0.01])
+def test_compiled_and_numpy_advance_agree(diffusivity):
+    """A flow with a compiled form advances the puffs in one compiled pass; any other Python flow in
+    numpy. The two are the same RK4 (to rounding), also after a restart to an earlier time; padding
+    (zero weight) stays where it is in the compiled pass, height zero in both."""
+    fast, slow = _two_puff_fields(diffusivity)
+    assert fast._compiled is not None and slow._compiled is None
+    for t in (0.5, 3.0, 7.25, 1.0, 12.0):
+        for a, b in zip(fast.puffs_at(np.array([t])), slow.puffs_at(np.array([t]))):
+            np.testing.assert_allclose(a[:, :2], b[:, :2], rtol=1e-11, atol=1e-13)
+        assert fast.puffs_at(np.array([t]))[2][0, 2] == slow.puffs_at(np.array([t]))[2][0, 2] == 0.0
+    pts = np.random.default_rng(2).uniform((0.0, 0.0), (2.0, 1.0), (1, 30, 2))
+    for a, b in zip(fast.evaluate(pts, np.array([12.0])), slow.evaluate(pts, np.array([12.0]))):
+        np.testing.assert_allclose(a, b, atol=1e-10)
+
+
+def test_numpy_flow_scenario_runs():
+    """gyre_2d with a Python flow (no compiled form) takes the numpy advance and tracks the same
+    field as the compiled double gyre."""
+    envs = [swarm_env.parallel_env("gyre_2d", flow=flow) for flow in (DoubleGyre(), _NumpyGyre())]
+    obs = [env.reset(seed=3)[0] for env in envs]
+    assert envs[1].world.field._compiled is None
+    for _ in range(40):
+        actions = {a: np.full(2, 0.05, dtype=np.float32) for a in envs[0].agents}
+        obs = [env.step(actions)[0] for env in envs]
+    np.testing.assert_allclose(np.stack(list(obs[0].values())), np.stack(list(obs[1].values())), atol=1e-6)
+
+
+def test_compiled_level_set_is_the_numpy_one():
+    """The carried field's compiled projection (PuffField.level_set) takes the Newton steps of
+    LevelSetTarget's numpy path, which any field without it takes."""
+    from swarm_env.targets import LevelSetTarget
+
+    env = swarm_env.parallel_env("gyre_2d")
+    env.reset(seed=0)
+    field = env.world.field
+
+    class Plain:  # the field's evaluate only
+        def evaluate(self, points, t):
+            return field.evaluate(points, t)
+
+    target = LevelSetTarget(c0=0.0, max_step=0.1)
+    rng = np.random.default_rng(4)
+    for t in (0.0, 4.0, 9.5):
+        tt = np.array([t])
+        pts = rng.uniform((0.2, 0.1), (1.8, 0.9), (1, 50, 2))
+        field.evaluate(pts, tt)  # as the world does just before the target: the first evaluation is reused
+        fast = target.evaluate(field, pts, tt)
+        slow = target.evaluate(Plain(), pts, tt)
+        for name in ("nearest", "distance", "tangent", "level", "level_grad"):
+            np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), atol=1e-12, err_msg=name)
+        field._known = None  # and without the reuse
+        np.testing.assert_allclose(target.evaluate(field, pts, tt).nearest, slow.nearest, atol=1e-12)
+
+
+def test_lockstep_envs_share_one_advance():
+    """gyre_2d's puffs are the same in every env, so envs in lockstep advance once; the states are
+    bit for bit those of envs advanced each on its own, also after one env is reset."""
+    from swarm_env import World, make_config
+
+    worlds = [World(make_config("gyre_2d"), 3) for _ in range(2)]
+    worlds[1].field.shared = False
+    assert worlds[0].field.shared
+    for world in worlds:
+        world.reset(seed=0)
+        rng = np.random.default_rng(0)
+        for i in range(60):
+            world.step(rng.normal(0, 0.05, world.positions.shape))
+            if i == 30:
+                world.reset(envs=np.array([1]))
+    for a, b in zip(worlds[0].field.puffs_at(worlds[0].t), worlds[1].field.puffs_at(worlds[1].t)):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(worlds[0].positions, worlds[1].positions)
+
+
+def test_lockstep_advance_integrates_one_env():
+    """In lockstep the compiled advance integrates env 0 and copies it: it reports every env as
+    changed, and a later env's own integration is not needed (its state is env 0's)."""
+    from swarm_env import World, make_config
+    from swarm_env.kernels.carried import advance_puffs
+
+    world = World(make_config("gyre_2d"), 8)
+    world.reset(seed=0)
+    field = world.field
+    st = field._state
+    rates, params = field._compiled
+    changed = advance_puffs(rates, st["c"], st["s"], st["w"], field.centres0, field.shapes0, field.weights0,
+                            st["t"], np.full(8, 0.5), 0.01, 0.0, params, True)
+    assert changed == 8
+    for key in ("c", "s", "w", "t"):
+        np.testing.assert_array_equal(st[key], np.broadcast_to(st[key][:1], st[key].shape))
+
+
+def test_snapshot_restore_of_a_carried_field():
+    """A snapshot holds the puffs' state (and the reuse of the last evaluation): after a restore
+    the same actions give the same trajectory, bit for bit."""
+    from swarm_env import World, make_config
+
+    world = World(make_config("gyre_2d"), 2)
+    world.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        world.step(rng.normal(0, 0.05, world.positions.shape))
+    snap = world.snapshot()
+    for _ in range(10):
+        world.step(np.full(world.positions.shape, 0.1))
+    ahead = world.positions.copy()
+    world.restore(snap)
+    for _ in range(10):
+        world.step(np.full(world.positions.shape, 0.1))
+    np.testing.assert_array_equal(world.positions, ahead)
+
+
+def test_puff_kernels_serial_and_parallel_builds_agree():
+    """The carried field's batch kernels give the same bits from their serial and parallel builds
+    (which one runs depends on the batch size)."""
+    from swarm_env import World, make_config
+    from swarm_env.kernels import carried as kc
+
+    world = World(make_config("gyre_2d"), 8)
+    world.reset(seed=0)
+    c, s, h = world.field.puffs_at(world.t + 3.0)
+    pts = np.ascontiguousarray(world.positions + np.random.default_rng(0).normal(0, 0.1, world.positions.shape))
+    t = world.t + 3.0
+    outs = []
+    for field_build, level_build in ((kc._puff_field_serial, kc._puff_level_set_serial),
+                                     (kc._puff_field_parallel, kc._puff_level_set_parallel)):
+        conc, grad = np.empty((8, 25)), np.empty((8, 25, 2))
+        field_build(pts, c, s, h, 0.75, conc, grad)
+        near, dist, tan = np.empty((8, 25, 2)), np.empty((8, 25)), np.empty((8, 25, 2))
+        level_build(pts, t, c, s, h, 0.75, 0.0, 3, 0.1, *kc.NOT_KNOWN, near, dist, tan)
+        outs.append((conc, grad, near, dist, tan))
+    for a, b in zip(*outs):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_a_flow_of_ones_own_with_a_compiled_form():
+    """Any flow may bring its compiled rates (a numba function): the advance is built for it, and
+    gives the numpy advance's puffs; rates that are not compiled are a TypeError."""
+    from numba import njit
+
+    @njit
+    def shear_rates(x, y, t, params):
+        return params[0] * y, 0.0, 0.0, params[0], 0.0, 0.0  # u = (k y, 0)
+
+    class Shear:
+        def velocity(self, points, t):
+            return np.stack([0.3 * points[..., 1], np.zeros(points.shape[:-1])], axis=-1)
+
+        def velocity_gradient(self, points, t):
+            j = np.zeros(points.shape + (2,))
+            j[..., 0, 1] = 0.3
+            return j
+
+    class CompiledShear(Shear):
+        def compiled(self):
+            return shear_rates, np.array([0.3])
+
+    args = (np.array([[[0.5, 0.4]]]), np.array([[0.01 * np.eye(2)]]), np.ones((1, 1)))
+    fast = PuffField(*[a.copy() for a in args], CompiledShear())
+    slow = PuffField(*[a.copy() for a in args], Shear())
+    for a, b in zip(fast.puffs_at(np.array([2.0])), slow.puffs_at(np.array([2.0]))):
+        np.testing.assert_allclose(a, b, rtol=1e-12)
+    np.testing.assert_allclose(fast.puffs_at(np.array([2.0]))[0][0, 0], [0.5 + 0.3 * 0.4 * 2.0, 0.4])
+
+    class NotCompiled(Shear):
+        def compiled(self):
+            return (lambda x, y, t, params: (0.0,) * 6), np.zeros(1)
+
+    with pytest.raises(TypeError, match="numba function"):
+        PuffField(*[a.copy() for a in args], NotCompiled())
+
+
+def test_carried_env_pickles_and_shared_needs_equal_puffs():
+    """A gyre env pickles (its field holds the flow and plain arrays, the compiled advance is
+    looked up by the flow's rates); ``shared`` with puffs that differ between envs is an error."""
+    import pickle
+
+    env = swarm_env.parallel_env("gyre_2d")
+    obs, _ = env.reset(seed=0)
+    again = pickle.loads(pickle.dumps(env))
+    step = {a: np.full(2, 0.1, dtype=np.float32) for a in env.agents}
+    np.testing.assert_array_equal(np.stack(list(env.step(step)[0].values())), np.stack(list(again.step(step)[0].values())))
+    with pytest.raises(ValueError, match="same puffs"):
+        PuffField(np.array([[[0.5, 0.5]], [[0.6, 0.5]]]), np.broadcast_to(0.01 * np.eye(2), (2, 1, 2, 2)).copy(),
+                  np.ones((2, 1)), DoubleGyre(), shared=True)
