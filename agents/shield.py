@@ -23,7 +23,7 @@ Every agent runs the same rule on its own sensing, so the two agents of a pair c
 ``d - keep`` in a step, and a pair closer than ``keep`` opens to ``keep``: no pair that both agents
 sense comes closer than ``keep`` after a step (closing speeds that lateral motion only reduces).
 Agents beyond the sensing radius ``r`` cannot meet in one step while the commands stay below
-``(r - keep) / (2 dt)`` (22 on the paper's scenarios, the learned policies command at most 17).
+``(r - keep) / (2 dt)`` (20 on the paper's scenarios; the learned policies command at most 17).
 On the paper's circle the 25 agents are 0.5 apart and the shield does not act in steady state. It is not in the
 paper (whose sparsing term, eq. (spars), is a soft repulsion within ``R``), and it is not
 learned: the tables report each learned policy with and without it.
@@ -43,7 +43,7 @@ class SeparationShield:
     rule applied to its commands; ``layout`` is the world's observation layout."""
 
     def __init__(self, policy: Any, layout: dict[str, slice], dt: float, min_distance: float,
-                 margin: float = 1.2) -> None:
+                 margin: float = 2.0) -> None:
         if "proximity_rel" not in layout:
             raise ValueError("the shield reads the proximity blocks, which this layout does not have")
         if not (np.isfinite(margin) and margin >= 1.0):
@@ -69,5 +69,5 @@ class SeparationShield:
 
 def shielded(policy: Any, world: Any) -> SeparationShield:
     """``policy`` behind a :class:`SeparationShield` with ``world``'s layout, ``dt`` and
-    ``min_distance`` (and the default margin, 1.2)."""
+    ``min_distance`` (and the default margin, 2)."""
     return SeparationShield(policy, world.layout, world.config.dt, world.config.min_distance)

@@ -179,3 +179,26 @@ def test_committed_learned_swarm_loads_and_acts(name):
         assert record.steps == 30 and np.isfinite(record.actions).all()
         # it acts: every living agent moves outwards from the start ring towards the circle
         assert record.relative_error[-1].mean() < record.relative_error[0].mean()
+
+
+def test_the_shield_keeps_every_sensed_pair_apart_and_leaves_far_agents_alone():
+    """Two agents driven straight at each other at speed 15 (0.15 a step, three times their gap
+    of 0.05 beyond keep = 0.1) stop at keep; a pair already closer than keep opens to it; a third
+    agent far from both keeps its command exactly."""
+    from agents.shield import SeparationShield
+
+    class Push:
+        def act_batch(self, obs):
+            return np.array([[[15.0, 0.0], [-15.0, 0.0], [3.0, 4.0]]])
+
+    for gap in (0.15, 0.03):
+        world = World(make_config("paper_2d_swarm", n_agents=3), num_envs=1)
+        world.reset(positions=np.array([[[1.0, 0.0], [1.0 + gap, 0.0], [-1.5, 0.0]]]))
+        shield = SeparationShield(Push(), world.layout, world.config.dt, world.config.min_distance)
+        v = shield.act_batch(world.observe())
+        np.testing.assert_array_equal(v[0, 2], [3.0, 4.0])
+        world.step(v)
+        d = np.linalg.norm(world.positions[0, 0] - world.positions[0, 1])
+        assert d == pytest.approx(0.1, abs=1e-6), gap
+    with pytest.raises(ValueError, match="margin must be a number >= 1"):
+        SeparationShield(Push(), world.layout, 0.01, 0.05, margin=0.5)
