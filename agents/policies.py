@@ -130,9 +130,16 @@ def trained_layout(config: Mapping[str, Any]) -> dict[str, slice]:
 
 
 def check_layout(directory: str | Path, config: Mapping[str, Any], world_layout: Mapping[str, slice]) -> None:
-    """``ValueError`` unless ``world_layout`` is the layout the run in ``directory`` was trained on."""
-    expected, given = trained_layout(config), dict(world_layout)
-    if given == expected:
+    """``ValueError`` unless the run in ``directory`` can read ``world_layout``: the layout of its
+    frame (what the model sees) must be the one it was trained on. In the local frames that
+    allows scenarios whose world layouts differ only in blocks the frame drops (``link_age`` of
+    message loss), as the fault scenarios do."""
+    frame = config["env_kwargs"]["frame"]
+    trained, given = trained_layout(config), dict(world_layout)
+    expected, seen = trained, given
+    if frame in LOCAL_FRAMES and _dim(given) == _dim(trained) == 2:
+        expected, seen = frame_layout(trained, frame), frame_layout(given, frame)
+    if seen == expected:
         return
 
     def show(layout: Mapping[str, slice]) -> str:
@@ -141,9 +148,13 @@ def check_layout(directory: str | Path, config: Mapping[str, Any], world_layout:
         )
 
     raise ValueError(
-        f"{directory} was trained on {config['scenario']!r}, whose observations are ({show(expected)}); the "
-        f"layout given is ({show(given)}): use a scenario with the same observation layout"
+        f"{directory} was trained on {config['scenario']!r}, whose observations in the {frame} frame are "
+        f"({show(expected)}); the layout given gives ({show(seen)}): use a scenario with the same observation layout"
     )
+
+
+def _dim(layout: Mapping[str, slice]) -> int:
+    return layout["grad_C"].stop - layout["grad_C"].start
 
 
 def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which: str = "best") -> LearnedPolicy:

@@ -164,8 +164,8 @@ def tiny_run(tmp_path_factory):
     return out
 
 
-def _world(scenario: str = "paper_2d_swarm") -> World:
-    world = World(make_config(scenario), num_envs=1)  # the run has 5 agents; the layout does not depend on it
+def _world(scenario: str = "paper_2d_swarm", **overrides) -> World:
+    world = World(make_config(scenario, **overrides), num_envs=1)  # the run has 5 agents; the layout does not depend on it
     world.reset(seed=0)
     return world
 
@@ -192,11 +192,13 @@ def test_learned_policy_on_another_layout_fails_at_load_time(tiny_run):
     three_d = _world("paper_3d_surface")
     with pytest.raises(ValueError, match=r"trained on 'paper_2d_swarm'.*size 34.*size 84"):
         load_policy(tiny_run, three_d.layout)
-    lossy = _world("paper_2d_swarm_lossy")  # 2D too, with message ages: another layout
-    with pytest.raises(ValueError, match="trained on 'paper_2d_swarm'"):
-        load_policy(tiny_run, lossy.layout)
-    # another scenario with the same layout is fine (generalisation tests)
+    paper_set = _world("paper_2d_swarm", observe="paper")  # no grad_C0: another layout in every frame
+    with pytest.raises(ValueError, match="trained on 'paper_2d_swarm'.*gradient frame"):
+        load_policy(tiny_run, paper_set.layout)
+    # another scenario with the same layout is fine (generalisation tests), and so is one whose
+    # world layout differs only in what the frame drops (message ages: the fault scenario)
     load_policy(tiny_run, _world("random_field_2d").layout)
+    load_policy(tiny_run, _world("paper_2d_swarm_lossy").layout)
 
 
 def test_learned_policy_checks_the_layout_against_the_model(tiny_run):

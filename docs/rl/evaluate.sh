@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 P="--episodes 8 --seed 12345 -o start_jitter=0.05"
 RL=docs/rl
-LEARNED="ppo:$RL/ppo_deepsets,ppo:$RL/ppo_mlp,ppo:$RL/ppo_deepsets_faults,ppo:$RL/mappo_deepsets"
+DS="ppo:$RL/ppo_deepsets"
+LEARNED="$DS,$DS+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/ppo_deepsets_faults"
 
 # 1. the 25-agent swarm of the paper
 swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $RL/paper_2d_swarm
@@ -14,22 +15,24 @@ swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $R
 # 2. one policy trained at N = 25, unchanged at other sizes (the start ring keeps the spacing of N = 25)
 for n in 10 50 100; do
   r=$(python -c "print(max(0.4, 0.4 * $n / 25))")
-  swarm-env eval --scenario paper_2d_swarm --policies "snake,ppo:$RL/ppo_deepsets,ppo:$RL/ppo_mlp,ppo:$RL/ppo_deepsets_faults" \
+  swarm-env eval --scenario paper_2d_swarm --policies "snake,$DS,$DS+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield" \
       $P -o n_agents=$n -o start_radius=$r --out $RL/size_$n --no-plots
 done
 
 # 3. the four fault scenarios
 for f in noisy failures lossy lag; do
-  swarm-env eval --scenario paper_2d_swarm_$f --policies "snake,ppo:$RL/ppo_deepsets,ppo:$RL/ppo_deepsets_faults" \
+  swarm-env eval --scenario paper_2d_swarm_$f \
+      --policies "snake,$DS,$DS+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield" \
       $P --out $RL/faults/paper_2d_swarm_$f --no-plots
 done
 
 # 4. the paper's information set (observe="paper": C, grad C, C0, links and nearby agents)
-swarm-env eval --scenario paper_2d_swarm --policies "snake,ppo:$RL/ppo_deepsets_paper" $P -o observe=paper \
+swarm-env eval --scenario paper_2d_swarm --policies "snake,ppo:$RL/ppo_deepsets_paper,ppo:$RL/ppo_deepsets_paper+shield" \
+    $P -o observe=paper \
     --out $RL/paper_set --no-plots
 
 # 5. pictures: the learned swarm beside the snake on one seed; learning curves
-python -m agents.side_by_side --scenario paper_2d_swarm --policies snake,ppo:$RL/ppo_deepsets --seed 12345 \
+python -m agents.side_by_side --scenario paper_2d_swarm --policies "snake,$DS+shield" --seed 12345 \
     -o start_jitter=0.05 --steps 300 --frames 40 --out $RL/side_by_side.gif
 python -m agents.curves --runs $RL/ppo_deepsets,$RL/mappo_deepsets --labels "IPPO (local critic)","MAPPO (central critic)" \
     --title "paper_2d_swarm, deepsets encoder, same seed and budget" --out $RL/mappo_vs_ippo.png
