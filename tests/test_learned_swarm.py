@@ -202,3 +202,21 @@ def test_the_shield_keeps_every_sensed_pair_apart_and_leaves_far_agents_alone():
         assert d == pytest.approx(0.1, abs=1e-6), gap
     with pytest.raises(ValueError, match="margin must be a number >= 1"):
         SeparationShield(Push(), world.layout, 0.01, 0.05, margin=0.5)
+
+
+def test_summary_marks_each_target_from_the_csv_files(tmp_path):
+    from agents.summary import summary
+
+    header = "policy,mean_error,tracking_error,final_error,time_to_reach,reached,speed_along,coverage,collisions,min_pair_distance,alive\n"
+    (tmp_path / "paper_2d_swarm").mkdir()
+    (tmp_path / "paper_2d_swarm" / "results.csv").write_text(
+        header + "snake,0.010,0.0001,0,0,8,2.0,1,0,0.02,1\n"
+        "ppo:docs/rl/good,0.009,0.00019,0,0,8,1.5,1,0.5,0.02,1\n"
+        "ppo:docs/rl/loose,0.009,0.00021,0,0,8,1.5,1,0.5,0.02,1\n")
+    (tmp_path / "faults" / "paper_2d_swarm_noisy").mkdir(parents=True)
+    (tmp_path / "faults" / "paper_2d_swarm_noisy" / "results.csv").write_text(
+        header + "snake,0.015,0.005,0,0,8,2.0,1,0,0.02,1\nppo:docs/rl/good,0.0144,0.004,0,0,8,2,1,0,0.02,1\n")
+    text = summary(tmp_path)
+    assert "| good | 0.90% | 0.02% (1.9) | 1.50 | 0.5 | 0.020 | yes |" in text
+    assert "| loose | 0.90% | 0.02% (2.1) | 1.50 | 0.5 | 0.020 | **no** |" in text
+    assert "| paper_2d_swarm_noisy | good | 1.44% | 0.40% | 0.0 | yes | 1.60 |" in text

@@ -38,3 +38,6 @@ python -m agents.curves --runs $RL/ppo_deepsets,$RL/mappo_deepsets --labels "IPP
     --title "paper_2d_swarm, deepsets encoder, same seed and budget" --out $RL/mappo_vs_ippo.png
 python -m agents.curves --runs $RL/ppo_deepsets,$RL/ppo_mlp,$RL/ppo_deepsets_faults,$RL/ppo_deepsets_paper \
     --labels deepsets,mlp,"deepsets + faults","deepsets, paper set" --out $RL/learning_curves.png
+
+# 6. the summary tables of docs/rl/README.md
+python -m agents.summary docs/rl
