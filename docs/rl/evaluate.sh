@@ -7,7 +7,7 @@ cd "$(dirname "$0")/../.."
 P="--episodes 8 --seed 12345 -o start_jitter=0.05"
 RL=docs/rl
 DS="ppo:$RL/ppo_deepsets"
-LEARNED="$DS,$DS+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/ppo_deepsets_faults"
+LEARNED="$DS,$DS+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/mappo_deepsets+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield"
 
 # 1. the 25-agent swarm of the paper
 swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $RL/paper_2d_swarm
@@ -33,11 +33,11 @@ swarm-env eval --scenario paper_2d_swarm --policies "snake,ppo:$RL/ppo_deepsets_
 
 # 5. pictures: the learned swarm beside the snake on one seed; learning curves
 python -m agents.side_by_side --scenario paper_2d_swarm --policies "snake,$DS+shield" --seed 12345 \
-    -o start_jitter=0.05 --steps 300 --frames 40 --out $RL/side_by_side.gif
+    -o start_jitter=0.05 --steps 300 --frames 24 --out $RL/side_by_side.gif
 python -m agents.curves --runs $RL/ppo_deepsets,$RL/mappo_deepsets --labels "IPPO (local critic)","MAPPO (central critic)" \
     --title "paper_2d_swarm, deepsets encoder, same seed and budget" --out $RL/mappo_vs_ippo.png
 python -m agents.curves --runs $RL/ppo_deepsets,$RL/ppo_mlp,$RL/ppo_deepsets_faults,$RL/ppo_deepsets_paper \
-    --labels deepsets,mlp,"deepsets + faults","deepsets, paper set" --out $RL/learning_curves.png
+    --labels deepsets,mlp,"deepsets + faults","deepsets (paper set)" --out $RL/learning_curves.png
 
 # 6. the summary tables of docs/rl/README.md
 python -m agents.summary docs/rl
