@@ -7,7 +7,7 @@ cd "$(dirname "$0")/../.."
 P="--episodes 8 --seed 12345 -o start_jitter=0.05"
 RL=docs/rl
 DS="ppo:$RL/ppo_deepsets"
-LEARNED="$DS,$DS+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/mappo_deepsets+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield"
+LEARNED="$DS,$DS+shield,ppo:$RL/ppo_deepsets_16M,ppo:$RL/ppo_deepsets_16M+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/mappo_deepsets+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield"
 
 # 1. the 25-agent swarm of the paper
 swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $RL/paper_2d_swarm
