@@ -16,7 +16,7 @@ training run fixes the number of slots the input holds.)
 | ``critic`` | the value network's features |
 | --- | --- |
 | ``"local"`` | the actor's (IPPO: each agent's value from its own observation) |
-| ``"central"`` | the actor's, and the block ``critic_state`` (:func:`swarm_env.vector.critic_state_block`: this agent's own position, the time, and every agent's position and alive flag from ``World.state()``): MAPPO's centralised critic on the global state, fed to the value MLP as it is (the critic is used in training only, at the training swarm size; a pooled set encoder of the other agents cost 4 times the training time of the whole IPPO run, measured with ``python -m benchmarks.train_ppo throughput``) |
+| ``"central"`` | the actor's, and the block ``critic_state`` (:func:`swarm_env.vector.critic_state_block`: this agent's own position, the time, and every agent's position and alive flag from ``World.state()``): MAPPO's centralised critic on the global state, fed to the value MLP as it is (the critic is used in training only, at the training swarm size; a deepsets encoder of the other agents, tried first, made training 3.7 times slower than IPPO's, measured side by side with ``python -m benchmarks.train_ppo throughput``) |
 
 :class:`SwarmPolicy` keeps the two apart: its actor reads only the actor's features, its critic
 reads both, so a decentralised actor never sees ``critic_state`` (at evaluation the block is
