@@ -97,12 +97,15 @@ class TargetPart(Part):
     def observe(self, world: Any) -> dict[str, np.ndarray]:
         """With ``observe_difference``, the block ``C_minus_C0``: the sensed ``C`` minus ``C0``,
         subtracted in float64 before the observation rounds it to float32. Far from the bumps
-        (the expanding circle beyond R of about 5) ``C`` and ``C0`` round to the same float32,
-        while their float64 difference still has full relative precision (PAPER_NOTES item 12)."""
+        (the expanding circle beyond R of about 5) ``C`` and ``C0`` round to the same float32;
+        beyond R of about 7 they are the same float64 too (``C`` is within rounding of
+        ``tanh(-3/4)``), so the difference is taken before the tanh (:func:`_tanh_difference`),
+        with full relative precision at any R; sensor noise is added to it as sensed."""
         if not self.observe_difference:
             return {}
         s = world.sensing
-        return {"C_minus_C0": (np.asarray(s.sensed_c, dtype=np.float64) - s.sample.level)[..., None]}
+        return {"C_minus_C0": (np.asarray(s.sensed_c, dtype=np.float64) - s.c
+                               + _tanh_difference(world.field, world.positions, s.sample.nearest, world.t))[..., None]}
 
     def extent(self, t: float) -> float:
         """How far from the origin a drawing must reach to show the boundary at time ``t``."""
@@ -125,6 +128,23 @@ def _unit(v: np.ndarray, fallback_axis: int = 0) -> tuple[np.ndarray, np.ndarray
     unit = np.where(safe[..., None], v / np.where(safe, norm, 1.0)[..., None], 0.0)
     unit[..., fallback_axis] = np.where(safe, unit[..., fallback_axis], 1.0)
     return unit, norm
+
+
+def _tanh_difference(field: Any, points: np.ndarray, targets: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``C(points) - C(targets)`` ``(E, N)`` for the paper's ``C = tanh(F - offset)`` without
+    cancellation: ``tanh a - tanh b = sinh(a - b) / (cosh a cosh b)``, with ``F(x) - F(p)`` summed
+    bump by bump (each ``F`` is tiny far from the bumps, and their difference keeps its precision)."""
+    centres = field.centres_at(t)[:, None]  # (E, 1, M, dim)
+    width = field.sigma[:, None] ** 2
+    w = field.weights[:, None]
+
+    def bumps(x: np.ndarray) -> np.ndarray:
+        return w * np.exp(-np.sum((x[:, :, None] - centres) ** 2, axis=-1) / width)
+
+    df = np.sum(bumps(points) - bumps(targets), axis=-1)
+    fa = np.sum(bumps(points), axis=-1) - field.offset
+    fb = np.sum(bumps(targets), axis=-1) - field.offset
+    return np.sinh(df) / (np.cosh(fa) * np.cosh(fb))
 
 
 @dataclass(frozen=True)
