@@ -95,3 +95,30 @@ def test_level_set_distance_on_a_single_bump_is_radial():
     x = np.array([[[0.8, 0.0], [0.0, -0.3]]])
     sample = target.evaluate(field, x, np.zeros(1))
     np.testing.assert_allclose(sample.distance[0], [0.8 - r0, r0 - 0.3], atol=1e-6)
+
+
+def test_c_minus_c0_keeps_its_precision_where_c_and_c0_are_the_same_float64():
+    """On the expanding circle at R = 7.5, C = tanh(F - 3/4) and C0 = tanh(F0 - 3/4) are the same
+    float64 (F, F0 ~ 1e-20); the block must still be C - C0, i.e. sech^2(3/4) (F - F0) to first
+    order (F, F0 summed here from the field's bumps, F = sum w exp(-|x - c|^2 / sigma^2))."""
+    import numpy as np
+
+    from swarm_env import World, make_config
+
+    world = World(make_config("paper_2d_expanding"), num_envs=1)
+    world.reset(seed=0)
+    world.t[:] = 2.75  # R = 2 + 2 t = 7.5
+    world.positions[:] = world.positions / np.linalg.norm(world.positions, axis=-1, keepdims=True) * 7.6
+    world._sense()
+    s = world.sensing
+    assert np.all(s.c == s.sample.level)  # what made the plain float64 difference 0
+
+    def f(points):
+        fld = world.field
+        d2 = np.sum((points[0][:, None] - fld.centres_at(world.t)[0][None]) ** 2, axis=-1)
+        return np.sum(fld.weights[0] * np.exp(-d2 / fld.sigma[0] ** 2), axis=-1)
+
+    expected = (f(world.positions) - f(s.sample.nearest)) / np.cosh(0.75) ** 2
+    block = world.observe()[0, :, world.layout["C_minus_C0"]][:, 0]
+    assert np.all(expected != 0)
+    np.testing.assert_allclose(block, expected, rtol=1e-5)
