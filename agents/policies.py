@@ -17,7 +17,7 @@ import numpy as np
 
 from agents.runs import RunConfig, checked_observations, run_config
 from baselines.policies import BatchPolicy
-from swarm_env.frames import FRAMES, LOCAL_FRAMES, decode_action, encode_observation, frame_layout
+from swarm_env.frames import FRAMES, LOCAL_FRAMES, ScalarHistory, decode_action, encode_observation, frame_layout
 
 
 class LearnedPolicy(BatchPolicy):
@@ -45,6 +45,7 @@ class LearnedPolicy(BatchPolicy):
         epsilon: float = 1e-8,
         deterministic: bool = True,
         critic_pad: int = 0,
+        history: int = 0,
     ) -> None:
         if frame not in FRAMES:
             raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
@@ -64,7 +65,10 @@ class LearnedPolicy(BatchPolicy):
         # a centralised critic's block (critic_state) ends the model's input; the actor never reads
         # it, so it is zero-filled here, for any swarm size
         self.critic_pad = int(critic_pad)
-        self.feature_size = max(s.stop for s in frame_layout(self.layout, frame).values()) + self.critic_pad
+        local = frame_layout(self.layout, frame)
+        # the memory of the run's frame (env_kwargs "history"), kept here step by step as in training
+        self.history = ScalarHistory(local, history) if history else None
+        self.feature_size = max(s.stop for s in local.values()) + self.critic_pad + (self.history.size if history else 0)
         self._check_model()
 
     def _check_model(self) -> None:
@@ -87,6 +91,12 @@ class LearnedPolicy(BatchPolicy):
             if stat is not None and np.shape(stat) != (self.feature_size,):
                 raise ValueError(f"{name} must have shape ({self.feature_size},), got {np.shape(stat)}")
 
+    def reset(self) -> None:
+        """A new episode starts (:func:`swarm_env.episodes.run_episodes` calls it after each
+        reset): forget the memory, if the policy has one."""
+        if self.history is not None:
+            self.history.reset()
+
     def check(self, obs: np.ndarray) -> np.ndarray:
         """``obs`` as float32, or ``ValueError`` naming what is wrong with it."""
         return checked_observations(obs, self.obs_size)
@@ -102,6 +112,8 @@ class LearnedPolicy(BatchPolicy):
         obs = self.check(obs)
         alive = np.any(obs != 0, axis=-1)
         features, normal = encode_observation(obs, self.layout, self.frame, alive)
+        if self.history is not None:
+            features = np.concatenate([features, self.history.block(features) * alive[..., None]], axis=-1)
         flat = features.reshape(-1, features.shape[-1])
         if self.critic_pad:
             flat = np.concatenate([flat, np.zeros((flat.shape[0], self.critic_pad), np.float32)], axis=1)
@@ -183,7 +195,8 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
     env_kwargs = config["env_kwargs"]
     return LearnedPolicy(
         model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        critic_pad=critic_pad(config, model.observation_space.shape[-1]), **kwargs
+        critic_pad=critic_pad(config, model.observation_space.shape[-1]),
+        history=int(env_kwargs.get("history", 0)), **kwargs
     )
 
 
@@ -192,5 +205,7 @@ def critic_pad(config: Mapping[str, Any], model_size: int) -> int:
     without a centralised critic): what :class:`LearnedPolicy` zero-fills."""
     if not config["env_kwargs"].get("critic_state"):
         return 0
-    frame_size = max(s.stop for s in frame_layout(trained_layout(config), config["env_kwargs"]["frame"]).values())
-    return int(model_size) - frame_size
+    local = frame_layout(trained_layout(config), config["env_kwargs"]["frame"])
+    frame_size = max(s.stop for s in local.values())
+    history = int(config["env_kwargs"].get("history", 0))
+    return int(model_size) - frame_size - (ScalarHistory(local, history).size if history else 0)

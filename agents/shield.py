@@ -52,6 +52,10 @@ class SeparationShield:
         self.keep = float(margin * min_distance)
         self.dim = layout["grad_C"].stop - layout["grad_C"].start
 
+    def reset(self) -> None:
+        if hasattr(self.policy, "reset"):
+            self.policy.reset()
+
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         v = np.array(self.policy.act_batch(obs), dtype=np.float64, copy=True)
         rel = obs[..., self.layout["proximity_rel"]].reshape(obs.shape[:-1] + (-1, self.dim)).astype(np.float64)

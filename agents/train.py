@@ -269,15 +269,18 @@ def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], e
         }
     return LearnedPolicy(
         model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        critic_pad=model.observation_space.shape[-1] - _frame_size(world_layout, env_kwargs["frame"])
-        if env_kwargs.get("critic_state") else 0, **stats
+        critic_pad=model.observation_space.shape[-1] - _frame_size(world_layout, env_kwargs)
+        if env_kwargs.get("critic_state") else 0, history=int(env_kwargs.get("history", 0)), **stats
     )
 
 
-def _frame_size(world_layout: dict[str, slice], frame: str) -> int:
-    from swarm_env.frames import frame_layout
+def _frame_size(world_layout: dict[str, slice], env_kwargs: dict[str, Any]) -> int:
+    """The size of what the model reads before ``critic_state``: the frame and its ``history``."""
+    from swarm_env.frames import ScalarHistory, frame_layout
 
-    return max(s.stop for s in frame_layout(world_layout, frame).values())
+    local = frame_layout(world_layout, env_kwargs["frame"])
+    history = int(env_kwargs.get("history", 0))
+    return max(s.stop for s in local.values()) + (ScalarHistory(local, history).size if history else 0)
 
 
 def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | None = None) -> dict[str, float]:
@@ -563,6 +566,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frame", choices=FRAMES, default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
     p.add_argument("--threads", type=positive_int, default=1)
+    p.add_argument("--history", type=positive_int, default=None, metavar="K",
+                   help="a memory: the frame's distance blocks at the K previous steps (local frames)")
     p.add_argument("--train-faults", default=None, metavar="KINDS",
                    help="fault kinds drawn per training episode, comma-separated, from clean,noisy,failures,lossy,lag")
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10 or encoder=deepsets, critic=central")
@@ -620,6 +625,8 @@ def main(argv: list[str] | None = None) -> int:
         env_kwargs["frame"] = args.frame
     if args.action_scale is not None:
         env_kwargs["action_scale"] = args.action_scale
+    if args.history is not None:
+        env_kwargs["history"] = args.history
     out = args.out or (args.resume if args.resume else f"runs/{args.algo}")
     final = train(
         args.scenario,

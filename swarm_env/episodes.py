@@ -57,6 +57,11 @@ class PolicyPerEnv:
             raise ValueError("PolicyPerEnv needs at least one policy (one per env)")
         self.policies = list(policies)
 
+    def reset(self) -> None:
+        for p in self.policies:
+            if hasattr(p, "reset"):
+                p.reset()
+
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         if obs.shape[0] != len(self.policies):
             raise ValueError(f"observations of {obs.shape[0]} envs for {len(self.policies)} policies (one per env)")
@@ -113,6 +118,8 @@ def run_episodes(
     elif not (is_int(steps) and steps >= 1):
         raise ValueError(f"steps must be a positive int or None (the config's max_cycles), got {steps!r}")
     world.reset(seed=seed)
+    if hasattr(policy, "reset"):  # a policy with a memory starts a new episode
+        policy.reset()
     states: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "positions", "alive", "relative_error", "tangent")}
     metrics: dict[str, list[np.ndarray]] = {}
     actions, rewards, clipped = [], [], []

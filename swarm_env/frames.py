@@ -140,3 +140,44 @@ def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: 
     return np.stack(
         [a[..., 0] * n[..., 0] - a[..., 1] * n[..., 1], a[..., 0] * n[..., 1] + a[..., 1] * n[..., 0]], axis=-1
     )
+
+
+#: The scalar blocks a local frame's ``history`` remembers (those of the frame that are present).
+HISTORY_BLOCKS = ("C_minus_C0", "distance_estimate", "distance_log")
+
+
+class ScalarHistory:
+    """The block ``history``: the values of :data:`HISTORY_BLOCKS` at each of the ``steps``
+    previous observations, oldest first, ``(..., steps * h)``; a memory that lets a feedforward
+    policy average sensor noise over time. At the start of an episode (``restart``) the past is
+    the present repeated. :class:`swarm_env.vector.BoundaryVecEnv` (``history=``) and
+    :class:`agents.policies.LearnedPolicy` keep one each, updated by the same calls."""
+
+    def __init__(self, layout: dict[str, slice], steps: int) -> None:
+        if not (isinstance(steps, int) and steps >= 1):
+            raise ValueError(f"history must be a positive int (steps remembered), got {steps!r}")
+        self.columns = [layout[b].start for b in HISTORY_BLOCKS if b in layout]
+        self.steps = steps
+        self.size = steps * len(self.columns)
+        self._past: np.ndarray | None = None  # (..., steps, h)
+        self._last: np.ndarray | None = None  # (..., h)
+
+    def block(self, features: np.ndarray, restart: np.ndarray | None = None, push: bool = True) -> np.ndarray:
+        """The block for ``features`` ``(E, N, D)`` (the frame's observation now). ``push``: a step
+        was taken since the last call; ``restart`` ``(E,)`` marks envs whose episode starts now
+        (all of them on the first call)."""
+        now = features[..., self.columns]
+        if self._past is None:
+            restart = np.ones(features.shape[0], dtype=bool)
+            self._past = np.repeat(now[..., None, :], self.steps, axis=-2)
+            self._last = now.copy()
+        elif push:
+            self._past = np.concatenate([self._past[..., 1:, :], self._last[..., None, :]], axis=-2)
+            self._last = now.copy()
+        if restart is not None and restart.any():
+            self._past[restart] = now[restart][..., None, :]
+            self._last[restart] = now[restart]
+        return self._past.reshape(features.shape[:-1] + (self.size,)).astype(np.float32)
+
+    def reset(self) -> None:
+        self._past = self._last = None

@@ -122,6 +122,7 @@ from swarm_env.frames import (  # noqa: F401 (re-exported: the frames were defin
     DISTANCE_LOG_SCALE,
     FRAMES,
     LOCAL_FRAMES,
+    ScalarHistory,
     decode_action,
     encode_observation,
     frame_layout,
@@ -205,6 +206,8 @@ class BoundaryVecEnv(VecEnv):
         frame: ``"world"``, ``"gradient"`` or ``"gradient_log"`` (2D only), the observation and action frame.
         critic_state: append the block ``critic_state`` (:func:`critic_state_block`) for a
             centralised critic; a policy's actor must ignore it.
+        history: append the block ``history`` (:class:`swarm_env.frames.ScalarHistory`): the
+            frame's distance blocks at each of the ``history`` previous steps (local frames only).
         action_scale: the speed of an action component of 1.
         render_mode: None or ``"rgb_array"``.
         **overrides: fields of :class:`~swarm_env.config.WorldConfig`.
@@ -220,6 +223,7 @@ class BoundaryVecEnv(VecEnv):
         frame: str = "world",
         action_scale: float = DEFAULT_ACTION_SCALE,
         critic_state: bool = False,
+        history: int = 0,
         render_mode: str | None = None,
         **overrides: Any,
     ) -> None:
@@ -239,6 +243,13 @@ class BoundaryVecEnv(VecEnv):
         self.n_agents = self.world.n_agents
         self.obs_layout = frame_layout(self.world.layout, frame)
         obs_size = max(s.stop for s in self.obs_layout.values())
+        self.history = None
+        if history:
+            if frame not in LOCAL_FRAMES:
+                raise ValueError(f"history needs a local frame ({LOCAL_FRAMES}), got frame {frame!r}")
+            self.history = ScalarHistory(self.obs_layout, history)
+            self.obs_layout["history"] = slice(obs_size, obs_size + self.history.size)
+            obs_size = self.obs_layout["history"].stop
         self.critic_state = bool(critic_state)
         if self.critic_state:
             self.obs_layout["critic_state"] = slice(obs_size, obs_size + critic_state_size(self.n_agents, self.config.dim))
@@ -269,8 +280,10 @@ class BoundaryVecEnv(VecEnv):
         """The world's swarm metrics now, each ``(E,)`` (see :meth:`World.metrics`)."""
         return self.world.metrics()
 
-    def _observe(self) -> np.ndarray:
+    def _observe(self, restart: np.ndarray | None = None, push: bool = True) -> np.ndarray:
         obs, self._normal = encode_observation(self.world.observe(), self.world.layout, self.frame, self.world.alive)
+        if self.history is not None:
+            obs = np.concatenate([obs, self.history.block(obs, restart, push) * self.world.alive[..., None]], axis=-1)
         if self.critic_state:
             obs = np.concatenate([obs, critic_state_block(self.world)], axis=-1)
         return obs.reshape(self.num_envs, -1)
@@ -292,7 +305,7 @@ class BoundaryVecEnv(VecEnv):
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        return self._observe()
+        return self._observe(restart=np.ones(self.n_envs, dtype=bool), push=False)
 
     # ------------------------------------------------------------------ stepping
     def step_async(self, actions: np.ndarray) -> None:
@@ -352,7 +365,7 @@ class BoundaryVecEnv(VecEnv):
             self.episode_metrics = {k: v[done_envs] for k, v in final.items()}
             self.episode_metrics["env_index"] = done_envs
             self.world.reset(envs=done_envs)
-            obs = self._observe()
+            obs = self._observe(restart=env_done, push=False)
         return obs, rewards, dones, infos
 
     # ------------------------------------------------------------------ attributes

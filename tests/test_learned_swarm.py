@@ -220,3 +220,44 @@ def test_summary_marks_each_target_from_the_csv_files(tmp_path):
     assert "| good | 0.90% | 0.02% (1.9) | 1.50 | 0.5 | 0.020 | yes |" in text
     assert "| loose | 0.90% | 0.02% (2.1) | 1.50 | 0.5 | 0.020 | **no** |" in text
     assert "| paper_2d_swarm_noisy | good | 1.44% | 0.40% | 0.0 | yes | 1.60 |" in text
+
+
+def test_history_block_is_the_previous_steps_distance_blocks_in_training_and_in_the_policy(tmp_path):
+    """The vec env's ``history`` (k = 2) holds, oldest first, the frame's C_minus_C0,
+    distance_estimate and distance_log of the two previous steps (the present repeated at an
+    episode's start, again after an autoreset); a trained policy with a memory rebuilds the same
+    block from the world's observations, and forgets it at reset."""
+    from agents.policies import load_policy
+
+    env = _env(history=2, max_cycles=4)
+    names = ("C_minus_C0", "distance_estimate", "distance_log")
+    cols = [env.obs_layout[k].start for k in names]
+    seen = [env.reset()]
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs, _, done, info = env.step(rng.uniform(-1, 1, (16, 2)).astype(np.float32))
+        seen.append(info[0]["terminal_observation"][None].repeat(16, 0) if done[0] else obs)
+        if done[0]:
+            seen.append(obs)
+    h = lambda o: o[:, env.obs_layout["history"]].reshape(len(o), 2, 3)  # noqa: E731
+    np.testing.assert_array_equal(h(seen[0]), np.stack([seen[0][:, cols]] * 2, axis=1))
+    np.testing.assert_array_equal(h(seen[2]), np.stack([seen[0][:, cols], seen[1][:, cols]], axis=1))
+    np.testing.assert_array_equal(h(seen[3]), np.stack([seen[1][:, cols], seen[2][:, cols]], axis=1))
+    # step 4 ends the 4-step episode: its terminal observation remembers steps 2 and 3, and the
+    # first observation of the next episode (seen[5]) starts a new past
+    np.testing.assert_array_equal(h(seen[4])[0], np.stack([seen[2][0, cols], seen[3][0, cols]]))
+    np.testing.assert_array_equal(h(seen[5]), np.stack([seen[5][:, cols]] * 2, axis=1))
+    np.testing.assert_array_equal(h(seen[6]), np.stack([seen[5][:, cols]] * 2, axis=1))
+    train_mod.train("paper_2d_swarm", total_steps=800, num_envs=2, seed=0, out=tmp_path,
+                    hyperparams={"n_steps": 16, "batch_size": 160, "n_epochs": 1, "encoder": "deepsets"},
+                    env_kwargs={"frame": "gradient_log", "history": 2}, eval_every=10**9, eval_episodes=1,
+                    eval_steps=5, progress_bar=False, n_agents=8, max_cycles=40)
+    world = World(make_config("paper_2d_swarm", n_agents=8, start_jitter=0.05), num_envs=2)
+    world.reset(seed=0)
+    policy = load_policy(tmp_path, world.layout)
+    first = policy.act_batch(world.observe())
+    world.step(first)
+    policy.act_batch(world.observe())
+    world.reset(seed=0)
+    policy.reset()
+    np.testing.assert_array_equal(policy.act_batch(world.observe()), first)
