@@ -158,7 +158,7 @@ def test_side_by_side_gif_and_learning_curves_of_several_runs(tmp_path):
 
 
 #: The models docs/rl/README.md's tables cite, committed with their normalisation and config.
-COMMITTED = ["ppo_deepsets", "ppo_deepsets_16M", "ppo_mlp", "ppo_deepsets_faults", "mappo_deepsets", "ppo_deepsets_paper"]
+COMMITTED = ["ppo_deepsets", "ppo_deepsets_16M", "ppo_mlp", "ppo_deepsets_faults", "ppo_deepsets_faults_memory", "mappo_deepsets", "ppo_deepsets_paper"]
 
 
 @pytest.mark.parametrize("name", COMMITTED)

@@ -8,6 +8,7 @@ P="--episodes 8 --seed 12345 -o start_jitter=0.05"
 RL=docs/rl
 DS="ppo:$RL/ppo_deepsets"
 LEARNED="$DS,$DS+shield,ppo:$RL/ppo_deepsets_16M,ppo:$RL/ppo_deepsets_16M+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/mappo_deepsets+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield"
+LEARNED="$LEARNED,ppo:$RL/ppo_deepsets_faults_memory,ppo:$RL/ppo_deepsets_faults_memory+shield"
 
 # 1. the 25-agent swarm of the paper
 swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $RL/paper_2d_swarm
@@ -22,7 +23,7 @@ done
 # 3. the four fault scenarios
 for f in noisy failures lossy lag; do
   swarm-env eval --scenario paper_2d_swarm_$f \
-      --policies "snake,$DS,$DS+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield" \
+      --policies "snake,$DS,$DS+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield,ppo:$RL/ppo_deepsets_faults_memory,ppo:$RL/ppo_deepsets_faults_memory+shield" \
       $P --out $RL/faults/paper_2d_swarm_$f --no-plots
 done
 
