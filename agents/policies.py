@@ -44,7 +44,7 @@ class LearnedPolicy(BatchPolicy):
         clip_obs: float = 10.0,
         epsilon: float = 1e-8,
         deterministic: bool = True,
-        critic_pad: int = 0,
+        critic_state: bool = False,
         history: int = 0,
     ) -> None:
         if frame not in FRAMES:
@@ -62,14 +62,21 @@ class LearnedPolicy(BatchPolicy):
         self.dim = self.layout["grad_C"].stop - self.layout["grad_C"].start
         if frame in LOCAL_FRAMES and self.dim != 2:
             raise ValueError(f"the gradient frame is 2D only, but this layout is {self.dim}D (grad_C has size {self.dim})")
-        # a centralised critic's block (critic_state) ends the model's input; the actor never reads
-        # it, so it is zero-filled here, for any swarm size
-        self.critic_pad = int(critic_pad)
         local = frame_layout(self.layout, frame)
         # the memory of the run's frame (env_kwargs "history"), kept here step by step as in training
         self.history = ScalarHistory(local, history) if history else None
-        self.feature_size = max(s.stop for s in local.values()) + self.critic_pad + (self.history.size if history else 0)
+        actor_size = max(s.stop for s in local.values()) + (self.history.size if history else 0)
+        # a centralised critic's block (critic_state) ends the model's input; the actor never reads
+        # it, so it is zero-filled here, for any swarm size: its size is what the model takes beyond
+        self.critic_pad = self._model_size() - actor_size if critic_state else 0
+        self.feature_size = actor_size + self.critic_pad
         self._check_model()
+
+    def _model_size(self) -> int:
+        space = getattr(self.model, "observation_space", None)
+        if space is None:
+            raise ValueError("critic_state needs the model's observation_space to size the critic's block")
+        return int(space.shape[-1])
 
     def _check_model(self) -> None:
         """The model's observation and action sizes, and the statistics', against the layout."""
@@ -113,7 +120,7 @@ class LearnedPolicy(BatchPolicy):
         alive = np.any(obs != 0, axis=-1)
         features, normal = encode_observation(obs, self.layout, self.frame, alive)
         if self.history is not None:
-            features = np.concatenate([features, self.history.block(features) * alive[..., None]], axis=-1)
+            features = np.concatenate([features, self.history.block(features, alive)], axis=-1)
         flat = features.reshape(-1, features.shape[-1])
         if self.critic_pad:
             flat = np.concatenate([flat, np.zeros((flat.shape[0], self.critic_pad), np.float32)], axis=1)
@@ -195,17 +202,5 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
     env_kwargs = config["env_kwargs"]
     return LearnedPolicy(
         model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        critic_pad=critic_pad(config, model.observation_space.shape[-1]),
-        history=int(env_kwargs.get("history", 0)), **kwargs
+        critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **kwargs
     )
-
-
-def critic_pad(config: Mapping[str, Any], model_size: int) -> int:
-    """Size of the ``critic_state`` block a run's model takes after the frame's features (0
-    without a centralised critic): what :class:`LearnedPolicy` zero-fills."""
-    if not config["env_kwargs"].get("critic_state"):
-        return 0
-    local = frame_layout(trained_layout(config), config["env_kwargs"]["frame"])
-    frame_size = max(s.stop for s in local.values())
-    history = int(config["env_kwargs"].get("history", 0))
-    return int(model_size) - frame_size - (ScalarHistory(local, history).size if history else 0)

@@ -227,6 +227,15 @@ def make_vec_env(config: dict[str, Any]) -> Any:
     return VecMonitor(env)
 
 
+def normalised_env(config: dict[str, Any], venv: Any) -> Any:
+    """A new run's ``VecNormalize`` around ``venv`` (rewards always; observations except for the
+    deepsets encoder, which reads the masks as 0 and 1)."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    norm_obs = config["hyperparams"].get("encoder", "mlp") == "mlp"
+    return VecNormalize(venv, norm_obs=norm_obs, norm_reward=True, clip_obs=10.0, gamma=config["hyperparams"]["gamma"])
+
+
 def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -> Any:
     """A fresh SB3 model of ``config`` on ``venv``."""
     from stable_baselines3 import PPO, SAC
@@ -269,18 +278,8 @@ def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], e
         }
     return LearnedPolicy(
         model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        critic_pad=model.observation_space.shape[-1] - _frame_size(world_layout, env_kwargs)
-        if env_kwargs.get("critic_state") else 0, history=int(env_kwargs.get("history", 0)), **stats
+        critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **stats
     )
-
-
-def _frame_size(world_layout: dict[str, slice], env_kwargs: dict[str, Any]) -> int:
-    """The size of what the model reads before ``critic_state``: the frame and its ``history``."""
-    from swarm_env.frames import ScalarHistory, frame_layout
-
-    local = frame_layout(world_layout, env_kwargs["frame"])
-    history = int(env_kwargs.get("history", 0))
-    return max(s.stop for s in local.values()) + (ScalarHistory(local, history).size if history else 0)
 
 
 def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | None = None) -> dict[str, float]:
@@ -499,9 +498,7 @@ def run(
             best = json.loads((resume / "best.json").read_text())
             best_score, last_eval = float(best["reward"]), int(model.num_timesteps)
     else:
-        # the deepsets encoder reads the masks as 0 and 1: no running normalisation of its inputs
-        norm_obs = config["hyperparams"].get("encoder", "mlp") == "mlp"
-        venv = VecNormalize(venv, norm_obs=norm_obs, norm_reward=True, clip_obs=10.0, gamma=gamma)
+        venv = normalised_env(config, venv)
         model = make_model(config, venv, tb)
     slots = venv.num_envs
     evaluation = _eval_callback_class()(config, out, best_score, last_eval)

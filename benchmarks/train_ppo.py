@@ -35,11 +35,10 @@ def throughput(steps: int, num_envs: int, threads: int, variants: list[str] | No
     :func:`agents.train.run`, with its ``VecMonitor`` + ``VecNormalize``) for each of
     :data:`VARIANTS` in this process, one after the other, and of the env alone."""
     import numpy as np
-    from stable_baselines3.common.vec_env import VecNormalize
 
     import swarm_env
     from agents.runs import set_threads
-    from agents.train import build_config, make_model, make_vec_env
+    from agents.train import build_config, make_model, make_vec_env, normalised_env
 
     set_threads(threads)
     out: dict[str, float] = {}
@@ -47,8 +46,7 @@ def throughput(steps: int, num_envs: int, threads: int, variants: list[str] | No
         hp, env_kwargs, faults = VARIANTS[name]
         config = build_config("paper_2d_swarm", "ppo", steps, num_envs, 0, {}, {**hp, **(hyperparams or {})},
                               env_kwargs, 10**12, 1, 10**12, threads, train_faults=faults)
-        raw = make_vec_env(config)
-        venv = VecNormalize(raw, norm_obs=config["hyperparams"]["encoder"] == "mlp", gamma=0.99)
+        venv = normalised_env(config, make_vec_env(config))
         model = make_model(config, venv, None)
         model.learn(64 * venv.num_envs)  # warm-up
         start = time.perf_counter()

@@ -162,10 +162,11 @@ class ScalarHistory:
         self._past: np.ndarray | None = None  # (..., steps, h)
         self._last: np.ndarray | None = None  # (..., h)
 
-    def block(self, features: np.ndarray, restart: np.ndarray | None = None, push: bool = True) -> np.ndarray:
-        """The block for ``features`` ``(E, N, D)`` (the frame's observation now). ``push``: a step
-        was taken since the last call; ``restart`` ``(E,)`` marks envs whose episode starts now
-        (all of them on the first call)."""
+    def block(self, features: np.ndarray, alive: np.ndarray, restart: np.ndarray | None = None,
+              push: bool = True) -> np.ndarray:
+        """The block for ``features`` ``(E, N, D)`` (the frame's observation now), zero for the
+        agents not ``alive`` ``(E, N)``. ``push``: a step was taken since the last call;
+        ``restart`` ``(E,)`` marks envs whose episode starts now (all of them on the first call)."""
         now = features[..., self.columns]
         if self._past is None:
             restart = np.ones(features.shape[0], dtype=bool)
@@ -177,7 +178,7 @@ class ScalarHistory:
         if restart is not None and restart.any():
             self._past[restart] = now[restart][..., None, :]
             self._last[restart] = now[restart]
-        return self._past.reshape(features.shape[:-1] + (self.size,)).astype(np.float32)
+        return (self._past.reshape(features.shape[:-1] + (self.size,)) * alive[..., None]).astype(np.float32)
 
     def reset(self) -> None:
         self._past = self._last = None

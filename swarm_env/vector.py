@@ -283,7 +283,7 @@ class BoundaryVecEnv(VecEnv):
     def _observe(self, restart: np.ndarray | None = None, push: bool = True) -> np.ndarray:
         obs, self._normal = encode_observation(self.world.observe(), self.world.layout, self.frame, self.world.alive)
         if self.history is not None:
-            obs = np.concatenate([obs, self.history.block(obs, restart, push) * self.world.alive[..., None]], axis=-1)
+            obs = np.concatenate([obs, self.history.block(obs, self.world.alive, restart, push)], axis=-1)
         if self.critic_state:
             obs = np.concatenate([obs, critic_state_block(self.world)], axis=-1)
         return obs.reshape(self.num_envs, -1)
