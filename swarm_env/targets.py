@@ -141,9 +141,10 @@ def _tanh_difference(field: Any, points: np.ndarray, targets: np.ndarray, t: np.
     def bumps(x: np.ndarray) -> np.ndarray:
         return w * np.exp(-np.sum((x[:, :, None] - centres) ** 2, axis=-1) / width)
 
-    df = np.sum(bumps(points) - bumps(targets), axis=-1)
-    fa = np.sum(bumps(points), axis=-1) - field.offset
-    fb = np.sum(bumps(targets), axis=-1) - field.offset
+    at_points, at_targets = bumps(points), bumps(targets)
+    df = np.sum(at_points - at_targets, axis=-1)
+    fa = np.sum(at_points, axis=-1) - field.offset
+    fb = np.sum(at_targets, axis=-1) - field.offset
     return np.sinh(df) / (np.cosh(fa) * np.cosh(fb))
 
 
