@@ -30,7 +30,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from swarm_env.scenarios import list_scenarios, make_config
-from swarm_env.vector import BoundaryVecEnv
+from swarm_env.vector import LIVE_FIELDS, BoundaryVecEnv
 
 FAULT_KINDS = ("clean", "noisy", "failures", "lossy", "lag")
 FAILURE_RATE = 0.07
@@ -73,7 +73,7 @@ class FaultMixVecEnv(VecEnv):
         self.env_kwargs, self.overrides = dict(env_kwargs or {}), dict(overrides or {})
         self.rng = np.random.default_rng([seed, 7919])
         self.kinds_now: list[str] = [""] * num_envs
-        self.worlds = [self._draw(m) for m in range(num_envs)]
+        self.worlds = [self._draw(m)[0] for m in range(num_envs)]
         first = self.worlds[0]
         if first.frame == "world" and any(k == "lossy" for k in self.kinds):
             raise ValueError("message loss adds link_age to the world frame's layout: use a local frame with train_faults")
@@ -82,21 +82,21 @@ class FaultMixVecEnv(VecEnv):
         self.frame, self.action_scale = first.frame, first.action_scale
         super().__init__(num_envs * self.n_agents, first.observation_space, first.action_space)
 
-    def _draw(self, m: int) -> BoundaryVecEnv:
+    def _draw(self, m: int) -> tuple[BoundaryVecEnv, np.ndarray]:
+        """A new world for slot ``m`` under freshly drawn faults, and its first observation."""
         kind = self.kinds[int(self.rng.integers(len(self.kinds)))]
         factor = float(self.rng.uniform(0.5, 1.5))
         self.kinds_now[m] = kind
         env = BoundaryVecEnv(self.scenario, num_envs=1, **self.env_kwargs,
                              **{**self.overrides, **fault_overrides(self.scenario, kind, factor)})
         env.seed(int(self.rng.integers(2**31)))
-        self._first_obs = env.reset()
-        return env
+        return env, env.reset()
 
     def reset(self) -> np.ndarray:
         obs = []
         for m in range(len(self.worlds)):
-            self.worlds[m] = self._draw(m)
-            obs.append(self._first_obs)
+            self.worlds[m], first = self._draw(m)
+            obs.append(first)
         return np.concatenate(obs)
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -110,8 +110,7 @@ class FaultMixVecEnv(VecEnv):
             obs, rew, done, info = env.step(actions[m * n:(m + 1) * n])
             if env.episode_metrics:  # its episode ended (and it reset): the next one gets new faults
                 env.episode_metrics = {}
-                self.worlds[m] = self._draw(m)
-                obs = self._first_obs
+                self.worlds[m], obs = self._draw(m)
             out_obs.append(obs)
             out_rew.append(rew)
             out_done.append(done)
@@ -130,6 +129,8 @@ class FaultMixVecEnv(VecEnv):
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         for env in self.worlds:
             env.set_attr(attr_name, value)
+        if attr_name in LIVE_FIELDS:  # and in every world drawn later
+            self.overrides[attr_name] = value
 
     def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs) -> list[Any]:
         result = getattr(self.worlds[0], method_name)(*method_args, **method_kwargs)

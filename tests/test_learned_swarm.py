@@ -116,6 +116,11 @@ def test_fault_mix_draws_faults_per_episode_and_keeps_the_autoreset_contract():
         kind = env.kinds_now[m]
         assert (cfg.noise_c > 0) == (kind == "noisy") and (cfg.message_loss > 0) == (kind == "lossy")
         assert (cfg.actuation_lag > 0) == (kind == "lag") and (cfg.failure_rate > 0) == (kind == "failures")
+    # a live field set on the mix holds in the worlds drawn after it too
+    env.set_attr("w_error", 2.5)
+    for _ in range(5):
+        env.step(np.zeros((24, 2), np.float32))
+    assert all(w.config.w_error == 2.5 for w in env.worlds)
     # intensities are the fault scenario's, scaled by the factor
     assert fault_overrides("paper_2d_swarm", "noisy", 1.5)["noise_c"] == pytest.approx(1.5 * 0.01)
     with pytest.raises(ValueError, match="unknown fault kind 'gusts'"):
