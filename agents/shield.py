@@ -35,40 +35,27 @@ from typing import Any
 
 import numpy as np
 
-_SWEEPS = 3
+from swarm_env.shield import check_margin, shield_velocities
 
 
 class SeparationShield:
     """``policy`` (``act_batch(obs) -> (E, N, dim)`` world-frame velocities) with the module's
-    rule applied to its commands; ``layout`` is the world's observation layout."""
+    rule (:func:`swarm_env.shield.shield_velocities`) applied to its commands; ``layout`` is the
+    world's observation layout."""
 
     def __init__(self, policy: Any, layout: dict[str, slice], dt: float, min_distance: float,
                  margin: float = 2.0) -> None:
         if "proximity_rel" not in layout:
             raise ValueError("the shield reads the proximity blocks, which this layout does not have")
-        if not (np.isfinite(margin) and margin >= 1.0):
-            raise ValueError(f"margin must be a number >= 1 (keep = margin * min_distance), got {margin!r}")
         self.policy, self.layout, self.dt = policy, dict(layout), float(dt)
-        self.keep = float(margin * min_distance)
-        self.dim = layout["grad_C"].stop - layout["grad_C"].start
+        self.keep = float(check_margin(margin) * min_distance)
 
     def reset(self) -> None:
         if hasattr(self.policy, "reset"):
             self.policy.reset()
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
-        v = np.array(self.policy.act_batch(obs), dtype=np.float64, copy=True)
-        rel = obs[..., self.layout["proximity_rel"]].reshape(obs.shape[:-1] + (-1, self.dim)).astype(np.float64)
-        mask = obs[..., self.layout["proximity_mask"]] > 0
-        d = np.linalg.norm(rel, axis=-1)
-        seen = mask & (d > 0)
-        u = np.where(seen[..., None], rel / np.where(seen, d, 1.0)[..., None], 0.0)  # (E, N, k, dim)
-        allowed = np.where(seen, (d - self.keep) / (2.0 * self.dt), np.inf)
-        for _ in range(_SWEEPS):
-            for k in range(rel.shape[-2]):
-                excess = np.sum(v * u[..., k, :], axis=-1) - allowed[..., k]
-                v -= np.where(excess > 0, excess, 0.0)[..., None] * u[..., k, :]
-        return v
+        return shield_velocities(self.policy.act_batch(obs), obs, self.layout, self.keep, self.dt)
 
 
 def shielded(policy: Any, world: Any) -> SeparationShield:

@@ -288,8 +288,14 @@ def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | N
     agent-step (the selection score)."""
     from swarm_env.world import World
 
-    layout = World(RunConfig.of(config).held_out_world(), 1).layout
+    world_config = RunConfig.of(config).held_out_world()
+    layout = World(world_config, 1).layout
     policy = learned_policy_from(model, venv, layout, config["env_kwargs"])
+    margin = config["env_kwargs"].get("shield")
+    if margin is not None:  # trained behind the shield: evaluated (and its best model picked) behind it
+        from agents.shield import SeparationShield
+
+        policy = SeparationShield(policy, layout, world_config.dt, world_config.min_distance, margin)
     return evaluate_held_out(policy, config, steps)
 
 
@@ -419,7 +425,8 @@ def train(
         resume: a previous run's directory: continue it (its ``config.json`` wins over the other
             arguments except ``total_steps``; ``out`` defaults to it).
         hyperparams: overrides of ``PPO_DEFAULTS`` / ``SAC_DEFAULTS``.
-        env_kwargs: ``frame`` and ``action_scale`` of :class:`~swarm_env.vector.BoundaryVecEnv`.
+        env_kwargs: ``frame``, ``action_scale``, ``history`` and ``shield`` of
+            :class:`~swarm_env.vector.BoundaryVecEnv`.
         eval_every, eval_episodes, checkpoint_every: in agent-steps and episodes.
         eval_steps: steps of each evaluation episode (default: the scenario's ``max_cycles``).
         eval_overrides: WorldConfig fields for evaluation on top of the training ones and of
@@ -565,6 +572,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=positive_int, default=1)
     p.add_argument("--history", type=positive_int, default=None, metavar="K",
                    help="a memory: the frame's distance blocks at the K previous steps (local frames)")
+    p.add_argument("--shield", type=positive_float, default=None, metavar="MARGIN",
+                   help="train behind the separation shield (keep = MARGIN x min_distance; evaluate with ppo:DIR+shield)")
     p.add_argument("--train-faults", default=None, metavar="KINDS",
                    help="fault kinds drawn per training episode, comma-separated, from clean,noisy,failures,lossy,lag")
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10 or encoder=deepsets, critic=central")
@@ -584,6 +593,13 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
     }
     if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
         parser.error(f"argument --out: {args.out!r} exists and is not a directory")
+    if args.shield is not None:
+        from swarm_env.shield import check_margin
+
+        try:
+            check_margin(args.shield)
+        except ValueError as exc:
+            parser.error(f"argument --shield: {exc}")
     if args.train_faults is not None:
         from agents.fault_mix import check_fault_kinds
 
@@ -624,6 +640,8 @@ def main(argv: list[str] | None = None) -> int:
         env_kwargs["action_scale"] = args.action_scale
     if args.history is not None:
         env_kwargs["history"] = args.history
+    if args.shield is not None:
+        env_kwargs["shield"] = args.shield
     out = args.out or (args.resume if args.resume else f"runs/{args.algo}")
     final = train(
         args.scenario,

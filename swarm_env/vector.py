@@ -130,6 +130,7 @@ from swarm_env.frames import (  # noqa: F401 (re-exported: the frames were defin
 )
 from swarm_env.kernels import all_finite
 from swarm_env.scenarios import make_config
+from swarm_env.shield import check_margin, shield_velocities
 from swarm_env.world import InvalidActionError, World
 
 # config fields that may change while the world runs (rewards now, starts at the next reset)
@@ -209,6 +210,10 @@ class BoundaryVecEnv(VecEnv):
         history: append the block ``history`` (:class:`swarm_env.frames.ScalarHistory`): the
             frame's distance blocks at each of the ``history`` previous steps (local frames only).
         action_scale: the speed of an action component of 1.
+        shield: None (default), or the margin of the separation shield (:mod:`swarm_env.shield`,
+            ``keep = shield * min_distance``) applied to every decoded command before the world
+            steps, so that a policy is trained behind the shield it will be evaluated with. The
+            shield reads the world's proximity blocks; a policy does not see it act.
         render_mode: None or ``"rgb_array"``.
         **overrides: fields of :class:`~swarm_env.config.WorldConfig`.
     """
@@ -224,6 +229,7 @@ class BoundaryVecEnv(VecEnv):
         action_scale: float = DEFAULT_ACTION_SCALE,
         critic_state: bool = False,
         history: int = 0,
+        shield: float | None = None,
         render_mode: str | None = None,
         **overrides: Any,
     ) -> None:
@@ -237,6 +243,9 @@ class BoundaryVecEnv(VecEnv):
         if frame in LOCAL_FRAMES and self.config.dim != 2:
             raise ValueError(f"frame {frame!r} needs a 2D scenario, {self.config.name!r} has dim={self.config.dim}")
         self.world = World(self.config, num_envs=num_envs)
+        self.shield = None if shield is None else check_margin(shield)
+        if self.shield is not None and "proximity_rel" not in self.world.layout:
+            raise ValueError(f"shield needs the proximity blocks, which scenario {self.config.name!r} does not observe")
         self.frame = frame
         self.action_scale = float(action_scale)
         self.n_envs = self.world.num_envs
@@ -281,7 +290,10 @@ class BoundaryVecEnv(VecEnv):
         return self.world.metrics()
 
     def _observe(self, restart: np.ndarray | None = None, push: bool = True) -> np.ndarray:
-        obs, self._normal = encode_observation(self.world.observe(), self.world.layout, self.frame, self.world.alive)
+        raw = self.world.observe()
+        if self.shield is not None:
+            self._sensed = raw.copy()  # what the shield reads at the next step
+        obs, self._normal = encode_observation(raw, self.world.layout, self.frame, self.world.alive)
         if self.history is not None:
             obs = np.concatenate([obs, self.history.block(obs, self.world.alive, restart, push)], axis=-1)
         if self.critic_state:
@@ -332,6 +344,9 @@ class BoundaryVecEnv(VecEnv):
                 raise InvalidActionError(
                     f"actions must be finite; slot {i} (env {i // n}, agent {i % n}) has {actions[i].tolist()}"
                 )
+        if self.shield is not None:
+            keep = self.shield * self.config.min_distance
+            velocity = shield_velocities(velocity, self._sensed, self.world.layout, keep, self.config.dt)
         was_alive = self.world.alive.copy()
         result = self.world.step(velocity)
         obs = self._observe()

@@ -209,6 +209,31 @@ def test_the_shield_keeps_every_sensed_pair_apart_and_leaves_far_agents_alone():
         SeparationShield(Push(), world.layout, 0.01, 0.05, margin=0.5)
 
 
+def test_the_vector_env_shield_acts_inside_the_step_as_the_policy_shield_does():
+    """``BoundaryVecEnv(shield=2)`` (training behind the shield): actions that drive agents 0 and
+    1 at each other (0.075 a step each, the gap is 0.15) are cut at the step so that the pair stops at keep = 0.1, as the
+    policy-side shield cuts it; without the option the pair collides; the action a policy sends
+    is not changed; a margin below 1 is refused before anything is built."""
+    from swarm_env.vector import BoundaryVecEnv
+
+    gaps = {}
+    for shield in (None, 2.0):
+        env = BoundaryVecEnv("paper_2d_swarm", 1, frame="world", action_scale=15.0, shield=shield, n_agents=3)
+        env.reset()
+        env.world.reset(positions=np.array([[[1.0, 0.0], [1.15, 0.0], [-1.5, 0.0]]]))
+        env._observe()
+        actions = np.array([[0.5, 0.0], [-0.5, 0.0], [0.0, 0.5]], dtype=np.float32)
+        sent = actions.copy()
+        env.step(actions)
+        np.testing.assert_array_equal(actions, sent)
+        gaps[shield] = float(np.linalg.norm(env.world.positions[0, 0] - env.world.positions[0, 1]))
+        np.testing.assert_allclose(env.world.positions[0, 2], [-1.5, 0.075])  # far: unchanged command
+    assert gaps[2.0] == pytest.approx(0.1, abs=1e-6)
+    assert gaps[None] < 1e-9  # they meet
+    with pytest.raises(ValueError, match="margin must be a number >= 1"):
+        BoundaryVecEnv("paper_2d_swarm", 1, shield=0.5)
+
+
 def test_summary_marks_each_target_from_the_csv_files(tmp_path):
     from agents.summary import summary
 

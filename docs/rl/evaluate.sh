@@ -13,6 +13,11 @@ LEARNED="$LEARNED,ppo:$RL/ppo_deepsets_faults_memory,ppo:$RL/ppo_deepsets_faults
 # 1. the 25-agent swarm of the paper
 swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $RL/paper_2d_swarm
 
+# 1b. the same protocol on 32 episodes: 8 are too few to tell the snake's mean error from the learned
+#     policies' (on four batches of 8 the snake's ranges over 1.03-1.07% and its tracking error 0.012-0.031%)
+swarm-env eval --scenario paper_2d_swarm --policies "snake,$DS+shield,ppo:$RL/ppo_deepsets_16M+shield,ppo:$RL/mappo_deepsets+shield" \
+    --episodes 32 --seed 12345 -o start_jitter=0.05 --out $RL/paper_2d_swarm_32 --no-plots
+
 # 2. one policy trained at N = 25, unchanged at other sizes (the start ring keeps the spacing of N = 25)
 for n in 10 50 100; do
   r=$(python -c "print(max(0.4, 0.4 * $n / 25))")
