@@ -4,8 +4,9 @@
 update together, in agent-steps per second, of each training setup of :data:`VARIANTS` (the
 MLP, the deepsets encoder, the centralised critic, random faults) with the training defaults of
 :mod:`agents.train` (8 worlds of 25 agents, 200 slots, ``n_steps = 64``, ``batch_size = 3200``,
-``n_epochs = 5``, 64 x 64 heads; ``--hp`` changes one for all), one after the other in one
-process so that their ratios are comparable on a shared machine. It also times the env alone.
+``n_epochs = 5``, 64 x 64 heads; ``--hp`` changes one for all), and the MLP and deepsets on
+the "wide" settings (32 worlds, ``n_steps = 16``, ``batch_size = 6400``), one after the other in
+one process so that their ratios are comparable on a shared machine. It also times the env alone.
 
 ``python -m benchmarks.train_ppo train --out runs/ppo_paper`` runs the reference training of
 :func:`agents.train.train` on ``paper_2d_swarm`` and then compares the best checkpoint with the
@@ -19,13 +20,19 @@ import json
 import time
 
 #: The training setups timed side by side by ``throughput`` (name: hyper-parameters, env
-#: kwargs, fault kinds drawn per episode): the issue's MLP baseline first.
-VARIANTS: dict[str, tuple[dict, dict, list]] = {
-    "mlp (gradient frame)": ({}, {"frame": "gradient"}, []),
-    "deepsets (gradient_log)": ({"encoder": "deepsets"}, {"frame": "gradient_log"}, []),
-    "deepsets + central critic": ({"encoder": "deepsets", "critic": "central"}, {"frame": "gradient_log"}, []),
+#: kwargs, fault kinds drawn per episode, worlds): the issue's MLP baseline first. ``None``
+#: worlds: ``--num-envs``. The "wide" rows collect the same 12 800 agent-steps per update from
+#: 32 worlds of 16 steps instead of 8 worlds of 64, and take 2 minibatches of 6 400 per epoch
+#: instead of 4 of 3 200 (``docs/rl/README.md`` compares what the two settings learn).
+WIDE = {"n_steps": 16, "batch_size": 6400}
+VARIANTS: dict[str, tuple[dict, dict, list, int | None]] = {
+    "mlp (gradient frame)": ({}, {"frame": "gradient"}, [], None),
+    "mlp wide (gradient frame)": (WIDE, {"frame": "gradient"}, [], 32),
+    "deepsets (gradient_log)": ({"encoder": "deepsets"}, {"frame": "gradient_log"}, [], None),
+    "deepsets wide (gradient_log)": ({"encoder": "deepsets", **WIDE}, {"frame": "gradient_log"}, [], 32),
+    "deepsets + central critic": ({"encoder": "deepsets", "critic": "central"}, {"frame": "gradient_log"}, [], None),
     "deepsets + random faults": ({"encoder": "deepsets"}, {"frame": "gradient_log"},
-                                 ["clean", "noisy", "failures", "lossy", "lag"]),
+                                 ["clean", "noisy", "failures", "lossy", "lag"], None),
 }
 
 
@@ -43,12 +50,12 @@ def throughput(steps: int, num_envs: int, threads: int, variants: list[str] | No
     set_threads(threads)
     out: dict[str, float] = {}
     for name in variants or list(VARIANTS):
-        hp, env_kwargs, faults = VARIANTS[name]
-        config = build_config("paper_2d_swarm", "ppo", steps, num_envs, 0, {}, {**hp, **(hyperparams or {})},
+        hp, env_kwargs, faults, worlds = VARIANTS[name]
+        config = build_config("paper_2d_swarm", "ppo", steps, worlds or num_envs, 0, {}, {**hp, **(hyperparams or {})},
                               env_kwargs, 10**12, 1, 10**12, threads, train_faults=faults)
         venv = normalised_env(config, make_vec_env(config))
         model = make_model(config, venv, None)
-        model.learn(64 * venv.num_envs)  # warm-up
+        model.learn(config["hyperparams"]["n_steps"] * venv.num_envs)  # warm-up: one rollout and update
         start = time.perf_counter()
         model.learn(steps, reset_num_timesteps=False)
         out[name] = round(steps / (time.perf_counter() - start))

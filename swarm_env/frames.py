@@ -36,6 +36,8 @@ def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]
     sizes.append(("grad_C", 2))
     if "grad_C0" in size:  # not on the paper's information set (observe="paper")
         sizes.append(("grad_C0", 2))
+    if "flow_velocity" in size:  # a carried field with observe_flow=True
+        sizes.append(("flow_velocity", 2))
     if "link_rel" in size:
         sizes += [("link_rel", size["link_rel"]), ("link_dC", size["link_C"]), ("link_mask", size["link_mask"])]
     if "proximity_rel" in size:
@@ -64,7 +66,7 @@ def _unit_normal(g0: np.ndarray, g1: np.ndarray) -> tuple[np.ndarray, np.ndarray
     return np.where(ok, g0 * inv, 1.0), g1 * inv, norm
 
 
-_VECTOR_GROUPS = ("grad_C", "grad_C0", "link_rel", "proximity_rel")
+_VECTOR_GROUPS = ("grad_C", "grad_C0", "flow_velocity", "link_rel", "proximity_rel")
 
 
 @functools.lru_cache(maxsize=32)

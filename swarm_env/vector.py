@@ -40,6 +40,7 @@ heading. The frame is built from the agent's own sensing only (no absolute posit
 | ``distance_estimate`` | 1 | ``(C - C0) / abs(grad(C - C0))`` clipped to ``[-2, 2]``: a Newton estimate of the signed distance along ``n`` |
 | ``distance_log`` | 1 | (``frame="gradient_log"`` only) ``sign(d) log(1 + abs(d) / 0.001)`` of that estimate ``d``: the same information, resolved as finely at 0.0001 as at 1 |
 | ``grad_C``, ``grad_C0`` | 2, 2 | in ``(n, t)`` components (no ``grad_C0`` with ``observe="paper"``) |
+| ``flow_velocity`` | 2 | (a carried field with ``observe_flow=True`` only) the flow where the agent is, in ``(n, t)`` |
 | ``link_rel`` | 2 L | linked agents' relative positions in ``(n, t)`` |
 | ``link_dC`` | L | their ``C`` minus this agent's (masked) |
 | ``link_mask`` | L | 1 where the link is live |

@@ -118,6 +118,22 @@ def test_flow_velocity_block():
                                rtol=1e-6)
 
 
+def test_flow_velocity_block_in_the_local_frame_is_the_flow_in_normal_and_tangent_components():
+    """The gradient frame keeps ``flow_velocity`` (before it dropped it): its two values are the
+    flow's components along each agent's own ``n = grad C / abs(grad C)`` and ``t = perp(n)``."""
+    from swarm_env.vector import BoundaryVecEnv
+
+    env = BoundaryVecEnv("gyre_2d", 2, frame="gradient", observe_flow=True)
+    obs = env.reset()
+    w = env.world
+    g = w.observe()[..., w.layout["grad_C"]].reshape(-1, 2)
+    n = g / np.linalg.norm(g, axis=-1, keepdims=True)
+    u = DoubleGyre().velocity(w.positions, w.t).reshape(-1, 2)
+    expected = np.stack([np.sum(u * n, axis=-1), u[:, 1] * n[:, 0] - u[:, 0] * n[:, 1]], axis=-1)
+    np.testing.assert_allclose(obs[:, env.obs_layout["flow_velocity"]], expected, rtol=1e-5, atol=1e-7)
+    assert np.abs(expected).max() > 0.01  # the flow is not zero there
+
+
 def test_random_gyre_draws_a_new_blob_per_reset_and_is_deterministic():
     env = swarm_env.parallel_env("random_gyre_2d")
     env.reset(seed=3)
