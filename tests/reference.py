@@ -32,6 +32,7 @@ CASES: list[tuple[str, str, dict]] = [
         "paper_2d_single", "paper_2d_sparsing", "paper_2d_expanding", "paper_2d_swarm", "paper_2d_time_varying",
         "paper_3d_surface", "paper_3d_curve", "paper_3d_time_varying", "paper_2d_swarm_noisy",
         "paper_2d_swarm_failures", "paper_2d_swarm_lossy", "paper_2d_swarm_lag", "random_field_2d",
+        "paper_3d_deforming", "ellipse_2d", "gyre_2d", "random_gyre_2d", "split_merge_2d",
     )
 ] + [
     ("swarm_no_links_no_proximity", "paper_2d_swarm", {"topology": "none", "proximity_k": 0}),
@@ -44,6 +45,8 @@ CASES: list[tuple[str, str, dict]] = [
     ("curve_moving_noisy", "paper_3d_curve", {"A0": 0.1, "noise_c": 0.01, "message_loss": 0.2}),
     ("random_field_faults", "random_field_2d", {"noise_c": 0.01, "failure_rate": 1.0, "start_jitter": 0.05}),
     ("swarm_jitter_k8", "paper_2d_swarm", {"start_jitter": 0.05, "proximity_k": 8, "sensing_radius": 1.0}),
+    ("gyre_flow_sensed", "gyre_2d", {"observe_flow": True, "topology": "sensed", "noise_c": 0.01}),
+    ("split_merge_sensed", "split_merge_2d", {"topology": "sensed", "message_loss": 0.2}),
 ]
 
 #: The swarm metrics every scenario has (a target may add its own, not recorded here).
