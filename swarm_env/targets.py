@@ -361,7 +361,8 @@ class LevelSetTarget(TargetPart):
     the distance is the length of that path's chord. Relative error divides it by
     ``level_scale`` (default 2, the radius of the paper's circle, so figures compare with the paper
     scenarios). The tangent is ``perp(grad C) / |grad C|`` in 2D (the paper's direction of travel),
-    zero in 3D. A field with ``level_set(points, t, c0, newton_steps, max_step)`` (the carried
+    zero in 3D, taken where the last step starts: the field is evaluated ``newton_steps`` times
+    (the first at the agent), none at the end point. A field with ``level_set(points, t, c0, newton_steps, max_step)`` (the carried
     puffs, :meth:`swarm_env.puffs.PuffField.level_set`) does the same steps compiled.
     """
 
@@ -407,14 +408,18 @@ class LevelSetTarget(TargetPart):
             return TargetSample(level=np.full(points.shape[:-1], self.c0), level_grad=np.zeros_like(points),
                                 nearest=nearest, distance=distance, tangent=tangent)
         x = points
-        for _ in range(self.newton_steps):
-            c, g = field.evaluate(x, t)
+        c, g = field.evaluate(x, t)
+        for k in range(self.newton_steps):
+            if k > 0:
+                c, g = field.evaluate(x, t)
             g2 = np.sum(g * g, axis=-1)
             step = np.where((g2 > _EPS)[..., None], ((c - self.c0) / np.maximum(g2, _EPS))[..., None] * g, 0.0)
             length = np.linalg.norm(step, axis=-1, keepdims=True)
             step = step * np.minimum(1.0, self.max_step / np.maximum(length, _EPS))
             x = x - step
-        _, g = field.evaluate(x, t)
+        # the tangent where the last step starts: within |step| of the end point, where the
+        # field is not evaluated again (one evaluation fewer per step; at the boundary the last
+        # step is below 1e-8)
         tangent = _unit(perp(g))[0] if x.shape[-1] == 2 else np.zeros_like(x)
         return TargetSample(
             level=np.full(points.shape[:-1], self.c0),

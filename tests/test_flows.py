@@ -86,6 +86,44 @@ def test_puffs_follow_the_flow_and_keep_their_mass():
     assert abs(s[0, 0, 0, 1]) > 1e-4  # sheared: no longer round
 
 
+def _material_line(centre, radius, t_end, n=1000, dt=0.005):
+    """The edge of a disk advected point by point by RK4 on the double gyre's velocity alone
+    (typed in here from the stream function of the issue, not the package's flow): the exact
+    transport of a blob's boundary, which a passive concentration's level set follows."""
+    a, eps, w = 0.1, 0.25, 2 * math.pi / 10
+
+    def u(p, t):
+        s = eps * math.sin(w * t)
+        f, fx = s * p[:, 0] ** 2 + (1 - 2 * s) * p[:, 0], 2 * s * p[:, 0] + 1 - 2 * s
+        return np.stack([-math.pi * a * np.sin(math.pi * f) * np.cos(math.pi * p[:, 1]),
+                         math.pi * a * np.cos(math.pi * f) * np.sin(math.pi * p[:, 1]) * fx], axis=-1)
+
+    theta = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    p = np.stack([centre[0] + radius * np.cos(theta), centre[1] + radius * np.sin(theta)], axis=-1)
+    t = 0.0
+    for _ in range(round(t_end / dt)):
+        k1 = u(p, t)
+        k2 = u(p + 0.5 * dt * k1, t + 0.5 * dt)
+        k3 = u(p + 0.5 * dt * k2, t + 0.5 * dt)
+        k4 = u(p + dt * k3, t + dt)
+        p, t = p + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4), t + dt
+    return p
+
+
+def test_the_carried_blob_edge_stays_near_the_exact_material_line():
+    """The puff transport is modelled: ``gyre_2d``'s edge ``C = 0`` at t = 4 (after the blob has
+    been stretched to twice its length) is within 4% of the blob's radius of the exactly advected
+    edge on average, and within 8% for 95% of its points. Measured: 3.0% and 7.1% at the default
+    spacing 0.08; 3.8% and 10.0% at the first release's 0.06, which fails here."""
+    env = swarm_env.parallel_env("gyre_2d")
+    env.reset(seed=0)
+    field = env.world.field
+    edge = _material_line((0.7, 0.5), 0.25, 4.0)
+    _, distance, _ = field.level_set(edge[None], np.array([4.0]), 0.0, 6, 0.1)
+    off = distance[0] / 0.25
+    assert off.mean() < 0.04 and np.percentile(off, 95) < 0.08, (off.mean(), np.percentile(off, 95))
+
+
 def test_the_gyre_stretches_the_boundary():
     env = swarm_env.parallel_env("gyre_2d")
     env.reset(seed=0)

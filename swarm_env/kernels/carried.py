@@ -86,8 +86,9 @@ def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_st
     """The level-set target of :class:`swarm_env.targets.LevelSetTarget` for the agents of env
     ``e``: ``newton_steps`` steps of ``x <- x - (C - c0) grad C / |grad C|^2`` from each point
     (each at most ``max_step`` long; none where ``|grad C|^2 <= 1e-12``), the distance from the
-    point to where they end, and the unit tangent ``perp(grad C) / |grad C|`` there (``(1, 0)``
-    where ``grad C`` vanishes). Where ``known_points`` and ``known_t`` are env ``e``'s points and
+    point to where they end, and the unit tangent ``perp(grad C) / |grad C|`` where the last step
+    starts (``(1, 0)`` where ``grad C`` vanishes): the field is evaluated ``newton_steps`` times,
+    none of them at the end point. Where ``known_points`` and ``known_t`` are env ``e``'s points and
     time (the field was just evaluated there), ``C`` and ``grad C`` there are read from
     ``known_c`` and ``known_g`` instead of computed again."""
     n, m = points.shape[1], centres.shape[1]
@@ -107,7 +108,9 @@ def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_st
             f[q], g0[q], g1[q] = known_c[e, q], known_g[e, q, 0], known_g[e, q, 1]
     else:
         _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
-    for _ in range(newton_steps):
+    for step in range(newton_steps):
+        if step > 0:
+            _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
         for q in range(n):
             g2 = g0[q] * g0[q] + g1[q] * g1[q]
             if g2 > _EPS:
@@ -116,7 +119,6 @@ def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_st
                 scale = min(1.0, max_step / max(math.sqrt(sx * sx + sy * sy), _EPS))
                 px[q] -= sx * scale
                 py[q] -= sy * scale
-        _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
     for q in range(n):
         nearest[e, q, 0], nearest[e, q, 1] = px[q], py[q]
         dx, dy = x0[q] - px[q], y0[q] - py[q]

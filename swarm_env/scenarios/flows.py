@@ -16,7 +16,11 @@ def _gyre(name: str, field: CarriedField) -> Scenario:
         name=name,
         agents=Agents(max_cycles=1000, domain_radius=3.0, v_max=5.0),
         field=field,
-        target=LevelSetTarget(c0=0.0, level_scale=0.25, max_step=0.1, metric_box=(0.0, 2.0, 0.0, 1.0), metric_grid=160),
+        # two Newton steps (the default is 3): on the gradient law's runs the distance agrees with a
+        # converged projection to 3e-10 of the radius (median); the third step bought no accuracy
+        # where it matters and cost a third of the step (benchmarks/README.md, the flow row)
+        target=LevelSetTarget(c0=0.0, level_scale=0.25, newton_steps=2, max_step=0.1,
+                              metric_box=(0.0, 2.0, 0.0, 1.0), metric_grid=160),
         start=BlobStart(),
     )
 
