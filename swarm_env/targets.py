@@ -18,6 +18,8 @@ PAPER_NOTES.md item 8: the paper does not define it.
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -352,6 +354,15 @@ class CurveTarget(TargetPart):
         return np.mod(sample.parameter / (2 * np.pi), 1.0)
 
 
+@functools.lru_cache(maxsize=64)
+def _constant(shape: tuple[int, ...], value: float) -> np.ndarray:
+    """A read-only array of ``shape`` filled with ``value`` (the level set's constant blocks,
+    built once per shape instead of at every step)."""
+    out = np.full(shape, float(value))
+    out.flags.writeable = False
+    return out
+
+
 @dataclass(frozen=True)
 class LevelSetTarget(TargetPart):
     """A plain level set ``C = c0`` of any field (the random-field training task).
@@ -388,7 +399,7 @@ class LevelSetTarget(TargetPart):
         return level_set_components(world, self.c0, box, self.metric_grid)
 
     def scale(self, t: np.ndarray) -> np.ndarray:
-        return np.full(t.shape, self.level_scale)
+        return _constant(t.shape, self.level_scale)
 
     def view_box(self) -> tuple[float, float, float, float] | None:
         return self.metric_box
@@ -405,7 +416,7 @@ class LevelSetTarget(TargetPart):
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         if hasattr(field, "level_set"):  # a field with a compiled projection (the carried puffs)
             nearest, distance, tangent = field.level_set(points, t, self.c0, self.newton_steps, self.max_step)
-            return TargetSample(level=np.full(points.shape[:-1], self.c0), level_grad=np.zeros_like(points),
+            return TargetSample(level=_constant(points.shape[:-1], self.c0), level_grad=_constant(points.shape, 0.0),
                                 nearest=nearest, distance=distance, tangent=tangent)
         x = points
         c, g = field.evaluate(x, t)
