@@ -19,7 +19,6 @@ PAPER_NOTES.md item 8: the paper does not define it.
 from __future__ import annotations
 
 import functools
-
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
