@@ -8,10 +8,10 @@ only (``-o newton_steps=1``, ``-o puff_spacing=0.08``: what the cost would be wi
 steps or puffs). :func:`measure` returns the same figures as a dict (``swarm-env bench`` shows
 them as its flow row).
 
-A gyre step advances the 61 puffs by one RK4 step (compiled, :mod:`swarm_env.kernels.carried`;
-envs in lockstep share it) and sums all 61 puffs at every agent four times: at the agent (its own
-``C``, which is also the first Newton iterate) and after each of the level-set target's three
-Newton steps (the last gives the tangent), against 4 bumps twice for the paper field. Per round:
+A gyre step advances the 37 puffs by one RK4 step (compiled, :mod:`swarm_env.kernels.carried`;
+envs in lockstep share it) and sums all 37 puffs at every agent twice: at the agent (its own
+``C``, which is also the first Newton iterate) and after the first of the level-set target's two
+Newton steps (which gives the tangent), against 4 bumps twice for the paper field. Per round:
 the fastest of 7 timings after a warm-up; with ``threads=1`` numba runs one thread and the clock
 is the thread's CPU time (steadiest on a shared machine), else wall time with numba's default
 threads. The figures are in ``benchmarks/README.md``.
