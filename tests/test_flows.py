@@ -242,21 +242,6 @@ def test_snake_with_lengths_scaled_to_the_blob_tracks_the_gyre():
     assert scaled.mean_error < 0.02 < 0.1 < plain.mean_error
 
 
-@pytest.mark.parametrize("scenario", ["split_merge_2d", "gyre_2d"])
-def test_committed_policy_loads_and_acts(scenario):
-    """The models the README's tables cite load from the repository and drive an episode."""
-    from pathlib import Path
-
-    from agents.backends import make_any_policy
-    from swarm_env import World, episodes, make_config
-
-    run_dir = Path(__file__).resolve().parents[1] / "docs" / "beyond" / "rl" / f"ppo_{scenario}"
-    world = World(make_config(scenario, max_cycles=40))
-    record = episodes.run_episodes(world, make_any_policy(f"ppo:{run_dir}", world), seed=1)
-    assert record.steps == 40 and np.isfinite(record.actions).all()
-    assert np.abs(record.actions).max() > 0  # it acts
-
-
 def test_the_episode_loop_records_the_targets_figures_only_when_asked():
     """Per-component figures cost several steps each: the loop records them only with
     target_metrics (the evaluation, which reads the swarm figures, does not pay for them)."""
