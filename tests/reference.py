@@ -2,10 +2,20 @@
 
 A refactor must change no trajectory. :func:`record` steps a :class:`~swarm_env.World` of two envs
 through a fixed sequence of velocity commands (random, with speed-clipped bursts, one agent sent out
-of the domain, a partial reset) and digests, after every step, the positions, the observation, the
-rewards and their terms, the removal and truncation flags and the metrics. ``tests/data/
-reference_trajectories.json`` holds the digests of the code they were recorded on;
-``tests/test_reference.py`` checks the fused and the staged path against them bit for bit.
+of the domain, a partial reset) and keeps, after every step, two things of each of the positions,
+the observation, the rewards and their terms, the removal and truncation flags and the metrics:
+
+| record | what it is | compared |
+| --- | --- | --- |
+| digest | sha256 of the bytes | bit for bit, on the platform the references were recorded on |
+| fingerprint | ``sum(w * x)`` with fixed pseudo-random weights ``w``, and ``sum(abs(w * x))`` (float arrays only; each agent's observation row sorted) | to 1e-9 of the second plus 1e-12, on any other platform |
+
+Why two: numpy picks its ``sin``, ``cos``, ``exp`` and ``arctan2`` loops by CPU (SVML on AVX-512
+machines, libm elsewhere) and numba compiles for the host CPU, so the same code and versions give
+results a few ulp apart on different machines. :func:`platform` names what the bits depend on;
+``tests/data/reference_trajectories.json`` holds it with the records of the code they were recorded
+on, and ``tests/test_reference.py`` compares bit for bit where it matches and by fingerprint where it
+does not. The flags (booleans) are compared bit for bit everywhere.
 
 A deliberate change of behaviour regenerates them in its own commit, saying why::
 
@@ -16,6 +26,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import platform as _platform
 import sys
 from pathlib import Path
 
@@ -64,29 +75,69 @@ def _digest(*arrays: np.ndarray) -> str:
     return h.hexdigest()[:12]
 
 
+def _fingerprint(*arrays: np.ndarray) -> tuple[float, float]:
+    """``(sum(w * x), sum(abs(w * x)))`` over ``arrays`` (non-finite values as fixed numbers), with
+    weights in [1, 2) drawn from a fixed seed for each shape: a change of any value moves it."""
+    total = scale = 0.0
+    for a in arrays:
+        x = np.nan_to_num(np.asarray(a, dtype=np.float64), nan=7.0, posinf=11.0, neginf=-11.0)
+        w = 1.0 + np.random.default_rng(x.size).random(x.shape)
+        total, scale = total + float(np.sum(w * x)), scale + float(np.sum(np.abs(w * x)))
+    return total, scale
+
+
+#: The keys whose arrays are floats (fingerprinted); the others are flags, compared bit for bit.
+FLOAT_KEYS = ("positions", "observation", "rewards", "error", "progress", "collision", "metrics")
+
+
+def platform() -> dict[str, object]:
+    """What the bits of a trajectory depend on besides the code: the machine, the versions of numpy
+    and numba, the CPU numba compiles for, and the SIMD loops numpy dispatches to."""
+    import llvmlite.binding as llvm
+    import numba
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    return {
+        "machine": _platform.machine(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "numba_cpu": numba.config.CPU_NAME or llvm.get_host_cpu_name(),
+        "numpy_simd": sorted(f for f in __cpu_dispatch__ if __cpu_features__.get(f)),
+    }
+
+
 def record(scenario: str, overrides: dict, fused: bool = True) -> dict[str, list[str]]:
-    """The digests of one run, per key and step (step 0: after the reset)."""
+    """The digests of one run, per key and step (step 0: after the reset), and under
+    ``"fingerprint:<key>"`` the fingerprints of the float keys (see the module docstring)."""
     from swarm_env import World, make_config
 
     world = World(make_config(scenario, **{"max_cycles": 120, **overrides}), num_envs=2)
     world.fused = fused
     world.reset(seed=7)
     rng = np.random.default_rng(11)
-    out: dict[str, list[str]] = {k: [] for k in KEYS}
+    out: dict[str, list] = {k: [] for k in KEYS} | {f"fingerprint:{k}": [] for k in FLOAT_KEYS}
+
+    def keep(key: str, *arrays: np.ndarray) -> None:
+        out[key].append(_digest(*arrays))
+        if key in FLOAT_KEYS:
+            # each agent's observation as a sorted row: agents at equal distances (the start ring)
+            # take their proximity slots in an order that a last-bit difference may swap
+            total, scale = _fingerprint(*(np.sort(a, axis=-1) for a in arrays) if key == "observation" else arrays)
+            out[f"fingerprint:{key}"].append([total, float(f"{scale:.3g}")])  # the scale sets the tolerance
 
     def sample(result=None) -> None:
-        out["positions"].append(_digest(world.positions))
-        out["alive"].append(_digest(world.alive))
-        out["observation"].append(_digest(world.observe()))
+        keep("positions", world.positions)
+        keep("alive", world.alive)
+        keep("observation", world.observe())
         m = world.metrics()
-        out["metrics"].append(_digest(*(m[k] for k in METRICS)))
+        keep("metrics", *(m[k] for k in METRICS))
         if result is None:
             return
-        out["rewards"].append(_digest(result.rewards))
+        keep("rewards", result.rewards)
         for key in ("error", "progress", "collision"):
-            out[key].append(_digest(result.terms[key]))
+            keep(key, result.terms[key])
         for key in ("terminated", "truncated", "speed_clipped", "failed"):
-            out[key].append(_digest(getattr(result, key)))
+            keep(key, getattr(result, key))
 
     sample()
     for t in range(STEPS):
@@ -103,8 +154,10 @@ def record(scenario: str, overrides: dict, fused: bool = True) -> dict[str, list
     return out
 
 
-def record_all() -> dict[str, dict[str, list[str]]]:
-    return {label: record(scenario, overrides) for label, scenario, overrides in CASES}
+def record_all() -> dict[str, object]:
+    """The file's content: the platform and every case's records."""
+    return {"platform": platform(),
+            "cases": {label: record(scenario, overrides) for label, scenario, overrides in CASES}}
 
 
 if __name__ == "__main__":
