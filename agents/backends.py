@@ -21,7 +21,7 @@ where it keeps one (SB3; RLlib and BenchMARL keep their final checkpoint).
 | ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last) |
 | ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
 | ``benchmarl:DIR`` | the BenchMARL run in ``DIR`` of :func:`agents.benchmarl_train.train_benchmarl` (its final checkpoint; the ``benchmarl`` extra) |
-| ``<spec>+shield`` | ``<spec>`` behind the separation shield of :mod:`agents.shield` |
+| ``<spec>+shield`` | ``<spec>`` behind the separation shield of :mod:`agents.shield` (margin 2, or the margin a ``ppo:DIR`` run was trained behind, ``swarm-env train --shield``) |
 """
 
 from __future__ import annotations
@@ -90,13 +90,26 @@ def backend(name: str) -> Backend:
 SHIELD_SUFFIX = "+shield"
 
 
+def _trained_margin(spec: str) -> float:
+    """The shield margin the run named by ``spec`` was trained behind (its ``env_kwargs``), else 2."""
+    prefix, _, rest = spec.partition(":")
+    if prefix in ("ppo", "sac") and rest and (Path(rest) / "config.json").is_file():
+        from agents.runs import run_config
+
+        margin = run_config(rest).get("env_kwargs", {}).get("shield")
+        if margin is not None:
+            return float(margin)
+    return 2.0
+
+
 def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
     """The policy named by ``spec`` (see the module table) for a :class:`~swarm_env.world.World`;
     a spec ending in ``+shield`` is that policy behind :class:`agents.shield.SeparationShield`."""
     if spec.endswith(SHIELD_SUFFIX):
         from agents.shield import shielded
 
-        return shielded(make_any_policy(spec[: -len(SHIELD_SUFFIX)], world, seed), world)
+        base = spec[: -len(SHIELD_SUFFIX)]
+        return shielded(make_any_policy(base, world, seed), world, _trained_margin(base))
     prefix, _, rest = spec.partition(":")
     if prefix in PREFIXES and rest:
         return PREFIXES[prefix].load(rest, world)

@@ -22,7 +22,9 @@ command passes unchanged.
 Every agent runs the same rule on its own sensing, so the two agents of a pair close at most
 ``d - keep`` in a step, and a pair closer than ``keep`` opens to ``keep``: no pair that both agents
 sense comes closer than ``keep`` after a step (closing speeds that lateral motion only reduces).
-Agents beyond the sensing radius ``r`` cannot meet in one step while the commands stay below
+Two cases escape the guarantee: an agent squeezed between neighbours on opposite sides, where no
+command meets every constraint and the three sweeps leave some excess, and a pair closer than
+``keep`` whose opening command the world's ``v_max`` clip shortens. Agents beyond the sensing radius ``r`` cannot meet in one step while the commands stay below
 ``(r - keep) / (2 dt)`` (20 on the paper's scenarios; the learned policies command at most 17).
 On the paper's circle the 25 agents are 0.5 apart and the shield does not act in steady state. It is not in the
 paper (whose sparsing term, eq. (spars), is a soft repulsion within ``R``), and it is not
@@ -58,7 +60,7 @@ class SeparationShield:
         return shield_velocities(self.policy.act_batch(obs), obs, self.layout, self.keep, self.dt)
 
 
-def shielded(policy: Any, world: Any) -> SeparationShield:
+def shielded(policy: Any, world: Any, margin: float = 2.0) -> SeparationShield:
     """``policy`` behind a :class:`SeparationShield` with ``world``'s layout, ``dt`` and
-    ``min_distance`` (and the default margin, 2)."""
-    return SeparationShield(policy, world.layout, world.config.dt, world.config.min_distance)
+    ``min_distance``, and ``margin``."""
+    return SeparationShield(policy, world.layout, world.config.dt, world.config.min_distance, margin)

@@ -372,7 +372,8 @@ class LevelSetTarget(TargetPart):
     ``level_scale`` (default 2, the radius of the paper's circle, so figures compare with the paper
     scenarios). The tangent is ``perp(grad C) / |grad C|`` in 2D (the paper's direction of travel),
     zero in 3D, taken where the last step starts: the field is evaluated ``newton_steps`` times
-    (the first at the agent), none at the end point. A field with ``level_set(points, t, c0, newton_steps, max_step)`` (the carried
+    (the first at the agent, which the carried puffs read from the world's own evaluation there),
+    none at the end point. A field with ``level_set(points, t, c0, newton_steps, max_step)`` (the carried
     puffs, :meth:`swarm_env.puffs.PuffField.level_set`) does the same steps compiled.
     """
 

@@ -404,6 +404,8 @@ class BoundaryVecEnv(VecEnv):
         idx = self._indices(indices)
         if attr_name in _PER_SLOT:
             raise AttributeError(f"{attr_name!r} is read-only (it follows from the world)")
+        if attr_name == "shield":
+            raise AttributeError("'shield' is fixed when the env is built: BoundaryVecEnv(..., shield=margin)")
         if sorted(idx) != list(range(self.num_envs)):
             raise ValueError(
                 f"all {self.num_envs} slots share one world: set_attr({attr_name!r}) needs indices=None (all slots)"

@@ -8,14 +8,16 @@ the observation, the rewards and their terms, the removal and truncation flags a
 | record | what it is | compared |
 | --- | --- | --- |
 | digest | sha256 of the bytes | bit for bit, on the platform the references were recorded on |
-| fingerprint | ``sum(w * x)`` with fixed pseudo-random weights ``w``, and ``sum(abs(w * x))`` (float arrays only; each agent's observation row sorted) | to 1e-9 of the second plus 1e-12, on any other platform |
+| fingerprint | ``sum(w * x)`` with fixed pseudo-random weights ``w``, and ``sum(abs(w * x))`` (float arrays only; the proximity slots in any order) | to 1e-9 of the second plus 1e-12, on any other platform |
 
 Why two: numpy picks its ``sin``, ``cos``, ``exp`` and ``arctan2`` loops by CPU (SVML on AVX-512
 machines, libm elsewhere) and numba compiles for the host CPU, so the same code and versions give
 results a few ulp apart on different machines. :func:`platform` names what the bits depend on;
 ``tests/data/reference_trajectories.json`` holds it with the records of the code they were recorded
 on, and ``tests/test_reference.py`` compares bit for bit where it matches and by fingerprint where it
-does not. The flags (booleans) are compared bit for bit everywhere.
+does not. The flags (booleans) are compared bit for bit everywhere. The fingerprint's tolerance is
+relative to the whole array (about 5e-7 on an observation's 2 000 values of order 0.1-1): it sees a
+change a refactor makes to a trajectory, not one to the last digits of a small block.
 
 A deliberate change of behaviour regenerates them in its own commit, saying why::
 
@@ -76,14 +78,31 @@ def _digest(*arrays: np.ndarray) -> str:
 
 
 def _fingerprint(*arrays: np.ndarray) -> tuple[float, float]:
-    """``(sum(w * x), sum(abs(w * x)))`` over ``arrays`` (non-finite values as fixed numbers), with
-    weights in [1, 2) drawn from a fixed seed for each shape: a change of any value moves it."""
-    total = scale = 0.0
-    for a in arrays:
-        x = np.nan_to_num(np.asarray(a, dtype=np.float64), nan=7.0, posinf=11.0, neginf=-11.0)
-        w = 1.0 + np.random.default_rng(x.size).random(x.shape)
-        total, scale = total + float(np.sum(w * x)), scale + float(np.sum(np.abs(w * x)))
-    return total, scale
+    """``(sum(w * x), sum(abs(w * x)))`` over the values of ``arrays`` laid end to end (non-finite
+    values as fixed numbers), with weights in [1, 2) drawn from a fixed seed: a change of any value,
+    or two values trading places, moves it."""
+    x = np.concatenate([np.nan_to_num(np.asarray(a, dtype=np.float64), nan=7.0, posinf=11.0, neginf=-11.0).ravel()
+                        for a in arrays])
+    wx = (1.0 + np.random.default_rng(x.size).random(x.size)) * x
+    return float(np.sum(wx)), float(np.sum(np.abs(wx)))
+
+
+def _slots_in_any_order(obs: np.ndarray, layout: dict[str, slice]) -> np.ndarray:
+    """``obs`` ``(E, N, D)`` with its proximity slots replaced by one number each, sorted per agent.
+
+    Agents at equal distances (the start ring) take their slots in an order that a last-bit
+    difference may swap. Each slot becomes ``sum(c_j * value_j)`` over its relative position and
+    mask (fixed distinct ``c_j``), and these are sorted: a swap of slots leaves the result, a change
+    of any value (or of x for y) moves it, and near-equal slots change it only by their difference
+    (sorting numbers is continuous). The other blocks stay in place."""
+    if "proximity_rel" not in layout:
+        return obs
+    rel, mask = obs[..., layout["proximity_rel"]].astype(np.float64), obs[..., layout["proximity_mask"]]
+    k = mask.shape[-1]
+    rel = rel.reshape(obs.shape[:-1] + (k, -1))
+    slot = rel @ (1.0 + 0.37 * np.arange(rel.shape[-1])) + 3.1 * mask
+    rest = np.delete(obs, np.r_[layout["proximity_rel"], layout["proximity_mask"]], axis=-1)
+    return np.concatenate([rest, np.sort(slot, axis=-1)], axis=-1)
 
 
 #: The keys whose arrays are floats (fingerprinted); the others are flags, compared bit for bit.
@@ -95,7 +114,11 @@ def platform() -> dict[str, object]:
     and numba, the CPU numba compiles for, and the SIMD loops numpy dispatches to."""
     import llvmlite.binding as llvm
     import numba
-    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    except ImportError:  # numpy 1.x
+        from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
 
     return {
         "machine": _platform.machine(),
@@ -106,7 +129,7 @@ def platform() -> dict[str, object]:
     }
 
 
-def record(scenario: str, overrides: dict, fused: bool = True) -> dict[str, list[str]]:
+def record(scenario: str, overrides: dict, fused: bool = True) -> dict[str, list]:
     """The digests of one run, per key and step (step 0: after the reset), and under
     ``"fingerprint:<key>"`` the fingerprints of the float keys (see the module docstring)."""
     from swarm_env import World, make_config
@@ -120,9 +143,9 @@ def record(scenario: str, overrides: dict, fused: bool = True) -> dict[str, list
     def keep(key: str, *arrays: np.ndarray) -> None:
         out[key].append(_digest(*arrays))
         if key in FLOAT_KEYS:
-            # each agent's observation as a sorted row: agents at equal distances (the start ring)
-            # take their proximity slots in an order that a last-bit difference may swap
-            total, scale = _fingerprint(*(np.sort(a, axis=-1) for a in arrays) if key == "observation" else arrays)
+            if key == "observation":
+                arrays = (_slots_in_any_order(arrays[0], world.layout),)
+            total, scale = _fingerprint(*arrays)
             out[f"fingerprint:{key}"].append([total, float(f"{scale:.3g}")])  # the scale sets the tolerance
 
     def sample(result=None) -> None:

@@ -213,7 +213,7 @@ def test_the_vector_env_shield_acts_inside_the_step_as_the_policy_shield_does():
     """``BoundaryVecEnv(shield=2)`` (training behind the shield): actions that drive agents 0 and
     1 at each other (0.075 a step each, the gap is 0.15) are cut at the step so that the pair stops at keep = 0.1, as the
     policy-side shield cuts it; without the option the pair collides; the action a policy sends
-    is not changed; a margin below 1 is refused before anything is built."""
+    is not changed; a margin below 1 is refused."""
     from swarm_env.vector import BoundaryVecEnv
 
     gaps = {}
@@ -232,6 +232,44 @@ def test_the_vector_env_shield_acts_inside_the_step_as_the_policy_shield_does():
     assert gaps[None] < 1e-9  # they meet
     with pytest.raises(ValueError, match="margin must be a number >= 1"):
         BoundaryVecEnv("paper_2d_swarm", 1, shield=0.5)
+
+
+def test_the_shield_refuses_what_it_cannot_use_and_changes_nothing():
+    """A margin that is not a real number is a TypeError, numpy numbers are margins; commands of
+    the wrong shape are a ValueError naming the shape expected; the vector env's shield cannot be
+    switched by set_attr (it would skip the checks and the sensing the shield reads)."""
+    from swarm_env.shield import check_margin, shield_velocities
+
+    assert check_margin(np.float32(2.0)) == 2.0 and check_margin(np.int64(3)) == 3.0
+    for bad in ("2", None, True, [2.0]):
+        with pytest.raises(TypeError, match="margin must be a real number"):
+            check_margin(bad)
+    world = World(make_config("paper_2d_swarm"), num_envs=2)
+    world.reset(seed=0)
+    obs = world.observe()
+    with pytest.raises(ValueError, match=r"commands of shape \(2, 25, 2\)"):
+        shield_velocities(np.zeros((2, 25, 3)), obs, world.layout, 0.1, 0.01)
+    env = BoundaryVecEnv("paper_2d_swarm", 1, shield=2.0)
+    with pytest.raises(AttributeError, match="fixed when the env is built"):
+        env.set_attr("shield", 0.5)
+    assert env.shield == 2.0
+
+
+def test_a_run_trained_behind_the_shield_is_evaluated_behind_its_own_margin(tmp_path):
+    """``ppo:DIR+shield`` uses the margin the run in DIR was trained behind (its config's
+    env_kwargs), and 2 for a run trained without one."""
+    import shutil
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "docs" / "rl" / "ppo_deepsets"
+    run = tmp_path / "run"
+    shutil.copytree(src, run)
+    world = World(make_config("paper_2d_swarm"), num_envs=1)
+    assert make_any_policy(f"ppo:{run}+shield", world).keep == pytest.approx(2 * world.config.min_distance)
+    config = json.loads((run / "config.json").read_text())
+    config["env_kwargs"]["shield"] = 3.0
+    (run / "config.json").write_text(json.dumps(config))
+    assert make_any_policy(f"ppo:{run}+shield", world).keep == pytest.approx(3 * world.config.min_distance)
 
 
 def test_summary_marks_each_target_from_the_csv_files(tmp_path):
