@@ -1,13 +1,13 @@
 """The learned-swarm tables of ``docs/rl/README.md`` from the evaluations ``docs/rl/evaluate.sh``
 wrote: ``python -m agents.summary docs/rl`` (writes ``docs/rl/summary.md`` and prints it).
 
-Every figure is read from a ``results.csv`` of ``swarm-env eval`` (8 held-out episodes, 32 for
-``paper_2d_swarm_32/``; every agent, see :mod:`agents.metrics`) and set against the snake's row of the same file, under the
-targets of issue 16:
+Every figure is read from a ``results.csv`` of ``swarm-env eval`` (32 held-out episodes, 8 for
+``paper_2d_swarm_8/``; every agent, see :mod:`agents.metrics`) and set against the snake's row of
+the same file, under the targets of issue 16:
 
 | table | rows | the targets |
 | --- | --- | --- |
-| the 25-agent swarm | every policy of ``paper_2d_swarm/`` (and of ``paper_2d_swarm_32/``) | mean error at most the snake's, tracking error at most twice the snake's, at most 1 collision an episode, speed along at least half the snake's |
+| the 25-agent swarm | every policy of ``paper_2d_swarm/`` (and of ``paper_2d_swarm_8/``) | mean error at most the snake's, tracking error at most twice the snake's, at most 1 collision an episode, speed along at least half the snake's |
 | swarm sizes | ``size_<N>/`` | mean error at most twice the snake's at that size, at most 1 collision an episode |
 | faults | ``faults/<scenario>/`` | mean error below the snake's (on at least two of four scenarios), at most 1.5 times the policy's own on the clean swarm |
 | information sets | ``paper_set/`` | as the 25-agent swarm, against the snake on the same set |
@@ -96,9 +96,9 @@ def summary(root: str | Path) -> str:
     lines = ["# Learned swarms against the snake: the tables", "",
              f"Written by `python -m agents.summary {root}` from the `results.csv` files of `bash docs/rl/evaluate.sh`.", ""]
     lines += swarm_table(clean, "The 25-agent swarm (`paper_2d_swarm`, full information set)")
-    if (root / "paper_2d_swarm_32" / "results.csv").is_file():
-        lines += swarm_table(_rows(root / "paper_2d_swarm_32" / "results.csv"),
-                             "The 25-agent swarm on 32 held-out episodes (the same protocol, four times the episodes)")
+    if (root / "paper_2d_swarm_8" / "results.csv").is_file():
+        lines += swarm_table(_rows(root / "paper_2d_swarm_8" / "results.csv"),
+                             "The 25-agent swarm on the first release's protocol (8 episodes, the same seed)")
     lines += size_table(root)
     lines += fault_table(root, clean)
     if (root / "paper_set" / "results.csv").is_file():

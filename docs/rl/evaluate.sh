@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates every table and figure of docs/rl/README.md from the committed models (no training):
 #   bash docs/rl/evaluate.sh
-# Protocol: 8 held-out episodes of 1000 steps, seed 12345 (training never saw it), start jitter 0.05.
+# Protocol: 32 held-out episodes of 1000 steps, seed 12345 (training never saw it), start jitter 0.05.
+# (The first release's protocol had 8 episodes; on four batches of 8 the snake's own mean error
+# ranges over 1.03-1.07% and its tracking error over 0.012-0.031%, wider than the margins the
+# targets are about. Step 1b keeps the 8-episode comparison.)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-P="--episodes 8 --seed 12345 -o start_jitter=0.05"
+P="--episodes 32 --seed 12345 -o start_jitter=0.05"
 RL=docs/rl
 DS="ppo:$RL/ppo_deepsets"
 LEARNED="$DS,$DS+shield,ppo:$RL/ppo_deepsets_16M,ppo:$RL/ppo_deepsets_16M+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/mappo_deepsets+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield"
@@ -13,10 +16,9 @@ LEARNED="$LEARNED,ppo:$RL/ppo_deepsets_faults_memory,ppo:$RL/ppo_deepsets_faults
 # 1. the 25-agent swarm of the paper
 swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $RL/paper_2d_swarm
 
-# 1b. the same protocol on 32 episodes: 8 are too few to tell the snake's mean error from the learned
-#     policies' (on four batches of 8 the snake's ranges over 1.03-1.07% and its tracking error 0.012-0.031%)
-swarm-env eval --scenario paper_2d_swarm --policies "snake,$DS+shield,ppo:$RL/ppo_deepsets_16M+shield,ppo:$RL/mappo_deepsets+shield" \
-    --episodes 32 --seed 12345 -o start_jitter=0.05 --out $RL/paper_2d_swarm_32 --no-plots
+# 1b. the first release's protocol: 8 episodes, the same seed
+swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" \
+    --episodes 8 --seed 12345 -o start_jitter=0.05 --out $RL/paper_2d_swarm_8 --no-plots
 
 # 2. one policy trained at N = 25, unchanged at other sizes (the start ring keeps the spacing of N = 25)
 for n in 10 50 100; do
