@@ -2,7 +2,7 @@
 
 ``python -m benchmarks.flow_step [--threads 1] [-o key=value ...]`` times ``World.step`` +
 ``observe`` on ``paper_2d_swarm`` (the fused step) and on ``gyre_2d`` (the puff field carried by
-the double gyre, and the level-set target; the staged path) at E = 1 and E = 64, in this process,
+the double gyre, and the level-set target; the fused ``"puffs"`` schedule) at E = 1 and E = 64, in this process,
 and prints microseconds per agent-step and their ratio. ``-o`` overrides a keyword of ``gyre_2d``
 only (``-o newton_steps=1``, ``-o puff_spacing=0.1``: what the cost would be with fewer Newton
 steps or puffs). :func:`measure` returns the same figures as a dict (``swarm-env bench`` shows

@@ -1,7 +1,7 @@
 """Where the time of a step goes: each stage of the compiled step timed on its own.
 
 ``python -m benchmarks.profile_step [--envs 1024] [--scenario paper_2d_swarm]`` prints a table of
-nanoseconds per agent-step for each stage of :func:`swarm_env.kernels.step._circle_world_step`, each run
+nanoseconds per agent-step for each stage of :func:`swarm_env.kernels.step._world_step` (its ``"circle"`` schedule), each run
 single-threaded on the same state (the per-env functions the fused step calls, looped over the
 envs), then the whole fused step single-threaded and parallel, the vector-env adapter on top of
 it, and the sensing floor of ``swarm-env bench``. Every figure is the fastest of ``--repeats``

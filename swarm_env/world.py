@@ -18,7 +18,7 @@ the targets of :mod:`swarm_env.targets`, the links of :mod:`swarm_env.topology` 
 | --- | --- | --- |
 | actuator lag (if any) | :func:`swarm_env.faults.lagged_velocity` | same |
 | draws: failures, sensor noise | :func:`swarm_env.faults.step_draws` | same |
-| Euler step, termination, clock, field, circle/sphere target, relative error, neighbours, rewards, noise, observation | one pass per env, :func:`swarm_env.kernels.circle_world_step` | each stage over all envs (its batch kernel); any target's ``evaluate`` |
+| Euler step, termination, clock, field, target, relative error, neighbours, rewards, noise, observation | one pass per env, :func:`swarm_env.kernels.fused_world_step` (a bump field with a circle or sphere target; the carried puffs with a level-set target) | each stage over all envs (its batch kernel); any target's ``evaluate`` |
 | links, after agents left | the topology part's ``links``, then the observation refilled | rebuilt before sensing |
 | links of a dynamic topology (``sensed``), every step | its ``sensed_links`` from the sensed ``grad C`` at the new positions, then the observation refilled | the same, inside sensing |
 | lossy links | :class:`swarm_env.faults.MessageBuffer` (following each source from slot to slot on a dynamic topology) | same |
@@ -42,10 +42,10 @@ from swarm_env.kernels import (
     SCALAR,
     VECTOR,
     all_finite,
-    circle_world_step,
     clock,
     euler_step,
     fill_observation,
+    fused_world_step,
     received,
     relative_error,
     sensor_noise,
@@ -53,8 +53,20 @@ from swarm_env.kernels import (
     terminate,
 )
 from swarm_env.observations import BLOCKS, block_offsets, build_observation, layout_size
-from swarm_env.targets import TargetSample
+from swarm_env.puffs import PuffField
+from swarm_env.targets import LevelSetTarget, TargetSample
 from swarm_env.topology import proximity
+
+
+def fused_schedule(field: object, target: object) -> str | None:
+    """The fused schedule (:data:`swarm_env.kernels.SCHEDULES`) a field and a target can take:
+    ``"circle"`` for a bump field with a circle or sphere target, ``"puffs"`` for the carried
+    puffs with a level-set target, None (the staged path) for any other pair."""
+    if isinstance(field, BumpField) and target.fused:
+        return "circle"
+    if isinstance(field, PuffField) and isinstance(target, LevelSetTarget):
+        return "puffs"
+    return None
 
 
 class InvalidActionError(ValueError):
@@ -170,8 +182,9 @@ class World:
     """``num_envs`` independent copies of one scenario, stepped together.
 
     For a bump field with a circle or sphere target (every paper scenario but the curve, faults
-    included) a step is one compiled pass per env (:func:`swarm_env.kernels.circle_world_step`);
-    other scenarios go stage by stage. Both are schedules of the same compiled stages and give the
+    included) and for the carried puffs with a level-set target (the gyre scenarios) a step is one
+    compiled pass per env (:func:`swarm_env.kernels.fused_world_step`); other scenarios go stage
+    by stage. Both are schedules of the same compiled stages and give the
     same numbers; ``world.fused = False`` forces the staged path. Arrays returned by ``step`` and held in
     ``sensing`` are new every step; ``observe()`` hands out the step's observation once and builds
     a fresh copy on later calls.
@@ -223,7 +236,9 @@ class World:
         #: Take the fused step (one compiled pass per env) where the scenario allows it; set False
         #: to force the stage-by-stage path, which gives the same numbers (tests compare them).
         self.fused = True
-        self._fusable = isinstance(self.field, BumpField) and self.target.fused
+        #: the fused schedule this world can take (:data:`swarm_env.kernels.SCHEDULES`), or None
+        self._schedule = fused_schedule(self.field, self.target)
+        self._fusable = self._schedule is not None
         self._dynamic = config.topology.dynamic  # links re-formed every step from what agents sense
 
     # ------------------------------------------------------------------ reset and step
@@ -378,19 +393,25 @@ class World:
 
     def _fused_step(self, velocity: np.ndarray, clipped_command: np.ndarray | None, params: np.ndarray,
                     fail: np.ndarray | None, noise: tuple[np.ndarray | None, np.ndarray | None]) -> StepResult:
-        """The fused schedule of the step above, for a bump field and a circle or sphere target:
-        every stage per env in one compiled pass (:func:`swarm_env.kernels.circle_world_step`)."""
+        """The fused schedule of the step above (a bump field with a circle or sphere target, or the
+        carried puffs with a level-set target): every stage per env in one compiled pass
+        (:func:`swarm_env.kernels.fused_world_step`)."""
         cfg = self.config
         t_new = self.t + cfg.dt
         field = self.field
         if self._links is None:
             self._links = cfg.topology.links(self.alive)
         k = cfg.proximity_k
+        target = self.target
+        if self._schedule == "circle":
+            sense = (field.centres_at(t_new), field.sigma, field.weights, target.centre_at(field, t_new))
+            scale = target.radius_at(t_new)
+        else:  # "puffs": the puffs advanced to the new time, and the level set's settings
+            sense = (*field.puffs_at(t_new), np.array([target.c0, target.newton_steps, target.max_step], dtype=np.float64))
+            scale = target.scale(t_new)
         removed, truncated, flags, scalars, vectors, prox_idx, prox_dist, prox_mask, sensed_c, sensed_g, obs = (
-            circle_world_step(
-                self.positions, velocity, self.alive, self.t, self.steps, params,
-                (field.centres_at(t_new), field.sigma, field.weights),
-                self.target.centre_at(field, t_new), self.target.radius_at(t_new),
+            fused_world_step(
+                self._schedule, self.positions, velocity, self.alive, self.t, self.steps, params, sense, scale,
                 self.sensing.target_tangent, self._links[0], self._links[1], max(k, 1), k, self._offsets,
                 self.obs_size, *noise, fail,
             )

@@ -33,6 +33,11 @@ FUSABLE = [
     ("paper_2d_swarm", {"topology": "sensed", "domain_radius": 2.25, "noise_grad": 0.05}),
     ("paper_2d_time_varying", {"topology": "sensed", "link_radius": 0.6}),
     ("paper_2d_swarm_lossy", {"topology": "sensed", "failure_rate": 2.0, "noise_grad": 0.05}),
+    # the carried puffs with their level set (the "puffs" schedule), with the options of the gyre
+    ("gyre_2d", {}),
+    ("random_gyre_2d", {}),
+    ("gyre_2d", {"observe_flow": True, "topology": "sensed", "noise_c": 0.01, "noise_grad": 0.05}),
+    ("random_gyre_2d", {"message_loss": 0.3, "failure_rate": 2.0, "actuation_lag": 0.05}),
 ]
 
 
@@ -109,8 +114,11 @@ def test_step_results_are_new_arrays_every_step() -> None:
 
 
 def test_curve_and_level_set_targets_take_the_staged_path() -> None:
-    for scenario in ("paper_3d_curve", "random_field_2d"):
+    """A curve target, and a level set of a bump field (its projection is numpy), go stage by
+    stage; the level set of the carried puffs takes the "puffs" schedule."""
+    for scenario in ("paper_3d_curve", "random_field_2d", "split_merge_2d"):
         assert not World(make_config(scenario), 1)._fusable, scenario
+    assert World(make_config("gyre_2d"), 1)._schedule == "puffs"
 
 
 def test_observe_twice_gives_equal_arrays_the_caller_owns() -> None:
@@ -135,7 +143,7 @@ def test_snapshot_restore_after_fused_step() -> None:
     np.testing.assert_array_equal(w.observe(), obs_then)
 
 
-@pytest.mark.parametrize("scenario", ["paper_2d_swarm", "paper_2d_swarm_noisy", "paper_3d_surface"])
+@pytest.mark.parametrize("scenario", ["paper_2d_swarm", "paper_2d_swarm_noisy", "paper_3d_surface", "random_gyre_2d"])
 def test_parallel_and_serial_builds_agree(scenario: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """The same seed gives the same trajectory whether the envs run on one thread or several."""
     from swarm_env import kernels

@@ -5,11 +5,12 @@
 | :data:`FLAGS` | the numba flags of every kernel (on-disk cache, no GIL, FMA contraction only) |
 | :func:`kernel` | ``njit(**FLAGS)`` under a name that carries :data:`DIGEST` |
 | :func:`serial_and_parallel` | the serial and the ``prange``-parallel build of one batch kernel |
+| :func:`with_globals` | one source with a stage injected (the fused schedules of :mod:`~swarm_env.kernels.step`) |
 | :func:`pick` | the build for a batch of ``e`` envs of ``k`` points (:data:`PARALLEL_THRESHOLD`) |
 
 Threading layer: numba's default (TBB if installed, else OpenMP, else workqueue). The fused step
 is one parallel region, where OpenMP ran fastest and steadiest on the README's 2-core machine, also
-under PPO with torch in the same process. The staged path (curve and level-set targets) has
+under PPO with torch in the same process. The staged path (curve targets, level sets of bump fields) has
 several regions and suffers more from OpenMP's spinning threads when other processes compete: set
 ``NUMBA_THREADING_LAYER=workqueue`` on a machine that is always shared. Figures are in
 ``benchmarks/README.md``.
@@ -60,6 +61,16 @@ def _renamed(fn: Callable, suffix: str) -> Callable:
     names or the second would load the first from the cache."""
     copy = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + suffix, fn.__defaults__, fn.__closure__)
     copy.__qualname__ = fn.__qualname__ + suffix
+    copy.__doc__ = fn.__doc__
+    return copy
+
+
+def with_globals(fn: Callable, name: str, **names) -> Callable:
+    """A copy of ``fn`` named ``name`` whose globals also hold ``names``: how one source becomes
+    several kernels, each calling the stage it was built with (give each its own ``name``, for
+    the on-disk cache)."""
+    copy = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, name, fn.__defaults__, fn.__closure__)
+    copy.__qualname__ = name
     copy.__doc__ = fn.__doc__
     return copy
 

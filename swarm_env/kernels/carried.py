@@ -3,8 +3,9 @@ set ``C = c0`` found from the agents, and the puffs' advance by a compiled flow.
 
 | stage (per env) | batch kernel | computes |
 | --- | --- | --- |
-| :func:`_puff_points` | :func:`puff_field` | ``C = tanh(F - offset)`` and ``grad C`` of the puffs at a batch of points |
+| :func:`_puff_field_env` | :func:`puff_field` | ``C = tanh(F - offset)`` and ``grad C`` of the puffs at a batch of points (:func:`_puff_points`) |
 | :func:`_level_set_env` | :func:`puff_level_set` | Newton's projection onto ``C = c0`` (:class:`swarm_env.targets.LevelSetTarget`): nearest point, distance, unit tangent |
+| :func:`_puff_sense_env` | (the fused step, :mod:`swarm_env.kernels.step`) | both at the agents, the level set from the agents' own evaluation |
 | :func:`_advance_env` | :func:`advance_puffs` ``(rates, ...)`` | RK4 of every puff's centre and shape to a time, and the heights that keep its mass |
 | :func:`double_gyre_rates` | | ``u`` and ``grad u`` of :class:`swarm_env.flows.DoubleGyre` at one point |
 
@@ -17,13 +18,12 @@ builds the advance of each such ``rates`` on its first use. Other flows advance 
 from __future__ import annotations
 
 import math
-import types
 from collections.abc import Callable
 
 import numpy as np
 from numba import prange
 
-from swarm_env.kernels.build import DIGEST, FLAGS, kernel, pick, serial_and_parallel
+from swarm_env.kernels.build import DIGEST, FLAGS, kernel, pick, serial_and_parallel, with_globals
 from swarm_env.kernels.fastmath import _exp, _tanh
 
 _EPS = 1e-12  # as swarm_env.targets: below it a gradient or a step counts as zero
@@ -80,34 +80,13 @@ def _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w):  # pra
     return n
 
 
-@kernel
-def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_steps, max_step,
-                   known_points, known_t, known_c, known_g, nearest, distance, tangent):  # pragma: no cover - compiled
-    """The level-set target of :class:`swarm_env.targets.LevelSetTarget` for the agents of env
-    ``e``: ``newton_steps`` steps of ``x <- x - (C - c0) grad C / |grad C|^2`` from each point
-    (each at most ``max_step`` long; none where ``|grad C|^2 <= 1e-12``), the distance from the
-    point to where they end, and the unit tangent ``perp(grad C) / |grad C|`` where the last step
-    starts (``(1, 0)`` where ``grad C`` vanishes): the field is evaluated ``newton_steps`` times,
-    none of them at the end point. Where ``known_points`` and ``known_t`` are env ``e``'s points and
-    time (the field was just evaluated there), ``C`` and ``grad C`` there are read from
-    ``known_c`` and ``known_g`` instead of computed again."""
-    n, m = points.shape[1], centres.shape[1]
-    buf = np.empty((7, n))
-    px, py, f, g0, g1, x0, y0 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
-    pbuf = np.empty((6, m))
-    cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
-    n_puffs = _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w)
-    known = known_t.shape[0] == points.shape[0] and known_points.shape[1] == n and known_t[e] == t[e]
-    for q in range(n):
-        px[q] = x0[q] = points[e, q, 0]
-        py[q] = y0[q] = points[e, q, 1]
-        if known and (known_points[e, q, 0] != px[q] or known_points[e, q, 1] != py[q]):
-            known = False
-    if known:
-        for q in range(n):
-            f[q], g0[q], g1[q] = known_c[e, q], known_g[e, q, 0], known_g[e, q, 1]
-    else:
-        _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
+@kernel(inline="always")
+def _newton_from(px, py, x0, y0, f, g0, g1, n, cx, cy, i00, i01, i11, w, n_puffs, offset, c0, newton_steps,
+                 max_step, e, nearest, distance, tangent):  # pragma: no cover - compiled
+    """The Newton steps of :func:`_level_set_env` from the ``n`` points ``(x0, y0)`` of env
+    ``e``, whose ``C`` and ``grad C`` are in ``f``, ``g0``, ``g1`` (``px``, ``py``: the points
+    again, stepped in place), over the puffs prepared by :func:`_puffs_of_env`; into ``nearest``,
+    ``distance`` and ``tangent``."""
     for step in range(newton_steps):
         if step > 0:
             _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
@@ -130,20 +109,91 @@ def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_st
             tangent[e, q, 0], tangent[e, q, 1] = 1.0, 0.0
 
 
-def _puff_field(points, centres, shapes, heights, offset, c_out, grad_out):  # pragma: no cover - compiled
-    """:func:`_puff_points` at every point of every env."""
+@kernel(inline="always")
+def _prepare_env(points, e, centres, shapes, heights):  # pragma: no cover - compiled
+    """The buffers of :func:`_newton_from` for env ``e``: its points (twice), room for ``C`` and
+    ``grad C``, and its puffs (:func:`_puffs_of_env`)."""
     n, m = points.shape[1], centres.shape[1]
-    for e in prange(points.shape[0]):
-        buf = np.empty((5, n))
-        px, py, f, g0, g1 = buf[0], buf[1], buf[2], buf[3], buf[4]
-        pbuf = np.empty((6, m))
-        cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
-        n_puffs = _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w)
+    buf = np.empty((7, n))
+    pbuf = np.empty((6, m))
+    for q in range(n):
+        buf[0, q] = buf[5, q] = points[e, q, 0]
+        buf[1, q] = buf[6, q] = points[e, q, 1]
+    n_puffs = _puffs_of_env(centres, shapes, heights, e, pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5])
+    return buf, pbuf, n_puffs
+
+
+@kernel
+def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_steps, max_step,
+                   known_points, known_t, known_c, known_g, nearest, distance, tangent):  # pragma: no cover - compiled
+    """The level-set target of :class:`swarm_env.targets.LevelSetTarget` for the agents of env
+    ``e``: ``newton_steps`` steps of ``x <- x - (C - c0) grad C / |grad C|^2`` from each point
+    (each at most ``max_step`` long; none where ``|grad C|^2 <= 1e-12``), the distance from the
+    point to where they end, and the unit tangent ``perp(grad C) / |grad C|`` where the last step
+    starts (``(1, 0)`` where ``grad C`` vanishes): the field is evaluated ``newton_steps`` times,
+    none of them at the end point. Where ``known_points`` and ``known_t`` are env ``e``'s points and
+    time (the field was just evaluated there), ``C`` and ``grad C`` there are read from
+    ``known_c`` and ``known_g`` instead of computed again."""
+    n = points.shape[1]
+    buf, pbuf, n_puffs = _prepare_env(points, e, centres, shapes, heights)
+    px, py, f, g0, g1, x0, y0 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
+    cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
+    known = known_t.shape[0] == points.shape[0] and known_points.shape[1] == n and known_t[e] == t[e]
+    for q in range(n):
+        if known and (known_points[e, q, 0] != px[q] or known_points[e, q, 1] != py[q]):
+            known = False
+    if known:
         for q in range(n):
-            px[q], py[q] = points[e, q, 0], points[e, q, 1]
+            f[q], g0[q], g1[q] = known_c[e, q], known_g[e, q, 0], known_g[e, q, 1]
+    else:
         _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
-        for q in range(n):
-            c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = f[q], g0[q], g1[q]
+    _newton_from(px, py, x0, y0, f, g0, g1, n, cx, cy, i00, i01, i11, w, n_puffs, offset, c0, newton_steps, max_step,
+                 e, nearest, distance, tangent)
+
+
+@kernel(inline="always")
+def _puff_field_env(points, centres, shapes, heights, offset, e, c_out, grad_out):  # pragma: no cover - compiled
+    """:func:`_puff_points` at the points of env ``e``, into ``c_out[e]`` and ``grad_out[e]``."""
+    n, m = points.shape[1], centres.shape[1]
+    buf = np.empty((5, n))
+    px, py, f, g0, g1 = buf[0], buf[1], buf[2], buf[3], buf[4]
+    pbuf = np.empty((6, m))
+    cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
+    n_puffs = _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w)
+    for q in range(n):
+        px[q], py[q] = points[e, q, 0], points[e, q, 1]
+    _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
+    for q in range(n):
+        c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = f[q], g0[q], g1[q]
+
+
+@kernel(inline="always")
+def _puff_sense_env(positions, t, e, offset, centres, shapes, heights, settings, c, grad_c, level, level_grad,
+                    nearest, distance, tangent):  # pragma: no cover - compiled
+    """The sensing stage of the fused step (:mod:`swarm_env.kernels.step`) for a carried field
+    and a level-set target ``C = c0``, env ``e``: ``C`` and ``grad C`` at the agents, ``C0 = c0``
+    and ``grad C0 = 0``, then the target's nearest point, distance and tangent by the Newton steps
+    of :func:`_level_set_env` from that evaluation (the numbers of the staged path's
+    :meth:`swarm_env.puffs.PuffField.evaluate` and ``level_set``, with the puffs prepared once).
+    ``settings`` is ``(c0, newton_steps, max_step)``."""
+    n = positions.shape[1]
+    buf, pbuf, n_puffs = _prepare_env(positions, e, centres, shapes, heights)
+    px, py, f, g0, g1, x0, y0 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
+    cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
+    _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
+    for q in range(n):
+        c[e, q], grad_c[e, q, 0], grad_c[e, q, 1] = f[q], g0[q], g1[q]
+        level[e, q] = settings[0]
+        level_grad[e, q, 0] = 0.0
+        level_grad[e, q, 1] = 0.0
+    _newton_from(px, py, x0, y0, f, g0, g1, n, cx, cy, i00, i01, i11, w, n_puffs, offset, settings[0],
+                 int(settings[1]), settings[2], e, nearest, distance, tangent)
+
+
+def _puff_field(points, centres, shapes, heights, offset, c_out, grad_out):  # pragma: no cover - compiled
+    """:func:`_puff_field_env` for every env."""
+    for e in prange(points.shape[0]):
+        _puff_field_env(points, centres, shapes, heights, offset, e, c_out, grad_out)
 
 
 def _puff_level_set(points, t, centres, shapes, heights, offset, c0, newton_steps, max_step,
@@ -279,15 +329,6 @@ def _advance(centres, shapes, heights, centres0, shapes0, weights0, t, t_to, max
 _ADVANCES: dict[Callable, tuple[Callable, Callable]] = {}
 
 
-def _with_globals(fn: Callable, name: str, **names) -> Callable:
-    """A copy of ``fn`` named ``name`` whose globals also hold ``names`` (how a build calls the
-    flow it was made for)."""
-    copy = types.FunctionType(fn.__code__, {**fn.__globals__, **names}, name, fn.__defaults__, fn.__closure__)
-    copy.__qualname__ = name
-    copy.__doc__ = fn.__doc__
-    return copy
-
-
 def advance_puffs(rates: Callable, centres, *args) -> int:
     """The compiled advance :func:`_advance` ``(centres, shapes, heights, centres0, shapes0,
     weights0, t, t_to, max_step, 4 K, params, shared) -> changed`` (the state in place) for the
@@ -304,10 +345,10 @@ def advance_puffs(rates: Callable, centres, *args) -> int:
         flags = {**FLAGS, "fastmath": False, "cache": ours}
         from numba import njit
 
-        puff_rates = njit(**flags, inline="always")(_with_globals(_puff_rates, f"_puff_rates_{tag}", flow_rates=rates))
-        env = njit(**flags, inline="always")(_with_globals(_advance_env, f"_advance_env_{tag}", puff_rates=puff_rates))
-        serial = njit(**flags)(_with_globals(_advance, f"_advance_{tag}", advance_env=env))
-        parallel = njit(**flags, parallel=True)(_with_globals(_advance, f"_advance_{tag}_parallel", advance_env=env))
+        puff_rates = njit(**flags, inline="always")(with_globals(_puff_rates, f"_puff_rates_{tag}", flow_rates=rates))
+        env = njit(**flags, inline="always")(with_globals(_advance_env, f"_advance_env_{tag}", puff_rates=puff_rates))
+        serial = njit(**flags)(with_globals(_advance, f"_advance_{tag}", advance_env=env))
+        parallel = njit(**flags, parallel=True)(with_globals(_advance, f"_advance_{tag}_parallel", advance_env=env))
         _ADVANCES[rates] = (serial, parallel)
     serial, parallel = _ADVANCES[rates]
     return pick(serial, parallel, centres.shape[0], centres.shape[1])(centres, *args)

@@ -6,7 +6,8 @@
 | :func:`_sense_env` | :func:`bump_field`, :func:`circle_target` | the field at the agents and the circle/sphere target: ``C0``, ``grad C0``, nearest point, distance, tangent | Sections II and V |
 | :func:`_relative_error_env` | :func:`relative_error` | distance to the boundary over its size | PAPER_NOTES item 8 |
 
-The curve and level-set targets are numpy (:mod:`swarm_env.targets`) and take the staged path.
+The curve and level-set targets are numpy (:mod:`swarm_env.targets`) and take the staged path,
+but for the level set of the carried puffs, whose stage is :mod:`swarm_env.kernels.carried`'s.
 """
 
 from __future__ import annotations
