@@ -142,8 +142,9 @@ class PuffField:
         """``C`` ``(E, K)`` and ``grad C`` ``(E, K, 2)`` at ``points`` ``(E, K, 2)`` and times ``t``."""
         c, s, w = self.puffs_at(t)
         conc, grad = puff_field(points, c, s, w, self.offset)
-        # kept for level_set, which starts where the agents are: the world evaluates the field there
-        # just before the target, and the projection then needs one evaluation fewer
+        # kept for level_set, which starts where the agents are: the staged step evaluates the field
+        # there just before the target, and the projection then needs one evaluation fewer (the
+        # fused step does both in one pass, kernels.carried._puff_sense_env)
         self._known = (np.array(points, dtype=np.float64), np.array(t, dtype=np.float64), conc.copy(), grad.copy())
         return conc, grad
 

@@ -66,7 +66,8 @@ class TargetPart(Part):
     :meth:`scale` (the boundary's size, for relative error) and :meth:`coordinate` (the place
     along the boundary, for coverage); it may add observation blocks (:meth:`obs_blocks`) and
     draw its outline (:meth:`draw`). ``fused`` kinds (the circle and sphere) take the compiled
-    one-pass step with a bump field.
+    one-pass step with a bump field; the level set takes it with the carried puffs
+    (:func:`swarm_env.world.fused_schedule`).
     """
 
     family: ClassVar[str] = "target"

@@ -60,11 +60,15 @@ from swarm_env.topology import proximity
 
 def fused_schedule(field: object, target: object) -> str | None:
     """The fused schedule (:data:`swarm_env.kernels.SCHEDULES`) a field and a target can take:
-    ``"circle"`` for a bump field with a circle or sphere target, ``"puffs"`` for the carried
-    puffs with a level-set target, None (the staged path) for any other pair."""
-    if isinstance(field, BumpField) and target.fused:
+    ``"circle"`` for a bump field with a circle or sphere target, ``"puffs"`` for the 2D carried
+    puffs with a level-set target, None (the staged path) for any other pair. A subclass that
+    overrides what the puffs schedule computes (the field's ``evaluate`` or ``level_set``, the
+    target's ``evaluate``) goes stage by stage, so that its override runs."""
+    if isinstance(field, BumpField) and getattr(target, "fused", False):
         return "circle"
-    if isinstance(field, PuffField) and isinstance(target, LevelSetTarget):
+    if (isinstance(field, PuffField) and isinstance(target, LevelSetTarget) and field.dim == 2
+            and type(target).evaluate is LevelSetTarget.evaluate and type(field).evaluate is PuffField.evaluate
+            and type(field).level_set is PuffField.level_set):
         return "puffs"
     return None
 
@@ -131,7 +135,7 @@ class _Row:
 
 
 class _FusedSample(TargetSample):
-    """:class:`TargetSample` of a fused step (circle or sphere target: no curve parameter)."""
+    """:class:`TargetSample` of a fused step (circle, sphere or level-set target: no curve parameter)."""
 
     parameter = None
     level, distance = _Row("scalars", SCALAR.level), _Row("scalars", SCALAR.distance)

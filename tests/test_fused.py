@@ -161,3 +161,29 @@ def test_parallel_and_serial_builds_agree(scenario: str, monkeypatch: pytest.Mon
         runs.append((w.positions.copy(), np.stack(obs)))
     np.testing.assert_array_equal(runs[0][0], runs[1][0])
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
+
+
+def test_a_subclass_that_overrides_the_puffs_sensing_goes_stage_by_stage() -> None:
+    """The puffs schedule computes what PuffField.evaluate, PuffField.level_set and
+    LevelSetTarget.evaluate compute; a subclass overriding one of them takes the staged path,
+    so that its override runs."""
+    from swarm_env.puffs import PuffField
+    from swarm_env.targets import LevelSetTarget
+    from swarm_env.world import fused_schedule
+
+    world = World(make_config("gyre_2d"), 1)
+    field, target = world.field, world.target
+    assert fused_schedule(field, target) == "puffs"
+
+    class Shifted(LevelSetTarget):
+        def evaluate(self, field, points, t):
+            return super().evaluate(field, points + 0.01, t)
+
+    class Noisy(PuffField):
+        def evaluate(self, points, t):
+            c, g = super().evaluate(points, t)
+            return c + 0.01, g
+
+    assert fused_schedule(field, Shifted(**{f: getattr(target, f) for f in ("c0", "level_scale", "newton_steps", "max_step")})) is None
+    noisy = Noisy(field.centres0, field.shapes0, field.weights0, field.flow)
+    assert fused_schedule(noisy, target) is None
