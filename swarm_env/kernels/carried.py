@@ -153,41 +153,37 @@ def _level_set_env(points, t, e, centres, shapes, heights, offset, c0, newton_st
 
 @kernel(inline="always")
 def _puff_field_env(points, centres, shapes, heights, offset, e, c_out, grad_out):  # pragma: no cover - compiled
-    """:func:`_puff_points` at the points of env ``e``, into ``c_out[e]`` and ``grad_out[e]``."""
-    n, m = points.shape[1], centres.shape[1]
-    buf = np.empty((5, n))
-    px, py, f, g0, g1 = buf[0], buf[1], buf[2], buf[3], buf[4]
-    pbuf = np.empty((6, m))
-    cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
-    n_puffs = _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w)
+    """:func:`_puff_points` at the points of env ``e``, into ``c_out[e]`` and ``grad_out[e]``;
+    returns the buffers of :func:`_prepare_env`, ``C`` and ``grad C`` in their rows 2-4, from
+    which :func:`_newton_from` can go on."""
+    n = points.shape[1]
+    buf, pbuf, n_puffs = _prepare_env(points, e, centres, shapes, heights)
+    _puff_points(buf[0], buf[1], n, pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5], n_puffs, offset,
+                 buf[2], buf[3], buf[4])
     for q in range(n):
-        px[q], py[q] = points[e, q, 0], points[e, q, 1]
-    _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
-    for q in range(n):
-        c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = f[q], g0[q], g1[q]
+        c_out[e, q], grad_out[e, q, 0], grad_out[e, q, 1] = buf[2, q], buf[3, q], buf[4, q]
+    return buf, pbuf, n_puffs
 
 
 @kernel(inline="always")
-def _puff_sense_env(positions, t, e, offset, centres, shapes, heights, settings, c, grad_c, level, level_grad,
-                    nearest, distance, tangent):  # pragma: no cover - compiled
-    """The sensing stage of the fused step (:mod:`swarm_env.kernels.step`) for a carried field
-    and a level-set target ``C = c0``, env ``e``: ``C`` and ``grad C`` at the agents, ``C0 = c0``
-    and ``grad C0 = 0``, then the target's nearest point, distance and tangent by the Newton steps
-    of :func:`_level_set_env` from that evaluation (the numbers of the staged path's
-    :meth:`swarm_env.puffs.PuffField.evaluate` and ``level_set``, with the puffs prepared once).
-    ``settings`` is ``(c0, newton_steps, max_step)``."""
+def _puff_sense_env(positions, t, e, offset, centres, shapes, heights, settings, scale, c, grad_c, level,
+                    level_grad, nearest, distance, tangent):  # pragma: no cover - compiled
+    """Stage 4 of the fused step's ``"puffs"`` schedule (:mod:`swarm_env.kernels.step`), for a
+    carried field and a level-set target ``C = c0``, env ``e``: ``C`` and ``grad C`` at the agents
+    (:func:`_puff_field_env`), ``C0 = c0`` and ``grad C0 = 0``, then the target's nearest point,
+    distance and tangent by the Newton steps of :func:`_level_set_env` from that evaluation (the
+    numbers of the staged path's :meth:`swarm_env.puffs.PuffField.evaluate` and ``level_set``,
+    with the puffs prepared once). ``settings`` is ``(c0, newton_steps, max_step)``; ``scale``
+    (the schedule's boundary size, read by the relative error) is not needed here."""
+    buf, pbuf, n_puffs = _puff_field_env(positions, centres, shapes, heights, offset, e, c, grad_c)
     n = positions.shape[1]
-    buf, pbuf, n_puffs = _prepare_env(positions, e, centres, shapes, heights)
-    px, py, f, g0, g1, x0, y0 = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
-    cx, cy, i00, i01, i11, w = pbuf[0], pbuf[1], pbuf[2], pbuf[3], pbuf[4], pbuf[5]
-    _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
     for q in range(n):
-        c[e, q], grad_c[e, q, 0], grad_c[e, q, 1] = f[q], g0[q], g1[q]
         level[e, q] = settings[0]
         level_grad[e, q, 0] = 0.0
         level_grad[e, q, 1] = 0.0
-    _newton_from(px, py, x0, y0, f, g0, g1, n, cx, cy, i00, i01, i11, w, n_puffs, offset, settings[0],
-                 int(settings[1]), settings[2], e, nearest, distance, tangent)
+    _newton_from(buf[0], buf[1], buf[5], buf[6], buf[2], buf[3], buf[4], n, pbuf[0], pbuf[1], pbuf[2], pbuf[3],
+                 pbuf[4], pbuf[5], n_puffs, offset, settings[0], int(settings[1]), settings[2], e, nearest, distance,
+                 tangent)
 
 
 def _puff_field(points, centres, shapes, heights, offset, c_out, grad_out):  # pragma: no cover - compiled

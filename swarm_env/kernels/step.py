@@ -82,20 +82,11 @@ def _world_step(positions, velocity, alive, t, steps, params, f1, f2, f3, f4, sc
     return removed
 
 
-@kernel(inline="always")
-def _puffs_sense_env(positions, t, e, offset, centres, shapes, heights, settings, scale, c, grad_c, level,
-                     level_grad, nearest, distance, tangent):  # pragma: no cover - compiled
-    """Stage 4 of the ``"puffs"`` schedule (:func:`~swarm_env.kernels.carried._puff_sense_env`;
-    ``settings`` is the level set's ``(c0, newton_steps, max_step)``)."""
-    _puff_sense_env(positions, t, e, offset, centres, shapes, heights, settings, c, grad_c, level, level_grad,
-                    nearest, distance, tangent)
-
-
 #: The fused schedules by name: the serial and the parallel build of :func:`_world_step` with its
 #: sensing stage.
 SCHEDULES = {
     name: serial_and_parallel(with_globals(_world_step, f"_{name}_world_step", sense_env=sense))
-    for name, sense in (("circle", _circle_sense_env), ("puffs", _puffs_sense_env))
+    for name, sense in (("circle", _circle_sense_env), ("puffs", _puff_sense_env))
 }
 _N_FLAGS, _N_SCALARS, _N_VECTORS = len(FLAG), len(SCALAR), len(VECTOR)
 _C, _GRAD_C = SCALAR.c, VECTOR.grad_c
