@@ -53,7 +53,7 @@ import numpy as np
 from ray.rllib.env.multi_agent_env import MultiAgentEnv
 from ray.tune.registry import register_env
 
-from swarm_env.boundary_v0 import parallel_env
+from swarm_env.boundary_v1 import parallel_env
 from swarm_env.frames import DEFAULT_ACTION_SCALE, FRAMES, LOCAL_FRAMES, decode_action, encode_observation, frame_layout
 
 ENV_NAME = "swarm_env_boundary"
@@ -112,7 +112,7 @@ class BoundaryMultiAgentEnv(MultiAgentEnv):
         return self.env.config
 
     def metrics(self) -> dict[str, float]:
-        """The swarm figures of :meth:`swarm_env.boundary_v0.raw_env.metrics`."""
+        """The swarm figures of :meth:`swarm_env.boundary_v1.raw_env.metrics`."""
         return self.env.metrics()
 
     # -------------------------------------------------------------------- encoding

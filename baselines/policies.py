@@ -37,12 +37,12 @@ every law shares are one frozen record, :class:`LawConstants`, checked once when
 | ``max_speed`` | None | 12 | cap on the commanded speed, so that one step (0.12) stays short of the 4th neighbour the governor cannot see past |
 | ``priority_band`` | None | None (0.2 on the paper set's 2D ring) | beyond this estimated distance of the boundary, internal forces and sparsing may not push an agent away from it (:func:`~baselines.laws.goal_priority`) |
 
-On the paper's information set (``observe="paper"``: no ``grad_C0``, no curve blocks) a law
+On the paper's information set (``observe="paper"``: no ``grad_C0``) a law
 reads what is there: ``g = grad C`` wherever the table says ``C-C0`` (the paper's ``P = f(C)``),
 travel along the chord through the ring neighbours where ``perp(grad(C - C0))`` or
 ``curve_tangent`` is missing (:meth:`LawPolicy.tangent_source`), and the tuned setting takes
 :data:`PAPER_SET_DEFAULTS` (``k_n = 100``, ``band = 0.3``, ``k_s = 0``), on the 2D ring
-:data:`PAPER_SET_RING`. The tuned surface snake is the same on both sets (:data:`SURFACE_TUNED`):
+:data:`PAPER_SET_RING`, on a curve target :data:`PAPER_SET_CURVE_DEFAULTS`. The tuned surface snake is the same on both sets (:data:`SURFACE_TUNED`):
 it descends along ``grad C``, and an agent lagging inside the sphere through its neighbours
 moves out (the exact gradient stops agents at the spurious roots of the radial target inside
 the sphere). :func:`both_ways` runs half the agents at ``-omega`` (the curve
@@ -69,11 +69,12 @@ the nearest curve point, which makes the curve itself (not the surface) the attr
 from the start; the figure-eight's crossing makes ``k_s`` counterproductive there). The faithful
 setting keeps the paper's goal ``-grad P`` alone.
 
-On the paper's information set (no ``curve_offset``, ``curve_tangent`` or ``grad_C0``) both
-settings travel along the ring chord and descend ``P`` along ``grad C``; neither holds the agents
-on the curve (over 30% mean error). ``P = 0`` holds at points 15% off the curve
-(``tests/test_baselines.py::test_the_paper_set_cannot_locate_the_curve``), and what would tell
-them from the curve, the derivative of ``C0``, is not observed.
+On the paper's information set the curve blocks stay (``paper_3d_curve-v1``: the paper gives its
+agents the prescribed curve), so both settings travel along ``curve_tangent`` and the tuned one
+pulls along ``curve_offset``; only ``grad_C0`` is missing. Without the curve blocks
+(``paper_3d_curve-v0``) no law held the agents on the curve (over 30% mean error): ``P = 0``
+holds at points 15% off the curve
+(``tests/test_baselines.py::test_the_paper_set_cannot_locate_the_curve``).
 """
 
 from __future__ import annotations
@@ -130,6 +131,11 @@ SETTING_DEFAULTS: dict[str, dict[str, Any]] = {
 #: internal forces act in full farther out (band 0.3). The ring's spacing term ``k_s`` is off
 #: there (:class:`SnakePolicy`): along the ring chord it bunches the swarm (3.3% mean with it).
 PAPER_SET_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"k_n": 100.0, "band": 0.3}}
+#: The same on a curve target, whose blocks the paper's set keeps (``paper_3d_curve-v1``): the
+#: pull along ``curve_offset`` holds the agents, so the Newton rate stays at the tuned 40 (measured
+#: on ``paper_3d_curve``, both ways, seed 0, every agent for t >= 1: worst 2.2% with k_n = 40,
+#: 8.5% with 100).
+PAPER_SET_CURVE_DEFAULTS: dict[str, dict[str, Any]] = {"tuned": {"band": 0.3}}
 #: The tuned ring on the paper's set in 2D, where it differs from the tuned defaults (measured on
 #: ``paper_2d_swarm`` and ``paper_2d_time_varying``, seed 0, then checked on start-jittered seeds):
 #:
@@ -390,11 +396,14 @@ class LawPolicy(ObservationPolicy):
         if refused:
             raise TypeError(f"{type(self).__name__} takes no {', '.join(refused)} (its law has no such term)")
         self.setting = setting
-        paper_set = PAPER_SET_DEFAULTS.get(setting, {}) if "grad_C0" not in layout else {}
+        paper_set = {}
+        if "grad_C0" not in layout:
+            defaults = PAPER_SET_CURVE_DEFAULTS if "curve_offset" in layout else PAPER_SET_DEFAULTS
+            paper_set = defaults.get(setting, {})
         self.constants = LawConstants.of(
             setting, **{**self.LAW_DEFAULTS, **paper_set, **constants, **self.FIXED_CONSTANTS}
         )
-        #: a curve target whose blocks the agent observes (observe="full")
+        #: a curve target whose blocks the agent observes (both information sets)
         self.curve = "curve_offset" in self.layout
         #: the information set: without grad_C0 (observe="paper") g = grad C everywhere
         self.knows_grad_c0 = "grad_C0" in self.layout

@@ -1,7 +1,7 @@
 """swarm_env: multi-agent boundary tracking after Triandaf & Schwartz (2005).
 
-``import swarm_env`` registers ``swarm_env/Boundary-v0`` with PettingZoo's registries (parallel
-and AEC) and ``swarm_env/BoundaryCentral-v0`` with Gymnasium's.
+``import swarm_env`` registers ``swarm_env/Boundary-v1`` with PettingZoo's registries (parallel
+and AEC) and ``swarm_env/BoundaryCentral-v1`` with Gymnasium's.
 """
 
 from __future__ import annotations
@@ -9,12 +9,12 @@ from __future__ import annotations
 import gymnasium
 import pettingzoo
 
-from swarm_env.boundary_v0 import env, parallel_env, raw_env
+from swarm_env.boundary_v1 import env, parallel_env, raw_env
 from swarm_env.scenario import Scenario
 from swarm_env.scenarios import list_scenarios, make_config, register_scenario
 from swarm_env.world import InvalidActionError, World
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "InvalidActionError",
@@ -52,11 +52,24 @@ def torchrl_env(scenario: str = "paper_2d_swarm", num_envs: int = 8, device: str
 
 
 def _register() -> None:
-    if "swarm_env/Boundary-v0" not in pettingzoo.parallel_registry:
-        pettingzoo.register("parallel", "swarm_env/Boundary-v0", entry_point="swarm_env.boundary_v0:parallel_env")
-        pettingzoo.register("aec", "swarm_env/Boundary-v0", entry_point="swarm_env.boundary_v0:env")
-    if "swarm_env/BoundaryCentral-v0" not in gymnasium.registry:
-        gymnasium.register(id="swarm_env/BoundaryCentral-v0", entry_point="swarm_env.central:CentralEnv")
+    from swarm_env import versions
+
+    current = {
+        ("parallel", versions.ENV_ID): "swarm_env.boundary_v1:parallel_env",
+        ("aec", versions.ENV_ID): "swarm_env.boundary_v1:env",
+        ("parallel", "swarm_env/Boundary-v0"): "swarm_env.versions:retired_boundary_v0",
+        ("aec", "swarm_env/Boundary-v0"): "swarm_env.versions:retired_boundary_v0",
+    }
+    registries = {"parallel": pettingzoo.parallel_registry, "aec": pettingzoo.aec_registry}
+    for (api, env_id), entry_point in current.items():
+        if env_id not in registries[api]:
+            pettingzoo.register(api, env_id, entry_point=entry_point)
+    for env_id, entry_point in (
+        (versions.CENTRAL_ENV_ID, "swarm_env.central:CentralEnv"),
+        ("swarm_env/BoundaryCentral-v0", "swarm_env.versions:retired_central_v0"),
+    ):
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry_point)
 
 
 _register()

@@ -1,4 +1,4 @@
-"""A centralised single-agent view (``swarm_env/BoundaryCentral-v0``): one policy drives all agents.
+"""A centralised single-agent view (``swarm_env/BoundaryCentral-v1``): one policy drives all agents.
 
 | | |
 | --- | --- |
@@ -9,7 +9,7 @@
 | Truncated | after ``max_cycles`` steps |
 | Info | ``metrics()`` of the swarm, plus ``relative_error`` per agent ``(N,)`` |
 
-Usable by any Gymnasium library; ``gymnasium.make("swarm_env/BoundaryCentral-v0", scenario=...)``.
+Usable by any Gymnasium library; ``gymnasium.make("swarm_env/BoundaryCentral-v1", scenario=...)``.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from swarm_env.boundary_v0 import _holds_bool, _start_option
+from swarm_env.boundary_v1 import _holds_bool, _start_option
 from swarm_env.render import RenderingMixin
 from swarm_env.scenarios import make_config
 from swarm_env.world import InvalidActionError, World

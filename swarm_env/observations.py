@@ -10,8 +10,8 @@
 | ``link_C`` | L | ``C`` sensed by each linked agent |
 | ``link_mask`` | L | 1 where the link is live |
 | ``link_age`` | L | (with ``message_loss`` only) age in steps of the last message received on each link |
-| ``curve_offset`` | dim | (curve targets only, not with ``observe="paper"``) vector to the nearest point of the target curve |
-| ``curve_tangent`` | dim | (curve targets only, not with ``observe="paper"``) unit tangent of the curve there |
+| ``curve_offset`` | dim | (curve targets only) vector to the nearest point of the target curve |
+| ``curve_tangent`` | dim | (curve targets only) unit tangent of the curve there |
 | ``proximity_rel`` | k * dim | relative positions of the ``k`` nearest agents (``proximity_k``, 4 by default) within ``sensing_radius``, nearest first |
 | ``proximity_mask`` | k | 1 where that slot holds an agent |
 | ``C_minus_C0`` | 1 | (with the target's ``observe_difference`` only, on in ``paper_2d_expanding``) ``C - C0``, subtracted in float64 before rounding |
@@ -23,7 +23,7 @@ this table, and a part's new block after them). The layout of an env is ``env.ob
 slices of the flat float32 vector, so a policy reads ``obs[..., layout["grad_C"]]``.
 
 This table is the one description of the observation: :func:`observation_table` hands it out,
-the :mod:`swarm_env.boundary_v0` manual shows it, and the README's copy is
+the :mod:`swarm_env.boundary_v1` manual shows it, and the README's copy is
 ``observation_table(markdown=True)``, checked by ``tests/test_observations.py``.
 
 The curve fields follow the paper's assumption that "each agent has the position of the boundary"

@@ -17,7 +17,7 @@ A TorchRL :class:`~torchrl.envs.EnvBase` over the batched world itself: one step
 ``SerialEnv``, and needs no PettingZoo wrapper.
 
 ## Action space
-``frame="world"``, ``action_scale=None`` (defaults): as in :mod:`swarm_env.boundary_v0`, the
+``frame="world"``, ``action_scale=None`` (defaults): as in :mod:`swarm_env.boundary_v1`, the
 agent's velocity in the world frame, ``Bounded(-v_max, v_max)``, its norm clipped to ``v_max``.
 A number for ``action_scale``: as in :mod:`swarm_env.vector`, ``Bounded(-1, 1)`` scaled by it
 (a Gaussian or tanh-normal policy works best with actions of order one); ``frame="gradient"``

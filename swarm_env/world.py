@@ -1,7 +1,7 @@
 """The batched world: positions ``(envs, agents, dim)``, one forward-Euler step, sensing.
 
 This class knows nothing of PettingZoo, Gymnasium or SB3; the adapters in
-:mod:`swarm_env.boundary_v0`, :mod:`swarm_env.central` and :mod:`swarm_env.vector` translate its
+:mod:`swarm_env.boundary_v1`, :mod:`swarm_env.central` and :mod:`swarm_env.vector` translate its
 arrays into their APIs. Data flows one way: config -> world -> observations -> policy -> actions
 -> world.
 

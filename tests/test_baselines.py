@@ -793,17 +793,18 @@ def test_law_constants_refuse_bad_values_by_name():
 
 @pytest.mark.parametrize("phi", [0.3, 1.0, 2.0, 4.0])
 def test_the_paper_set_cannot_locate_the_curve(phi: float) -> None:
-    """Why the 3D curve is not met on the paper's information set: with C0 taken at the nearest
+    """Why the paper's information set keeps the prescribed curve: with C0 taken at the nearest
     point of the curve of eq. (exquisite), C = C0 holds on a surface through the curve, not on
     the curve alone. Around the curve point at each phi, on the circle of radius 0.15 in the
     normal plane (15% off, relative to the unit sphere), there are points where C - C0 = 0 to
     float64 precision: there P = (C - C0)^2 = 0, so no goal built from P holds an agent on the
     curve rather than on that surface. What tells them apart is the derivative of C0 (withheld:
-    grad_C0; on the curve grad C0 = (grad C . T) T) or the withheld curve_offset."""
+    grad_C0; on the curve grad C0 = (grad C . T) T) or the curve's position, which the paper gives
+    its agents (Sec. I: "each agent has the position of the boundary")."""
     from swarm_env.targets import viviani_curve
 
     world = _world("paper_3d_curve", observe="paper")
-    assert "curve_offset" not in world.layout and "grad_C0" not in world.layout
+    assert "grad_C0" not in world.layout
     p, d1, _ = viviani_curve(np.array(phi))
     tangent = d1 / np.linalg.norm(d1)
     n1 = np.cross(tangent, p)
@@ -829,3 +830,20 @@ def test_the_paper_set_cannot_locate_the_curve(phi: float) -> None:
     f_root, distance = difference(np.array([0.5 * (lo + hi)]))
     assert abs(f_root[0]) < 1e-12
     assert distance[0] == pytest.approx(0.15, abs=1e-9)  # 15% off the curve, yet P = 0
+
+
+def test_the_curve_claim_holds_on_the_paper_set_both_ways() -> None:
+    """Sec. V, Figs. 10-11, on the paper's information set (C, grad C, C0, the links and the
+    prescribed curve, no grad_C0): the 14 agents travel the curve in both directions (agents 7-13
+    the other way) and every agent stays within 5% for t >= 1."""
+    from baselines import both_ways
+
+    world = _world("paper_3d_curve", observe="paper")
+    assert {"curve_offset", "curve_tangent"} <= set(world.layout) and "grad_C0" not in world.layout
+    from swarm_env.episodes import run_episodes
+
+    run = run_episodes(world, both_ways("snake", world), seed=0)
+    after = run.t[1:, 0] >= 1.0 - 1e-9
+    errors = run.relative_error[1:][after, 0]  # (T, 14): every agent
+    assert errors.shape[1] == 14
+    assert errors.max() < 0.05

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from swarm_env import World, boundary_v0, make_config, observations
+from swarm_env import World, boundary_v1, make_config, observations
 from swarm_env.observations import observation_table
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -39,8 +39,8 @@ def test_the_readme_copy_is_the_table():
 
 
 def test_the_pettingzoo_manual_shows_the_table_and_holds_no_copy():
-    assert observation_table() in boundary_v0.__doc__
-    source = inspect.getsource(boundary_v0)
+    assert observation_table() in boundary_v1.__doc__
+    source = inspect.getsource(boundary_v1)
     assert "| ``C`` |" not in source and "| name | size | meaning |" not in source
 
 
@@ -53,8 +53,9 @@ def test_markdown_drops_the_roles_and_double_backticks():
 @pytest.mark.parametrize("scenario", ["paper_2d_swarm", "paper_3d_curve", "paper_3d_surface", "paper_2d_expanding"])
 @pytest.mark.parametrize("fused", [True, False])
 def test_the_paper_information_set_is_the_full_one_without_its_withheld_blocks(scenario: str, fused: bool) -> None:
-    """observe="paper" (every scenario): the blocks of the full observation but grad_C0,
-    curve_offset and curve_tangent, with the same values, on both step paths."""
+    """observe="paper" (every scenario): the blocks of the full observation but grad_C0, with the
+    same values, on both step paths; the curve blocks stay (the paper's agents are given the
+    prescribed curve)."""
     worlds = {o: World(make_config(scenario, observe=o), num_envs=2) for o in ("full", "paper")}
     rng = np.random.default_rng(0)
     for w in worlds.values():
@@ -65,7 +66,7 @@ def test_the_paper_information_set_is_the_full_one_without_its_withheld_blocks(s
         actions = rng.normal(size=(2, full.n_agents, full.dim))
         for w in worlds.values():
             w.step(actions)
-    assert list(paper.layout) == [b for b in full.layout if b not in ("grad_C0", "curve_offset", "curve_tangent")]
+    assert list(paper.layout) == [b for b in full.layout if b != "grad_C0"]
     keep = np.concatenate([np.arange(s.start, s.stop) for b, s in full.layout.items() if b in paper.layout])
     np.testing.assert_array_equal(full.observe()[..., keep], paper.observe())
     with pytest.raises(ValueError, match=r"observe must be one of \('full', 'paper'\), got 'all'"):

@@ -7,7 +7,7 @@ import pytest
 from pettingzoo.test import api_test, max_cycles_test, parallel_api_test, render_test, seed_test, state_test
 
 import swarm_env
-from swarm_env import boundary_v0
+from swarm_env import boundary_v1
 
 SCENARIOS = swarm_env.list_scenarios()
 
@@ -39,17 +39,17 @@ def test_render():
 
 
 def test_max_cycles():
-    max_cycles_test(boundary_v0)
+    max_cycles_test(boundary_v1)
 
 
 def test_registries():
-    env = pettingzoo.make("parallel", "swarm_env/Boundary-v0", scenario="paper_2d_single", max_cycles=7)
+    env = pettingzoo.make("parallel", "swarm_env/Boundary-v1", scenario="paper_2d_single", max_cycles=7)
     assert env.possible_agents == ["agent_0"]
     obs, _ = env.reset(seed=0)
     assert obs["agent_0"].shape == env.observation_space("agent_0").shape
-    aec = pettingzoo.make("aec", "swarm_env/Boundary-v0", scenario="paper_2d_single")
+    aec = pettingzoo.make("aec", "swarm_env/Boundary-v1", scenario="paper_2d_single")
     aec.reset(seed=0)
-    central = gymnasium.make("swarm_env/BoundaryCentral-v0", scenario="paper_2d_sparsing")
+    central = gymnasium.make("swarm_env/BoundaryCentral-v1", scenario="paper_2d_sparsing")
     obs, _ = central.reset(seed=0)
     assert obs.shape == (4 * env.observation_space("agent_0").shape[0],)
 

@@ -3,14 +3,18 @@
 | ``observe`` | blocks | what it stands for |
 | --- | --- | --- |
 | ``full`` (default) | every block the parts add | the environment's richest set, today's observation |
-| ``paper`` | every block but ``grad_C0``, ``curve_offset`` and ``curve_tangent`` | what the paper's agents know: ``C``, ``grad C``, ``C0``, their links and their nearby agents |
+| ``paper`` | every block but ``grad_C0`` | what the paper's agents know: ``C``, ``grad C``, ``C0``, their links, their nearby agents and, on a curve target, the prescribed curve |
 
 The paper writes the goal as ``P = f(C)`` and its agents sense ``C``, its gradient and the target
 level ``C0`` where they are, and hear their neighbours (Sections I-II). ``grad_C0`` is ``C0``'s
-dependence on the agent's absolute position (on a fixed field it encodes the target's geometry),
-and the curve blocks hand the agent the vector to the boundary itself (PAPER_NOTES item 10), so
-the ``paper`` set withholds them. The scripted laws read the layout and run on both sets
-(:mod:`baselines.policies`); ``swarm-env reproduce`` reports every claim under both.
+dependence on the agent's absolute position (on a fixed field it encodes the target's geometry;
+PAPER_NOTES item 10), so the ``paper`` set withholds it. The curve blocks (``curve_offset``,
+``curve_tangent``) stay: on the 3D curve the paper gives its agents the prescribed curve (Sec. V
+evaluates ``C0`` "at x, y and z given by (exquisite)", Sec. I says "each agent has the position of
+the boundary"), and ``C``, ``grad C`` and ``C0`` alone cannot single the curve out (PAPER_NOTES
+item 14). Before swarm_env 0.2.0 (``paper_3d_curve-v0``) the ``paper`` set withheld them too.
+The scripted laws read the layout and run on both sets (:mod:`baselines.policies`);
+``swarm-env benchmark --suite paper`` reports every claim under both.
 """
 
 from __future__ import annotations
@@ -47,7 +51,8 @@ class FullObservation(ObservationSet):
 
 @dataclasses.dataclass(frozen=True)
 class PaperObservation(ObservationSet):
-    """What the paper's agents know (module table): no ``grad_C0``, no curve blocks."""
+    """What the paper's agents know (module table): no ``grad_C0``."""
 
     kind: ClassVar[str] = "paper"
-    withheld: ClassVar[tuple[str, ...]] = ("grad_C0", "curve_offset", "curve_tangent")
+    # Departs from paper_3d_curve-v0, which withheld the curve blocks too (swarm_env.versions).
+    withheld: ClassVar[tuple[str, ...]] = ("grad_C0",)

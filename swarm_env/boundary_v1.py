@@ -1,10 +1,10 @@
-"""# Boundary tracking (``swarm_env/Boundary-v0``)
+"""# Boundary tracking (``swarm_env/Boundary-v1``)
 
 | | |
 | --- | --- |
-| Import | ``from swarm_env import boundary_v0`` (or ``pettingzoo.make("parallel", "swarm_env/Boundary-v0")``) |
+| Import | ``from swarm_env import boundary_v1`` (or ``pettingzoo.make("parallel", "swarm_env/Boundary-v1")``) |
 | Actions | continuous velocity commands |
-| Parallel API | yes (``boundary_v0.parallel_env``); AEC through ``boundary_v0.env`` |
+| Parallel API | yes (``boundary_v1.parallel_env``); AEC through ``boundary_v1.env`` |
 | Agents | ``agent_0`` ... ``agent_{N-1}`` (N = 25 in ``paper_2d_swarm``) |
 | Action shape | ``(dim,)``, float32, in ``[-v_max, v_max]``; the norm is clipped to ``v_max`` |
 | Observation shape | ``(D,)``, float32, see the table below and ``env.obs_layout`` |
@@ -27,7 +27,7 @@ in the previous step, whose last observations that step returned) are ignored, u
 PettingZoo's own parallel envs (``aec_to_parallel``), so ``obs, *_ = env.step(policy(obs))`` runs
 through removals. NaN, inf, a wrong shape or dtype for a living agent, a missing living agent or an
 unknown agent name raise ``ValueError`` (:class:`~swarm_env.world.InvalidActionError`) and leave the
-env unchanged. In the AEC version (``boundary_v0.env``) a done agent's last turn takes ``None``, and any
+env unchanged. In the AEC version (``boundary_v1.env``) a done agent's last turn takes ``None``, and any
 other action there is ignored the same way.
 
 ## Observation space
@@ -75,6 +75,9 @@ builds its info spec from the reset):
 Swarm figures come from ``env.metrics()``.
 
 ## Version history
+- v1 (swarm_env 0.2.0): ``observe="paper"`` keeps ``curve_offset`` and ``curve_tangent`` on curve
+  targets (``paper_3d_curve-v1``); every other scenario is unchanged. Each scenario's own history
+  is in :mod:`swarm_env.versions`; ``swarm_env/Boundary-v0`` now raises an error naming this.
 - v0: initial release. Since then, with the same observations, rewards and episodes: infos carry
   the same keys on reset and step, and actions for removed agents are ignored instead of raising.
 """
@@ -108,7 +111,7 @@ class raw_env(RenderingMixin, ParallelEnv):  # noqa: N801 - PettingZoo's naming 
     See the module docstring for the spaces, rewards and episode rules.
     """
 
-    metadata = {"render_modes": list(RENDER_MODES), "name": "boundary_v0", "is_parallelizable": True, "render_fps": 20}
+    metadata = {"render_modes": list(RENDER_MODES), "name": "boundary_v1", "is_parallelizable": True, "render_fps": 20}
 
     def __init__(self, scenario: str = "paper_2d_swarm", render_mode: str | None = None, **overrides: Any) -> None:
         if render_mode is not None and render_mode not in RENDER_MODES:
