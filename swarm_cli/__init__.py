@@ -8,6 +8,9 @@
 | ``swarm-env beyond --out DIR`` | the worlds past the paper: table and figures (``baselines.beyond``) |
 | ``swarm-env train ...`` | train an RL policy with a backend of the registry (``agents.backends``) |
 | ``swarm-env eval ...`` | compare policies on the same seeds (``agents.evaluate``) |
+| ``swarm-env benchmark ...`` | the benchmark suites with confidence intervals (``agents.benchmark``) |
+| ``swarm-env pretrained`` | list the pretrained policies shipped in the package (``agents.pretrained``) |
+| ``swarm-env convert-policy ...`` | turn an SB3 run (zip + pkl: pickle, trusted files only) into weights + JSON (``agents.safe_policy``) |
 | ``swarm-env bench ...`` | speed against peers (``benchmarks/bench.py``) |
 
 Bad flags exit like argparse (code 2, the flag named) before any work: the argparse types of
@@ -160,11 +163,14 @@ def main(argv: list[str] | None = None) -> int:
         ("beyond", "baselines.beyond", "the worlds past the paper: flows, splitting boundaries"),
         ("train", "agents.backends:train_main", "train an RL policy (--backend sb3, rllib or benchmarl)"),
         ("eval", "agents.evaluate", "evaluate policies on the same seeds"),
+        ("benchmark", "agents.benchmark", "the benchmark suites, with confidence intervals"),
+        ("pretrained", "agents.pretrained", "list the pretrained policies in the package"),
+        ("convert-policy", "agents.safe_policy:convert_main", "convert an SB3 run to weights + JSON (runs pickle: trusted files only)"),
         ("bench", "benchmarks.bench", "speed against peers"),
     ):
         p = sub.add_parser(name, help=text, add_help=False)
         p.set_defaults(func=None, module=module)
-    if argv and argv[0] in ("reproduce", "beyond", "train", "eval", "bench"):
+    if argv and argv[0] in ("reproduce", "beyond", "train", "eval", "benchmark", "pretrained", "convert-policy", "bench"):
         ns = parser.parse_args(argv[:1])
         return _delegate(ns.module, argv[1:])
     args = parser.parse_args(argv)

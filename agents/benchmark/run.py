@@ -1,0 +1,320 @@
+"""Run the benchmark: every (task, policy) job on its held-out episodes, then the intervals.
+
+:func:`run_job` drives one policy on one task's batch of episodes (one batched
+:class:`~swarm_env.world.World`, reset with the task's seed, so every policy sees the same starts)
+and returns each episode's figures (:func:`episode_metrics`). :func:`run_benchmark` runs the jobs,
+on ``jobs`` worker processes, and :func:`summarise` turns them into ``results.json``'s content:
+each task's metrics with intervals, and across tasks the normalised scores' aggregates.
+
+Per-episode figures, every one over **all agents** (dead agents excluded from errors):
+
+| metric | meaning |
+| --- | --- |
+| ``mean_error`` | relative error of the living agents, mean over agents and every step |
+| ``window_error`` | the same over the task's window (the paper's claim window, else the second half) |
+| ``window_worst`` | the worst agent's error at any step of the window |
+| ``window_off`` | agents off by more than 5% at some step of the window |
+| ``final_error``, ``final_worst``, ``final_off`` | at the last step: mean, worst agent, agents off by more than 5% |
+| ``collisions`` | agent-steps closer than ``min_distance`` to another agent, over the episode |
+| ``collisions_after_5`` | the same from step 5 on (pairs that start too close are the start's fault) |
+| ``min_pair_distance`` | the closest two agents came |
+| ``alive`` | fraction of agents in the episode at the end |
+
+A policy that cannot act on a task (its layout, its dimension, a missing file) is ``n/a`` with
+the reason, and the run goes on.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict
+from datetime import datetime, timezone
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.benchmark import stats
+from agents.benchmark.tasks import SUITES, Task
+
+REACH = 0.05
+METRICS = (
+    "mean_error", "window_error", "window_worst", "window_off", "final_error", "final_worst", "final_off",
+    "collisions", "collisions_after_5", "min_pair_distance", "alive",
+)
+#: The metric the normalised score is taken on (lower is better).
+SCORE_METRIC = "mean_error"
+RANDOM = "random"
+SNAKE = "snake"
+#: Errors a policy raises when it cannot act on a task (its reason is shown as ``n/a``).
+CANNOT_ACT = (ValueError, TypeError, FileNotFoundError, KeyError, NotImplementedError)
+
+
+def episode_metrics(run: Any, t0: float | None, t1: float | None, n_agents: int) -> dict[str, np.ndarray]:
+    """Each episode's figures (module table) of a :class:`~swarm_env.episodes.Episodes` record."""
+    t = run.t[1:, 0]
+    alive = run.alive[1:]
+    err = np.where(alive, run.relative_error[1:], np.nan)  # (T, E, N)
+    m = run.metrics
+    start = t[len(t) // 2] if t0 is None else t0
+    window = (t >= start - 1e-9) & (t <= (np.inf if t1 is None else t1) + 1e-9)
+    if not window.any():
+        window = np.zeros_like(window)
+        window[-1] = True  # a run shorter than the window (--quick): its last step
+    with np.errstate(invalid="ignore"), _quiet():
+        mean_t = m["mean_relative_error"][1:]
+        in_window = err[window]
+        out = {
+            "mean_error": np.nanmean(mean_t, axis=0),
+            "window_error": np.nanmean(mean_t[window], axis=0),
+            "window_worst": np.nanmax(in_window, axis=(0, 2)),
+            "window_off": np.sum(np.nanmax(in_window, axis=0) > REACH, axis=-1).astype(float),
+            "final_error": np.nanmean(err[-1], axis=-1),
+            "final_worst": np.nanmax(err[-1], axis=-1),
+            "final_off": np.sum(err[-1] > REACH, axis=-1).astype(float),
+            "collisions": m["collisions"][1:].sum(axis=0),
+            "collisions_after_5": m["collisions"][5:].sum(axis=0),
+            "min_pair_distance": np.nanmin(np.where(np.isfinite(m["min_pair_distance"]), m["min_pair_distance"], np.nan), axis=0),
+            "alive": m["alive"][-1] / n_agents,
+        }
+    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
+
+
+class _quiet:
+    """Silence numpy's all-NaN slice warnings (an episode whose agents all left has no error)."""
+
+    def __enter__(self):
+        import warnings
+
+        self._w = warnings.catch_warnings()
+        self._w.__enter__()
+        warnings.simplefilter("ignore", RuntimeWarning)
+
+    def __exit__(self, *exc):
+        self._w.__exit__(*exc)
+
+
+def run_job(task: Task, spec: str, steps: int | None = None, episodes: int | None = None, seed: int | None = None) -> dict[str, Any]:
+    """One policy on one task: ``{"status": "ok", "observe", "episodes": {metric: [...]}, "seconds"}``,
+    or ``{"status": "n/a", "reason"}`` when the policy cannot act on the task."""
+    from agents.backends import make_any_policy
+    from swarm_env.episodes import run_episodes
+    from swarm_env.scenarios import make_config
+    from swarm_env.world import World
+
+    started = time.perf_counter()
+    config = make_config(task.scenario, **task.overrides)
+    n = task.episodes if episodes is None else episodes
+    seed = task.seed if seed is None else seed
+    world = World(config, num_envs=n)
+    try:
+        policy = make_any_policy(spec, world, seed=seed)
+        run = run_episodes(world, policy, seed=seed, steps=steps)
+    except CANNOT_ACT as exc:
+        return {"status": "n/a", "reason": f"{type(exc).__name__}: {exc}"}
+    metrics = episode_metrics(run, task.t0, task.t1, config.n_agents)
+    return {
+        "status": "ok",
+        "reason": None,
+        "observe": config.observation.kind,
+        "episodes": {k: [float(x) if np.isfinite(x) else None for x in v] for k, v in metrics.items()},
+        "steps": int(run.steps),
+        "seconds": time.perf_counter() - started,
+    }
+
+
+def _worker_init() -> None:
+    from agents.runs import set_threads
+
+    set_threads(1)
+
+
+def _run_job_star(args: tuple) -> dict[str, Any]:
+    return run_job(*args)
+
+
+def jobs_of(tasks: Sequence[Task], policies: Sequence[str]) -> list[tuple[Task, str]]:
+    """Every (task, policy) pair: the random policy and the task's laws, then ``policies``."""
+    out = []
+    for task in tasks:
+        for spec in dict.fromkeys((RANDOM, *task.laws, *policies)):
+            out.append((task, spec))
+    return out
+
+
+def _cost(task: Task) -> float:
+    from swarm_env.scenarios import make_config
+
+    c = make_config(task.scenario, **task.overrides)
+    return task.episodes * c.max_cycles * c.n_agents
+
+
+def run_benchmark(
+    tasks: Sequence[Task],
+    policies: Sequence[str] = (),
+    jobs: int = 1,
+    steps: int | None = None,
+    episodes: int | None = None,
+    progress: Callable[[Task, str, dict], None] | None = None,
+) -> dict[str, dict[str, dict[str, Any]]]:
+    """Run every job of :func:`jobs_of`; returns ``{task name: {policy: job result}}`` in task
+    order. ``steps`` and ``episodes`` cap every task (the ``--quick`` smoke run)."""
+    pairs = jobs_of(tasks, policies)
+    order = sorted(range(len(pairs)), key=lambda i: -_cost(pairs[i][0]))  # longest first: the pool stays busy
+    results: dict[int, dict[str, Any]] = {}
+    args = [(pairs[i][0], pairs[i][1], steps, episodes) for i in order]
+    if jobs <= 1:
+        _worker_init()
+        for i, a in zip(order, args):
+            results[i] = run_job(*a)
+            if progress:
+                progress(pairs[i][0], pairs[i][1], results[i])
+    else:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"), initializer=_worker_init) as pool:
+            for i, res in zip(order, pool.map(_run_job_star, args)):
+                results[i] = res
+                if progress:
+                    progress(pairs[i][0], pairs[i][1], res)
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for i, (task, spec) in enumerate(pairs):
+        out.setdefault(task.name, {})[spec] = results[i]
+    return out
+
+
+# ------------------------------------------------------------------------------ the figures
+def _intervals(episodes: dict[str, list[float]], seed: int) -> dict[str, dict[str, float]]:
+    out = {}
+    for k, values in episodes.items():
+        x = np.asarray([np.nan if v is None else v for v in values], dtype=np.float64)
+        x = x[np.isfinite(x)]
+        out[k] = stats.mean_interval(x, seed).as_dict() if x.size else {"estimate": None, "low": None, "high": None}
+    return out
+
+
+def best_law(task: Task, results: dict[str, dict[str, Any]]) -> str | None:
+    """The task's scripted law with the lowest mean :data:`SCORE_METRIC`, or None."""
+    means = {
+        law: results[law]["metrics"][SCORE_METRIC]["estimate"]
+        for law in task.laws
+        if results.get(law, {}).get("status") == "ok" and results[law]["metrics"][SCORE_METRIC]["estimate"] is not None
+    }
+    return min(means, key=means.get) if means else None
+
+
+def _scores(task: Task, results: dict[str, dict[str, Any]]) -> dict[str, np.ndarray]:
+    """Per policy, the task's per-episode normalised scores (empty if the task cannot normalise)."""
+    best = best_law(task, results)
+    rnd = results.get(RANDOM, {})
+    if best is None or rnd.get("status") != "ok":
+        return {}
+    r, b = rnd["metrics"][SCORE_METRIC]["estimate"], results[best]["metrics"][SCORE_METRIC]["estimate"]
+    if r is None or not r > b:
+        return {}
+    out = {}
+    for spec, res in results.items():
+        if res.get("status") == "ok":
+            x = np.asarray([np.nan if v is None else v for v in res["episodes"][SCORE_METRIC]], dtype=np.float64)
+            x = x[np.isfinite(x)]
+            if x.size:
+                out[spec] = stats.normalised_scores(x, r, b)
+    return out
+
+
+def aggregate(tasks: Sequence[Task], by_task: dict[str, dict[str, dict[str, Any]]], seed: int = 0) -> dict[str, dict[str, Any]]:
+    """Per policy, over the tasks it could act on: IQM, mean and optimality gap of the normalised
+    scores, the probability of improvement over the snake, each with its interval, and the tasks
+    counted."""
+    scores = {t.name: _scores(t, by_task[t.name]) for t in tasks}
+    policies = list(dict.fromkeys(p for s in scores.values() for p in s))
+    out: dict[str, dict[str, Any]] = {}
+    for spec in policies:
+        names = [n for n, s in scores.items() if spec in s]
+        samples = [scores[n][spec] for n in names]
+        entry: dict[str, Any] = {"tasks": names}
+        for name in stats.AGGREGATES:
+            entry[name] = stats.aggregate_interval(samples, name, seed).as_dict()
+        both = [n for n in names if SNAKE in scores[n]]
+        entry["prob_improvement_over_snake"] = (
+            stats.improvement_interval([scores[n][spec] for n in both], [scores[n][SNAKE] for n in both], seed).as_dict()
+            if both else None
+        )
+        entry["improvement_tasks"] = both
+        out[spec] = entry
+    return out
+
+
+def _git_commit() -> str | None:
+    try:
+        root = Path(__file__).resolve().parents[2]
+        return subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
+def summarise(suite: str, tasks: Sequence[Task], raw: dict[str, dict[str, dict[str, Any]]], quick: bool = False) -> dict[str, Any]:
+    """``results.json``'s content from the jobs' results (schema: :mod:`agents.benchmark`)."""
+    import swarm_env
+    from swarm_env import versions
+
+    by_task: dict[str, dict[str, dict[str, Any]]] = {}
+    task_entries: dict[str, Any] = {}
+    for k, task in enumerate(tasks):
+        results = {}
+        for spec, res in raw[task.name].items():
+            entry = {"status": res["status"], "reason": res.get("reason")}
+            if res["status"] == "ok":
+                entry.update(observe=res["observe"], steps=res["steps"], seconds=round(res["seconds"], 2),
+                             metrics=_intervals(res["episodes"], seed=k), episodes=res["episodes"])
+            results[spec] = entry
+        by_task[task.name] = results
+        best = best_law(task, results)
+        task_entries[task.name] = {
+            "scenario": task.scenario,
+            "scenario_version": versions.scenario_version(task.scenario),
+            "suite": task.suite,
+            "overrides": dict(task.overrides),
+            "seed": task.seed,
+            "episodes": task.episodes,
+            "window": [task.t0, task.t1],
+            "laws": list(task.laws),
+            "claim": asdict(task.claim) if task.claim else None,
+            "best_law": best,
+            "results": results,
+        }
+    suites = [s for s in SUITES if any(t.suite == s for t in tasks)]
+    return {
+        "schema": 1,
+        "package_version": swarm_env.__version__,
+        "env_id": versions.ENV_ID,
+        "git_commit": _git_commit(),
+        "suite": suite,
+        "quick": quick,
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "score": {"metric": SCORE_METRIC, "zero": RANDOM, "one": "the task's best scripted law (lowest mean error)"},
+        "confidence": stats.CONFIDENCE,
+        "tasks": task_entries,
+        "aggregate": aggregate(tasks, by_task),
+        "aggregate_by_suite": {s: aggregate([t for t in tasks if t.suite == s], by_task) for s in suites} if len(suites) > 1 else {},
+    }
+
+
+def write_results(results: dict[str, Any], out: str | Path) -> Path:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "results.json"
+    path.write_text(json.dumps(results, indent=1, allow_nan=False, default=_finite) + "\n")
+    return path
+
+
+def _finite(x: Any) -> Any:
+    raise TypeError(f"not JSON-serialisable: {x!r}")
+
+
+def default_jobs() -> int:
+    return max(1, min(2, os.cpu_count() or 1))
