@@ -165,7 +165,7 @@ def plot_profiles(results: Mapping[str, Any], path: str | Path) -> None:
     suites = _suites(results)
     fig, axes = plt.subplots(1, len(suites), figsize=(4.2 * len(suites), 3.4), squeeze=False)
     taus = np.linspace(-0.5, 2.0, 201)
-    for col, (suite, agg) in enumerate(suites):
+    for col, (suite, _) in enumerate(suites):
         ax = axes[0, col]
         pooled: dict[str, list[np.ndarray]] = {}
         for name, task in results["tasks"].items():

@@ -30,6 +30,7 @@ import json
 import os
 import subprocess
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict
@@ -67,7 +68,9 @@ def episode_metrics(run: Any, t0: float | None, t1: float | None, n_agents: int)
     if not window.any():
         window = np.zeros_like(window)
         window[-1] = True  # a run shorter than the window (--quick): its last step
-    with np.errstate(invalid="ignore"), _quiet():
+    # an episode whose agents all left has no error: numpy's all-NaN warnings are expected
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
         mean_t = m["mean_relative_error"][1:]
         in_window = err[window]
         out = {
@@ -84,20 +87,6 @@ def episode_metrics(run: Any, t0: float | None, t1: float | None, n_agents: int)
             "alive": m["alive"][-1] / n_agents,
         }
     return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
-
-
-class _quiet:
-    """Silence numpy's all-NaN slice warnings (an episode whose agents all left has no error)."""
-
-    def __enter__(self):
-        import warnings
-
-        self._w = warnings.catch_warnings()
-        self._w.__enter__()
-        warnings.simplefilter("ignore", RuntimeWarning)
-
-    def __exit__(self, *exc):
-        self._w.__exit__(*exc)
 
 
 def run_job(task: Task, spec: str, steps: int | None = None, episodes: int | None = None, seed: int | None = None) -> dict[str, Any]:
