@@ -34,6 +34,7 @@ from swarm_env.parts import (
     Faults,
     FieldPart,
     FullObservation,
+    Need,
     ObservationSet,
     PaperField,
     Part,
@@ -57,6 +58,11 @@ SELECTORS: dict[str, str] = {
 #: Order of the observation blocks the compiled fill knows (:data:`swarm_env.observations.BLOCKS`);
 #: other blocks follow, in part order.
 BLOCK_ORDER: tuple[str, ...] = BLOCKS
+
+
+def _label(part: Part) -> str:
+    """A part as the user names it: ``target 'circle'`` (its selector and kind), or its family."""
+    return f"{part.selector} {part.kind!r}" if part.selector else part.family
 
 
 def flat_keywords() -> tuple[str, ...]:
@@ -185,7 +191,12 @@ class Scenario:
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first inconsistent parameter and what it must be: each
-        part's own fields first, then the rules that involve the rest of the scenario."""
+        part's own fields first, then the rules that involve the rest of the scenario, then what
+        each part needs of the others (:class:`swarm_env.parts.base.Need`: the error names both
+        parts and the swaps that would be accepted). Nothing is built."""
+        self._validate(suggest=True)
+
+    def _validate(self, suggest: bool) -> None:
         for slot in SLOTS:
             part, family = getattr(self, slot), FAMILIES[slot]
             if not isinstance(part, family):
@@ -193,6 +204,36 @@ class Scenario:
             part.check_fields()
         for slot in SLOTS:
             getattr(self, slot).validate(self)
+        for slot in SLOTS:
+            for need in getattr(self, slot).active_needs():
+                if need.capability not in getattr(self, need.slot).provides:
+                    raise ValueError(self._unmet(slot, need, suggest))
+
+    def _accepts(self, selector: str, kind: str) -> bool:
+        """Whether the single swap ``selector=kind`` passes validation."""
+        try:
+            self.replace(**{selector: kind})._validate(suggest=False)
+        except (ValueError, TypeError):
+            return False
+        return True
+
+    def _unmet(self, slot: str, need: Need, suggest: bool) -> str:
+        """The error of an unmet need of the part in ``slot``: both parts, the kinds that provide
+        the capability and (``suggest``) the single swaps that would be accepted."""
+        part, other, dim = getattr(self, slot), getattr(self, need.slot), self.agents.dim
+        mine = _label(part) + (f" with {need.when}=True" if need.when is not None else "")
+        providers = [k for k, cls in KINDS[need.slot].items() if need.capability in cls.provides and dim in cls.dims]
+        where = f" ({', '.join(providers)})" if providers else ""
+        message = f"{mine} needs {need.what}{where}; {_label(other)} has none"
+        if not suggest:
+            return message
+        fixes = [f"{need.when}=False"] if need.when is not None else []
+        for selector, kinds in ((part.selector, KINDS[slot]), (other.selector, providers)):
+            if selector is not None:
+                accepted = [k for k in kinds if self._accepts(selector, k)]
+                if accepted:
+                    fixes.append(f"{selector}=" + " or ".join(map(repr, accepted)))
+        return message + (f": use {'; or '.join(fixes)}" if fixes else "")
 
     # ------------------------------------------------------------------ what the parts add
     def observation_layout(self) -> dict[str, slice]:

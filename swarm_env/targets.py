@@ -12,7 +12,10 @@ the true distance to it, and a unit tangent for "progress along the boundary".
 | :class:`LevelSetTarget` | ``C = c0`` of the field | the constant ``c0`` | distance to the level set / ``scale`` |
 
 Prescribed targets (circle, sphere, curve) move with the field's frame: when the field translates
-(Section IV, eq. (initsp)) their centre translates with it. Relative error follows
+(Section IV, eq. (initsp)) their centre translates with it. A field with no rigid frame (the
+carried puffs, whose ``frame_offset`` is zero) leaves them in its fixed frame; on a field that is
+not a :class:`~swarm_env.fields.BumpField` the circle's ``C0`` is the field evaluated at the
+projection, in numpy. Relative error follows
 PAPER_NOTES.md item 8: the paper does not define it.
 """
 
@@ -24,10 +27,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from swarm_env.checks import got, is_real
 from swarm_env.fields import BumpField, StaticField
 from swarm_env.geometry import perp
 from swarm_env.kernels import circle_target
-from swarm_env.parts.base import Part, param
+from swarm_env.parts.base import Need, Part, param
 
 _EPS = 1e-12
 
@@ -73,6 +77,8 @@ class TargetPart(Part):
     family: ClassVar[str] = "target"
     selector: ClassVar[str | None] = "target"
     fused: ClassVar[bool] = False
+    # the float64 C - C0 is summed bump by bump (_tanh_difference)
+    needs: ClassVar[tuple[Need, ...]] = (Need("field", "bumps", "a field of Gaussian bumps", when="observe_difference"),)
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         raise NotImplementedError
@@ -132,6 +138,15 @@ def _unit(v: np.ndarray, fallback_axis: int = 0) -> tuple[np.ndarray, np.ndarray
     return unit, norm
 
 
+def check_centre(centre: Any, dim: int, kind: str) -> None:
+    """A prescribed target's ``centre``: None (the origin) or ``dim`` finite numbers."""
+    if centre is None:
+        return
+    if not (isinstance(centre, (tuple, list, np.ndarray)) and len(centre) == dim
+            and all(is_real(v) and np.isfinite(v) for v in centre)):
+        raise ValueError(f"centre of target {kind!r} must be None (the origin) or {dim} finite numbers, got {got(centre)}")
+
+
 def _tanh_difference(field: Any, points: np.ndarray, targets: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``C(points) - C(targets)`` ``(E, N)`` for the paper's ``C = tanh(F - offset)`` without
     cancellation: ``tanh a - tanh b = sinh(a - b) / (cosh a cosh b)``, with ``F(x) - F(p)`` summed
@@ -183,6 +198,7 @@ class CircleTarget(TargetPart):
     def validate(self, scenario: Any) -> None:
         """The radius ``R0 + v0 t`` must stay positive for the whole episode."""
         super().validate(scenario)
+        check_centre(self.centre, scenario.agents.dim, self.kind)
         horizon = scenario.agents.max_cycles * scenario.agents.dt
         if self.target_radius + self.v0 * horizon <= 0:
             raise ValueError(
@@ -208,8 +224,9 @@ class CircleTarget(TargetPart):
         return self.radius_at(t)
 
     def centre_at(self, field: BumpField, t: np.ndarray) -> np.ndarray:
-        """Centre ``(E, dim)`` at times ``t``: it moves with the field's frame."""
-        if isinstance(field.motion, StaticField):
+        """Centre ``(E, dim)`` at times ``t``: it moves with the field's frame (a field without a
+        ``motion``, as the carried puffs, has a fixed one)."""
+        if isinstance(getattr(field, "motion", StaticField()), StaticField):
             cache = self._static_centres  # one contiguous (E, dim) array per batch size
             if t.shape[0] not in cache:
                 cache[t.shape[0]] = np.tile(self._origin(field.dim), (t.shape[0], 1))
@@ -222,11 +239,29 @@ class CircleTarget(TargetPart):
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         c = self.centre_at(field, t)
         radius = self.radius_at(t)
+        if not isinstance(field, BumpField):
+            return self._evaluate_any(field, points, t, c, radius)
         # the projection, C0 and grad C0 are one compiled pass (swarm_env.kernels.circle_target)
         level, level_grad, nearest, distance, tangent = circle_target(
             points, c, radius, field.centres_at(t), field.sigma, field.weights, field.offset
         )
         return TargetSample(level=level, level_grad=level_grad, nearest=nearest, distance=distance, tangent=tangent)
+
+    def _evaluate_any(self, field: Any, points: np.ndarray, t: np.ndarray, c: np.ndarray,
+                      radius: np.ndarray) -> TargetSample:
+        """:meth:`evaluate` on a field that is not a bump field (the carried puffs): the same
+        projection and chain rule as :func:`swarm_env.kernels.circle_target`, with ``C`` and
+        ``grad C`` from the field's own ``evaluate`` at the projected points."""
+        rel = points - c[:, None, :]
+        r = np.linalg.norm(rel, axis=-1)
+        u, _ = _unit(rel)  # the projection of the centre is undefined: the first axis, zero gradient
+        ratio = np.where(r > _EPS, radius[:, None] / np.where(r > _EPS, r, 1.0), 0.0)
+        nearest = c[:, None, :] + radius[:, None, None] * u
+        level, g = field.evaluate(nearest, t)
+        level_grad = ratio[..., None] * (g - np.sum(g * u, axis=-1, keepdims=True) * u)
+        tangent = np.stack([u[..., 1], -u[..., 0]], axis=-1) if u.shape[-1] == 2 else np.zeros_like(u)
+        return TargetSample(level=level, level_grad=level_grad, nearest=nearest, distance=np.abs(r - radius[:, None]),
+                            tangent=tangent)
 
     def coordinate(self, field: BumpField, sample: TargetSample, t: np.ndarray) -> np.ndarray:
         """Place along the boundary in ``[0, 1)``: in 2D the angle, increasing along the tangent;
@@ -293,13 +328,21 @@ class CurveTarget(TargetPart):
     dims: ClassVar[tuple[int, ...]] = (3,)
 
     target_radius: float = param(1.0, "positive")
-    centre: tuple[float, float, float] = param((0.0, 0.0, 0.0))
+    centre: tuple[float, float, float] | None = param((0.0, 0.0, 0.0))
     samples: int = param(512, "int>=8")
     newton_steps: int = param(3, "int>=0")
 
     @property
     def radius(self) -> float:
         return self.target_radius
+
+    def validate(self, scenario: Any) -> None:
+        super().validate(scenario)
+        check_centre(self.centre, scenario.agents.dim, self.kind)
+
+    def _origin(self) -> np.ndarray:
+        """The centre at ``t = 0`` (None, as a circle's carried over by ``target="curve"``: the origin)."""
+        return np.zeros(3) if self.centre is None else np.asarray(self.centre, dtype=float)
 
     def scale(self, t: np.ndarray) -> np.ndarray:
         return np.full(t.shape, self.radius)
@@ -312,7 +355,7 @@ class CurveTarget(TargetPart):
         return float(self.radius)
 
     def draw(self, ax: Any, world: Any, e: int, extent: float = 0.0) -> None:
-        centre = np.asarray(self.centre, dtype=float) + world.env_field(e).frame_offset(world.t[e : e + 1])[0]
+        centre = self._origin() + world.env_field(e).frame_offset(world.t[e : e + 1])[0]
         draw_sphere(ax, centre, self.radius)
         curve = centre + self.radius * viviani_curve(np.linspace(0, 2 * np.pi, 300))[0]
         ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], "r-", lw=1.5)
@@ -322,7 +365,7 @@ class CurveTarget(TargetPart):
         return phi, self.radius * viviani_curve(phi)[0]
 
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
-        c = np.asarray(self.centre, dtype=float) + field.frame_offset(t)
+        c = self._origin() + field.frame_offset(t)
         local = points - c[:, None, :]
         phi_table, curve_table = self._table()
         # coarse nearest sample: |x|^2 - 2 x.p + |p|^2, as a matrix product
@@ -386,6 +429,16 @@ class LevelSetTarget(TargetPart):
     max_step: float = param(0.5, "positive")
     metric_box: tuple[float, float, float, float] | None = param(None)
     metric_grid: int = param(96, "int>=8")
+
+    def validate(self, scenario: Any) -> None:
+        super().validate(scenario)
+        box = self.metric_box
+        if box is not None and not (
+            isinstance(box, (tuple, list)) and len(box) == 4 and all(is_real(v) and np.isfinite(v) for v in box)
+            and box[0] < box[1] and box[2] < box[3]
+        ):
+            raise ValueError(f"metric_box must be None or (xmin, xmax, ymin, ymax) finite with xmin < xmax and ymin < ymax, "
+                             f"got {got(box)}")
 
     def metrics(self, world: Any) -> dict[str, np.ndarray]:
         """Per-component figures of :mod:`swarm_env.components` (2D), on a ``metric_grid`` grid

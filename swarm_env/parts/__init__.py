@@ -1,7 +1,7 @@
 """The parts a scenario is composed of (:mod:`swarm_env.parts.base` says what a part is)."""
 
 from swarm_env.parts.agents import Agents
-from swarm_env.parts.base import FAMILIES, KINDS, Part, param
+from swarm_env.parts.base import FAMILIES, KINDS, Need, Part, param
 from swarm_env.parts.faults import Faults
 from swarm_env.parts.field import BumpFieldPart, FieldPart, PaperField, RandomField
 from swarm_env.parts.observation import FullObservation, ObservationSet, PaperObservation
@@ -14,7 +14,7 @@ from swarm_env.targets import CircleTarget, CurveTarget, LevelSetTarget, SphereT
 
 __all__ = [
     "FAMILIES", "KINDS", "Agents", "BumpFieldPart", "CircleTarget", "CurveStart", "CurveTarget", "Faults", "FieldPart", "FullObservation", "GridLinks",
-    "LevelSetTarget", "NoLinks", "ObservationSet", "PaperField", "PaperObservation", "Part", "PointsStart", "Proximity", "RandomField", "RandomRingStart",
+    "LevelSetTarget", "Need", "NoLinks", "ObservationSet", "PaperField", "PaperObservation", "Part", "PointsStart", "Proximity", "RandomField", "RandomRingStart",
     "Reward", "RingLinks", "RingStart", "SensedRing", "SphereGridStart", "SphereTarget", "StartPart", "TargetPart", "TopologyPart",
     "param",
 ]

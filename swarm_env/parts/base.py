@@ -14,6 +14,18 @@ A scenario (:class:`swarm_env.scenario.Scenario`) is composed of one part of eac
 | ``faults`` | | one | sensor noise, failures, message loss (and its ``link_age`` block), actuator lag |
 | ``reward`` | | one | the reward weights and shaping |
 
+A part may need something of another slot's part: it declares it in ``needs`` (a tuple of
+:class:`Need`), and the other kinds say what they have in ``provides``.
+:meth:`swarm_env.scenario.Scenario.validate` checks every need before a world is built, so a
+pairing that cannot work is a ``ValueError`` naming both parts and a fix, not a crash in a step.
+The capabilities the built-in kinds provide:
+
+| capability | provided by | what it is |
+| --- | --- | --- |
+| ``bumps`` | fields ``paper``, ``random``, ``splitting`` | the runtime field is a :class:`~swarm_env.fields.BumpField`: ``centres_at``, ``sigma``, ``weights`` (the float64 ``C - C0`` of ``observe_difference`` is summed bump by bump) |
+| ``peak`` | fields ``paper``, ``random``, ``splitting``, ``carried`` | :meth:`~swarm_env.parts.field.FieldPart.peak`: where the concentration is highest at ``t = 0`` (the tallest bump, the first blob's centre), which ``random_ring`` starts around |
+| ``blobs`` | field ``carried`` | released blobs (``blob_centres``), which the ``blob`` start places the agents in |
+
 Every dataclass field of a part is also a flat keyword of ``make_config`` / ``parallel_env``
 (``target_radius=3`` sets the target's), and the selector keyword swaps the part for another kind
 (``target="level_set"``). A new kind is a subclass with a new ``kind``: defining the class
@@ -76,6 +88,24 @@ def check_value(name: str, value: Any, rule: str) -> None:
 
 
 @dataclasses.dataclass(frozen=True)
+class Need:
+    """What a part needs of the part in another slot: that its kind ``provides`` ``capability``.
+
+    Attributes:
+        slot: the slot of the part needed (``"field"``).
+        capability: a name the needed part's kind lists in its ``provides`` (module table).
+        what: the capability in words, for the error (``"a field of Gaussian bumps"``).
+        when: None (always), or the name of a field of the needing part: the need holds only
+            while that field is true (``observe_difference``).
+    """
+
+    slot: str
+    capability: str
+    what: str
+    when: str | None = None
+
+
+@dataclasses.dataclass(frozen=True)
 class Part:
     """The base of every part. Subclasses are frozen dataclasses.
 
@@ -84,12 +114,17 @@ class Part:
         selector: the flat keyword that picks a kind of this family (None: one kind only).
         kind: the name of this kind; a subclass that sets it is registered under it.
         dims: the dimensions it lives in.
+        needs: what it needs of the other slots' parts (:class:`Need`), checked by
+            :meth:`swarm_env.scenario.Scenario.validate` before any world is built.
+        provides: the capabilities it offers the others' needs (module table).
     """
 
     family: ClassVar[str] = ""
     selector: ClassVar[str | None] = None
     kind: ClassVar[str] = ""
     dims: ClassVar[tuple[int, ...]] = (2, 3)
+    needs: ClassVar[tuple[Need, ...]] = ()
+    provides: ClassVar[frozenset[str]] = frozenset()
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -125,6 +160,10 @@ class Part:
         for f in dataclasses.fields(self):
             if f.metadata.get("rule") == "grid":
                 check_grid_shape(getattr(self, f.name), scenario.agents.n_agents, f"{self.selector} {self.kind!r}")
+
+    def active_needs(self) -> tuple[Need, ...]:
+        """The needs that hold for this part's field values (a need's ``when`` field true)."""
+        return tuple(need for need in self.needs if need.when is None or bool(getattr(self, need.when)))
 
     def _dim_message(self, dim: int) -> str:
         lives = " or ".join(f"{d}D" for d in self.dims)

@@ -3,7 +3,11 @@
 | part | kind | parameters |
 | --- | --- | --- |
 | :class:`CarriedField` | field ``carried`` | ``flow`` (default the double gyre), ``blobs`` ``((x, y, radius), ...)`` released at ``t = 0``, or ``random_blobs`` drawn per reset; ``puff_spacing``, ``diffusivity``, ``observe_flow`` |
-| :class:`BlobStart` | start ``blob`` | a ring of ``start_radius`` around the first blob's centre |
+| :class:`BlobStart` | start ``blob`` | a ring of ``start_radius`` around the first blob's centre (needs the carried field's blobs) |
+
+Past the gyre scenarios: ``random_ring`` starts around the first blob's centre too (the field's
+``peak``), and a prescribed target (``circle``, ``ellipse``) is taken in the field's fixed frame,
+which a carried field never moves.
 
 With ``observe_flow=True`` each agent also observes the flow velocity where it is
 (``flow_velocity``, 2 values): the robots of the gyre experiments sense the flow. The agents
@@ -19,7 +23,7 @@ import numpy as np
 
 from swarm_env.checks import got, is_real
 from swarm_env.flows import DoubleGyre, Flow
-from swarm_env.parts.base import param
+from swarm_env.parts.base import Need, param
 from swarm_env.parts.field import FieldPart
 from swarm_env.parts.start import StartPart
 from swarm_env.puffs import PuffField, disk_of_puffs
@@ -41,6 +45,7 @@ class CarriedField(FieldPart):
 
     kind: ClassVar[str] = "carried"
     dims: ClassVar[tuple[int, ...]] = (2,)
+    provides: ClassVar[frozenset[str]] = frozenset({"peak", "blobs"})
 
     flow: Flow = param(DoubleGyre())
     blobs: tuple[tuple[float, float, float], ...] = param(((0.7, 0.5, 0.25),))
@@ -104,6 +109,10 @@ class CarriedField(FieldPart):
                 field.blob_centres[e] = xy[0]
         field.restart(envs)
 
+    def peak(self, field: PuffField, envs: np.ndarray) -> np.ndarray:
+        """The first blob's centre (inside it ``F`` is about :data:`BLOB_PEAK` throughout)."""
+        return field.blob_centres[envs]
+
     def obs_blocks(self, scenario: Any) -> list[tuple[str, int]]:
         return [("flow_velocity", 2)] if self.observe_flow else []
 
@@ -118,6 +127,8 @@ class BlobStart(StartPart):
 
     kind: ClassVar[str] = "blob"
     dims: ClassVar[tuple[int, ...]] = (2,)
+    # a field without blobs has nothing to start inside; random_ring starts around any peak
+    needs: ClassVar[tuple[Need, ...]] = (Need("field", "blobs", "a field of released blobs"),)
 
     start_radius: float = param(0.1, "finite")
     start_angle: float = param(0.0, "finite")

@@ -39,12 +39,31 @@ class FieldPart(Part):
     def resample(self, field: Any, rng: np.random.Generator, envs: np.ndarray) -> None:
         """Draw what a reset of ``envs`` draws, and restart their field (nothing for a fixed one)."""
 
+    def peak(self, field: Any, envs: np.ndarray) -> np.ndarray:
+        """Where the concentration of ``envs`` is highest at ``t = 0``, ``(len(envs), dim)``: what
+        a start around the peak (``random_ring``) is centred on. A kind that has one lists
+        ``"peak"`` in ``provides``."""
+        raise NotImplementedError(f"field_kind {self.kind!r} has no peak (it does not provide 'peak')")
+
+
+def tallest_bump(field: BumpField, envs: np.ndarray) -> np.ndarray:
+    """The centre ``(len(envs), dim)`` of the bump whose centre has the highest ``F`` at ``t = 0``
+    (the start of a random-field run)."""
+    centres = field.centres_at(np.zeros(field.centres.shape[0]))[envs]
+    diff = centres[:, :, None, :] - centres[:, None, :, :]
+    sq = np.sum(diff * diff, axis=-1)
+    s2 = field.sigma[envs] ** 2
+    f = np.sum(field.weights[envs][:, None, :] * np.exp(-sq / s2[:, None, :]), axis=-1)
+    return centres[np.arange(envs.size), np.argmax(f, axis=-1)]
+
 
 @dataclasses.dataclass(frozen=True)
 class BumpFieldPart(FieldPart):
     """Gaussian bumps (a :class:`~swarm_env.fields.BumpField`), widths scaled by ``sigma``,
     optionally moving: ``A0`` translates the field as the paper does, ``field_motion`` takes any
     :class:`~swarm_env.fields.FieldMotion`."""
+
+    provides: ClassVar[frozenset[str]] = frozenset({"bumps", "peak"})
 
     sigma: float = param(1.0, "positive")
     A0: float = param(0.0, "finite")
@@ -60,6 +79,10 @@ class BumpFieldPart(FieldPart):
                 "field_motion must be None or a swarm_env.fields.FieldMotion (with methods "
                 f"centre_offsets(t, n_bumps, dim) and frame_offset(t, dim)), got {got(motion)}"
             )
+
+    def peak(self, field: BumpField, envs: np.ndarray) -> np.ndarray:
+        """The centre of the tallest bump (:func:`tallest_bump`)."""
+        return tallest_bump(field, envs)
 
     def motion(self, dim: int) -> FieldMotion | None:
         if self.field_motion is None and self.A0 != 0.0:

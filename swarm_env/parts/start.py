@@ -6,7 +6,7 @@
 | ``ring`` | ``N`` agents evenly on a circle of ``start_radius``, agent 0 at ``start_angle`` (2D; ``z = 0`` in 3D) |
 | ``sphere_grid`` | the periodic ``ns x nr`` grid ``start_radius (cos a cos b, cos a sin b, sin a)``, ``a = 2 pi s/ns``, ``b = 2 pi r/nr`` (3D) |
 | ``curve`` | ``N`` agents on the curve of eq. (exquisite) scaled to ``start_radius``, at ``phi = 2 pi (i + 1/4) / N`` (3D) |
-| ``random_ring`` | a ring of ``start_radius`` around the highest bump, rotated at random |
+| ``random_ring`` | a ring of ``start_radius`` around the field's peak (the highest bump, a carried blob's centre), rotated at random |
 
 Every kind takes ``start_jitter``: Gaussian noise of that standard deviation, drawn from the
 world's generator.
@@ -22,7 +22,7 @@ import numpy as np
 
 from swarm_env.checks import first_bad_point, is_real
 from swarm_env.fields import BumpField
-from swarm_env.parts.base import Part, param
+from swarm_env.parts.base import Need, Part, param
 from swarm_env.targets import viviani_curve
 
 
@@ -154,28 +154,20 @@ class CurveStart(_RadialStart):
 
 @dataclasses.dataclass(frozen=True)
 class RandomRingStart(StartPart):
-    """A ring of ``start_radius`` around the highest bump, rotated at random (for random fields)."""
+    """A ring of ``start_radius`` around the field's peak, rotated at random (for random fields):
+    the tallest bump of a bump field, the first blob's centre of a carried one
+    (:meth:`~swarm_env.parts.field.FieldPart.peak`)."""
 
     kind: ClassVar[str] = "random_ring"
+    needs: ClassVar[tuple[Need, ...]] = (Need("field", "peak", "a field with a peak to start around"),)
 
     start_radius: float = param(0.3, "finite")
 
     def base_positions(self, scenario, field, rng, envs):
         count, n, dim = envs.size, scenario.agents.n_agents, scenario.agents.dim
-        centres = field.centres[envs]
-        tallest = centres[np.arange(count), _tallest_bump(field, envs)]
+        peak = scenario.field.peak(field, envs)
         angle = rng.uniform(0, 2 * np.pi, (count, 1)) + 2 * np.pi * np.arange(n) / n
         ring = self.start_radius * np.stack([np.cos(angle), np.sin(angle)], axis=-1)
         if dim == 3:
             ring = np.concatenate([ring, np.zeros((count, n, 1))], axis=-1)
-        return tallest[:, None, :] + ring
-
-
-def _tallest_bump(field: BumpField, envs: np.ndarray) -> np.ndarray:
-    """Index of the bump whose centre has the highest ``F`` (the start of a random-field run)."""
-    centres = field.centres[envs]
-    diff = centres[:, :, None, :] - centres[:, None, :, :]
-    sq = np.sum(diff * diff, axis=-1)
-    s2 = field.sigma[envs] ** 2
-    f = np.sum(field.weights[envs][:, None, :] * np.exp(-sq / s2[:, None, :]), axis=-1)
-    return np.argmax(f, axis=-1)
+        return peak[:, None, :] + ring

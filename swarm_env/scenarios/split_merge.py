@@ -12,7 +12,7 @@ import numpy as np
 from swarm_env.fields import BumpField
 from swarm_env.parts import Agents, LevelSetTarget, Proximity, RingStart
 from swarm_env.parts.base import param
-from swarm_env.parts.field import FieldPart
+from swarm_env.parts.field import FieldPart, tallest_bump
 from swarm_env.scenario import Scenario
 from swarm_env.scenarios import register_scenario
 
@@ -48,6 +48,7 @@ class SplittingBumps(FieldPart):
 
     kind: ClassVar[str] = "splitting"
     dims: ClassVar[tuple[int, ...]] = (2,)
+    provides: ClassVar[frozenset[str]] = frozenset({"bumps", "peak"})
 
     sigma: float = param(1.0, "positive")
     s_min: float = param(0.6, "non-negative")
@@ -64,6 +65,10 @@ class SplittingBumps(FieldPart):
             centres=np.zeros((num_envs, 2, 2)), sigma=np.full((num_envs, 2), self.sigma),
             weights=np.ones((num_envs, 2)), offset=self.offset, motion=SplitMotion(self.s_min, self.s_max, self.period),
         )
+
+    def peak(self, field: BumpField, envs: np.ndarray) -> np.ndarray:
+        """The centre of the taller bump at ``t = 0`` (:func:`~swarm_env.parts.field.tallest_bump`)."""
+        return tallest_bump(field, envs)
 
     def pinch_separation(self) -> float:
         """The half-separation at which the level set ``F = offset`` pinches: ``2 exp(-s^2/sigma^2)
