@@ -6,7 +6,9 @@ refused.
 | :func:`accepted_kinds` | selector -> kind -> None (the single swap is accepted) or the refusal message |
 
 A swap is accepted when :meth:`swarm_env.scenario.Scenario.validate` passes on the swapped
-scenario: the parts' own rules and those between parts. Nothing is built: no world, no field. The documentation's
+scenario: the parts' own rules, those between parts, and the needs each part declares of the
+others (:class:`swarm_env.parts.base.Need`; a refused need names both parts and the swaps that
+would be accepted). Nothing is built: no world, no field. The documentation's
 scenario pages show this table.
 """
 
