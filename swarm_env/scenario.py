@@ -19,6 +19,15 @@ Flat keywords. Every field of every part is a keyword of :meth:`Scenario.replace
 (``target="level_set", c0=0.1``). A keyword no kind has is a ``TypeError`` listing the valid
 ones; a keyword of a kind the scenario does not use is a ``TypeError`` naming the kind it belongs to.
 Reading works the same way: ``scenario.v_max``, ``scenario.field_kind``.
+
+Composition. Any kind may be swapped in; :meth:`Scenario.validate` refuses a pairing that cannot
+work before a world is built. Besides each part's own rules, a part declares what it needs of
+another slot's part (``needs``, a :class:`~swarm_env.parts.base.Need`) and a kind says what it
+offers (``provides``; the table of capabilities is in :mod:`swarm_env.parts.base`). An unmet need
+is a ``ValueError`` naming both parts and the single swaps that would be accepted, e.g. ``start
+'blob' needs a field of released blobs (carried); field_kind 'paper' has none: use start='ring' or
+'random_ring'; or field_kind='carried'``. :func:`swarm_env.compat.accepted_kinds` tabulates, for
+a scenario, which kind of each selector is accepted and why the others are not.
 """
 
 from __future__ import annotations

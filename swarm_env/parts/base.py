@@ -6,9 +6,9 @@ A scenario (:class:`swarm_env.scenario.Scenario`) is composed of one part of eac
 | family | selector keyword | kinds (built in) | what a part of it adds |
 | --- | --- | --- | --- |
 | ``agents`` | | one | number, dimension, time step, speed limit, domain |
-| ``field`` | ``field_kind`` | ``paper``, ``random`` | the concentration ``C`` (its runtime field), what a reset draws |
-| ``target`` | ``target`` | ``circle``, ``sphere``, ``curve``, ``level_set`` | ``C0``, the true distance, observation blocks (``curve_*``), its outline in a drawing, a fused step if it has one |
-| ``start`` | ``start`` | ``points``, ``ring``, ``sphere_grid``, ``curve``, ``random_ring`` | the start positions |
+| ``field`` | ``field_kind`` | ``paper``, ``random``, ``carried``, ``splitting`` | the concentration ``C`` (its runtime field), what a reset draws |
+| ``target`` | ``target`` | ``circle``, ``sphere``, ``curve``, ``level_set``, ``deforming_sphere``, ``ellipse`` | ``C0``, the true distance, observation blocks (``curve_*``), its outline in a drawing, a fused step if it has one |
+| ``start`` | ``start`` | ``points``, ``ring``, ``sphere_grid``, ``curve``, ``random_ring``, ``blob`` | the start positions |
 | ``topology`` | ``topology`` | ``none``, ``ring``, ``grid``, ``sensed`` | the links, their observation blocks, their lines in a drawing |
 | ``sensing`` | | one | the ``k`` nearest agents within the sensing radius, and their blocks |
 | ``faults`` | | one | sensor noise, failures, message loss (and its ``link_age`` block), actuator lag |
