@@ -21,6 +21,7 @@ where it keeps one (SB3; RLlib and BenchMARL keep their final checkpoint).
 | ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last) |
 | ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
 | ``benchmarl:DIR`` | the BenchMARL run in ``DIR`` of :func:`agents.benchmarl_train.train_benchmarl` (its final checkpoint; the ``benchmarl`` extra) |
+| ``pretrained:NAME`` | a policy shipped in the package (:mod:`agents.pretrained`; ``swarm-env pretrained`` lists them), loaded like ``ppo:DIR`` |
 | ``<spec>+shield`` | ``<spec>`` behind the separation shield of :mod:`agents.shield` (margin 2, or the margin a ``ppo:DIR`` run was trained behind, ``swarm-env train --shield``) |
 """
 
@@ -90,9 +91,19 @@ def backend(name: str) -> Backend:
 SHIELD_SUFFIX = "+shield"
 
 
+def _resolved(spec: str) -> str:
+    """``pretrained:NAME`` as the ``ppo:DIR`` of its package folder; any other spec unchanged."""
+    prefix, _, rest = spec.partition(":")
+    if prefix == "pretrained":
+        from agents import pretrained
+
+        return f"ppo:{pretrained.directory(rest)}"
+    return spec
+
+
 def _trained_margin(spec: str) -> float:
     """The shield margin the run named by ``spec`` was trained behind (its ``env_kwargs``), else 2."""
-    prefix, _, rest = spec.partition(":")
+    prefix, _, rest = _resolved(spec).partition(":")
     if prefix in ("ppo", "sac") and rest and (Path(rest) / "config.json").is_file():
         from agents.runs import run_config
 
@@ -110,7 +121,7 @@ def make_any_policy(spec: str, world: Any, seed: int = 0) -> Any:
 
         base = spec[: -len(SHIELD_SUFFIX)]
         return shielded(make_any_policy(base, world, seed), world, _trained_margin(base))
-    prefix, _, rest = spec.partition(":")
+    prefix, _, rest = _resolved(spec).partition(":")
     if prefix in PREFIXES and rest:
         return PREFIXES[prefix].load(rest, world)
     from baselines import make_policy
@@ -124,6 +135,12 @@ def policy_spec_problem(spec: str) -> str | None:
     if spec.endswith(SHIELD_SUFFIX):
         return policy_spec_problem(spec[: -len(SHIELD_SUFFIX)])
     prefix, sep, rest = spec.partition(":")
+    if prefix == "pretrained":
+        from agents import pretrained
+
+        if rest not in pretrained.names():
+            return f"{spec!r}: unknown pretrained policy {rest!r}; expected one of: {', '.join(pretrained.names())}"
+        return None
     if sep and prefix in PREFIXES:
         if not rest:
             return f"{spec!r} needs a run directory after the colon, e.g. {prefix}:runs/{prefix}"
@@ -133,7 +150,7 @@ def policy_spec_problem(spec: str) -> str | None:
     from baselines import POLICY_NAMES
 
     if spec not in POLICY_NAMES:
-        learned = ", ".join(f"{p}:DIR" for p in PREFIXES)
+        learned = ", ".join([*(f"{p}:DIR" for p in PREFIXES), "pretrained:NAME"])
         return f"unknown policy {spec!r}; expected one of: {', '.join(POLICY_NAMES)}, {learned}"
     return None
 

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.runs import RunConfig, checked_observations, run_config
+from agents.runs import RunConfig, checked_observations
 from baselines.policies import BatchPolicy
 from swarm_env.frames import FRAMES, LOCAL_FRAMES, ScalarHistory, decode_action, encode_observation, frame_layout
 
@@ -177,30 +177,14 @@ def _dim(layout: Mapping[str, slice]) -> int:
 
 
 def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which: str = "best") -> LearnedPolicy:
-    """The learned policy of a training run in ``directory`` (see :func:`model_files`) for an env
-    with ``world_layout``, which must be the layout the run was trained on."""
-    import pickle
+    """The learned policy of a policy directory (``policy.json`` + ``policy.safetensors``, see
+    :mod:`agents.safe_policy`) for an env with ``world_layout``, which must be the layout it was
+    trained on. Never unpickles: a directory with only SB3's zip and pkl files is refused with
+    the ``swarm-env convert-policy`` command that converts it. ``which="last"`` loads the run's
+    last model (``DIR/last``, which :mod:`agents.train` writes) instead of its best."""
+    from agents.safe_policy import load_safe_policy
 
-    from stable_baselines3 import PPO, SAC
-
-    config = run_config(directory)
-    model_path, norm_path = model_files(directory, which)
-    check_layout(directory, config, world_layout)
-    algo = {"ppo": PPO, "sac": SAC}[config["algo"]]
-    model = algo.load(model_path, device="cpu")
-    kwargs: dict[str, Any] = {}
-    if norm_path.is_file():
-        with open(norm_path, "rb") as fh:
-            norm = pickle.load(fh)
-        if norm.norm_obs:
-            kwargs = {
-                "obs_mean": norm.obs_rms.mean.astype(np.float64),
-                "obs_var": norm.obs_rms.var.astype(np.float64),
-                "clip_obs": norm.clip_obs,
-                "epsilon": norm.epsilon,
-            }
-    env_kwargs = config["env_kwargs"]
-    return LearnedPolicy(
-        model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **kwargs
-    )
+    if which not in ("best", "last"):
+        raise ValueError(f"which must be 'best' or 'last', got {which!r}")
+    d = Path(directory)
+    return load_safe_policy(d, world_layout, network_dir=d / "last" if which == "last" else None)

@@ -13,15 +13,17 @@ trains on :class:`swarm_env.vector.BoundaryVecEnv` (one slot per agent, so ``num
 | ``config.json`` | the exact call: scenario, algorithm, seeds, env and world overrides, hyper-parameters, versions |
 | ``model.zip``, ``vecnormalize.pkl`` | the last model and its observation/reward normalisation |
 | ``best_model.zip``, ``best_vecnormalize.pkl``, ``best.json`` | the best model by held-out evaluation |
+| ``policy.json``, ``policy.safetensors`` | that best model (the last one if no evaluation ran) as weights + JSON: what ``ppo:DIR`` loads, without pickle (:mod:`agents.safe_policy`) |
+| ``last/policy.json``, ``last/policy.safetensors`` | the last model, the same way |
 | ``evaluations.csv`` | every periodic evaluation (the metrics of :mod:`agents.evaluate`, and the selection score) |
 | ``learning_curve.png`` | those evaluations against agent-steps |
 | ``checkpoints/`` | ``model_<steps>_steps.zip`` and ``model_vecnormalize_<steps>_steps.pkl`` |
 | ``tb/`` | TensorBoard logs (``tensorboard --logdir out/tb``), with ``eval/*`` scalars |
 
 ``resume=DIR`` continues the run in ``DIR`` from its latest checkpoint (or ``model.zip``) with its
-saved configuration, up to ``total_steps`` in all. Loading ``best_model.zip`` with its
-``best_vecnormalize.pkl`` (:func:`agents.policies.load_policy`) gives the same deterministic
-actions on any machine: the policy is a plain MLP on CPU and the normalisation is saved with it.
+saved configuration, up to ``total_steps`` in all (resuming reads the run's own zip and pkl
+files, with pickle). Loading ``policy.json`` + ``policy.safetensors``
+(:func:`agents.policies.load_policy`) gives the same deterministic actions on any machine: the policy is a plain MLP on CPU and the normalisation is saved with it.
 
 ## Defaults and why
 - **Observation and action frame** ``frame="gradient"`` for 2D scenarios (see
@@ -89,6 +91,7 @@ from agents.runs import (
     versions,
     world_overrides,
 )
+from agents.safe_policy import export_policy, normalisation_of
 from swarm_env.frames import FRAMES
 from swarm_env.scenarios import make_config
 
@@ -330,6 +333,8 @@ def _eval_callback_class() -> type:
                 self.model.save(self.out / "best_model.zip")
                 if venv is not None:
                     venv.save(str(self.out / "best_vecnormalize.pkl"))
+                # the run's shareable policy: weights + JSON, loaded without pickle (agents.safe_policy)
+                export_policy(self.model.policy, self.out, normalisation_of(venv), self.config["algo"])
                 (self.out / "best.json").write_text(json.dumps(jsonable(row), indent=2))
             return figures
 
@@ -528,6 +533,9 @@ def run(
     elapsed = time.perf_counter() - started
     model.save(out / "model.zip")
     venv.save(str(out / "vecnormalize.pkl"))
+    export_policy(model.policy, out / "last", normalisation_of(venv), config["algo"])
+    if not (out / "best.json").is_file():  # no evaluation kept a best model: the last one is the run's policy
+        export_policy(model.policy, out, normalisation_of(venv), config["algo"])
     evaluation.init_callback(model)
     final = evaluation.run()
     config["finished"] = {

@@ -465,20 +465,20 @@ def test_carried_env_pickles_and_shared_needs_equal_puffs():
                   np.ones((2, 1)), DoubleGyre(), shared=True)
 
 
-@pytest.mark.parametrize("name", ["ppo_split_merge_2d", "ppo_random_gyre_2d"])
+@pytest.mark.parametrize("name", ["deepsets_split_merge_2d", "deepsets_random_gyre_2d"])
 def test_committed_beyond_policies_load_and_act(name):
     """The learned policies the README's "RL there too" tables cite load from the repository (no
     training) and drive a short episode on the scenario and observation they were trained for."""
     import json
-    from pathlib import Path
 
+    from agents import pretrained
     from agents.backends import make_any_policy
     from swarm_env import World, episodes, make_config
 
-    run_dir = Path(__file__).resolve().parents[1] / "docs" / "beyond" / "rl" / name
+    run_dir = pretrained.directory(name)
     config = json.loads((run_dir / "config.json").read_text())
     extra = {"observe_flow": True} if config["world_overrides"].get("observe_flow") else {}
     world = World(make_config(config["scenario"], max_cycles=40, start_jitter=0.05, **extra), num_envs=2)
-    record = episodes.run_episodes(world, make_any_policy(f"ppo:{run_dir}", world), seed=1)
+    record = episodes.run_episodes(world, make_any_policy(f"pretrained:{name}", world), seed=1)
     assert record.steps == 40 and np.isfinite(record.actions).all()
     assert record.relative_error[-1].mean() < record.relative_error[0].mean()  # towards the edge

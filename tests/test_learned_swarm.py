@@ -162,20 +162,26 @@ def test_side_by_side_gif_and_learning_curves_of_several_runs(tmp_path):
         plot_curves([str(tmp_path / "a")], ["x", "y"], str(tmp_path / "d.png"))
 
 
-#: The models docs/rl/README.md's tables cite, committed with their normalisation and config.
-COMMITTED = ["ppo_deepsets", "ppo_deepsets_16M", "ppo_mlp", "ppo_deepsets_faults", "ppo_deepsets_faults_memory", "mappo_deepsets", "ppo_deepsets_paper"]
+#: The models docs/rl's tables cite, committed as weights + JSON (no pickle): the training records
+#: of docs/rl, and the ones shipped in the package (pretrained:NAME).
+COMMITTED = ["ppo:docs/rl/ppo_deepsets", "ppo:docs/rl/ppo_mlp", "ppo:docs/rl/ppo_deepsets_faults", "ppo:docs/rl/mappo_deepsets",
+             "pretrained:deepsets_2d_swarm", "pretrained:deepsets_2d_faults_memory", "pretrained:deepsets_2d_paper_set"]
 
 
-@pytest.mark.parametrize("name", COMMITTED)
-def test_committed_learned_swarm_loads_and_acts(name):
-    """Each committed model loads from the repository (no training) and drives an episode on the
-    scenario and information set it was trained for, at its training size and at N = 50."""
+@pytest.mark.parametrize("spec", COMMITTED)
+def test_committed_learned_swarm_loads_and_acts(spec):
+    """Each committed model loads from the repository or the package (no training, no pickle) and
+    drives an episode on the scenario and information set it was trained for, at its training
+    size and at N = 50."""
     from pathlib import Path
 
+    from agents.backends import _resolved
     from swarm_env import episodes
 
-    run_dir = Path(__file__).resolve().parents[1] / "docs" / "rl" / name
-    assert (run_dir / "best_model.zip").is_file() and (run_dir / "config.json").is_file()
+    kind, _, where = _resolved(spec).partition(":")
+    run_dir = Path(where) if Path(where).is_absolute() else Path(__file__).resolve().parents[1] / where
+    assert not list(run_dir.glob("*.zip")) and not list(run_dir.glob("*.pkl"))
+    assert (run_dir / "policy.safetensors").is_file() and (run_dir / "config.json").is_file()
     config = json.loads((run_dir / "config.json").read_text())
     observe = config["world_overrides"].get("observe", "full")
     for n in (25, 50):

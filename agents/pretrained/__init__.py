@@ -1,0 +1,112 @@
+"""The pretrained policies shipped in the package: ``pretrained:NAME`` loads one, anywhere.
+
+Each lives in ``agents/pretrained/NAME/`` as package data: ``policy.json`` and
+``policy.safetensors`` (weights plus JSON, loaded without pickle: :mod:`agents.safe_policy`) and
+the ``config.json`` of the run that trained it. ``swarm-env pretrained`` lists them with what
+they were trained on and their benchmark score (``scores.json`` beside this file, written from a
+benchmark's ``results.json`` by ``python -m agents.pretrained --scores RESULTS``).
+
+| name | trained on | training record (learning curve, evaluations) |
+| --- | --- | --- |
+| ``deepsets_2d_swarm`` | ``paper_2d_swarm``, N = 25, 16 M agent-steps (the recommended 2D policy) | ``docs/rl/ppo_deepsets_16M`` |
+| ``deepsets_2d_faults_memory`` | ``paper_2d_swarm`` with the four faults drawn per episode, a memory window of past observations | ``docs/rl/ppo_deepsets_faults_memory`` |
+| ``deepsets_2d_paper_set`` | ``paper_2d_swarm`` on the paper's information set (``observe="paper"``) | ``docs/rl/ppo_deepsets_paper`` |
+| ``deepsets_random_gyre_2d`` | ``random_gyre_2d``: random blobs carried by the gyre, observing the flow | ``docs/beyond/rl/ppo_random_gyre_2d`` |
+| ``deepsets_split_merge_2d`` | ``split_merge_2d``: a boundary that splits and merges | ``docs/beyond/rl/ppo_split_merge_2d`` |
+
+All are decentralised PPO policies with one set of parameters shared by every agent, acting on
+the agent's own observation through a deepsets encoder of its neighbours (:mod:`agents.encoders`).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent
+
+#: name -> what it was trained on, and where its training record is (the module table).
+CARDS: dict[str, dict[str, str]] = {
+    "deepsets_2d_swarm": {"trained_on": "paper_2d_swarm, N = 25, 16 M agent-steps (the recommended 2D policy)",
+                          "record": "docs/rl/ppo_deepsets_16M"},
+    "deepsets_2d_faults_memory": {"trained_on": "paper_2d_swarm with the four faults drawn per episode, memory window",
+                                  "record": "docs/rl/ppo_deepsets_faults_memory"},
+    "deepsets_2d_paper_set": {"trained_on": "paper_2d_swarm on the paper's information set (observe='paper')",
+                              "record": "docs/rl/ppo_deepsets_paper"},
+    "deepsets_random_gyre_2d": {"trained_on": "random_gyre_2d: random blobs carried by the gyre, flow observed",
+                                "record": "docs/beyond/rl/ppo_random_gyre_2d"},
+    "deepsets_split_merge_2d": {"trained_on": "split_merge_2d: a boundary that splits and merges",
+                                "record": "docs/beyond/rl/ppo_split_merge_2d"},
+}
+PREFIX = "pretrained"
+
+
+def names() -> list[str]:
+    """The shipped policies' names."""
+    return list(CARDS)
+
+
+def directory(name: str) -> Path:
+    """The package folder of the pretrained policy ``name``; ``ValueError`` naming the valid ones."""
+    if name not in CARDS:
+        raise ValueError(f"unknown pretrained policy {name!r}; expected one of: {', '.join(CARDS)}")
+    path = ROOT / name
+    if not (path / "policy.json").is_file():
+        raise FileNotFoundError(f"pretrained policy {name!r} is not installed: no policy.json in {path}")
+    return path
+
+
+def scores() -> dict[str, Any]:
+    """The benchmark scores of the shipped policies (``scores.json``), or {} if none were written."""
+    path = ROOT / "scores.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def write_scores(results_path: str | Path) -> Path:
+    """``scores.json`` from a benchmark's ``results.json``: per shipped policy, per suite, the IQM
+    of its normalised score with its interval and the tasks it was counted on."""
+    results = json.loads(Path(results_path).read_text())
+    by_suite = results.get("aggregate_by_suite") or {results["suite"]: results["aggregate"]}
+    out: dict[str, Any] = {"source": str(results_path), "git_commit": results.get("git_commit"),
+                           "package_version": results.get("package_version"), "policies": {}}
+    for name in CARDS:
+        spec = f"{PREFIX}:{name}"
+        entry = {suite: {"iqm": agg[spec]["iqm"], "tasks": len(agg[spec]["tasks"])} for suite, agg in by_suite.items() if spec in agg}
+        if entry:
+            out["policies"][name] = entry
+    path = ROOT / "scores.json"
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    return path
+
+
+def table() -> str:
+    """The ``swarm-env pretrained`` listing."""
+    s = scores().get("policies", {})
+    lines = ["| spec | trained on | benchmark (IQM of the normalised score, 95% interval) |", "| --- | --- | --- |"]
+    for name, card in CARDS.items():
+        bench = "; ".join(
+            f"{suite}: {v['iqm']['estimate']:.2f} [{v['iqm']['low']:.2f}, {v['iqm']['high']:.2f}] on {v['tasks']} tasks"
+            for suite, v in s.get(name, {}).items()
+        ) or "not benchmarked"
+        lines.append(f"| {PREFIX}:{name} | {card['trained_on']} | {bench} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``swarm-env pretrained`` (list), or ``python -m agents.pretrained --scores RESULTS``."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="swarm-env pretrained", description="The pretrained policies in the package.")
+    p.add_argument("--scores", default=None, help="write scores.json from this benchmark results.json")
+    args = p.parse_args(argv)
+    if args.scores:
+        if not Path(args.scores).is_file():
+            p.error(f"argument --scores: no file {args.scores!r}")
+        print(f"wrote {write_scores(args.scores)}")
+    print(table())
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,167 @@
+"""The benchmark: its intervals, its n/a path, its suites and one end-to-end smoke run."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from agents.benchmark import stats
+from agents.benchmark.tasks import SUITES, TASKS, suite_tasks
+
+
+def test_the_interval_of_a_constant_sample_has_zero_width():
+    for interval in (stats.mean_interval([0.25] * 8), stats.aggregate_interval([np.full(4, 1.5), np.full(6, 1.5)], "iqm")):
+        assert interval.low == interval.estimate == interval.high
+    assert stats.mean_interval([0.25] * 8).estimate == 0.25
+
+
+def test_the_mean_interval_covers_the_true_mean_in_about_95_percent_of_repeats():
+    """Exponential samples of 32 (a skewed law, like an error's), true mean 2, 200 repeats with a
+    fixed seed: the BCa interval covers 2 in 95% +- 4% (three binomial standard errors) of them."""
+    rng = np.random.default_rng(12345)
+    covered = 0
+    for k in range(200):
+        x = rng.exponential(2.0, size=32)
+        ci = stats.mean_interval(x, seed=k)
+        covered += ci.low <= 2.0 <= ci.high
+    assert abs(covered / 200 - 0.95) <= 0.045, covered
+
+
+def test_the_stratified_iqm_interval_covers_the_pooled_iqm_of_the_distribution():
+    """Three tasks of normal scores (means 0.5, 1, 1.5, sd 0.2, 16 episodes each): the IQM of
+    the pooled law is computed by a large sample; the interval covers it in about 95% of 100
+    repeats (at least 85: the bootstrap percentile interval is a little narrow at n = 16)."""
+    rng = np.random.default_rng(7)
+    means = (0.5, 1.0, 1.5)
+    truth = float(stats.iqm(np.concatenate([rng.normal(m, 0.2, 200_000) for m in means])))
+    covered = 0
+    for k in range(100):
+        samples = [rng.normal(m, 0.2, 16) for m in means]
+        ci = stats.aggregate_interval(samples, "iqm", seed=k)
+        covered += ci.low <= truth <= ci.high
+    assert covered >= 85, covered
+
+
+def test_the_definitions_of_agarwal_et_al():
+    """IQM: the mean of the middle half; optimality gap: mean shortfall below 1; probability of
+    improvement: Mann-Whitney's P(X > Y) + P(X = Y) / 2, averaged over tasks."""
+    x = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 100.0])
+    assert float(stats.iqm(x)) == pytest.approx(np.mean([2.0, 3.0, 4.0, 5.0]))
+    assert float(stats.optimality_gap(np.array([0.5, 1.0, 1.5]))) == pytest.approx(0.5 / 3)
+    p = stats.probability_of_improvement([np.array([1.0, 2.0])], [np.array([1.0, 0.0])])
+    assert p == pytest.approx((0.5 + 1 + 1 + 1) / 4)
+    assert stats.probability_of_improvement([np.ones(3), np.zeros(3)], [np.zeros(3), np.ones(3)]) == pytest.approx(0.5)
+    scores = stats.normalised_scores(np.array([0.5, 0.1, 0.3]), random_error=0.5, best_error=0.1)
+    np.testing.assert_allclose(scores, [0.0, 1.0, 0.5])
+
+
+def test_bad_samples_are_named():
+    with pytest.raises(ValueError, match="finite"):
+        stats.mean_interval([0.1, float("nan")])
+    with pytest.raises(ValueError, match="non-empty"):
+        stats.mean_interval([])
+    with pytest.raises(ValueError, match="unknown aggregate 'median'"):
+        stats.aggregate_interval([np.ones(3)], "median")
+    with pytest.raises(ValueError, match="must exceed"):
+        stats.normalised_scores(np.ones(2), random_error=0.1, best_error=0.2)
+
+
+def test_every_suite_has_tasks_and_every_task_a_registered_scenario():
+    from swarm_env.scenarios import list_scenarios, make_config
+
+    assert {t.suite for t in TASKS} == set(SUITES)
+    assert len(suite_tasks("all")) == len(TASKS)
+    for task in TASKS:
+        assert task.scenario in list_scenarios()
+        make_config(task.scenario, **task.overrides)  # valid overrides
+        assert task.episodes >= 8
+    # the paper suite holds each claim on both information sets
+    paper = suite_tasks("paper")
+    assert {t.overrides["observe"] for t in paper} == {"full", "paper"}
+    assert len(paper) == 2 * len({t.name.split("/")[0] for t in paper})
+    # the swarm suite: N = 10, 25, 50, 100 with the start ring at the N = 25 spacing (0.4 for 25)
+    sizes = {t.overrides["n_agents"]: t.overrides["start_radius"] for t in suite_tasks("swarm") if "n_agents" in t.overrides}
+    assert sizes == {10: 0.4, 25: 0.4, 50: 0.8, 100: 1.6}
+    with pytest.raises(ValueError, match="unknown suite 'everything'"):
+        suite_tasks("everything")
+
+
+def test_a_policy_that_cannot_act_on_a_task_is_na_with_the_reason_and_the_run_goes_on():
+    """A 2D learned policy on a 3D task, and on a layout it was not trained on (the paper's
+    information set), is n/a with the reason; the scripted laws of the same tasks still run."""
+    from agents.benchmark.run import run_benchmark
+    from agents.benchmark.tasks import Task
+
+    tasks = [Task("curve", "3d", "paper_3d_curve", {}, episodes=2), Task("paper_set", "swarm", "paper_2d_swarm", {"observe": "paper"}, episodes=2)]
+    raw = run_benchmark(tasks, ["pretrained:deepsets_2d_swarm"], steps=6)
+    for name in ("curve", "paper_set"):
+        res = raw[name]["pretrained:deepsets_2d_swarm"]
+        assert res["status"] == "n/a" and res["reason"]
+        assert raw[name]["snake"]["status"] == "ok"
+        assert np.all(np.isfinite(raw[name]["snake"]["episodes"]["mean_error"]))
+    assert "2D" in raw["curve"]["pretrained:deepsets_2d_swarm"]["reason"] or "layout" in raw["curve"]["pretrained:deepsets_2d_swarm"]["reason"]
+    assert "layout" in raw["paper_set"]["pretrained:deepsets_2d_swarm"]["reason"]
+
+
+def test_episode_metrics_cover_every_agent_and_count_collisions_from_step_5():
+    """On a hand-made record: the window, the worst agent, the agents off and the collisions
+    counted from step 5 on."""
+    from types import SimpleNamespace
+
+    from agents.benchmark.run import episode_metrics
+
+    T, E, N = 10, 1, 3
+    t = np.tile(np.arange(T + 1)[:, None] * 0.1, (1, E))
+    err = np.full((T + 1, E, N), 0.01)
+    err[8, 0, 2] = 0.2  # agent 2 is off at t = 0.8 only
+    collisions = np.zeros((T + 1, E))
+    collisions[1:5] = 2.0  # the start's fault: steps 1-4
+    collisions[7] = 1.0
+    metrics = {"mean_relative_error": err.mean(axis=-1), "collisions": collisions,
+               "min_pair_distance": np.full((T + 1, E), 0.3), "alive": np.full((T + 1, E), N)}
+    run = SimpleNamespace(t=t, alive=np.ones((T + 1, E, N), bool), relative_error=err, metrics=metrics)
+    m = episode_metrics(run, t0=0.5, t1=None, n_agents=N)
+    assert m["window_worst"][0] == pytest.approx(0.2)
+    assert m["window_off"][0] == 1
+    assert m["final_off"][0] == 0 and m["final_worst"][0] == pytest.approx(0.01)
+    assert m["collisions"][0] == 9 and m["collisions_after_5"][0] == 1
+    assert m["alive"][0] == 1.0
+    m = episode_metrics(run, t0=0.9, t1=None, n_agents=N)  # the window after the excursion
+    assert m["window_off"][0] == 0
+
+
+def test_benchmark_command_writes_results_report_and_figures(tmp_path):
+    """``swarm-env benchmark --quick`` on two tasks: results.json holds every policy of every
+    task with intervals, the versions and the aggregates; the report and the figures exist."""
+    from swarm_cli import main
+
+    out = tmp_path / "bench"
+    assert main(["benchmark", "--suite", "swarm", "--tasks", "swarm_n10,moving_a010", "--quick", "--jobs", "1", "--out", str(out)]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["env_id"] == "swarm_env/Boundary-v1" and results["quick"] is True
+    assert set(results["tasks"]) == {"swarm_n10", "moving_a010"}
+    task = results["tasks"]["swarm_n10"]
+    assert task["scenario_version"] == 0 and task["overrides"]["n_agents"] == 10
+    for spec in ("random", "snake", "snake-faithful", "gradient-tangent"):
+        r = task["results"][spec]
+        assert r["status"] == "ok" and len(r["episodes"]["mean_error"]) == 2
+        m = r["metrics"]["mean_error"]
+        assert m["low"] <= m["estimate"] <= m["high"]
+    assert set(results["aggregate"]) >= {"snake", "random"}
+    assert results["aggregate"]["random"]["iqm"]["estimate"] == pytest.approx(0.0, abs=1e-9)
+    for name in ("report.md", "leaderboard.md", "intervals.png", "profiles.png"):
+        assert (out / name).is_file()
+    assert "swarm_n10" in (out / "report.md").read_text()
+
+
+def test_benchmark_refuses_bad_flags_before_any_work(capsys):
+    from swarm_cli import main
+
+    for argv, words in ((["--suite", "nope"], "unknown suite 'nope'"), (["--policies", "pretrained:nope"], "unknown pretrained policy 'nope'"),
+                        (["--suite", "swarm", "--tasks", "gyre"], "gyre not in suite 'swarm'")):
+        with pytest.raises(SystemExit) as exc:
+            main(["benchmark", *argv])
+        assert exc.value.code == 2
+        assert words in capsys.readouterr().err

@@ -1,0 +1,145 @@
+"""Policies load from weights + JSON and never unpickle; the shipped ones load from the package."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import shutil
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents import pretrained
+from agents.backends import make_any_policy
+from agents.safe_policy import UnsafePolicyError, load_network
+from swarm_env.scenarios import make_config
+from swarm_env.world import World
+
+
+class _Payload:
+    """Unpickling this runs ``Path.touch`` on the marker: the proof that pickle ran."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path.touch, (self.marker,))
+
+
+def _plant(path: Path, marker: Path) -> None:
+    path.write_bytes(pickle.dumps(_Payload(marker)))
+
+
+@pytest.fixture
+def shipped(tmp_path) -> Path:
+    d = tmp_path / "policy"
+    shutil.copytree(pretrained.directory("deepsets_2d_swarm"), d)
+    return d
+
+
+def test_a_directory_of_pickles_is_refused_with_the_conversion_command_and_runs_nothing(tmp_path, shipped):
+    """An SB3-style run (best_model.zip with a pickled entry, best_vecnormalize.pkl) and no
+    policy.json: loading names the files and ``swarm-env convert-policy``; the payloads never run."""
+    marker = tmp_path / "pwned"
+    run = tmp_path / "run"
+    run.mkdir()
+    shutil.copy(shipped / "config.json", run / "config.json")
+    _plant(run / "best_vecnormalize.pkl", marker)
+    with zipfile.ZipFile(run / "best_model.zip", "w") as z:
+        z.writestr("data", pickle.dumps(_Payload(marker)))
+    world = World(make_config("paper_2d_swarm"), num_envs=1)
+    with pytest.raises(UnsafePolicyError, match=r"best_model\.zip, best_vecnormalize\.pkl, which load only by unpickling.*swarm-env convert-policy"):
+        make_any_policy(f"ppo:{run}", world)
+    assert not marker.exists()
+
+
+def test_weights_replaced_by_a_pickle_are_refused_and_run_nothing(tmp_path, shipped):
+    """The safetensors file swapped for a pickle payload: the SHA-256 in policy.json catches it;
+    with the hash forged too, safetensors refuses the file. The payload never runs."""
+    marker = tmp_path / "pwned"
+    _plant(shipped / "policy.safetensors", marker)
+    with pytest.raises(UnsafePolicyError, match="does not match the SHA-256"):
+        load_network(shipped)
+    import hashlib
+
+    meta = json.loads((shipped / "policy.json").read_text())
+    meta["weights_sha256"] = hashlib.sha256((shipped / "policy.safetensors").read_bytes()).hexdigest()
+    (shipped / "policy.json").write_text(json.dumps(meta))
+    with pytest.raises(UnsafePolicyError, match="is not a safetensors file"):
+        load_network(shipped)
+    assert not marker.exists()
+
+
+def test_policy_json_cannot_name_other_files_or_classes(shipped):
+    meta = json.loads((shipped / "policy.json").read_text())
+    for key, value, words in (("weights", "best_vecnormalize.pkl", "weights must be 'policy.safetensors'"),
+                              ("policy_class", "os.system", "policy_class must be one of"),
+                              ("format", "sb3", "format must be")):
+        bad = dict(meta, **{key: value})
+        (shipped / "policy.json").write_text(json.dumps(bad))
+        with pytest.raises(UnsafePolicyError, match=words):
+            load_network(shipped)
+
+
+def test_every_shipped_policy_loads_from_the_package_without_pickle(monkeypatch):
+    """pickle.load / loads are made to fail while each pretrained policy loads (the world, whose
+    compiled kernels numba caches with pickle, is built before): every one loads and acts."""
+    def refuse(*_a, **_k):
+        raise AssertionError("pickle was called")
+
+    for name in pretrained.names():
+        d = pretrained.directory(name)
+        assert d.is_relative_to(Path(pretrained.__file__).parent)
+        config = json.loads((d / "config.json").read_text())
+        extra = {"observe_flow": True} if config["world_overrides"].get("observe_flow") else {}
+        observe = config["world_overrides"].get("observe", "full")
+        world = World(make_config(config["scenario"], observe=observe, **extra), num_envs=1)
+        world.reset(seed=0)
+        obs = world.observe()
+        with monkeypatch.context() as m:
+            m.setattr(pickle, "load", refuse)
+            m.setattr(pickle, "loads", refuse)
+            policy = make_any_policy(f"pretrained:{name}", world)
+        action = policy.act_batch(obs)
+        assert action.shape == (1, world.n_agents, 2) and np.isfinite(action).all() and np.abs(action).max() > 0
+
+
+def test_convert_policy_round_trips_a_trained_run_and_warns(tmp_path):
+    """A tiny SB3 run, trained here: its zip + pkl convert (with the pickle warning) to weights +
+    JSON whose actions equal the SB3 model's own, bit for bit."""
+    from stable_baselines3 import PPO
+
+    from agents.policies import LearnedPolicy
+    from agents.safe_policy import convert_sb3_run, load_safe_policy
+    from agents.train import train
+
+    run = tmp_path / "run"
+    train("paper_2d_single", total_steps=256, num_envs=2, out=str(run), eval_every=10**9, eval_episodes=1, progress_bar=False,
+          hyperparams={"n_steps": 64, "batch_size": 64, "encoder": "mlp"})
+    (run / "policy.json").unlink()
+    with pytest.warns(UserWarning, match="pickle"):
+        convert_sb3_run(run, tmp_path / "converted", which="last")
+    world = World(make_config("paper_2d_single"), num_envs=2)
+    world.reset(seed=3)
+    obs = world.observe()
+    config = json.loads((run / "config.json").read_text())
+    with open(run / "vecnormalize.pkl", "rb") as fh:
+        norm = pickle.load(fh)  # the run was made by this test: trusted
+    ours = LearnedPolicy(PPO.load(run / "model.zip", device="cpu"), world.layout, frame=config["env_kwargs"]["frame"],
+                         action_scale=config["env_kwargs"]["action_scale"], obs_mean=norm.obs_rms.mean,
+                         obs_var=norm.obs_rms.var, clip_obs=norm.clip_obs, epsilon=norm.epsilon)
+    converted = load_safe_policy(tmp_path / "converted", world.layout)
+    np.testing.assert_array_equal(converted.act_batch(obs), ours.act_batch(obs))
+
+
+def test_pretrained_listing_names_every_policy(capsys):
+    from swarm_cli import main
+
+    assert main(["pretrained"]) == 0
+    out = capsys.readouterr().out
+    for name in pretrained.names():
+        assert f"pretrained:{name}" in out
+    with pytest.raises(ValueError, match="unknown pretrained policy 'nope'"):
+        pretrained.directory("nope")
