@@ -1,5 +1,6 @@
 """The observation table is written once (:mod:`swarm_env.observations`); the PettingZoo manual
-shows it and the README holds a checked copy."""
+shows it and the site's PettingZoo guide (docs/guides/pettingzoo-gymnasium-sb3.md, which the README links) holds a
+checked copy."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 from swarm_env import World, boundary_v1, make_config, observations
 from swarm_env.observations import observation_table
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+README = Path(__file__).resolve().parents[1] / "docs" / "guides" / "pettingzoo-gymnasium-sb3.md"
 MARKER = "<!-- the table of swarm_env/observations.py"
 
 
@@ -34,7 +35,7 @@ def test_the_readme_copy_is_the_table():
     end = next(i for i in range(start, len(lines)) if not lines[i].startswith("|"))
     expected = observation_table(markdown=True)
     assert "\n".join(lines[start:end]) == expected, (
-        "README.md's observation table differs from swarm_env/observations.py; replace it with:\n" + expected
+        f"{README.name}'s observation table differs from swarm_env/observations.py; replace it with:\n" + expected
     )
 
 

@@ -22,9 +22,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _readme_section(title: str) -> str:
-    text = (ROOT / "README.md").read_text()
-    start = text.index(f"## {title}\n")
-    return text[start : text.index("\n## ", start + 1)]
+    """The walk-through, which moved from the README to the site's guide (docs/guides/adding.md):
+    the page up to its next section."""
+    assert title == "Adding a scenario"
+    text = (ROOT / "docs" / "guides" / "adding.md").read_text()
+    return text[: text.index("\n## ")]
 
 
 # ---------------------------------------------------------------------------- flat keywords

@@ -1,4 +1,5 @@
-"""The README's "Frameworks" examples run as written (each skipped when its framework is missing)."""
+"""The "Frameworks" examples (moved from the README to the site's guide, docs/guides/frameworks.md) run
+as written (each skipped when its framework is missing)."""
 
 from __future__ import annotations
 
@@ -8,13 +9,11 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+README = Path(__file__).resolve().parent.parent / "docs" / "guides" / "frameworks.md"
 
 
 def _section() -> str:
-    text = README.read_text()
-    start = text.index("\n## Frameworks\n")
-    return text[start : text.index("\n## ", start + 1)]
+    return README.read_text()
 
 
 BLOCKS = re.findall(r"```python\n(.*?)```", _section(), flags=re.S)
