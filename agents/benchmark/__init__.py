@@ -109,9 +109,17 @@ def main(argv: list[str] | None = None) -> int:
         from agents.runs import set_threads
 
         set_threads(1)
-        print("| task | reference mean error | sd | episodes needed | 95% half-width | declared |\n| --- | --- | --- | --- | --- | --- |")
-        for r in calibrate(tasks, jobs):
-            print(f"| {r['task']} | {100 * r['mean']:.3f}% | {100 * r['sd']:.3f}% | {r['episodes']} | {100 * r['half_width']:.3f}% | {r['declared']} |")
+        lines = ["| task | reference law | mean error | sd | episodes needed | 95% half-width there | declared |",
+                 "| --- | --- | --- | --- | --- | --- | --- |"]
+        for task, r in zip(tasks, calibrate(tasks, jobs)):
+            lines.append(f"| {r['task']} | {task.reference} | {100 * r['mean']:.3f}% | {100 * r['sd']:.3f}% | {r['episodes']} | "
+                         f"{100 * r['half_width']:.3f}% | {r['declared']} |")
+        out.mkdir(parents=True, exist_ok=True)
+        text = "\n".join(["# Episode counts", "", "`swarm-env benchmark --calibrate`: each task's reference law on 16 pilot "
+                          "episodes (another seed than the benchmark's); the smallest of 8, 16, 32 episodes whose 95% "
+                          "half-width 1.96 sd / sqrt(n) is at most 5% of the mean, else 32.", "", *lines])
+        (out / "calibration.md").write_text(text + "\n")
+        print(text)
         return 0
     started = time.perf_counter()
     done = [0]

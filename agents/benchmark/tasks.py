@@ -34,9 +34,10 @@ SEED = 20_261_219
 #: The calibration pilot's seed (not :data:`SEED`, so the counts are not chosen on the benchmark's episodes).
 PILOT_SEED = 777
 SUITES = ("paper", "swarm", "faults", "beyond", "3d")
-#: The scripted laws every task is compared with, when they can act on it (a law that does not
-#: fit a task's layout shows ``n/a`` with the reason).
-LAWS = ("snake", "snake-faithful", "gradient-tangent")
+#: The scripted laws the tasks past the paper's are compared with, when they can act on it (a law
+#: that does not fit a task's layout shows ``n/a`` with the reason). The paper's tasks take the
+#: paper's law, tuned and faithful to its text.
+LAWS = ("snake", "gradient-tangent")
 
 
 @dataclass(frozen=True)
@@ -70,13 +71,13 @@ class Task:
         return f"{self.scenario}({over})" if over else self.scenario
 
 
-def _paper(name, scenario, t0, claim, reference="snake", t1=None, episodes=8, **overrides) -> list[Task]:
-    """The paper task ``name`` on both information sets."""
-    laws = (reference, f"{reference}-faithful") if reference == "gradient-tangent" else LAWS
+def _paper(name, scenario, t0, claim, episodes, reference="snake", t1=None, **overrides) -> list[Task]:
+    """The paper task ``name`` on both information sets (``episodes``: full, paper), with the
+    paper's law in its two settings (tuned, and faithful to the paper's text)."""
     return [
         Task(f"{name}/{info}", "paper", scenario, {**overrides, "observe": info, "start_jitter": 0.02},
-             episodes=episodes, t0=t0, t1=t1, laws=laws, reference=reference, claim=Claim(claim))
-        for info in ("full", "paper")
+             episodes=n, t0=t0, t1=t1, laws=(reference, f"{reference}-faithful"), reference=reference, claim=Claim(claim))
+        for info, n in zip(("full", "paper"), episodes)
     ]
 
 
@@ -88,36 +89,36 @@ def _swarm_size(n: int, episodes: int) -> Task:
 
 TASKS: tuple[Task, ...] = (
     # -- paper: Sec. II (eq. 1, eq. 4, Fig. 3), Sec. IV (Figs. 5-9), Sec. V (Figs. 10-12)
-    *_paper("single", "paper_2d_single", 1.0, "Figs. 1-2: the agent reaches the circle and follows it", "gradient-tangent"),
-    *_paper("expanding", "paper_2d_expanding", 0.2, "Fig. 3: three agents follow the circle expanding at v0 = 2", "gradient-tangent", t1=1.5),
-    *_paper("sparsing", "paper_2d_sparsing", 1.0, "Fig. 4b: with sparsing the agents repel (min distance 0.05)", "gradient-tangent"),
-    *_paper("swarm", "paper_2d_swarm", 0.63, "Figs. 5-7: all 25 agents on the circle by t = 0.63, below 2% after"),
-    *_paper("time_varying", "paper_2d_time_varying", 1.0, "Fig. 9: A0 = 0.1, mean 3.6%, below 5%"),
-    *_paper("time_varying_015", "paper_2d_time_varying", 1.0, "A0 = 0.15: mean 5.3%", A0=0.15),
-    *_paper("surface", "paper_3d_surface", 1.0, "eq. (ELtemp): the surface expands onto the sphere (no figure)"),
-    *_paper("curve", "paper_3d_curve", 1.0, "Figs. 10-11: 14 agents travel the curve (within 5%)"),
-    *_paper("time_varying_3d", "paper_3d_time_varying", 1.0, "Fig. 12: below 5% (one agent shown)"),
-    *_paper("deforming_3d", "paper_3d_deforming", 1.0, "Sec. V: the sphere 'undergoes slight deformations' (no figure)"),
+    *_paper("single", "paper_2d_single", 1.0, "Figs. 1-2: the agent reaches the circle and follows it", (8, 8), "gradient-tangent"),
+    *_paper("expanding", "paper_2d_expanding", 0.2, "Fig. 3: three agents follow the circle expanding at v0 = 2", (8, 8), "gradient-tangent", t1=1.5),
+    *_paper("sparsing", "paper_2d_sparsing", 1.0, "Fig. 4b: with sparsing the agents repel (min distance 0.05)", (8, 8), "gradient-tangent"),
+    *_paper("swarm", "paper_2d_swarm", 0.63, "Figs. 5-7: all 25 agents on the circle by t = 0.63, below 2% after", (32, 8)),
+    *_paper("time_varying", "paper_2d_time_varying", 1.0, "Fig. 9: A0 = 0.1, mean 3.6%, below 5%", (16, 8)),
+    *_paper("time_varying_015", "paper_2d_time_varying", 1.0, "A0 = 0.15: mean 5.3%", (32, 8), A0=0.15),
+    *_paper("surface", "paper_3d_surface", 1.0, "eq. (ELtemp): the surface expands onto the sphere (no figure)", (8, 8)),
+    *_paper("curve", "paper_3d_curve", 1.0, "Figs. 10-11: 14 agents travel the curve (within 5%)", (32, 16)),
+    *_paper("time_varying_3d", "paper_3d_time_varying", 1.0, "Fig. 12: below 5% (one agent shown)", (16, 8)),
+    *_paper("deforming_3d", "paper_3d_deforming", 1.0, "Sec. V: the sphere 'undergoes slight deformations' (no figure)", (16, 8)),
     # -- swarm: sizes and the moving field (Sec. IV)
-    _swarm_size(10, 16),
-    _swarm_size(25, 16),
-    _swarm_size(50, 16),
+    _swarm_size(10, 32),
+    _swarm_size(25, 32),
+    _swarm_size(50, 32),
     _swarm_size(100, 8),
-    Task("moving_a010", "swarm", "paper_2d_time_varying", {"A0": 0.1, "start_jitter": 0.05}, episodes=16),
-    Task("moving_a015", "swarm", "paper_2d_time_varying", {"A0": 0.15, "start_jitter": 0.05}, episodes=16),
+    Task("moving_a010", "swarm", "paper_2d_time_varying", {"A0": 0.1, "start_jitter": 0.05}, episodes=32),
+    Task("moving_a015", "swarm", "paper_2d_time_varying", {"A0": 0.15, "start_jitter": 0.05}, episodes=32),
     # -- faults
-    *(Task(f"fault_{f}", "faults", f"paper_2d_swarm_{f}", {"start_jitter": 0.05}, episodes=16)
-      for f in ("noisy", "failures", "lossy", "lag")),
+    *(Task(f"fault_{f}", "faults", f"paper_2d_swarm_{f}", {"start_jitter": 0.05}, episodes=n)
+      for f, n in (("noisy", 8), ("failures", 16), ("lossy", 32), ("lag", 32))),
     # -- beyond the paper
-    Task("random_field", "beyond", "random_field_2d", {"start_jitter": 0.05}, episodes=16),
-    Task("ellipse", "beyond", "ellipse_2d", {"start_jitter": 0.05}, episodes=16),
-    Task("gyre", "beyond", "gyre_2d", {"start_jitter": 0.05}, episodes=16),
-    Task("random_gyre", "beyond", "random_gyre_2d", {"start_jitter": 0.05}, episodes=16),
-    Task("split_merge", "beyond", "split_merge_2d", {"start_jitter": 0.05}, episodes=8),
+    Task("random_field", "beyond", "random_field_2d", {"start_jitter": 0.05}, episodes=32),
+    Task("ellipse", "beyond", "ellipse_2d", {"start_jitter": 0.05}, episodes=32),
+    Task("gyre", "beyond", "gyre_2d", {"start_jitter": 0.05}, episodes=8),
+    Task("random_gyre", "beyond", "random_gyre_2d", {"start_jitter": 0.05}, episodes=32),
+    Task("split_merge", "beyond", "split_merge_2d", {"start_jitter": 0.05}, episodes=32),
     # -- 3D
     Task("surface_3d", "3d", "paper_3d_surface", {"start_jitter": 0.05}, episodes=8),
-    Task("moving_3d", "3d", "paper_3d_time_varying", {"start_jitter": 0.05}, episodes=8),
-    Task("deforming_3d", "3d", "paper_3d_deforming", {"start_jitter": 0.05}, episodes=8),
+    Task("moving_3d", "3d", "paper_3d_time_varying", {"start_jitter": 0.05}, episodes=16),
+    Task("deforming_3d", "3d", "paper_3d_deforming", {"start_jitter": 0.05}, episodes=16),
     Task("curve_3d", "3d", "paper_3d_curve", {"start_jitter": 0.05}, episodes=16),
 )
 
