@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# HISTORY: the protocol before `swarm-env benchmark` (docs/benchmark); kept so that the tables of
+# docs/rl/README.md can be regenerated as they were measured. Current results: swarm-env benchmark.
 # Regenerates every table and figure of docs/rl/README.md from the committed models (no training):
 #   bash docs/rl/evaluate.sh
 # Protocol: 32 held-out episodes of 1000 steps, seed 12345 (training never saw it), start jitter 0.05.
@@ -10,8 +12,8 @@ cd "$(dirname "$0")/../.."
 P="--episodes 32 --seed 12345 -o start_jitter=0.05"
 RL=docs/rl
 DS="ppo:$RL/ppo_deepsets"
-LEARNED="$DS,$DS+shield,ppo:$RL/ppo_deepsets_16M,ppo:$RL/ppo_deepsets_16M+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/mappo_deepsets+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield"
-LEARNED="$LEARNED,ppo:$RL/ppo_deepsets_faults_memory,ppo:$RL/ppo_deepsets_faults_memory+shield"
+LEARNED="$DS,$DS+shield,pretrained:deepsets_2d_swarm,pretrained:deepsets_2d_swarm+shield,ppo:$RL/ppo_mlp,ppo:$RL/ppo_mlp+shield,ppo:$RL/mappo_deepsets,ppo:$RL/mappo_deepsets+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield"
+LEARNED="$LEARNED,pretrained:deepsets_2d_faults_memory,pretrained:deepsets_2d_faults_memory+shield"
 
 # 1. the 25-agent swarm of the paper
 swarm-env eval --scenario paper_2d_swarm --policies "snake,$LEARNED" $P --out $RL/paper_2d_swarm
@@ -30,12 +32,12 @@ done
 # 3. the four fault scenarios
 for f in noisy failures lossy lag; do
   swarm-env eval --scenario paper_2d_swarm_$f \
-      --policies "snake,$DS,$DS+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield,ppo:$RL/ppo_deepsets_faults_memory,ppo:$RL/ppo_deepsets_faults_memory+shield" \
+      --policies "snake,$DS,$DS+shield,ppo:$RL/ppo_deepsets_faults,ppo:$RL/ppo_deepsets_faults+shield,pretrained:deepsets_2d_faults_memory,pretrained:deepsets_2d_faults_memory+shield" \
       $P --out $RL/faults/paper_2d_swarm_$f --no-plots
 done
 
 # 4. the paper's information set (observe="paper": C, grad C, C0, links and nearby agents)
-swarm-env eval --scenario paper_2d_swarm --policies "snake,ppo:$RL/ppo_deepsets_paper,ppo:$RL/ppo_deepsets_paper+shield" \
+swarm-env eval --scenario paper_2d_swarm --policies "snake,pretrained:deepsets_2d_paper_set,pretrained:deepsets_2d_paper_set+shield" \
     $P -o observe=paper \
     --out $RL/paper_set --no-plots
 
