@@ -20,6 +20,7 @@ runs each policy on ``episodes`` copies of the scenario, stepped together in one
 | ``speed_along`` | velocity along the boundary tangent (the paper's direction of travel positive) of the agents within 5% of it, mean over agents, time and episodes |
 | ``coverage`` | at the last step (see :meth:`World.metrics`), mean over episodes |
 | ``collisions`` | agent-steps closer than ``min_distance`` to another agent, per episode |
+| ``collisions_after_5`` | the same from step 5 on (pairs that start too close are the start's fault, not the policy's) |
 | ``min_pair_distance`` | smallest distance between two agents over every step of every episode |
 | ``alive`` | fraction of agents still in the domain at the end |
 
@@ -58,7 +59,7 @@ def _fmt(key: str, value: Any, episodes: int) -> str:
         return f"{100 * value:.2f}%"
     if key in ("coverage", "alive"):
         return f"{100 * value:.0f}%"
-    if key == "collisions":
+    if key in ("collisions", "collisions_after_5"):
         return f"{value:.1f}"
     return f"{value:.3f}"
 
@@ -160,6 +161,8 @@ def evaluate(
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``swarm-env eval``: the scenario, the comma-separated policy specs,
+    episodes, seed, steps and world overrides."""
     from swarm_env.argtypes import non_negative_int, positive_int
     from swarm_env.scenarios import list_scenarios
 

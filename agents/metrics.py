@@ -18,6 +18,8 @@ from swarm_env.episodes import run_episodes
 from swarm_env.world import StepResult, World
 
 REACH_TOLERANCE = 0.05
+#: ``collisions_after_5`` counts from this step on (row 0 of the record is the start).
+COLLISIONS_FROM = 5
 COLUMNS = (
     "policy",
     "mean_error",
@@ -28,6 +30,7 @@ COLUMNS = (
     "speed_along",
     "coverage",
     "collisions",
+    "collisions_after_5",
     "min_pair_distance",
     "alive",
 )
@@ -117,6 +120,8 @@ def summarise(r: Rollout) -> dict[str, float]:
         "speed_along": _nanmean(r.speed_along),
         "coverage": _nanmean(r.coverage[-1]),
         "collisions": float(r.collisions[1:].sum(axis=0).mean()),
+        # pairs that start closer than min_distance are the start's fault, not the policy's
+        "collisions_after_5": float(r.collisions[COLLISIONS_FROM:].sum(axis=0).mean()),
         "min_pair_distance": float(finite_pairs.min()) if finite_pairs.size else float("nan"),
         "alive": float(r.alive[-1].mean()),
     }

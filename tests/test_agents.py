@@ -222,3 +222,20 @@ def test_sac_trains_and_loads(tmp_path):
     world.reset(seed=0)
     policy = make_any_policy(f"sac:{tmp_path}", world)
     assert policy.act_batch(world.observe()).shape == (1, 10, 2)
+
+
+def test_eval_counts_collisions_from_step_5_beside_all_collisions():
+    """``collisions`` counts every agent-step of the episode, ``collisions_after_5`` only those
+    from step 5 on (row 0 is the start): two collisions at steps 1-2 and one at step 7."""
+    from agents.metrics import Rollout, summarise
+
+    T, E = 10, 2
+    collisions = np.zeros((T + 1, E))
+    collisions[1:3] = 1.0
+    collisions[7] = 1.0
+    ones = np.ones((T + 1, E))
+    r = Rollout(t=np.arange(T + 1) * 0.01, mean_error=0.01 * ones, max_error=0.02 * ones, coverage=ones,
+                collisions=collisions, min_pair_distance=0.1 * ones, alive=ones, speed_along=np.ones((T, E)),
+                trail=np.zeros((T + 1, 1, 2)), world=None)
+    row = summarise(r)
+    assert row["collisions"] == 3.0 and row["collisions_after_5"] == 1.0

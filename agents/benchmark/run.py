@@ -43,6 +43,7 @@ import numpy as np
 
 from agents.benchmark import stats
 from agents.benchmark.tasks import SUITES, Task
+from agents.metrics import COLLISIONS_FROM
 
 REACH = 0.05
 METRICS = (
@@ -82,7 +83,7 @@ def episode_metrics(run: Any, t0: float | None, t1: float | None, n_agents: int)
             "final_worst": np.nanmax(err[-1], axis=-1),
             "final_off": np.sum(err[-1] > REACH, axis=-1).astype(float),
             "collisions": m["collisions"][1:].sum(axis=0),
-            "collisions_after_5": m["collisions"][5:].sum(axis=0),
+            "collisions_after_5": m["collisions"][COLLISIONS_FROM:].sum(axis=0),
             "min_pair_distance": np.nanmin(np.where(np.isfinite(m["min_pair_distance"]), m["min_pair_distance"], np.nan), axis=0),
             "alive": m["alive"][-1] / n_agents,
         }
