@@ -278,7 +278,7 @@ def run(config: dict[str, Any], out: str | Path, *, threads: int = 1) -> dict[st
         raise ValueError(f"out {str(out)!r} exists and is not a directory")
     (out / "experiment").mkdir(parents=True, exist_ok=True)
     # one torch and numba thread by default: on a small shared machine the world's parallel kernels
-    # and torch's pool waiting for a busy core cost more than they gain (README, "Frameworks")
+    # and torch's pool waiting for a busy core cost more than they gain (docs/guides/frameworks.md, "Threads")
     set_threads(int(threads))
     (out / "config.json").write_text(json.dumps(config, indent=2))
     start = time.perf_counter()
@@ -306,6 +306,8 @@ def run(config: dict[str, Any], out: str | Path, *, threads: int = 1) -> dict[st
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``swarm-env train --backend benchmarl``: scenario, algorithm, budget,
+    seeds, threads and world overrides."""
     from swarm_env.argtypes import non_negative_int, positive_float, positive_int
 
     p = argparse.ArgumentParser(prog="swarm-env train --backend benchmarl", description=__doc__.splitlines()[0])
@@ -318,7 +320,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=positive_int, default=4)
     p.add_argument("--frame", choices=FRAMES, default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
-    p.add_argument("--threads", type=positive_int, default=1, help="torch and numba threads (1: see the README)")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch and numba threads (1: see docs/guides/frameworks.md)")
     add_key_value_option(p, "--hp", help=f"an experiment setting, of {', '.join(EXPERIMENT_DEFAULTS)}")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")

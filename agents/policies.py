@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.runs import RunConfig, checked_observations
+from agents.runs import RunConfig, checked_observations, run_config
 from baselines.policies import BatchPolicy
 from swarm_env.frames import FRAMES, LOCAL_FRAMES, ScalarHistory, decode_action, encode_observation, frame_layout
 
@@ -130,19 +130,6 @@ class LearnedPolicy(BatchPolicy):
         return decode_action(actions, normal, self.action_scale) * alive[..., None]
 
 
-def model_files(directory: str | Path, which: str = "best") -> tuple[Path, Path]:
-    """The model and ``VecNormalize`` files of a run: ``which`` is ``"best"`` (falls back to the
-    last model when no evaluation has run) or ``"last"``."""
-    d = Path(directory)
-    if which == "best" and (d / "best_model.zip").is_file():
-        return d / "best_model.zip", d / "best_vecnormalize.pkl"
-    if which not in ("best", "last"):
-        raise ValueError(f"which must be 'best' or 'last', got {which!r}")
-    if not (d / "model.zip").is_file():
-        raise FileNotFoundError(f"no model.zip or best_model.zip in {d}")
-    return d / "model.zip", d / "vecnormalize.pkl"
-
-
 def trained_layout(config: Mapping[str, Any]) -> dict[str, slice]:
     """The observation layout of the world a run (its ``config.json``) was trained on."""
     return RunConfig.of(config).layout()
@@ -182,9 +169,20 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
     trained on. Never unpickles: a directory with only SB3's zip and pkl files is refused with
     the ``swarm-env convert-policy`` command that converts it. ``which="last"`` loads the run's
     last model (``DIR/last``, which :mod:`agents.train` writes) instead of its best."""
-    from agents.safe_policy import load_safe_policy
+    from agents.safe_policy import load_network
 
     if which not in ("best", "last"):
         raise ValueError(f"which must be 'best' or 'last', got {which!r}")
     d = Path(directory)
-    return load_safe_policy(d, world_layout, network_dir=d / "last" if which == "last" else None)
+    config = run_config(d)
+    check_layout(d, config, world_layout)
+    network, norm = load_network(d / "last" if which == "last" else d)
+    kwargs: dict[str, Any] = {}
+    if norm is not None:
+        kwargs = {"obs_mean": np.asarray(norm["obs_mean"]), "obs_var": np.asarray(norm["obs_var"]),
+                  "clip_obs": norm["clip_obs"], "epsilon": norm["epsilon"]}
+    env_kwargs = config["env_kwargs"]
+    return LearnedPolicy(
+        network, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
+        critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **kwargs,
+    )

@@ -468,6 +468,8 @@ def _policy_kwargs(config: Mapping[str, Any]) -> dict[str, Any]:
 
 # ---------------------------------------------------------------------------- command line
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``swarm-env train --backend rllib``: scenario, budget, seeds, the
+    Ray cluster's resources and world overrides."""
     from swarm_env.argtypes import non_negative_int, positive_float, positive_int
     from swarm_env.scenarios import list_scenarios
 

@@ -8,10 +8,10 @@ A learned policy is shared as a directory:
 | ``policy.safetensors`` | the policy network's tensors (``safetensors``: a JSON header and raw arrays; reading it runs no code) |
 | ``config.json`` | the training run's configuration (scenario, frame, action scale, memory, shield margin, ...) |
 
-:func:`load_safe_policy` builds the network from ``policy.json`` alone (classes from the fixed
+:func:`load_network` builds the network from ``policy.json`` alone (classes from the fixed
 :data:`POLICY_CLASSES` and :data:`EXTRACTOR_CLASSES`, never from a name in the file) and fills it
 from ``policy.safetensors``; it never opens any other file of the directory, and never unpickles.
-A directory that holds only SB3's ``*.zip`` (whose entries are cloudpickled) and ``*.pkl`` files
+:func:`agents.policies.load_policy` wraps it as a world policy. A directory that holds only SB3's ``*.zip`` (whose entries are cloudpickled) and ``*.pkl`` files
 is refused with the command that converts it.
 
 :func:`convert_sb3_run` (``swarm-env convert-policy DIR``) is the one place that reads those
@@ -187,25 +187,18 @@ def load_network(directory: str | Path) -> tuple[Any, dict[str, Any] | None]:
     return policy, meta.get("normalisation")
 
 
-def load_safe_policy(directory: str | Path, world_layout: Mapping[str, slice], network_dir: str | Path | None = None) -> Any:
-    """The :class:`agents.policies.LearnedPolicy` of a policy directory for an env with
-    ``world_layout`` (which must be the layout it was trained on), loaded without pickle; the
-    network from ``network_dir`` (default ``directory``; a run's ``last/``) if given."""
-    from agents.policies import LearnedPolicy, check_layout
-    from agents.runs import run_config
+def model_files(directory: str | Path, which: str = "best") -> tuple[Path, Path]:
+    """The SB3 model and ``VecNormalize`` files of a run (what :func:`convert_sb3_run` reads):
+    ``which`` is ``"best"`` (falls back to the last model when no evaluation has run) or ``"last"``."""
+    d = Path(directory)
+    if which == "best" and (d / "best_model.zip").is_file():
+        return d / "best_model.zip", d / "best_vecnormalize.pkl"
+    if which not in ("best", "last"):
+        raise ValueError(f"which must be 'best' or 'last', got {which!r}")
+    if not (d / "model.zip").is_file():
+        raise FileNotFoundError(f"no model.zip or best_model.zip in {d}")
+    return d / "model.zip", d / "vecnormalize.pkl"
 
-    config = run_config(directory)
-    check_layout(directory, config, world_layout)
-    network, norm = load_network(directory if network_dir is None else network_dir)
-    kwargs: dict[str, Any] = {}
-    if norm is not None:
-        kwargs = {"obs_mean": np.asarray(norm["obs_mean"]), "obs_var": np.asarray(norm["obs_var"]),
-                  "clip_obs": norm["clip_obs"], "epsilon": norm["epsilon"]}
-    env_kwargs = config["env_kwargs"]
-    return LearnedPolicy(
-        network, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **kwargs,
-    )
 
 
 # ------------------------------------------------------------------------ conversion (pickle)
@@ -218,7 +211,6 @@ def convert_sb3_run(directory: str | Path, out: str | Path | None = None, which:
 
     from stable_baselines3 import PPO, SAC
 
-    from agents.policies import model_files
     from agents.runs import run_config
 
     warnings.warn(PICKLE_WARNING, UserWarning, stacklevel=2)

@@ -551,6 +551,8 @@ def run(
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``swarm-env train`` (the SB3 backend): scenario, algorithm, budget,
+    seeds, evaluation, frame, shield, faults, hyperparameters and world overrides."""
     from swarm_env.argtypes import existing_dir, non_negative_int, positive_float, positive_int
     from swarm_env.scenarios import list_scenarios
 

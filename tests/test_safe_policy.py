@@ -111,8 +111,8 @@ def test_convert_policy_round_trips_a_trained_run_and_warns(tmp_path):
     JSON whose actions equal the SB3 model's own, bit for bit."""
     from stable_baselines3 import PPO
 
-    from agents.policies import LearnedPolicy
-    from agents.safe_policy import convert_sb3_run, load_safe_policy
+    from agents.policies import LearnedPolicy, load_policy
+    from agents.safe_policy import convert_sb3_run
     from agents.train import train
 
     run = tmp_path / "run"
@@ -130,7 +130,7 @@ def test_convert_policy_round_trips_a_trained_run_and_warns(tmp_path):
     ours = LearnedPolicy(PPO.load(run / "model.zip", device="cpu"), world.layout, frame=config["env_kwargs"]["frame"],
                          action_scale=config["env_kwargs"]["action_scale"], obs_mean=norm.obs_rms.mean,
                          obs_var=norm.obs_rms.var, clip_obs=norm.clip_obs, epsilon=norm.epsilon)
-    converted = load_safe_policy(tmp_path / "converted", world.layout)
+    converted = load_policy(tmp_path / "converted", world.layout)
     np.testing.assert_array_equal(converted.act_batch(obs), ours.act_batch(obs))
 
 

@@ -156,7 +156,7 @@ def plot_profiles(results: Mapping[str, Any], path: str | Path) -> None:
     normalised scores above each threshold tau (Agarwal et al., Sec. 4.1), per suite."""
     import numpy as np
 
-    from agents.benchmark.run import _scores
+    from agents.benchmark.run import task_scores
     from agents.benchmark.tasks import TASKS
     from swarm_env.render import _pyplot
 
@@ -171,7 +171,7 @@ def plot_profiles(results: Mapping[str, Any], path: str | Path) -> None:
         for name, task in results["tasks"].items():
             if suite != "all" and task["suite"] != suite or name not in tasks:
                 continue
-            for spec, s in _scores(tasks[name], task["results"]).items():
+            for spec, s in task_scores(tasks[name], task["results"]).items():
                 pooled.setdefault(spec, []).append(s)
         for k, (spec, parts) in enumerate(sorted(pooled.items())):
             x = np.concatenate(parts)

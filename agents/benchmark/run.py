@@ -197,7 +197,7 @@ def best_law(task: Task, results: dict[str, dict[str, Any]]) -> str | None:
     return min(means, key=means.get) if means else None
 
 
-def _scores(task: Task, results: dict[str, dict[str, Any]]) -> dict[str, np.ndarray]:
+def task_scores(task: Task, results: dict[str, dict[str, Any]]) -> dict[str, np.ndarray]:
     """Per policy, the task's per-episode normalised scores (empty if the task cannot normalise)."""
     best = best_law(task, results)
     rnd = results.get(RANDOM, {})
@@ -220,7 +220,7 @@ def aggregate(tasks: Sequence[Task], by_task: dict[str, dict[str, dict[str, Any]
     """Per policy, over the tasks it could act on: IQM, mean and optimality gap of the normalised
     scores, the probability of improvement over the snake, each with its interval, and the tasks
     counted."""
-    scores = {t.name: _scores(t, by_task[t.name]) for t in tasks}
+    scores = {t.name: task_scores(t, by_task[t.name]) for t in tasks}
     policies = list(dict.fromkeys(p for s in scores.values() for p in s))
     out: dict[str, dict[str, Any]] = {}
     for spec in policies:
