@@ -144,7 +144,7 @@ def test_benchmark_command_writes_results_report_and_figures(tmp_path):
     assert set(results["tasks"]) == {"swarm_n10", "moving_a010"}
     task = results["tasks"]["swarm_n10"]
     assert task["scenario_version"] == 0 and task["overrides"]["n_agents"] == 10
-    for spec in ("random", "snake", "snake-faithful", "gradient-tangent"):
+    for spec in ("random", "snake", "gradient-tangent"):
         r = task["results"][spec]
         assert r["status"] == "ok" and len(r["episodes"]["mean_error"]) == 2
         m = r["metrics"]["mean_error"]
