@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import time
 import warnings
@@ -298,7 +299,10 @@ def write_results(results: dict[str, Any], out: str | Path) -> Path:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "results.json"
-    path.write_text(json.dumps(results, indent=1, allow_nan=False, default=_finite) + "\n")
+    text = json.dumps(results, indent=1, allow_nan=False, default=_finite)
+    # one line per list of numbers (an episode column), so the file reads and diffs by metric
+    text = re.sub(r"\[\s*([-0-9.eE+null,\s]*?)\s*\]", lambda m: "[" + re.sub(r"\s+", " ", m.group(1)) + "]", text)
+    path.write_text(text + "\n")
     return path
 
 
