@@ -175,7 +175,7 @@ PAPER_SET_RING: dict[str, float] = {"alpha": 0.05, "priority_band": 0.2, "contac
 #:   Before the escape, the paper set used 0.1 and ``band = 0.01`` to drag stuck agents out with
 #:   their neighbours. With the escape, 0.1 leaves 2 of 125 agents 6.5% inside the sphere for good.
 #:
-#: Measured (``swarm-env reproduce``, seed 0, and start-jittered seeds in the README): every
+#: Measured (``swarm-env reproduce``, seed 0, and start-jittered seeds in ``docs/guides/reproducing.md``): every
 #: agent within 5% after t = 1 on paper_3d_surface, paper_3d_time_varying and paper_3d_deforming,
 #: on both sets.
 SURFACE_TUNED: dict[str, Any] = {"goal_gradient": "C", "k_n": 100.0, "lag_threshold": 0.03, "k_out": 2.0}

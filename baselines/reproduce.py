@@ -331,6 +331,8 @@ def speed_rows(runs: dict[tuple[str, str, str], Run]) -> list[dict[str, str]]:
 
 
 def write_results(path: str, rows: list[dict], speeds: list[dict[str, str]], quick: bool, held: list[dict] | None = None) -> None:
+    """Write the reproduction's Markdown report to ``path``: the table of the paper's claims
+    (``rows``), the held-out starts (``held``, if given) and the speeds the laws commanded."""
     lines = [
         "# Reproduction of Triandaf & Schwartz (2005)",
         "",

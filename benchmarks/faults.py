@@ -59,6 +59,8 @@ def run(scenario: str, steps: int = 1000, seed: int = 0, policy: str = "snake", 
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m benchmarks.faults [--steps N] [--seed S]``: runs the tuned snake on every fault
+    scenario and prints the Markdown table of the module docstring; returns 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=positive_int, default=1000)
     parser.add_argument("--seed", type=non_negative_int, default=0)

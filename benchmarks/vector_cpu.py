@@ -3,7 +3,7 @@
 ``python -m benchmarks.vector_cpu [--threads T]`` prints both, median of 5 runs of 100 steps.
 CPU time (user + system, all threads) barely moves when other tenants load the machine, so it is
 the figure to compare between two Python environments (for instance the plain one and the
-``benchmarl`` one, README "Frameworks"); wall time shows what the threads cost when they wait.
+``benchmarl`` one, ``docs/guides/frameworks.md``); wall time shows what the threads cost when they wait.
 """
 
 from __future__ import annotations

@@ -23,6 +23,8 @@ ROOT = DOCS.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(DOCS / "_ext"))
 
+from swarm_docs import benchmark_pages  # noqa: E402
+
 import swarm_env  # noqa: E402
 
 project = "swarm_env"
@@ -45,8 +47,10 @@ myst_enable_extensions = ["colon_fence", "deflist"]
 myst_heading_anchors = 3
 
 # Every .md under docs/ would otherwise become a page. The result folders of docs/rl, docs/beyond
-# and docs/reproduce are written by the project's commands (their tables are regenerated): the
-# site includes their summaries deliberately (guides/results.md) and leaves the per-run files out.
+# and docs/reproduce are the history before the benchmark (each points to its leaderboard) and stay
+# out of the site; the guides cite their figures. Of docs/benchmark, the pages `swarm-env benchmark`
+# writes (swarm_docs.BENCHMARK_PAGES: leaderboard, report, calibration) are pages of the site when
+# they are there, listed by the benchmark guide; any other .md there stays out.
 exclude_patterns = [
     "_build",
     "**/_*.md",  # fragments that pages include
@@ -57,10 +61,12 @@ exclude_patterns = [
     "Thumbs.db",
     ".DS_Store",
 ]
-if (DOCS / "benchmark" / "leaderboard.md").exists():
+if benchmark_pages(DOCS):
     exclude_patterns.remove("benchmark/**")
     exclude_patterns += [
-        str(p.relative_to(DOCS)) for p in (DOCS / "benchmark").rglob("*.md") if p.name != "leaderboard.md"
+        p.relative_to(DOCS).as_posix()
+        for p in (DOCS / "benchmark").rglob("*.md")
+        if p.relative_to(DOCS).with_suffix("").as_posix() not in benchmark_pages(DOCS)
     ]
 
 # autodoc: the public surface, from the docstrings (the manuals live there). A public object
@@ -94,20 +100,9 @@ nitpick_ignore_regex = [
     (r"py:.*", r"(.*\.)?_[A-Za-z].*"),
 ]
 
-# public objects without a docstring today, reported to the maintainers; any other one fails
-swarm_docs_undocumented = frozenset(
-    {
-        "swarm_env.versions.retired_central_v0",
-        "swarm_env.vector.critic_state_size",
-        "swarm_env.observations.layout_size",
-        "agents.train.build_parser",
-        "agents.evaluate.build_parser",
-        "agents.rllib_train.build_parser",
-        "agents.benchmarl_train.build_parser",
-        "benchmarks.faults.main",
-        "baselines.reproduce.write_results",
-    }
-)
+# public objects allowed to have no docstring: none (every public module, class and function of
+# the reference has one; a missing one fails the build, tests/test_docs_extension.py)
+swarm_docs_undocumented: frozenset[str] = frozenset()
 
 html_theme = "furo"
 html_title = f"swarm_env {release}"

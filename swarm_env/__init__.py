@@ -46,7 +46,7 @@ def torchrl_env(scenario: str = "paper_2d_swarm", num_envs: int = 8, device: str
     except ImportError as exc:
         raise ImportError(
             f"swarm_env.torchrl_env needs TorchRL and tensordict ({exc}); install them with "
-            'pip install -e ".[benchmarl]" (torch==2.13.0 first, see the README, "Frameworks")'
+            'pip install -e ".[benchmarl]" (torch==2.13.0 first, see docs/guides/frameworks.md)'
         ) from exc
     return BoundaryTorchRLEnv(scenario, num_envs=num_envs, device=device, **overrides)
 

@@ -23,8 +23,8 @@ this table, and a part's new block after them). The layout of an env is ``env.ob
 slices of the flat float32 vector, so a policy reads ``obs[..., layout["grad_C"]]``.
 
 This table is the one description of the observation: :func:`observation_table` hands it out,
-the :mod:`swarm_env.boundary_v1` manual shows it, and the README's copy is
-``observation_table(markdown=True)``, checked by ``tests/test_observations.py``.
+the :mod:`swarm_env.boundary_v1` manual shows it, and the copy in the PettingZoo guide
+(``docs/guides/pettingzoo-gymnasium-sb3.md``) is ``observation_table(markdown=True)``, checked by ``tests/test_observations.py``.
 
 The curve fields follow the paper's assumption that "each agent has the position of the boundary"
 (Section I): a point on the unit sphere is not enough to say where a curve on it lies.
@@ -60,6 +60,8 @@ def observation_table(markdown: bool = False) -> str:
 
 
 def layout_size(layout: dict[str, slice]) -> int:
+    """The length of the flat observation vector of ``layout`` (name -> slice): the end of its
+    last block."""
     return max(s.stop for s in layout.values())
 
 

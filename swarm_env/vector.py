@@ -180,6 +180,8 @@ EMPTY_INFO = EmptyInfo()
 
 # ---------------------------------------------------------------------------- the critic's state
 def critic_state_size(n_agents: int, dim: int) -> int:
+    """The width of :func:`critic_state_block` for ``n_agents`` agents in ``dim`` dimensions:
+    ``dim + 1 + n_agents * (dim + 1)``."""
     return dim + 1 + n_agents * (dim + 1)
 
 

@@ -70,6 +70,10 @@ def _retired(old_id: str, new_id: str):
         changes = "; ".join(f"v{v}: {what}" for v, what in ENV_HISTORY if v > int(old_id.rsplit("-v", 1)[1]))
         raise RetiredVersionError(f"{old_id} is retired ({changes}); use {new_id}")
 
+    make.__doc__ = (
+        f"The entry point of the retired id ``{old_id}``: makes no env, raises :class:`RetiredVersionError` "
+        f"naming what changed since and the id to use, ``{new_id}``."
+    )
     return make
 
 

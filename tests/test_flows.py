@@ -467,7 +467,7 @@ def test_carried_env_pickles_and_shared_needs_equal_puffs():
 
 @pytest.mark.parametrize("name", ["deepsets_split_merge_2d", "deepsets_random_gyre_2d"])
 def test_committed_beyond_policies_load_and_act(name):
-    """The learned policies the README's "RL there too" tables cite load from the repository (no
+    """The shipped policies the "RL there too" tables of docs/guides/beyond.md cite load from the package (no
     training) and drive a short episode on the scenario and observation they were trained for."""
     import json
 

@@ -1,5 +1,5 @@
 """Scenarios composed of parts: the flat keywords, the kind selectors, a part's own observation
-block, and the ellipse added in one file (README, "Adding a scenario")."""
+block, and the ellipse added in one file (docs/guides/adding.md)."""
 
 from __future__ import annotations
 

@@ -53,7 +53,7 @@ def run_episode(env: BoundaryMultiAgentEnv, seed: int = 0, action=None):
 # ---------------------------------------------------------------------------- the adapter
 def test_registered_under_the_documented_name():
     """Importing agents.rllib_env registers the env; checked in a fresh process, since a Ray
-    session started and shut down by an earlier test (the README's RLlib example) takes the
+    session started and shut down by an earlier test (the RLlib guide's example) takes the
     process's local registrations with it."""
     import subprocess
     import sys

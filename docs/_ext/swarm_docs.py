@@ -9,8 +9,12 @@
   figures for it (``docs/benchmark/results.json``) and its version history.
 - ``_generated/architecture.svg``: the data-flow diagram of the architecture page, drawn with
   matplotlib (no JavaScript, no network, nothing CI does not already install).
-- ``guides/_leaderboard.md``: the leaderboard's place in the benchmark guide (a toctree entry when
-  ``docs/benchmark/leaderboard.md`` exists, "not yet measured" otherwise).
+- ``guides/_leaderboard.md``: the benchmark's place in its guide: a toctree of the pages
+  ``swarm-env benchmark`` wrote into ``docs/benchmark/`` (:data:`BENCHMARK_PAGES`: the leaderboard,
+  the report, the calibration) and its figures, when they are there; "not yet measured" otherwise.
+  Those pages are the command's own Markdown, read as they are; a link of theirs that is no page
+  of the site (``results.json``, a file that is not there) becomes a download or plain text as the
+  page is read (:func:`benchmark_links`), so they never break the nitpicky build.
 
 Docstrings: the project's docstrings are reStructuredText with Markdown-style pipe tables; the
 tables become ``list-table`` directives as autodoc reads them. A public object documented by the
@@ -37,12 +41,25 @@ logger = logging.getLogger(__name__)
 DOCS = Path(__file__).resolve().parents[1]
 SCENARIO_DIR = DOCS / "scenarios"
 GENERATED = DOCS / "_generated"
-RESULTS = DOCS / "benchmark" / "results.json"
-LEADERBOARD = DOCS / "benchmark" / "leaderboard.md"
+BENCHMARK = DOCS / "benchmark"
+RESULTS = BENCHMARK / "results.json"
+#: the pages ``swarm-env benchmark`` writes (and ``--calibrate``), in the order the site lists them
+BENCHMARK_PAGES = ("leaderboard", "report", "calibration")
+#: its figures (``agents.benchmark.report``), shown in the benchmark guide when they are there
+BENCHMARK_FIGURES = (
+    ("intervals.png", "IQM, mean, optimality gap and probability of improvement over the snake, with 95% intervals, per suite"),
+    ("profiles.png", "performance profiles: the fraction of (task, episode) normalised scores above each threshold"),
+)
 
-#: the metrics the scenario pages show from the benchmark, and which are fractions (shown as %)
-METRICS = ("mean_error", "tracking_error", "final_error", "max_final_error", "collisions", "collisions_after_5", "alive")
-PERCENT = {"mean_error", "tracking_error", "final_error", "max_final_error", "alive"}
+#: the metrics the scenario pages show from the benchmark (those of its report's task tables,
+#: ``agents.benchmark.run``), and which are fractions (shown as %)
+METRICS = ("mean_error", "window_error", "final_worst", "final_off", "collisions", "collisions_after_5", "alive")
+PERCENT = {"mean_error", "window_error", "window_worst", "final_error", "final_worst", "alive"}
+
+
+def benchmark_pages(docs: Path = DOCS) -> list[str]:
+    """The docnames (``benchmark/leaderboard``, ...) of the benchmark's pages present under ``docs``."""
+    return [f"benchmark/{name}" for name in BENCHMARK_PAGES if (docs / "benchmark" / f"{name}.md").is_file()]
 
 
 # ----------------------------------------------------------------------------- docstrings
@@ -152,11 +169,24 @@ def markdown_isms_to_rst(lines: list[str]) -> list[str]:
     return out
 
 
+def docstring_problem(what: str, name: str, lines: list[str], allowed: frozenset[str] = frozenset()) -> str | None:
+    """What is wrong with the docstring ``lines`` autodoc read for the object ``name`` (a
+    ``what``: module, class, function...), or None: a public module, class, function or exception
+    without a docstring (not in ``allowed``) is named. Methods are left out: many implement a
+    documented protocol (``act_batch``, ``evaluate``)."""
+    if what not in ("module", "class", "function", "exception") or any(line.strip() for line in lines):
+        return None
+    if name.rsplit(".", 1)[-1].startswith("_") or name in allowed:
+        return None
+    return f"public {what} {name} has no docstring (the API reference is built from them)"
+
+
 def process_docstring(app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]) -> None:
-    # methods are left out of the check: many implement a documented protocol (act_batch, evaluate)
-    if not any(line.strip() for line in lines) and what in ("module", "class", "function", "exception"):
-        if not name.rsplit(".", 1)[-1].startswith("_") and name not in app.config.swarm_docs_undocumented:
-            logger.warning("public %s %s has no docstring (the API reference is built from them)", what, name)
+    """autodoc's hook: the check of :func:`docstring_problem` (a warning, so an error under ``-W``),
+    then the Markdown-isms and pipe tables as reStructuredText, then napoleon's sections."""
+    problem = docstring_problem(what, name, lines, app.config.swarm_docs_undocumented)
+    if problem:
+        logger.warning(problem)
     lines[:] = pipe_tables_to_rst(markdown_isms_to_rst(lines))
     # Google-style sections (Args:, Returns:, Attributes:) of functions and classes; an attribute's
     # or property's first line "X: more" is prose here, which napoleon would read as a type
@@ -382,8 +412,11 @@ def baseline_section(name: str, results: dict | None) -> list[str]:
         return out + [f"Not yet measured: no task of the benchmark runs `{name}` (suite {results.get('suite', '?')!s}).", ""]
     out += [
         f"From `docs/benchmark/results.json` (package {results.get('package_version', '?')}, commit "
-        f"`{str(results.get('git_commit', '?'))[:10]}`, {results.get('created', '?')}). Each figure is the "
-        "estimate with its interval `[low, high]`; errors are relative to the boundary's size.",
+        f"`{str(results.get('git_commit', '?'))[:10]}`, {results.get('created', '?')})"
+        + (", **a quick smoke run, not a result**" if results.get("quick") else "")
+        + ". Each figure is the mean over the task's held-out episodes with its 95% interval `[low, high]`; "
+        "errors are relative to the boundary's size, over all agents; *error in window* is over the task's "
+        "window (the paper's claim window, else the second half). {doc}`../guides/benchmark` has the protocol.",
         "",
     ]
     for task, spec in tasks.items():
@@ -391,9 +424,14 @@ def baseline_section(name: str, results: dict | None) -> list[str]:
         metrics = [m for m in METRICS if any(m in (r.get("metrics") or {}) for r in runs.values() if isinstance(r, dict))]
         overrides = spec.get("overrides") or {}
         over = ", ".join(f"`{k}={v!r}`" for k, v in overrides.items()) or "none"
+        ran = [r for r in runs.values() if isinstance(r, dict) and r.get("status") == "ok"]
+        steps = next((r["steps"] for r in ran if r.get("steps")), "?")
+        # the episodes each figure is over (a --quick run caps the task's declared count)
+        episodes = next((len(v) for r in ran for v in (r.get("episodes") or {}).values() if isinstance(v, list)),
+                        spec.get("episodes", "?"))
         out += [
-            f"**{_md(task)}**: {spec.get('episodes', '?')} episodes of {spec.get('steps', '?')} steps, seed "
-            f"{spec.get('seed', '?')}, scenario version {spec.get('scenario_version', '?')}, overrides {over}.",
+            f"**{_md(task)}** (suite `{spec.get('suite', '?')}`): {episodes} episodes of {steps} "
+            f"steps, seed {spec.get('seed', '?')}, scenario version {spec.get('scenario_version', '?')}, overrides {over}.",
             "",
             "| policy | observe | " + " | ".join(metrics) + " |",
             "| --- | --- | " + " | ".join("---" for _ in metrics) + " |",
@@ -591,23 +629,26 @@ def _picture_name(name: str) -> str:
     return f"_images/{name}-{digest}.png"
 
 
-def write_scenario_pages(app: Sphinx) -> None:
+def write_scenario_pages(app: Sphinx | None = None, directory: Path = SCENARIO_DIR, draw: bool = True) -> list[str]:
+    """One page per registered scenario, and the index, into ``directory`` (the site's
+    ``scenarios/``); a page of a scenario no longer registered is removed. ``draw=False`` leaves
+    the pictures out (a test of the pages). Returns the scenarios' names."""
     from swarm_env.scenarios import describe, list_scenarios
 
-    SCENARIO_DIR.mkdir(exist_ok=True)
+    directory.mkdir(parents=True, exist_ok=True)
     names = list_scenarios()
     results = _results()
     paper = _paper_column()
     keep = set()
     for name in names:
         image = _picture_name(name)
-        path = SCENARIO_DIR / image
-        if not path.exists():
+        path = directory / image
+        if draw and not path.exists():
             render_picture(name, path)
         keep.add(path.name)
-        _write(SCENARIO_DIR / f"{name}.md", scenario_page(name, image, results, paper))
+        _write(directory / f"{name}.md", scenario_page(name, image, results, paper))
         keep.add(f"{name}.md")
-    for stale in list(SCENARIO_DIR.glob("*.md")) + list((SCENARIO_DIR / "_images").glob("*.png")):
+    for stale in list(directory.glob("*.md")) + list((directory / "_images").glob("*.png")):
         if stale.name not in keep and stale.name != "index.md":
             stale.unlink()
     index = [
@@ -623,7 +664,8 @@ def write_scenario_pages(app: Sphinx) -> None:
     for name in names:
         index.append(f"| [{name}]({name}.md) | {_md(describe(name))} | {_md(paper.get(name, ''))} |")
     index += ["", "```{toctree}", ":hidden:", ""] + names + ["```", ""]
-    _write(SCENARIO_DIR / "index.md", "\n".join(index))
+    _write(directory / "index.md", "\n".join(index))
+    return names
 
 
 def _write(path: Path, text: str) -> None:
@@ -682,18 +724,63 @@ def draw_architecture(path: Path) -> None:
     plt.close(fig)
 
 
-def write_leaderboard_fragment() -> None:
-    if LEADERBOARD.exists():
-        text = "```{toctree}\n:maxdepth: 1\n\n../benchmark/leaderboard\n```\n"
-    else:
-        text = textwrap.dedent(
+def leaderboard_fragment(docs: Path = DOCS) -> str:
+    """The benchmark guide's section on its results: a toctree of the benchmark's pages present
+    under ``docs/benchmark`` and the figures none of them shows, or "not yet measured"."""
+    pages = benchmark_pages(docs)
+    if not pages:
+        return textwrap.dedent(
             """\
-            The leaderboard is not yet measured in this checkout: `swarm-env benchmark` writes it as
-            `docs/benchmark/leaderboard.md`, and the next build of the site includes it here.
+            Not yet measured in this checkout: `swarm-env benchmark --out docs/benchmark` writes the
+            leaderboard and the report there (and `--calibrate`, the calibration), and the next build
+            of the site shows them here.
             """
         )
-    GENERATED.mkdir(exist_ok=True)
-    _write(DOCS / "guides" / "_leaderboard.md", text)
+    titles = {"benchmark/leaderboard": "the leaderboard", "benchmark/report": "the report (every task's table)",
+              "benchmark/calibration": "the calibration of the episode counts"}
+    text = "The pages `swarm-env benchmark` wrote into `docs/benchmark/`, as it wrote them: " + ", ".join(
+        titles[p] for p in pages) + ".\n\n```{toctree}\n:maxdepth: 1\n\n" + "\n".join(f"../{p}" for p in pages) + "\n```\n"
+    shown = " ".join((docs / f"{p}.md").read_text() for p in pages)
+    for figure, caption in BENCHMARK_FIGURES:
+        if (docs / "benchmark" / figure).is_file() and figure not in shown:
+            text += f"\n:::{{figure}} ../benchmark/{figure}\n:alt: {caption}\n\n`{figure}`: {caption}.\n:::\n"
+    return text
+
+
+def write_leaderboard_fragment() -> None:
+    _write(DOCS / "guides" / "_leaderboard.md", leaderboard_fragment())
+
+
+_LINK = re.compile(r"(!?)\[([^\]\n]*)\]\(([^)\s]+)\)")
+
+
+def benchmark_links(text: str, page: Path, docs: Path, documents: set[str] | frozenset[str]) -> str:
+    """The Markdown links and images of a page ``swarm-env benchmark`` wrote (``page``, under
+    ``docs``) made safe for the nitpicky build: a link to a page of the site (``documents``: its
+    docnames) or to a URL stays; to another file under ``docs`` that is there (``results.json``),
+    a download; to anything else, its text. An image that is not there becomes its alt text."""
+
+    def fix(m: re.Match) -> str:
+        bang, label, target = m.groups()
+        if re.match(r"[a-zA-Z][a-zA-Z0-9+.-]*:|#", target):
+            return m.group(0)
+        path = target.split("#", 1)[0]
+        full = (page.parent / path).resolve()
+        inside = full == docs.resolve() or docs.resolve() in full.parents
+        if bang:
+            return m.group(0) if inside and full.is_file() else f"*{label or path}*"
+        if inside and full.suffix == ".md" and full.relative_to(docs.resolve()).with_suffix("").as_posix() in documents:
+            return m.group(0)
+        if inside and full.is_file() and full.suffix != ".md":
+            return f"{{download}}`{label or path} <{path}>`"
+        return label or path
+
+    return _LINK.sub(fix, text)
+
+
+def source_read(app: Sphinx, docname: str, source: list[str]) -> None:
+    if docname.startswith("benchmark/"):
+        source[0] = benchmark_links(source[0], DOCS / f"{docname}.md", DOCS, app.env.found_docs)
 
 
 # ----------------------------------------------------------------------------- API reference
@@ -850,6 +937,8 @@ def write_api_pages(app: Sphinx) -> None:
 
 
 def builder_inited(app: Sphinx) -> None:
+    if not app.config.swarm_docs_generate:
+        return
     write_api_pages(app)
     write_scenario_pages(app)
     svg = GENERATED / "architecture.svg"
@@ -862,6 +951,7 @@ def setup(app: Sphinx) -> dict[str, Any]:
     app.connect("autodoc-process-docstring", process_docstring)
     app.connect("autodoc-skip-member", skip_member)
     app.connect("missing-reference", resolve_short_name)
+    app.connect("source-read", source_read)
     # napoleon's settings, for its docstring processing called from process_docstring
     from sphinx.ext.napoleon import Config
 
@@ -870,4 +960,6 @@ def setup(app: Sphinx) -> dict[str, Any]:
             app.add_config_value(option, default, rebuild)
     #: public objects that have no docstring today (reported, not hidden: a new one fails the build)
     app.add_config_value("swarm_docs_undocumented", frozenset(), "env")
+    #: write the generated pages at the start of the build (off: a small build of a test)
+    app.add_config_value("swarm_docs_generate", True, "env")
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}

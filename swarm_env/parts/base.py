@@ -29,7 +29,7 @@ The capabilities the built-in kinds provide:
 Every dataclass field of a part is also a flat keyword of ``make_config`` / ``parallel_env``
 (``target_radius=3`` sets the target's), and the selector keyword swaps the part for another kind
 (``target="level_set"``). A new kind is a subclass with a new ``kind``: defining the class
-registers it, so a scenario with a new target shape is one new file (README, "Adding a scenario").
+registers it, so a scenario with a new target shape is one new file (``docs/guides/adding.md``).
 """
 
 from __future__ import annotations

@@ -52,7 +52,7 @@ class CarriedField(FieldPart):
     random_blobs: int = param(0, "int>=0")
     # 0.08 (37 puffs for the default blob; it was 0.06, 61 puffs): against the exact material line
     # (the blob's edge advected point by point, tests/test_flows.py) the edge is no farther off at
-    # 0.08 than at 0.06 on the three blobs measured, up to t = 6 (docs in README, "What is exact")
+    # 0.08 than at 0.06 on the three blobs measured, up to t = 6 (docs/guides/beyond.md, "What is exact")
     puff_spacing: float = param(0.08, "positive")
     diffusivity: float = param(0.0, "non-negative")
     observe_flow: bool = param(False)

@@ -22,7 +22,7 @@ overridden (an unknown scenario or keyword is an error listing the valid ones).
 | ``paper_2d_swarm_lossy`` | ``faults`` | Sec. IV, 30% message loss | 25 | snake |
 | ``paper_2d_swarm_lag`` | ``faults`` | Sec. IV, actuator lag 0.05 | 25 | snake |
 | ``random_field_2d`` | ``training`` | not in the paper | 25 | any |
-| ``ellipse_2d`` | ``ellipse`` | not in the paper: the walk-through of README "Adding a scenario" | 25 | snake |
+| ``ellipse_2d`` | ``ellipse`` | not in the paper: the walk-through of ``docs/guides/adding.md`` | 25 | snake |
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """An ellipse target, and the scenario that uses it: a new target shape in one file.
 
-This module is the walk-through of README "Adding a scenario": a target kind is a frozen
+This module is the walk-through of ``docs/guides/adding.md``: a target kind is a frozen
 dataclass subclassing :class:`~swarm_env.targets.TargetPart` with a new ``kind`` (defining the
 class registers it, so ``target="ellipse"`` works in any scenario), and a scenario is a function
 registered with :func:`~swarm_env.scenarios.register_scenario`. Nothing else in the package
@@ -87,5 +87,5 @@ class EllipseTarget(TargetPart):
 @register_scenario
 def ellipse_2d() -> Scenario:
     """Not in the paper: the 25-agent swarm of Sec. IV on an ellipse of semi-axes 2.2 and 1.5
-    (the walk-through of README "Adding a scenario")."""
+    (the walk-through of ``docs/guides/adding.md``)."""
     return Scenario(name="ellipse_2d", target=EllipseTarget())
