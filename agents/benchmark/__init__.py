@@ -27,7 +27,9 @@ writes into ``DIR``:
 The metrics are those of :mod:`agents.benchmark.run`; the intervals those of
 :mod:`agents.benchmark.stats`. ``--quick`` caps every task at 2 episodes of 30 steps: a smoke run
 of the whole pipeline, marked as such, not a result. ``--calibrate`` runs each task's reference
-law on pilot episodes and prints the episode count its spread calls for.
+law on pilot episodes and prints the episode count its spread calls for. ``--from-results FILE``
+runs nothing: it recomputes the aggregates of a ``results.json`` (e.g. one whose tasks were
+merged from several runs) and writes it with its report.
 """
 
 from __future__ import annotations
@@ -53,6 +55,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=positive_int, default=None, help="worker processes (default: up to 2, the cores)")
     p.add_argument("--tasks", default="", help="comma-separated task names: only these tasks of the suite")
     p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--from-results", default=None, metavar="RESULTS",
+                   help="run nothing: recompute the aggregates of this results.json and write it and the report into --out")
     return p
 
 
@@ -85,6 +89,18 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.list:
         print(task_table())
+        return 0
+    if args.from_results:
+        import json
+
+        source = Path(args.from_results)
+        if not source.is_file():
+            parser.error(f"argument --from-results: no file {args.from_results!r}")
+        results = run.aggregates(json.loads(source.read_text()))
+        path = run.write_results(results, args.out)
+        report.write_report(results, args.out, figures=not args.no_figures)
+        print(report.leaderboard_markdown(results))
+        print(f"wrote {path} and the report in {args.out} (aggregates recomputed from {source})")
         return 0
     try:
         tasks = suite_tasks(args.suite)

@@ -74,7 +74,8 @@ def _header(results: Mapping[str, Any]) -> list[str]:
         "",
         "Every figure is the mean over the task's held-out episodes with its 95% bootstrap interval "
         "(`swarm-env benchmark`; `agents.benchmark.stats`). Errors are relative errors over all agents. "
-        "Normalised score: 0 for the random policy, 1 for the task's best scripted law, on mean error; "
+        "Normalised score: 0 for the random policy, 1 for the task's best scripted law, on the log of the mean "
+        "error (`log(random / error) / log(random / best law)`); "
         "aggregates pool every (task, episode) score, with stratified-bootstrap intervals (Agarwal et al. 2021).",
         "",
     ]
@@ -131,6 +132,7 @@ def plot_intervals(results: Mapping[str, Any], path: str | Path) -> None:
 
     plt = _pyplot()
     suites = _suites(results)
+    colour = _colours(results)
     fig, axes = plt.subplots(len(suites), len(AGGREGATE_COLUMNS), figsize=(3.2 * len(AGGREGATE_COLUMNS), 0.5 + 0.35 * max(
         len(a) for _, a in suites) * len(suites) + 0.8 * len(suites)), squeeze=False)
     for row, (suite, agg) in enumerate(suites):
@@ -140,15 +142,21 @@ def plot_intervals(results: Mapping[str, Any], path: str | Path) -> None:
             for y, spec in enumerate(names):
                 m = agg[spec].get(key)
                 if m:
-                    ax.plot([m["low"], m["high"]], [y, y], lw=5, alpha=0.5, color=f"C{y % 10}")
+                    ax.plot([m["low"], m["high"]], [y, y], lw=5, alpha=0.5, color=colour[spec])
                     ax.plot([m["estimate"]], [y], "|", color="k", ms=10)
             ax.set_yticks(range(len(names)))
             ax.set_yticklabels(names if col == 0 else [], fontsize=7)
             ax.set_title(f"{title} ({suite})", fontsize=8)
             ax.grid(True, axis="x", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=90, bbox_inches="tight")
     plt.close(fig)
+
+
+def _colours(results: Mapping[str, Any]) -> dict[str, str]:
+    """One colour per policy, the same in every panel and figure."""
+    specs = sorted({spec for task in results["tasks"].values() for spec in task["results"]})
+    return {spec: f"C{k % 10}" for k, spec in enumerate(specs)}
 
 
 def plot_profiles(results: Mapping[str, Any], path: str | Path) -> None:
@@ -157,32 +165,35 @@ def plot_profiles(results: Mapping[str, Any], path: str | Path) -> None:
     import numpy as np
 
     from agents.benchmark.run import task_scores
-    from agents.benchmark.tasks import TASKS
     from swarm_env.render import _pyplot
 
     plt = _pyplot()
-    tasks = {t.name: t for t in TASKS}
     suites = _suites(results)
-    fig, axes = plt.subplots(1, len(suites), figsize=(4.2 * len(suites), 3.4), squeeze=False)
-    taus = np.linspace(-0.5, 2.0, 201)
-    for col, (suite, _) in enumerate(suites):
-        ax = axes[0, col]
+    colour = _colours(results)
+    cols = min(3, len(suites))
+    rows = -(-len(suites) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.6 * rows), squeeze=False)
+    for ax in axes.ravel()[len(suites):]:
+        ax.set_visible(False)
+    taus = np.linspace(0.0, 1.5, 151)
+    for k, (suite, _) in enumerate(suites):
+        ax = axes[k // cols, k % cols]
         pooled: dict[str, list[np.ndarray]] = {}
-        for name, task in results["tasks"].items():
-            if suite != "all" and task["suite"] != suite or name not in tasks:
+        for task in results["tasks"].values():
+            if suite != "all" and task["suite"] != suite:
                 continue
-            for spec, s in task_scores(tasks[name], task["results"]).items():
+            for spec, s in task_scores(task).items():
                 pooled.setdefault(spec, []).append(s)
-        for k, (spec, parts) in enumerate(sorted(pooled.items())):
+        for spec, parts in sorted(pooled.items()):
             x = np.concatenate(parts)
-            ax.plot(taus, (x[None, :] > taus[:, None]).mean(axis=1), label=spec, color=f"C{k % 10}", lw=1.2)
+            ax.plot(taus, (x[None, :] > taus[:, None]).mean(axis=1), label=spec, color=colour[spec], lw=1.2)
         ax.set_xlabel("normalised score tau")
         ax.set_ylabel("fraction of episodes with score > tau")
         ax.set_title(suite, fontsize=9)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=90, bbox_inches="tight")
     plt.close(fig)
 
 

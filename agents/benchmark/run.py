@@ -51,8 +51,10 @@ METRICS = (
     "mean_error", "window_error", "window_worst", "window_off", "final_error", "final_worst", "final_off",
     "collisions", "collisions_after_5", "min_pair_distance", "alive",
 )
-#: The metric the normalised score is taken on (lower is better).
+#: The metric the normalised score is taken on (lower is better), and what the score means.
 SCORE_METRIC = "mean_error"
+SCORE = {"metric": SCORE_METRIC, "scale": "log", "zero": "random", "one": "the task's best scripted law (lowest mean error)",
+         "formula": "log(random / error) / log(random / best law)"}
 RANDOM = "random"
 SNAKE = "snake"
 #: Errors a policy raises when it cannot act on a task (its reason is shown as ``n/a``).
@@ -108,7 +110,7 @@ def run_job(task: Task, spec: str, steps: int | None = None, episodes: int | Non
         policy = make_any_policy(spec, world, seed=seed)
         run = run_episodes(world, policy, seed=seed, steps=steps)
     except CANNOT_ACT as exc:
-        return {"status": "n/a", "reason": f"{type(exc).__name__}: {exc}"}
+        return {"status": "n/a", "reason": _named(f"{type(exc).__name__}: {exc}", spec)}
     metrics = episode_metrics(run, task.t0, task.t1, config.n_agents)
     return {
         "status": "ok",
@@ -118,6 +120,16 @@ def run_job(task: Task, spec: str, steps: int | None = None, episodes: int | Non
         "steps": int(run.steps),
         "seconds": time.perf_counter() - started,
     }
+
+
+def _named(reason: str, spec: str) -> str:
+    """``reason`` with a pretrained policy's package folder (which differs per install) named by its spec."""
+    prefix, _, name = spec.removesuffix("+shield").partition(":")
+    if prefix == "pretrained":
+        from agents import pretrained
+
+        reason = reason.replace(str(pretrained.ROOT / name), f"pretrained:{name}")
+    return reason
 
 
 def _worker_init() -> None:
@@ -188,24 +200,27 @@ def _intervals(episodes: dict[str, list[float]], seed: int) -> dict[str, dict[st
     return out
 
 
-def best_law(task: Task, results: dict[str, dict[str, Any]]) -> str | None:
-    """The task's scripted law with the lowest mean :data:`SCORE_METRIC`, or None."""
+def best_law(laws: Sequence[str], results: dict[str, dict[str, Any]]) -> str | None:
+    """Of the scripted ``laws``, the one with the lowest mean :data:`SCORE_METRIC` in ``results``
+    (a task's ``{spec: result}``), or None."""
     means = {
         law: results[law]["metrics"][SCORE_METRIC]["estimate"]
-        for law in task.laws
+        for law in laws
         if results.get(law, {}).get("status") == "ok" and results[law]["metrics"][SCORE_METRIC]["estimate"] is not None
     }
     return min(means, key=means.get) if means else None
 
 
-def task_scores(task: Task, results: dict[str, dict[str, Any]]) -> dict[str, np.ndarray]:
-    """Per policy, the task's per-episode normalised scores (empty if the task cannot normalise)."""
-    best = best_law(task, results)
+def task_scores(task: dict[str, Any]) -> dict[str, np.ndarray]:
+    """Per policy, a task's (an entry of ``results.json``'s ``tasks``) per-episode normalised
+    scores (:func:`agents.benchmark.stats.normalised_scores`); empty if the task cannot normalise."""
+    results = task["results"]
+    best = best_law(task["laws"], results)
     rnd = results.get(RANDOM, {})
     if best is None or rnd.get("status") != "ok":
         return {}
     r, b = rnd["metrics"][SCORE_METRIC]["estimate"], results[best]["metrics"][SCORE_METRIC]["estimate"]
-    if r is None or not r > b:
+    if r is None or not r > b > 0:
         return {}
     out = {}
     for spec, res in results.items():
@@ -217,11 +232,11 @@ def task_scores(task: Task, results: dict[str, dict[str, Any]]) -> dict[str, np.
     return out
 
 
-def aggregate(tasks: Sequence[Task], by_task: dict[str, dict[str, dict[str, Any]]], seed: int = 0) -> dict[str, dict[str, Any]]:
-    """Per policy, over the tasks it could act on: IQM, mean and optimality gap of the normalised
-    scores, the probability of improvement over the snake, each with its interval, and the tasks
-    counted."""
-    scores = {t.name: task_scores(t, by_task[t.name]) for t in tasks}
+def aggregate(tasks: dict[str, dict[str, Any]], seed: int = 0) -> dict[str, dict[str, Any]]:
+    """Per policy, over the tasks (``results.json``'s entries) it could act on: IQM, mean and
+    optimality gap of the normalised scores, the probability of improvement over the snake, each
+    with its interval, and the tasks counted."""
+    scores = {name: task_scores(t) for name, t in tasks.items()}
     policies = list(dict.fromkeys(p for s in scores.values() for p in s))
     out: dict[str, dict[str, Any]] = {}
     for spec in policies:
@@ -240,6 +255,21 @@ def aggregate(tasks: Sequence[Task], by_task: dict[str, dict[str, dict[str, Any]
     return out
 
 
+def aggregates(results: dict[str, Any]) -> dict[str, Any]:
+    """``results`` with its ``aggregate`` and ``aggregate_by_suite`` (re)computed from its tasks:
+    after a run, or on a ``results.json`` read back (``swarm-env benchmark --from-results``)."""
+    tasks = results["tasks"]
+    suites = [s for s in SUITES if any(t["suite"] == s for t in tasks.values())]
+    results["score"] = SCORE
+    results["aggregate"] = aggregate(tasks)
+    results["aggregate_by_suite"] = (
+        {s: aggregate({n: t for n, t in tasks.items() if t["suite"] == s}) for s in suites} if len(suites) > 1 else {}
+    )
+    for task in tasks.values():
+        task["best_law"] = best_law(task["laws"], task["results"])
+    return results
+
+
 def _git_commit() -> str | None:
     try:
         root = Path(__file__).resolve().parents[2]
@@ -253,7 +283,6 @@ def summarise(suite: str, tasks: Sequence[Task], raw: dict[str, dict[str, dict[s
     import swarm_env
     from swarm_env import versions
 
-    by_task: dict[str, dict[str, dict[str, Any]]] = {}
     task_entries: dict[str, Any] = {}
     for k, task in enumerate(tasks):
         results = {}
@@ -263,23 +292,20 @@ def summarise(suite: str, tasks: Sequence[Task], raw: dict[str, dict[str, dict[s
                 entry.update(observe=res["observe"], steps=res["steps"], seconds=round(res["seconds"], 2),
                              metrics=_intervals(res["episodes"], seed=k), episodes=res["episodes"])
             results[spec] = entry
-        by_task[task.name] = results
-        best = best_law(task, results)
+        ran = [len(r["episodes"][SCORE_METRIC]) for r in results.values() if r["status"] == "ok"]
         task_entries[task.name] = {
             "scenario": task.scenario,
             "scenario_version": versions.scenario_version(task.scenario),
             "suite": task.suite,
             "overrides": dict(task.overrides),
             "seed": task.seed,
-            "episodes": task.episodes,
+            "episodes": max(ran, default=task.episodes),  # fewer than declared in a --quick run
             "window": [task.t0, task.t1],
             "laws": list(task.laws),
             "claim": asdict(task.claim) if task.claim else None,
-            "best_law": best,
             "results": results,
         }
-    suites = [s for s in SUITES if any(t.suite == s for t in tasks)]
-    return {
+    return aggregates({
         "schema": 1,
         "package_version": swarm_env.__version__,
         "env_id": versions.ENV_ID,
@@ -287,12 +313,9 @@ def summarise(suite: str, tasks: Sequence[Task], raw: dict[str, dict[str, dict[s
         "suite": suite,
         "quick": quick,
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "score": {"metric": SCORE_METRIC, "zero": RANDOM, "one": "the task's best scripted law (lowest mean error)"},
         "confidence": stats.CONFIDENCE,
         "tasks": task_entries,
-        "aggregate": aggregate(tasks, by_task),
-        "aggregate_by_suite": {s: aggregate([t for t in tasks if t.suite == s], by_task) for s in suites} if len(suites) > 1 else {},
-    }
+    })
 
 
 def write_results(results: dict[str, Any], out: str | Path) -> Path:

@@ -6,6 +6,7 @@ statistical precipice" (NeurIPS), with the resampling of :func:`scipy.stats.boot
 | :func:`mean_interval` | the mean of one task's episodes | BCa bootstrap over the episodes |
 | :func:`aggregate_interval` | :func:`iqm`, :func:`mean`, :func:`optimality_gap` of normalised scores over every (task, episode) | stratified bootstrap: each task's episodes resampled on their own |
 | :func:`improvement_interval` | :func:`probability_of_improvement` of X over Y, averaged over tasks | stratified bootstrap of both policies' episodes |
+| :func:`normalised_scores` | a task's per-episode scores: 0 at the random policy, 1 at the best scripted law, on log error | |
 
 Definitions (Agarwal et al., Sec. 4 and 5): the interquartile mean (IQM) is the mean of the
 middle 50% of the pooled scores (25% trimmed from each end); the optimality gap is the mean of
@@ -143,10 +144,17 @@ def improvement_interval(x_tasks: Sequence[np.ndarray], y_tasks: Sequence[np.nda
     return _bootstrap([*xs, *ys], statistic, probability_of_improvement(xs, ys), seed, "percentile")
 
 
+#: Errors below this count as this (a log score needs a positive error).
+ERROR_FLOOR = 1e-9
+
+
 def normalised_scores(errors: np.ndarray, random_error: float, best_error: float) -> np.ndarray:
-    """Per-episode normalised score of an error metric (lower is better): 0 at the random
-    policy's mean error on the task, 1 at the best scripted law's, above 1 better than it."""
-    span = random_error - best_error
-    if not np.isfinite(span) or span <= 0:
-        raise ValueError(f"the random policy's error ({random_error}) must exceed the best law's ({best_error}) to normalise")
-    return (random_error - np.asarray(errors, dtype=np.float64)) / span
+    """Per-episode normalised score of an error metric (lower is better), on a log scale:
+    ``log(random / error) / log(random / best)``: 0 at the random policy's mean error on the
+    task, 1 at the best scripted law's, above 1 better than it. The scale is logarithmic because
+    the errors span orders of magnitude (0.01% to 60%): on a linear one every policy within a few
+    percent of the boundary would score 1.00, and halving the best law's error would add 0.01."""
+    if not (np.isfinite(random_error) and np.isfinite(best_error) and random_error > best_error > 0):
+        raise ValueError(f"the random policy's error ({random_error}) must exceed the best law's ({best_error}) > 0 to normalise")
+    x = np.maximum(np.asarray(errors, dtype=np.float64), ERROR_FLOOR)
+    return np.log(random_error / x) / np.log(random_error / best_error)
