@@ -53,8 +53,9 @@ def test_the_definitions_of_agarwal_et_al():
     p = stats.probability_of_improvement([np.array([1.0, 2.0])], [np.array([1.0, 0.0])])
     assert p == pytest.approx((0.5 + 1 + 1 + 1) / 4)
     assert stats.probability_of_improvement([np.ones(3), np.zeros(3)], [np.zeros(3), np.ones(3)]) == pytest.approx(0.5)
-    scores = stats.normalised_scores(np.array([0.5, 0.1, 0.3]), random_error=0.5, best_error=0.1)
-    np.testing.assert_allclose(scores, [0.0, 1.0, 0.5])
+    # the score is on log error: 0 at random, 1 at the best law, 2 at the best law's error squared over random's
+    scores = stats.normalised_scores(np.array([0.5, 0.1, 0.02, np.sqrt(0.05)]), random_error=0.5, best_error=0.1)
+    np.testing.assert_allclose(scores, [0.0, 1.0, 2.0, 0.5])
 
 
 def test_bad_samples_are_named():
@@ -150,10 +151,25 @@ def test_benchmark_command_writes_results_report_and_figures(tmp_path):
         m = r["metrics"]["mean_error"]
         assert m["low"] <= m["estimate"] <= m["high"]
     assert set(results["aggregate"]) >= {"snake", "random"}
-    assert results["aggregate"]["random"]["iqm"]["estimate"] == pytest.approx(0.0, abs=1e-9)
+    assert results["aggregate"]["snake"]["iqm"]["estimate"] > results["aggregate"]["random"]["iqm"]["estimate"]
+    assert task["episodes"] == 2  # the quick run's, not the declared 32
     for name in ("report.md", "leaderboard.md", "intervals.png", "profiles.png"):
         assert (out / name).is_file()
     assert "swarm_n10" in (out / "report.md").read_text()
+    # --from-results recomputes the same aggregates from the file alone
+    again = tmp_path / "again"
+    assert main(["benchmark", "--from-results", str(out / "results.json"), "--out", str(again), "--no-figures"]) == 0
+    assert json.loads((again / "results.json").read_text())["aggregate"] == results["aggregate"]
+    # merging a run of another policy on one of the tasks unites the policies of that task
+    more = tmp_path / "more"
+    assert main(["benchmark", "--suite", "swarm", "--tasks", "swarm_n10", "--quick", "--jobs", "1", "--out", str(more),
+                 "--policies", "pretrained:deepsets_2d_swarm", "--no-figures"]) == 0
+    merged = tmp_path / "merged"
+    assert main(["benchmark", "--from-results", f"{out / 'results.json'},{more / 'results.json'}", "--out", str(merged), "--no-figures"]) == 0
+    m = json.loads((merged / "results.json").read_text())
+    assert "pretrained:deepsets_2d_swarm" in m["tasks"]["swarm_n10"]["results"] and "moving_a010" in m["tasks"]
+    assert m["aggregate"]["pretrained:deepsets_2d_swarm"]["tasks"] == ["swarm_n10"]
+    assert len(m["merged_from"]) == 2
 
 
 def test_benchmark_refuses_bad_flags_before_any_work(capsys):
@@ -165,3 +181,16 @@ def test_benchmark_refuses_bad_flags_before_any_work(capsys):
             main(["benchmark", *argv])
         assert exc.value.code == 2
         assert words in capsys.readouterr().err
+
+
+def test_runs_whose_episodes_differ_are_not_merged():
+    from agents.benchmark.run import merge
+
+    task = {"scenario": "paper_2d_swarm", "scenario_version": 0, "overrides": {}, "seed": 1, "episodes": 8, "results": {"snake": {}}}
+    a = {"tasks": {"t": task}}
+    b = {"tasks": {"t": {**task, "seed": 2, "results": {"x": {}}}}}
+    with pytest.raises(ValueError, match="task 't' differs between the runs in seed"):
+        merge([a, b])
+    merged = merge([a, {"tasks": {"t": {**task, "results": {"x": {}, "snake": {"other": 1}}}}}])
+    assert merged["tasks"]["t"]["results"] == {"snake": {}, "x": {}}  # the first run's snake kept
+    assert a["tasks"]["t"]["results"] == {"snake": {}}  # the inputs untouched

@@ -28,8 +28,10 @@ The metrics are those of :mod:`agents.benchmark.run`; the intervals those of
 :mod:`agents.benchmark.stats`. ``--quick`` caps every task at 2 episodes of 30 steps: a smoke run
 of the whole pipeline, marked as such, not a result. ``--calibrate`` runs each task's reference
 law on pilot episodes and prints the episode count its spread calls for. ``--from-results FILE``
-runs nothing: it recomputes the aggregates of a ``results.json`` (e.g. one whose tasks were
-merged from several runs) and writes it with its report.
+runs nothing: it merges the given ``results.json`` files (each task's policies united: e.g. a
+policy run later on one suite, beside the scripted laws of an earlier ``all`` run; the runs must
+agree on each shared task's episodes), recomputes the aggregates and writes the result with its
+report.
 """
 
 from __future__ import annotations
@@ -55,8 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=positive_int, default=None, help="worker processes (default: up to 2, the cores)")
     p.add_argument("--tasks", default="", help="comma-separated task names: only these tasks of the suite")
     p.add_argument("--no-figures", action="store_true")
-    p.add_argument("--from-results", default=None, metavar="RESULTS",
-                   help="run nothing: recompute the aggregates of this results.json and write it and the report into --out")
+    p.add_argument("--from-results", default=None, metavar="RESULTS[,RESULTS...]",
+                   help="run nothing: merge these results.json files (policies united per task), recompute the aggregates, "
+                        "and write the result and its report into --out")
     return p
 
 
@@ -93,14 +96,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.from_results:
         import json
 
-        source = Path(args.from_results)
-        if not source.is_file():
-            parser.error(f"argument --from-results: no file {args.from_results!r}")
-        results = run.aggregates(json.loads(source.read_text()))
+        sources = [Path(p.strip()) for p in args.from_results.split(",") if p.strip()]
+        missing = [str(p) for p in sources if not p.is_file()]
+        if missing or not sources:
+            parser.error(f"argument --from-results: no file {', '.join(missing) or repr(args.from_results)}")
+        try:
+            results = run.aggregates(run.merge([json.loads(p.read_text()) for p in sources]))
+        except ValueError as exc:
+            parser.error(f"argument --from-results: {exc}")
         path = run.write_results(results, args.out)
         report.write_report(results, args.out, figures=not args.no_figures)
         print(report.leaderboard_markdown(results))
-        print(f"wrote {path} and the report in {args.out} (aggregates recomputed from {source})")
+        print(f"wrote {path} and the report in {args.out} (from {', '.join(map(str, sources))})")
         return 0
     try:
         tasks = suite_tasks(args.suite)

@@ -270,6 +270,30 @@ def aggregates(results: dict[str, Any]) -> dict[str, Any]:
     return results
 
 
+def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """One ``results.json`` content from several runs' (e.g. more policies run later on some
+    suites): each task's policies united, the first run's kept where two ran the same policy. The
+    runs must agree on every shared task's scenario, its version, overrides, seed and episode
+    count (so every policy saw the same episodes); ``ValueError`` names the first that does not.
+    The aggregates are not recomputed here (:func:`aggregates`)."""
+    import copy
+
+    if not runs:
+        raise ValueError("merge needs at least one results.json")
+    out = copy.deepcopy(runs[0])
+    out["merged_from"] = [{k: r.get(k) for k in ("suite", "git_commit", "created", "wall_seconds")} for r in runs]
+    keys = ("scenario", "scenario_version", "overrides", "seed", "episodes")
+    for run in runs[1:]:
+        for name, task in run["tasks"].items():
+            mine = out["tasks"].setdefault(name, copy.deepcopy(task))
+            differ = [k for k in keys if mine[k] != task[k]]
+            if differ:
+                raise ValueError(f"task {name!r} differs between the runs in {', '.join(differ)}: they cannot be merged")
+            for spec, res in task["results"].items():
+                mine["results"].setdefault(spec, copy.deepcopy(res))
+    return out
+
+
 def _git_commit() -> str | None:
     try:
         root = Path(__file__).resolve().parents[2]
