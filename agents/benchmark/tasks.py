@@ -10,7 +10,7 @@ tasks whose ``suite`` it names (``all`` is every task).
 | ``paper`` | every claim of the paper (Secs. II, IV, V), each on both information sets (``observe="full"`` and ``"paper"``) | 0.02 (the reproduction's held-out starts) |
 | ``swarm`` | ``paper_2d_swarm`` at N = 10, 25, 50, 100 (start ring at the N = 25 spacing); the moving field at A0 = 0.1, 0.15 | 0.05 |
 | ``faults`` | the four fault scenarios (noise, failures, message loss, lag) | 0.05 |
-| ``beyond`` | ``random_field_2d``, ``ellipse_2d``, ``gyre_2d``, ``random_gyre_2d``, ``split_merge_2d`` | 0.05 |
+| ``beyond`` | ``random_field_2d``, ``ellipse_2d``, ``gyre_2d``, ``random_gyre_2d`` (each also with the flow observed), ``split_merge_2d`` | 0.05 |
 | ``3d`` | the surface, the moving and deforming sphere, the curve | 0.05 |
 
 **Seeds.** Every task resets its episodes with :data:`SEED` (env ``e`` of the batch is episode
@@ -114,6 +114,9 @@ TASKS: tuple[Task, ...] = (
     Task("ellipse", "beyond", "ellipse_2d", {"start_jitter": 0.05}, episodes=32),
     Task("gyre", "beyond", "gyre_2d", {"start_jitter": 0.05}, episodes=8),
     Task("random_gyre", "beyond", "random_gyre_2d", {"start_jitter": 0.05}, episodes=32),
+    # the same two worlds with the flow observed (the information set the gyre's learned policy uses)
+    Task("gyre_flow", "beyond", "gyre_2d", {"start_jitter": 0.05, "observe_flow": True}, episodes=8),
+    Task("random_gyre_flow", "beyond", "random_gyre_2d", {"start_jitter": 0.05, "observe_flow": True}, episodes=32),
     Task("split_merge", "beyond", "split_merge_2d", {"start_jitter": 0.05}, episodes=32),
     # -- 3D
     Task("surface_3d", "3d", "paper_3d_surface", {"start_jitter": 0.05}, episodes=8),

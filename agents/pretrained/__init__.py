@@ -4,7 +4,7 @@ Each lives in ``agents/pretrained/NAME/`` as package data: ``policy.json`` and
 ``policy.safetensors`` (weights plus JSON, loaded without pickle: :mod:`agents.safe_policy`) and
 the ``config.json`` of the run that trained it. ``swarm-env pretrained`` lists them with what
 they were trained on and their benchmark score (``scores.json`` beside this file, written from a
-benchmark's ``results.json`` by ``python -m agents.pretrained --scores RESULTS``).
+benchmark's ``results.json`` by ``swarm-env pretrained --scores RESULTS``).
 
 | name | trained on | training record (learning curve, evaluations) |
 | --- | --- | --- |
@@ -94,7 +94,7 @@ def table() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``swarm-env pretrained`` (list), or ``python -m agents.pretrained --scores RESULTS``."""
+    """``swarm-env pretrained`` (list), or ``swarm-env pretrained --scores RESULTS`` (write ``scores.json`` first)."""
     import argparse
 
     p = argparse.ArgumentParser(prog="swarm-env pretrained", description="The pretrained policies in the package.")
