@@ -4,6 +4,7 @@
 | --- | --- |
 | ``report.md`` | per suite, one table per task (every policy: its metrics with 95% intervals, or ``n/a`` and why), then the aggregates across the suite's tasks |
 | ``leaderboard.md`` | the policies ranked by the IQM of their normalised score, per suite |
+| ``suite_<suite>.md`` | one suite's part of the report, with the run's header (the guides of the site include them) |
 | ``intervals.png`` | IQM, mean, optimality gap and probability of improvement over the snake, with intervals (per suite) |
 | ``profiles.png`` | performance profiles: the fraction of (task, episode) scores above each threshold (per suite) |
 """
@@ -88,23 +89,34 @@ def _suites(results: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
     return [(results["suite"], results["aggregate"])]
 
 
+def suite_markdown(results: Mapping[str, Any], suite: str, level: int = 3) -> list[str]:
+    """One suite's task tables (headings at ``level``) and its aggregates, as Markdown lines."""
+    h = "#" * level
+    lines: list[str] = []
+    for name, task in results["tasks"].items():
+        if task["suite"] != suite:
+            continue
+        over = ", ".join(f"{k}={v!r}" for k, v in task["overrides"].items())
+        window = "second half" if task["window"][0] is None else f"t >= {task['window'][0]:g}" + (
+            f", t <= {task['window'][1]:g}" if task["window"][1] else "")
+        lines += [f"{h} {name}", "",
+                  f"`{task['scenario']}-v{task['scenario_version']}`" + (f" ({over})" if over else "")
+                  + f"; {task['episodes']} episodes, seed {task['seed']}; window {window}."
+                  + (f" The paper: {task['claim']['text']}." if task.get("claim") else ""), ""]
+        lines += task_table(task) + [""]
+    agg = dict(_suites(results)).get(suite)
+    if agg:
+        lines += [f"{h} Across the tasks of `{suite}`", ""] + aggregate_table(agg) + [""]
+    return lines
+
+
 def report_markdown(results: Mapping[str, Any]) -> str:
     lines = [f"# Benchmark: suite `{results['suite']}`", "", *_header(results)]
     for suite, agg in _suites(results):
         if suite != "all":
-            lines += [f"## Suite `{suite}`", ""]
-            for name, task in results["tasks"].items():
-                if task["suite"] != suite:
-                    continue
-                over = ", ".join(f"{k}={v!r}" for k, v in task["overrides"].items())
-                window = "second half" if task["window"][0] is None else f"t >= {task['window'][0]:g}" + (
-                    f", t <= {task['window'][1]:g}" if task["window"][1] else "")
-                lines += [f"### {name}", "",
-                          f"`{task['scenario']}-v{task['scenario_version']}`" + (f" ({over})" if over else "")
-                          + f"; {task['episodes']} episodes, seed {task['seed']}; window {window}."
-                          + (f" The paper: {task['claim']['text']}." if task.get("claim") else ""), ""]
-                lines += task_table(task) + [""]
-        lines += [f"### Across the tasks of `{suite}`", ""] + aggregate_table(agg) + [""]
+            lines += [f"## Suite `{suite}`", ""] + suite_markdown(results, suite)
+        else:
+            lines += ["## Across every task", ""] + aggregate_table(agg) + [""]
     return "\n".join(lines)
 
 
@@ -204,6 +216,10 @@ def write_report(results: Mapping[str, Any], out: str | Path, figures: bool = Tr
     paths = [out / "report.md", out / "leaderboard.md"]
     paths[0].write_text(report_markdown(results) + "\n")
     paths[1].write_text(leaderboard_markdown(results) + "\n")
+    for suite, _ in _suites(results):
+        if suite != "all":
+            paths.append(out / f"suite_{suite}.md")
+            paths[-1].write_text("\n".join([*_header(results), *suite_markdown(results, suite)]) + "\n")
     if figures and any(agg for _, agg in _suites(results)):
         plot_intervals(results, out / "intervals.png")
         plot_profiles(results, out / "profiles.png")
