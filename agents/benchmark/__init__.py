@@ -9,12 +9,13 @@ writes into ``DIR``:
 | file | content |
 | --- | --- |
 | ``results.json`` | every episode's figures per task and policy, their intervals, the aggregates, the package version, each scenario's version, the env id and the git commit |
-| ``report.md``, ``leaderboard.md``, ``intervals.png``, ``profiles.png`` | :mod:`agents.benchmark.report` |
+| ``report.md``, ``leaderboard.md``, ``suite_<suite>.md``, ``intervals.png``, ``profiles.png`` | :mod:`agents.benchmark.report` |
 
 ``results.json`` (schema 1):
 
 ```
-{"schema": 1, "package_version", "env_id", "git_commit", "suite", "quick", "created", "score", "confidence",
+{"schema": 1, "package_version", "env_id", "git_commit", "suite", "quick", "created", "wall_seconds", "jobs",
+ "score": {"metric", "scale", "zero", "one", "formula"}, "confidence", "merged_from" (after --from-results),
  "tasks": {name: {"scenario", "scenario_version", "suite", "overrides", "seed", "episodes", "window", "laws",
                   "claim", "best_law",
                   "results": {spec: {"status": "ok" | "n/a", "reason", "observe", "steps", "seconds",
