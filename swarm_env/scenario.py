@@ -89,7 +89,8 @@ class Scenario:
 
     Parts are frozen; :meth:`replace` returns a new scenario. Assigning a flat name
     (``scenario.w_error = 2``) swaps in a part with that value, so a world built on this scenario
-    acts on it from its next step; ``changes`` counts such assignments.
+    acts on it from its next step; the new value is validated with the rest of the scenario first
+    (a bad one raises ``ValueError`` and changes nothing); ``changes`` counts such assignments.
     """
 
     name: str = "custom"
@@ -115,8 +116,12 @@ class Scenario:
         if name in SLOTS or name == "name" or name.startswith("_"):
             object.__setattr__(self, name, value)
         else:
-            for slot in self._slots_of(name):
-                object.__setattr__(self, slot, dataclasses.replace(self.__dict__[slot], **{name: value}))
+            # the parts that change are checked with the rest of the scenario before any is swapped
+            # in: a bad value raises (ValueError naming it) and leaves the scenario as it was
+            changed = {slot: dataclasses.replace(self.__dict__[slot], **{name: value}) for slot in self._slots_of(name)}
+            Scenario(name=self.name, **{**self.parts(), **changed}).validate()
+            for slot, part in changed.items():
+                object.__setattr__(self, slot, part)
         if not name.startswith("_"):
             self._refresh_flat()
         object.__setattr__(self, "_changes", self.__dict__.get("_changes", 0) + 1)

@@ -345,3 +345,18 @@ def test_aec_action_for_a_finished_agent_is_ignored(dead_action):
     while env.agents:
         env.step(dead_action)
     assert env.agents == []
+
+
+def test_assigning_a_bad_flat_value_raises_and_changes_nothing():
+    """``scenario.w_error = "x"`` (or a value against a rule across parts) is refused when
+    assigned, naming the parameter, and the scenario keeps its parts and its flat values."""
+    from swarm_env.scenarios import make_config
+
+    config = make_config("paper_2d_swarm")
+    parts, flat, changes = config.parts(), config.flat(), config.changes
+    for name, value, words in (("w_error", "x", "w_error"), ("dt", -0.01, "dt"), ("n_agents", 0, "n_agents")):
+        with pytest.raises(ValueError, match=words):
+            setattr(config, name, value)
+        assert config.parts() == parts and config.flat() == flat and config.changes == changes
+    config.w_error = 2.5  # a good value goes in
+    assert config.w_error == 2.5 and config.reward.w_error == 2.5 and config.changes == changes + 1
