@@ -56,7 +56,6 @@ def _space(spec: Mapping[str, Any], what: str) -> Any:
     if spec.get("type") != "Box":
         raise UnsafePolicyError(f"policy.json: {what} must be a Box, got {spec.get('type')!r}")
     shape = tuple(int(s) for s in spec["shape"])
-
     dtype = np.dtype(spec["dtype"])
 
     def arr(values: list, fill: float) -> np.ndarray:
@@ -200,7 +199,6 @@ def model_files(directory: str | Path, which: str = "best") -> tuple[Path, Path]
     return d / "model.zip", d / "vecnormalize.pkl"
 
 
-
 # ------------------------------------------------------------------------ conversion (pickle)
 def convert_sb3_run(directory: str | Path, out: str | Path | None = None, which: str = "best") -> Path:
     """Convert the SB3 run in ``directory`` (its ``best_model.zip`` or ``model.zip`` and the
@@ -213,13 +211,13 @@ def convert_sb3_run(directory: str | Path, out: str | Path | None = None, which:
 
     from agents.runs import run_config
 
-    warnings.warn(PICKLE_WARNING, UserWarning, stacklevel=2)
     src = Path(directory)
     config = run_config(src)
     algo = config.get("algo", "ppo")
     if algo not in ("ppo", "sac"):
         raise ValueError(f"convert-policy converts SB3 PPO and SAC runs; {src} is {algo!r}")
     model_path, norm_path = model_files(src, which)
+    warnings.warn(PICKLE_WARNING, UserWarning, stacklevel=2)  # just before anything is unpickled
     model = {"ppo": PPO, "sac": SAC}[algo].load(model_path, device="cpu")
     norm = None
     if norm_path.is_file():
@@ -244,7 +242,9 @@ def convert_main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     if not (Path(args.directory) / "config.json").is_file():
         p.error(f"argument directory: no config.json in {args.directory!r} (is it a training output directory?)")
-    print(f"warning: {PICKLE_WARNING}")
-    dst = convert_sb3_run(args.directory, args.out, args.which)
+    try:
+        dst = convert_sb3_run(args.directory, args.out, args.which)
+    except (FileNotFoundError, ValueError) as exc:  # no SB3 files there, or not an SB3 PPO/SAC run
+        p.error(f"argument directory: {exc}")
     print(f"wrote {dst / POLICY_FILE} and {dst / WEIGHTS_FILE}")
     return 0

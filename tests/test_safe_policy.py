@@ -143,3 +143,13 @@ def test_pretrained_listing_names_every_policy(capsys):
         assert f"pretrained:{name}" in out
     with pytest.raises(ValueError, match="unknown pretrained policy 'nope'"):
         pretrained.directory("nope")
+
+
+def test_convert_policy_refuses_a_directory_without_sb3_files(tmp_path, shipped, capsys):
+    """A folder with a config.json but no model.zip: exit 2 naming what is missing, no traceback."""
+    from swarm_cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["convert-policy", str(shipped)])
+    assert exc.value.code == 2
+    assert "no model.zip or best_model.zip" in capsys.readouterr().err

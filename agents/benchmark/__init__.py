@@ -65,17 +65,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def calibrate(tasks, jobs: int) -> list[dict]:
-    """Each task's reference law on 16 pilot episodes (:data:`~agents.benchmark.tasks.PILOT_SEED`):
+    """Each task's reference law on 16 pilot episodes (:data:`~agents.benchmark.tasks.PILOT_SEED`),
+    on ``jobs`` worker processes:
     the spread of its mean error and the episode count it calls for (module docstring of
     :mod:`agents.benchmark.tasks`)."""
     import numpy as np
 
-    from agents.benchmark.run import run_job
+    from agents.benchmark.run import run_jobs
     from agents.benchmark.tasks import PILOT_SEED
 
     rows = []
-    for task in tasks:
-        res = run_job(task, task.reference, episodes=16, seed=PILOT_SEED)
+    pilots = run_jobs([(task, task.reference, None, 16, PILOT_SEED) for task in tasks], jobs)
+    for task, res in zip(tasks, pilots):
         x = np.asarray(res["episodes"]["mean_error"], dtype=float) if res["status"] == "ok" else np.array([np.nan])
         sd, mu = float(np.std(x, ddof=1)), float(np.mean(x))
         need = next((n for n in (8, 16, 32) if 1.96 * sd / np.sqrt(n) <= 0.05 * mu), 32)
@@ -130,9 +131,6 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"argument --out: {args.out!r} exists and is not a directory")
     jobs = args.jobs or run.default_jobs()
     if args.calibrate:
-        from agents.runs import set_threads
-
-        set_threads(1)
         lines = ["| task | reference law | mean error | sd | episodes needed | 95% half-width there | declared |",
                  "| --- | --- | --- | --- | --- | --- | --- |"]
         for task, r in zip(tasks, calibrate(tasks, jobs)):

@@ -158,6 +158,29 @@ def _cost(task: Task) -> float:
     return task.episodes * c.max_cycles * c.n_agents
 
 
+def run_jobs(jobs_args: Sequence[tuple], jobs: int = 1,
+             progress: Callable[[Task, str, dict], None] | None = None) -> list[dict[str, Any]]:
+    """``run_job(*args)`` for each of ``jobs_args`` (each starting ``(task, spec, ...)``), on
+    ``jobs`` worker processes, longest first so the pool stays busy; the results in the given order."""
+    order = sorted(range(len(jobs_args)), key=lambda i: -_cost(jobs_args[i][0]))
+    results: list[dict[str, Any]] = [{} for _ in jobs_args]
+
+    def done(i: int, res: dict[str, Any]) -> None:
+        results[i] = res
+        if progress:
+            progress(jobs_args[i][0], jobs_args[i][1], res)
+
+    if jobs <= 1:
+        _worker_init()
+        for i in order:
+            done(i, run_job(*jobs_args[i]))
+    else:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"), initializer=_worker_init) as pool:
+            for i, res in zip(order, pool.map(_run_job_star, [jobs_args[i] for i in order])):
+                done(i, res)
+    return results
+
+
 def run_benchmark(
     tasks: Sequence[Task],
     policies: Sequence[str] = (),
@@ -169,24 +192,10 @@ def run_benchmark(
     """Run every job of :func:`jobs_of`; returns ``{task name: {policy: job result}}`` in task
     order. ``steps`` and ``episodes`` cap every task (the ``--quick`` smoke run)."""
     pairs = jobs_of(tasks, policies)
-    order = sorted(range(len(pairs)), key=lambda i: -_cost(pairs[i][0]))  # longest first: the pool stays busy
-    results: dict[int, dict[str, Any]] = {}
-    args = [(pairs[i][0], pairs[i][1], steps, episodes) for i in order]
-    if jobs <= 1:
-        _worker_init()
-        for i, a in zip(order, args):
-            results[i] = run_job(*a)
-            if progress:
-                progress(pairs[i][0], pairs[i][1], results[i])
-    else:
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn"), initializer=_worker_init) as pool:
-            for i, res in zip(order, pool.map(_run_job_star, args)):
-                results[i] = res
-                if progress:
-                    progress(pairs[i][0], pairs[i][1], res)
+    results = run_jobs([(task, spec, steps, episodes) for task, spec in pairs], jobs, progress)
     out: dict[str, dict[str, dict[str, Any]]] = {}
-    for i, (task, spec) in enumerate(pairs):
-        out.setdefault(task.name, {})[spec] = results[i]
+    for (task, spec), res in zip(pairs, results):
+        out.setdefault(task.name, {})[spec] = res
     return out
 
 
