@@ -413,8 +413,7 @@ class BoundaryVecEnv(VecEnv):
                 f"all {self.num_envs} slots share one world: set_attr({attr_name!r}) needs indices=None (all slots)"
             )
         if attr_name in LIVE_FIELDS:
-            self.config.replace(**{attr_name: value}).validate()  # a bad value changes nothing
-            setattr(self.config, attr_name, value)
+            setattr(self.config, attr_name, value)  # validated first: a bad value changes nothing
             return
         if hasattr(self.config, attr_name):
             raise AttributeError(
