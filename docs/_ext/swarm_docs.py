@@ -36,6 +36,8 @@ from typing import Any
 from sphinx.application import Sphinx
 from sphinx.util import logging
 
+from agents.benchmark.report import task_table
+
 logger = logging.getLogger(__name__)
 
 DOCS = Path(__file__).resolve().parents[1]
@@ -53,8 +55,6 @@ BENCHMARK_FIGURES = (
 
 #: the metrics the scenario pages show from the benchmark (those of its report's task tables,
 #: ``agents.benchmark.run``), and which are fractions (shown as %)
-METRICS = ("mean_error", "window_error", "final_worst", "final_off", "collisions", "collisions_after_5", "alive")
-PERCENT = {"mean_error", "window_error", "window_worst", "final_error", "final_worst", "alive"}
 
 
 def benchmark_pages(docs: Path = DOCS) -> list[str]:
@@ -382,23 +382,6 @@ def _results() -> dict | None:
     return data if isinstance(data, dict) else None
 
 
-def _figure(metric: str, entry: Any) -> str:
-    if not isinstance(entry, dict) or "estimate" not in entry:
-        return ""
-    scale, unit = (100.0, "%") if metric in PERCENT else (1.0, "")
-
-    def fmt(v: Any) -> str:
-        if v is None:
-            return "?"
-        v = float(v) * scale
-        return f"{v:.3g}{unit}" if abs(v) < 1000 else f"{v:,.0f}{unit}"
-
-    low, high = entry.get("low"), entry.get("high")
-    if low is None and high is None:
-        return fmt(entry["estimate"])
-    return f"{fmt(entry['estimate'])} [{fmt(low)}, {fmt(high)}]"
-
-
 def baseline_section(name: str, results: dict | None) -> list[str]:
     out = ["## Baseline figures", ""]
     if results is None:
@@ -421,31 +404,16 @@ def baseline_section(name: str, results: dict | None) -> list[str]:
     ]
     for task, spec in tasks.items():
         runs = spec.get("results") or {}
-        metrics = [m for m in METRICS if any(m in (r.get("metrics") or {}) for r in runs.values() if isinstance(r, dict))]
         overrides = spec.get("overrides") or {}
         over = ", ".join(f"`{k}={v!r}`" for k, v in overrides.items()) or "none"
-        ran = [r for r in runs.values() if isinstance(r, dict) and r.get("status") == "ok"]
-        steps = next((r["steps"] for r in ran if r.get("steps")), "?")
-        # the episodes each figure is over (a --quick run caps the task's declared count)
-        episodes = next((len(v) for r in ran for v in (r.get("episodes") or {}).values() if isinstance(v, list)),
-                        spec.get("episodes", "?"))
+        steps = next((r["steps"] for r in runs.values() if r.get("status") == "ok"), "?")
         out += [
-            f"**{_md(task)}** (suite `{spec.get('suite', '?')}`): {episodes} episodes of {steps} "
+            f"**{_md(task)}** (suite `{spec.get('suite', '?')}`): {spec.get('episodes', '?')} episodes of {steps} "
             f"steps, seed {spec.get('seed', '?')}, scenario version {spec.get('scenario_version', '?')}, overrides {over}.",
             "",
-            "| policy | observe | " + " | ".join(metrics) + " |",
-            "| --- | --- | " + " | ".join("---" for _ in metrics) + " |",
+            *task_table(spec),  # the benchmark report's own table of the task
+            "",
         ]
-        for policy, run in runs.items():
-            if not isinstance(run, dict):
-                continue
-            if run.get("status") != "ok":
-                reason = _md(run.get("reason") or "cannot act on this scenario")
-                out.append(f"| `{_md(policy)}` | {run.get('observe', '')} | n/a: {reason} |" + " |" * max(0, len(metrics) - 1))
-                continue
-            cells = [_figure(m, (run.get("metrics") or {}).get(m)) for m in metrics]
-            out.append(f"| `{_md(policy)}` | {run.get('observe', '')} | " + " | ".join(cells) + " |")
-        out.append("")
     return out
 
 
