@@ -15,6 +15,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from agents.benchmark.tasks import window_text
+
 PERCENT = {"mean_error", "window_error", "window_worst", "final_error", "final_worst", "alive"}
 #: The columns of a task's table (metric, header).
 COLUMNS = (
@@ -59,11 +61,14 @@ def task_table(task: Mapping[str, Any]) -> list[str]:
     return lines
 
 
-def aggregate_table(agg: Mapping[str, Any]) -> list[str]:
-    lines = ["| policy | tasks | " + " | ".join(h for _, h in AGGREGATE_COLUMNS) + " |", "|" + " --- |" * (len(AGGREGATE_COLUMNS) + 2)]
-    for spec, a in sorted(agg.items(), key=lambda kv: -kv[1]["iqm"]["estimate"]):
-        cells = [fmt(k, a.get(k)) for k, _ in AGGREGATE_COLUMNS]
-        lines.append(f"| {spec} | {len(a['tasks'])} | " + " | ".join(cells) + " |")
+def aggregate_table(agg: Mapping[str, Any], ranked: bool = False) -> list[str]:
+    """The policies' aggregates, best IQM first (``ranked``: with a rank column)."""
+    head = ["rank"] * ranked + ["policy", "tasks", *(h for _, h in AGGREGATE_COLUMNS)]
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    rows = sorted(agg.items(), key=lambda kv: -kv[1]["iqm"]["estimate"])
+    for rank, (spec, a) in enumerate(rows, 1):
+        cells = [str(rank)] * ranked + [spec, str(len(a["tasks"])), *(fmt(k, a.get(k)) for k, _ in AGGREGATE_COLUMNS)]
+        lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 
@@ -97,8 +102,7 @@ def suite_markdown(results: Mapping[str, Any], suite: str, level: int = 3) -> li
         if task["suite"] != suite:
             continue
         over = ", ".join(f"{k}={v!r}" for k, v in task["overrides"].items())
-        window = "second half" if task["window"][0] is None else f"t >= {task['window'][0]:g}" + (
-            f", t <= {task['window'][1]:g}" if task["window"][1] else "")
+        window = window_text(*task["window"])
         lines += [f"{h} {name}", "",
                   f"`{task['scenario']}-v{task['scenario_version']}`" + (f" ({over})" if over else "")
                   + f"; {task['episodes']} episodes, seed {task['seed']}; window {window}."
@@ -127,14 +131,7 @@ def leaderboard_markdown(results: Mapping[str, Any]) -> str:
              "task). A policy is ranked on the tasks it can act on (`tasks`); the per-task figures are in "
              "[the report](report.md).", ""]
     for suite, agg in _suites(results):
-        lines += [f"## `{suite}`", ""]
-        rows = sorted(agg.items(), key=lambda kv: -kv[1]["iqm"]["estimate"])
-        lines += ["| rank | policy | tasks | " + " | ".join(h for _, h in AGGREGATE_COLUMNS) + " |",
-                  "|" + " --- |" * (len(AGGREGATE_COLUMNS) + 3)]
-        for rank, (spec, a) in enumerate(rows, 1):
-            cells = [fmt(k, a.get(k)) for k, _ in AGGREGATE_COLUMNS]
-            lines.append(f"| {rank} | {spec} | {len(a['tasks'])} | " + " | ".join(cells) + " |")
-        lines.append("")
+        lines += [f"## `{suite}`", "", *aggregate_table(agg, ranked=True), ""]
     return "\n".join(lines)
 
 

@@ -135,12 +135,16 @@ def suite_tasks(suite: str) -> list[Task]:
     return [t for t in TASKS if t.suite == suite]
 
 
+def window_text(t0: float | None, t1: float | None) -> str:
+    """A task's tracking window in words: ``second half``, ``t >= 1`` or ``t >= 0.2, t <= 1.5``."""
+    return "second half" if t0 is None else f"t >= {t0:g}" + (f", t <= {t1:g}" if t1 else "")
+
+
 def task_table() -> str:
     """The tasks as a Markdown table (``swarm-env benchmark --list``)."""
     lines = ["| suite | task | scenario (overrides) | episodes | window | laws |", "| --- | --- | --- | --- | --- | --- |"]
     for t in TASKS:
-        window = "second half" if t.t0 is None else f"t >= {t.t0:g}" + (f", t <= {t.t1:g}" if t.t1 else "")
-        lines.append(f"| {t.suite} | {t.name} | {t.describe()} | {t.episodes} | {window} | {', '.join(t.laws)} |")
+        lines.append(f"| {t.suite} | {t.name} | {t.describe()} | {t.episodes} | {window_text(t.t0, t.t1)} | {', '.join(t.laws)} |")
     return "\n".join(lines)
 
 
