@@ -6,13 +6,7 @@ the ``config.json`` of the run that trained it. ``swarm-env pretrained`` lists t
 they were trained on and their benchmark score (``scores.json`` beside this file, written from a
 benchmark's ``results.json`` by ``swarm-env pretrained --scores RESULTS``).
 
-| name | trained on | training record (learning curve, evaluations) |
-| --- | --- | --- |
-| ``deepsets_2d_swarm`` | ``paper_2d_swarm``, N = 25, 16 M agent-steps (the recommended 2D policy) | ``docs/rl/ppo_deepsets_16M`` |
-| ``deepsets_2d_faults_memory`` | ``paper_2d_swarm`` with the four faults drawn per episode, a memory window of past observations | ``docs/rl/ppo_deepsets_faults_memory`` |
-| ``deepsets_2d_paper_set`` | ``paper_2d_swarm`` on the paper's information set (``observe="paper"``) | ``docs/rl/ppo_deepsets_paper`` |
-| ``deepsets_random_gyre_2d`` | ``random_gyre_2d``: random blobs carried by the gyre, observing the flow | ``docs/beyond/rl/ppo_random_gyre_2d`` |
-| ``deepsets_split_merge_2d`` | ``split_merge_2d``: a boundary that splits and merges | ``docs/beyond/rl/ppo_split_merge_2d`` |
+<cards table>
 
 All are decentralised PPO policies with one set of parameters shared by every agent, acting on
 the agent's own observation through a deepsets encoder of its neighbours (:mod:`agents.encoders`).
@@ -40,6 +34,12 @@ CARDS: dict[str, dict[str, str]] = {
                                 "record": "docs/beyond/rl/ppo_split_merge_2d"},
 }
 PREFIX = "pretrained"
+
+if __doc__:  # the module table is made from CARDS, the one list of them (python -OO strips docstrings)
+    __doc__ = __doc__.replace("<cards table>", "\n".join(
+        ["| name | trained on | training record (learning curve, evaluations) |", "| --- | --- | --- |"]
+        + [f"| ``{name}`` | {card['trained_on']} | ``{card['record']}`` |" for name, card in CARDS.items()]
+    ))
 
 
 def names() -> list[str]:
