@@ -3,7 +3,8 @@
 ``python -m agents.curves --runs docs/rl/ppo_deepsets,docs/rl/mappo_deepsets --labels IPPO,MAPPO
 --out docs/rl/mappo_vs_ippo.png`` reads each run's ``evaluations.csv`` (the held-out evaluations
 of :mod:`agents.train`) and draws, against agent-steps, the mean relative error, the tracking
-error, the speed along the boundary and the collisions per episode, one line per run.
+error, the speed along the boundary and the collisions per episode from step 5 (all collisions for
+runs older than that count), one line per run.
 """
 
 from __future__ import annotations
@@ -16,8 +17,10 @@ PANELS = (
     ("mean_error", "mean relative error", True),
     ("tracking_error", "tracking error (2nd half)", True),
     ("speed_along", "speed along the boundary", False),
-    ("collisions", "collisions / episode", False),
+    ("collisions_after_5", "collisions from step 5 / episode", False),
 )
+#: runs written before ``collisions_after_5`` existed draw this panel from the older count
+FALLBACK = {"collisions_after_5": ("collisions", "collisions / episode")}
 
 
 def plot_curves(runs: list[str], labels: list[str], out: str, title: str | None = None) -> str:
@@ -35,6 +38,8 @@ def plot_curves(runs: list[str], labels: list[str], out: str, title: str | None 
         rows = list(csv.DictReader(open(path)))
         steps = [float(r["steps"]) for r in rows]
         for ax, (key, name, log) in zip(axes, PANELS):
+            if key not in rows[0] and key in FALLBACK:
+                key, name = FALLBACK[key]
             ax.plot(steps, [float(r[key]) for r in rows], marker=".", label=label)
             ax.set_title(name, fontsize=9)
             ax.set_xlabel("agent-steps", fontsize=8)

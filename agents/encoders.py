@@ -5,10 +5,12 @@ encoder and a centralised critic, as Stable-Baselines3 parts (``policy_kwargs`` 
 | --- | --- |
 | ``"mlp"`` | the flat observation as laid out (SB3's default extractor); the slot order of the link and proximity blocks is part of the input |
 | ``"deepsets"`` | ``symlog`` of the agent's own blocks (everything but the link and proximity blocks), then the masked mean and max of ``phi(entity)`` over its neighbours |
+| ``"attention"`` | the same, with the mean replaced by attention over the neighbours: one head whose query is a linear map of the agent's own (``symlog``) features and whose keys are a linear map of ``phi(entity)``; the masked softmax weighs ``phi(entity)`` (so an agent can attend to its nearest neighbour, or its link ahead, rather than to all alike) |
 
-An entity of ``"deepsets"`` is one live link or one occupied proximity slot, six numbers: its
-relative position ``(n, t)`` in the agent's frame, its distance, ``link_dC`` (0 for proximity
-slots), and a one-hot of its kind (link or proximity). ``phi`` is a 2-layer tanh MLP shared by
+An entity of ``"deepsets"`` is one live link or one occupied proximity slot, ``dim + 4`` numbers
+(six in 2D): its relative position (``(n, t)`` in a local frame, world axes in the world frame),
+its distance, its ``C`` minus the agent's (``link_dC``, or ``link_C - C`` in the world frame; 0
+for proximity slots), and a one-hot of its kind (link or proximity). ``phi`` is a 2-layer tanh MLP shared by
 all entities, so the features do not depend on the order of the slots or on how many are live:
 the same network runs with any swarm size and any ``proximity_k``. (Only the layout of the
 training run fixes the number of slots the input holds.)
@@ -37,10 +39,11 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-ENCODERS = ("mlp", "deepsets")
+ENCODERS = ("mlp", "deepsets", "attention")
 CRITICS = ("local", "central")
 #: Blocks read as neighbour entities, not as the agent's own features.
 _NEIGHBOUR_BLOCKS = ("link_rel", "link_dC", "link_mask", "link_C", "link_age", "proximity_rel", "proximity_mask")
+#: the size of an entity in 2D (``dim + 4`` in general)
 ENTITY_SIZE = 6
 
 
@@ -79,6 +82,7 @@ class SwarmFeatures(BaseFeaturesExtractor):
         own = [k for k in lay if k not in _NEIGHBOUR_BLOCKS and k != "critic_state"]
         self._own = torch.tensor([i for k in own for i in range(lay[k].start, lay[k].stop)], dtype=torch.long)
         self.encoder, self.critic = encoder, critic
+        self.dim = lay["grad_C"].stop - lay["grad_C"].start
         if encoder == "mlp":
             flat = [i for k in lay if k != "critic_state" for i in range(lay[k].start, lay[k].stop)]
             self._flat = torch.tensor(sorted(flat), dtype=torch.long)
@@ -93,31 +97,53 @@ class SwarmFeatures(BaseFeaturesExtractor):
         super().__init__(observation_space, actor_dim + critic_dim)
         self.actor_dim = actor_dim
         self._lay = lay
-        if encoder == "deepsets":
-            self.phi = nn.Sequential(nn.Linear(ENTITY_SIZE, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh())
+        if encoder != "mlp":
+            size = self.dim + 4
+            self.phi = nn.Sequential(nn.Linear(size, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh())
+        if encoder == "attention":
+            self.query = nn.Linear(len(self._own), hidden)
+            self.key = nn.Linear(hidden, hidden, bias=False)
 
     def _entities(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """``(B, L + k, 6)`` entities and ``(B, L + k)`` masks of the link and proximity blocks."""
+        """``(B, L + k, dim + 4)`` entities and ``(B, L + k)`` masks of the link and proximity blocks."""
         parts, masks = [], []
         b = obs.shape[0]
-        for rel, mask, dc, kind in (("link_rel", "link_mask", "link_dC", 0), ("proximity_rel", "proximity_mask", None, 1)):
+        for rel, mask, kind in (("link_rel", "link_mask", 0), ("proximity_rel", "proximity_mask", 1)):
             if rel not in self._lay:
                 continue
-            r = obs[:, self._lay[rel]].reshape(b, -1, 2)
+            r = obs[:, self._lay[rel]].reshape(b, -1, self.dim)
             m = obs[:, self._lay[mask]]
-            c = obs[:, self._lay[dc]] if dc is not None and dc in self._lay else torch.zeros_like(m)
+            if kind == 0 and "link_dC" in self._lay:
+                c = obs[:, self._lay["link_dC"]]
+            elif kind == 0 and "link_C" in self._lay:  # the world frame: the neighbours' C, made relative
+                c = (obs[:, self._lay["link_C"]] - obs[:, self._lay["C"]]) * m
+            else:
+                c = torch.zeros_like(m)
             onehot = torch.zeros(b, r.shape[1], 2, dtype=obs.dtype, device=obs.device)
             onehot[..., kind] = 1.0
             parts.append(torch.cat([r, r.norm(dim=-1, keepdim=True), c.unsqueeze(-1), onehot], dim=-1))
             masks.append(m)
         return torch.cat(parts, dim=1), torch.cat(masks, dim=1)
 
+    def _attend(self, own: torch.Tensor, phi: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+        """Attention-weighted sum and masked max of ``phi`` over the entities: ``(B, 2H)`` (zeros
+        where no entity is live)."""
+        q = self.query(own).unsqueeze(1)  # (B, 1, H)
+        logits = (self.key(phi) * q).sum(-1) / phi.shape[-1] ** 0.5  # (B, M)
+        logits = logits.masked_fill(mask <= 0, -1e9)
+        weights = torch.softmax(logits, dim=-1) * mask  # all-masked rows give zeros
+        attended = (weights.unsqueeze(-1) * phi).sum(1)
+        return torch.cat([attended, _pool(phi, mask)[:, phi.shape[-1]:]], dim=-1)
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         if self.encoder == "mlp":
             feats = obs[:, self._flat]
         else:
             ent, mask = self._entities(obs)
-            feats = torch.cat([symlog(obs[:, self._own]), _pool(self.phi(ent), mask)], dim=-1)
+            own = symlog(obs[:, self._own])
+            phi = self.phi(ent)
+            pooled = _pool(phi, mask) if self.encoder == "deepsets" else self._attend(own, phi, mask)
+            feats = torch.cat([own, pooled], dim=-1)
         if self.critic == "local":
             return feats
         a, z = self._state

@@ -145,6 +145,12 @@ def check_layout(directory: str | Path, config: Mapping[str, Any], world_layout:
     expected, seen = trained, given
     if frame in LOCAL_FRAMES and _dim(given) == _dim(trained) == 2:
         expected, seen = frame_layout(trained, frame), frame_layout(given, frame)
+    if frame == "world_padded":  # any world whose blocks fit the padded layout
+        expected = frame_layout(trained, frame)
+        try:
+            seen = frame_layout(given, frame)
+        except ValueError:
+            seen = given
     if seen == expected:
         return
 

@@ -154,6 +154,7 @@ def build_config(
     eval_steps: int | None = None,
     eval_overrides: dict[str, Any] | None = None,
     train_faults: list[str] | None = None,
+    train_mix: str | None = None,
 ) -> dict[str, Any]:
     """The JSON-able description of a run (what ``config.json`` holds)."""
     if algo not in ALGOS:
@@ -189,12 +190,19 @@ def build_config(
         from agents.fault_mix import check_fault_kinds
 
         check_fault_kinds(scenario, train_faults)
+    slots = int(num_envs) * common["world_config"]["n_agents"]
+    if train_mix is not None:
+        from agents.world_mix import get_mixture
+
+        if train_faults:
+            raise ValueError("train_mix draws its own faults: give train_mix or train_faults, not both")
+        slots = sum(get_mixture(train_mix).sizes)  # the mixture fixes its worlds; num_envs is unused
     return {
         "scenario": scenario,
         "algo": algo,
         "total_steps": int(total_steps),
         "num_envs": int(num_envs),
-        "slots": int(num_envs) * common["world_config"]["n_agents"],
+        "slots": slots,
         "seed": common["seed"],
         "eval_seed": common["eval_seed"],
         "env_kwargs": kwargs,
@@ -208,6 +216,7 @@ def build_config(
         "checkpoint_every": int(checkpoint_every),
         "threads": int(threads),
         "train_faults": list(train_faults or []),
+        "train_mix": train_mix,
         "versions": versions(),
     }
 
@@ -218,7 +227,12 @@ def make_vec_env(config: dict[str, Any]) -> Any:
 
     from swarm_env.vector import BoundaryVecEnv
 
-    if config.get("train_faults"):
+    if config.get("train_mix"):
+        from agents.world_mix import WorldMixVecEnv
+
+        env = WorldMixVecEnv(config["train_mix"], seed=config["seed"], env_kwargs=config["env_kwargs"],
+                             overrides=world_overrides(config))
+    elif config.get("train_faults"):
         from agents.fault_mix import FaultMixVecEnv
 
         env = FaultMixVecEnv(config["scenario"], config["num_envs"], config["train_faults"], seed=config["seed"],
@@ -291,15 +305,21 @@ def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | N
     agent-step (the selection score)."""
     from swarm_env.world import World
 
-    world_config = RunConfig.of(config).held_out_world()
-    layout = World(world_config, 1).layout
-    policy = learned_policy_from(model, venv, layout, config["env_kwargs"])
-    margin = config["env_kwargs"].get("shield")
-    if margin is not None:  # trained behind the shield: evaluated (and its best model picked) behind it
-        from agents.shield import SeparationShield
+    def policy_for(world_config: Any) -> Any:
+        layout = World(world_config, 1).layout
+        policy = learned_policy_from(model, venv, layout, config["env_kwargs"])
+        margin = config["env_kwargs"].get("shield")
+        if margin is not None:  # trained behind the shield: evaluated (and its best model picked) behind it
+            from agents.shield import SeparationShield
 
-        policy = SeparationShield(policy, layout, world_config.dt, world_config.min_distance, margin)
-    return evaluate_held_out(policy, config, steps)
+            policy = SeparationShield(policy, layout, world_config.dt, world_config.min_distance, margin)
+        return policy
+
+    if config.get("train_mix"):  # every validation world of the mixture (agents.world_mix)
+        from agents.world_mix import evaluate_mixture
+
+        return evaluate_mixture(policy_for, config, steps)
+    return evaluate_held_out(policy_for(RunConfig.of(config).held_out_world()), config, steps)
 
 
 def _eval_callback_class() -> type:
@@ -414,6 +434,7 @@ def train(
     threads: int = 1,
     progress_bar: bool = True,
     train_faults: list[str] | None = None,
+    train_mix: str | None = None,
     **env_overrides: Any,
 ) -> dict[str, Any]:
     """Train ``algo`` on ``scenario`` for ``total_steps`` agent-steps; returns the final held-out
@@ -440,6 +461,10 @@ def train(
         progress_bar: show SB3's progress bar.
         train_faults: fault kinds drawn at random per episode in training
             (:mod:`agents.fault_mix`), e.g. ``["clean", "noisy", "failures", "lossy", "lag"]``.
+        train_mix: a training mixture of :mod:`agents.world_mix` (e.g. ``"generalist_2d"``):
+            worlds, sizes and faults drawn per episode, the best model chosen on its validation
+            worlds; ``scenario`` is then the world the run's layout is recorded from and
+            ``num_envs`` is unused.
         **env_overrides: WorldConfig fields (on top of ``DEFAULT_WORLD_OVERRIDES``).
     """
     if resume is not None:
@@ -467,6 +492,7 @@ def train(
             eval_steps,
             eval_overrides,
             train_faults,
+            train_mix,
         )
     out = Path(f"runs/{config['algo']}" if out is None else out)
     return run(config, out, resume, threads=threads, progress_bar=progress_bar)
@@ -566,7 +592,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
     p.add_argument("--algo", choices=ALGOS, default="ppo")
-    p.add_argument("--total-steps", type=positive_int, default=20_000_000, help="agent-steps in all")
+    p.add_argument("--recipe", default=None, metavar="NAME",
+                   help="a shipped model's whole recipe (agents.recipes), e.g. generalist_2d; only --seed, --out, "
+                        "--threads, --total-steps and --no-progress-bar may be given with it")
+    p.add_argument("--total-steps", type=positive_int, default=None, help="agent-steps in all (default 20 M)")
     p.add_argument(
         "--num-envs", type=positive_int, default=8, help="worlds stepped together (slots = worlds x agents)"
     )
@@ -586,6 +615,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="train behind the separation shield (keep = MARGIN x min_distance; evaluate with ppo:DIR+shield)")
     p.add_argument("--train-faults", default=None, metavar="KINDS",
                    help="fault kinds drawn per training episode, comma-separated, from clean,noisy,failures,lossy,lag")
+    p.add_argument("--train-mix", default=None, metavar="MIXTURE",
+                   help="train over a mixture of worlds, sizes and faults (agents.world_mix), e.g. generalist_2d")
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10 or encoder=deepsets, critic=central")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
@@ -617,6 +648,15 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
             check_fault_kinds(args.scenario, args.train_faults.split(","))
         except ValueError as exc:
             parser.error(f"argument --train-faults: {exc}")
+    if args.train_mix is not None:
+        from agents.world_mix import get_mixture
+
+        try:
+            get_mixture(args.train_mix)
+        except ValueError as exc:
+            parser.error(f"argument --train-mix: {exc}")
+        if args.train_faults is not None:
+            parser.error("argument --train-mix: the mixture draws its own faults; drop --train-faults")
     if args.resume is not None:
         resume = Path(args.resume)
         if not (resume / "config.json").is_file():
@@ -642,6 +682,10 @@ def main(argv: list[str] | None = None) -> int:
     other backends' command lines: :func:`agents.backends.train_main`)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.recipe is not None:
+        return _main_recipe(parser, args)
+    if args.total_steps is None:
+        args.total_steps = 20_000_000
     parsed = check_args(parser, args)
     env_kwargs = {}
     if args.frame is not None:
@@ -671,9 +715,36 @@ def main(argv: list[str] | None = None) -> int:
         threads=args.threads,
         progress_bar=not args.no_progress_bar,
         train_faults=args.train_faults.split(",") if args.train_faults else None,
+        train_mix=args.train_mix,
         **parsed["override"],
     )
     print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))
+    return 0
+
+
+#: the options ``--recipe`` may be given with (the rest is the recipe's)
+RECIPE_OPTIONS = ("recipe", "seed", "out", "threads", "total_steps", "no_progress_bar", "backend")
+
+
+def _main_recipe(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """``swarm-env train --recipe NAME``: the recipe's run (:mod:`agents.recipes`)."""
+    from agents.recipes import recipe
+
+    try:
+        kwargs = recipe(args.recipe)
+    except ValueError as exc:
+        parser.error(f"argument --recipe: {exc}")
+    defaults = vars(parser.parse_args([]))
+    extra = sorted(k for k, v in vars(args).items() if k not in RECIPE_OPTIONS and v != defaults[k])
+    if extra:
+        flags = ", ".join("--" + k.replace("_", "-") for k in extra)
+        parser.error(f"argument --recipe: {flags} cannot be combined with a recipe (it is the record of the run); "
+                     f"only --seed, --out, --threads, --total-steps and --no-progress-bar can")
+    if args.total_steps is not None:
+        kwargs["total_steps"] = args.total_steps
+    out = args.out or f"runs/{args.recipe}/seed_{args.seed}"
+    final = train(**kwargs, seed=args.seed, out=out, threads=args.threads, progress_bar=not args.no_progress_bar)
+    print(json.dumps({"out": str(out), "recipe": args.recipe, "final_evaluation": final}, indent=2))
     return 0
 
 

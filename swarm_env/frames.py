@@ -15,18 +15,43 @@ from swarm_env.kernels import clip_scale
 
 #: The speed of an action component of 1 (``action_scale``) unless a run says otherwise.
 DEFAULT_ACTION_SCALE = 5.0
-FRAMES = ("world", "gradient", "gradient_log")
+FRAMES = ("world", "gradient", "gradient_log", "world_padded")
 #: The frames in the agent's own ``(n, t)`` axes (2D only; actions decoded in the same axes).
 LOCAL_FRAMES = ("gradient", "gradient_log")
 #: ``distance_log = sign(d) log(1 + abs(d) / DISTANCE_LOG_SCALE)`` of the ``gradient_log`` frame.
 DISTANCE_LOG_SCALE = 1e-3
 _DISTANCE_CLIP = 2.0
+#: The layout of ``frame="world_padded"``: the union of the 3D scenarios' world layouts (the
+#: sphere grid's 12 links, the curve's blocks), each block at a fixed place; a world fills the
+#: blocks it has and leaves the rest zero (masks 0), so one policy reads the surface and the curve.
+PADDED_3D: tuple[tuple[str, int], ...] = (
+    ("C", 1), ("grad_C", 3), ("C0", 1), ("grad_C0", 3), ("curve_offset", 3), ("curve_tangent", 3),
+    ("link_rel", 36), ("link_C", 12), ("link_mask", 12), ("proximity_rel", 12), ("proximity_mask", 4),
+)
+
+
+def _padded_layout(world_layout: dict[str, slice]) -> dict[str, slice]:
+    """The ``world_padded`` layout, or ``ValueError`` naming the block that does not fit it."""
+    sizes = dict(PADDED_3D)
+    if world_layout["grad_C"].stop - world_layout["grad_C"].start != 3:
+        raise ValueError("frame 'world_padded' is the 3D scenarios' union layout: it needs a 3D world")
+    for name, s in world_layout.items():
+        if name not in sizes or s.stop - s.start > sizes[name]:
+            raise ValueError(f"frame 'world_padded' has no room for block {name!r} of size {s.stop - s.start}; "
+                             f"its blocks are {dict(PADDED_3D)}")
+    layout, start = {}, 0
+    for name, n in PADDED_3D:
+        layout[name] = slice(start, start + n)
+        start += n
+    return layout
 
 
 def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]:
     """The observation layout of ``frame`` (name -> slice), given the world's layout."""
     if frame == "world":
         return dict(world_layout)
+    if frame == "world_padded":
+        return _padded_layout(world_layout)
     if frame not in LOCAL_FRAMES:
         raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
     size = {name: s.stop - s.start for name, s in world_layout.items()}
@@ -92,6 +117,12 @@ def encode_observation(
     """
     if frame == "world":
         return obs, None
+    if frame == "world_padded":  # world axes, each block copied to its fixed place
+        layout = _padded_layout(world_layout)
+        out = np.zeros(obs.shape[:-1] + (layout["proximity_mask"].stop,), dtype=np.float32)
+        for name, s in world_layout.items():
+            out[..., layout[name].start:layout[name].start + s.stop - s.start] = obs[..., s]
+        return out, None
     if frame not in LOCAL_FRAMES:
         raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
     wl = world_layout

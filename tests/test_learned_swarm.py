@@ -36,13 +36,14 @@ def _permute_proximity(obs: np.ndarray, layout: dict, order: list[int]) -> np.nd
     return out
 
 
-def test_deepsets_features_ignore_the_order_and_the_dead_slots_of_the_neighbours():
+@pytest.mark.parametrize("encoder", ["deepsets", "attention"])
+def test_set_encoders_ignore_the_order_and_the_dead_slots_of_the_neighbours(encoder):
     env = _env()
     obs = env.reset()
     lay = env.obs_layout
     order = [2, 0, 3, 1]
     shuffled = _permute_proximity(obs, lay, order)
-    ds, mlp = _features("deepsets", env), _features("mlp", env)
+    ds, mlp = _features(encoder, env), _features("mlp", env)
     with torch.no_grad():
         a, b = ds(torch.as_tensor(obs)), ds(torch.as_tensor(shuffled))
         torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-6)
@@ -56,6 +57,32 @@ def test_deepsets_features_ignore_the_order_and_the_dead_slots_of_the_neighbours
         garbage[:, lay["proximity_rel"].start: lay["proximity_rel"].start + 2] = 123.0
         torch.testing.assert_close(ds(torch.as_tensor(masked)), ds(torch.as_tensor(garbage)))
         assert not torch.allclose(ds(torch.as_tensor(masked)), a)
+        # no live neighbour at all: finite features, the pooled part zero
+        alone = obs.copy()
+        alone[:, lay["proximity_mask"]] = 0.0
+        alone[:, lay["link_mask"]] = 0.0
+        f = ds(torch.as_tensor(alone))
+        assert torch.isfinite(f).all() and (f[:, -64:] == 0).all()
+
+
+def test_the_set_encoders_run_in_3d_in_the_world_frame_with_the_links_c_made_relative():
+    env = BoundaryVecEnv("paper_3d_surface", num_envs=1, frame="world", start_jitter=0.05)
+    obs = env.reset()
+    lay = env.obs_layout
+    for encoder in ("deepsets", "attention"):
+        feats = _features(encoder, env)
+        with torch.no_grad():
+            f = feats(torch.as_tensor(obs))
+            # adding a constant to every C (the agent's and its links') changes no entity
+            shifted = obs.copy()
+            shifted[:, lay["link_C"]] += 0.5 * obs[:, lay["link_mask"]]
+            shifted[:, lay["C"]] += 0.5
+            g = feats(torch.as_tensor(shifted))
+        assert f.shape == (125, feats.actor_dim) and torch.isfinite(f).all()
+        # the entities are the same, so the pooled features are (attention's query reads the own C,
+        # so there only the max half is)
+        start = len(feats._own) + (0 if encoder == "deepsets" else 32)
+        torch.testing.assert_close(f[:, start:], g[:, start:], rtol=1e-5, atol=1e-5)
 
 
 def test_critic_state_block_is_the_world_state_seen_from_each_agent():

@@ -1,0 +1,307 @@
+"""Training over a mixture of worlds: :class:`WorldMixVecEnv` (``swarm-env train --train-mix NAME``).
+
+A generalist policy is trained on many worlds at once. The vec env holds a fixed list of world
+slots; slot ``m`` always has ``sizes[m]`` agents, so the SB3 batch keeps its shape, and at every
+reset of a slot (the first, and each end of episode) a world is drawn for it:
+
+1. a :class:`Draw` among those of the mixture that run with ``sizes[m]`` agents, with probability
+   proportional to its ``weight``;
+2. a fault kind drawn uniformly from the mixture's ``faults`` (the kinds of
+   :mod:`agents.fault_mix`, with intensities of ``paper_2d_swarm_<kind>`` scaled by a factor
+   drawn in ``[0.5, 1.5]``), laid over the drawn world.
+
+The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` prints them.
+
+| mixture | slot sizes | worlds (weight) | faults |
+| --- | --- | --- | --- |
+| ``generalist_2d`` | 10, 25, 25, 25, 50, 100 | see :data:`GENERALIST_2D` | clean (x2), noisy, failures, lossy, lag |
+| ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
+
+The layouts of every draw must agree (a policy has one input size); the constructor checks it
+and names the world whose layout differs. A ring start is widened with the swarm size
+(``start_radius * max(1, N / 25)``, the spacing of the benchmark's ``swarm`` tasks).
+
+Held-out evaluation during training (the best-checkpoint rule of :mod:`agents.train`) runs on
+the mixture's ``validation`` worlds, one after another, on the run's evaluation seeds (never the
+benchmark's): :func:`evaluate_mixture`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+
+from swarm_env.vector import LIVE_FIELDS, BoundaryVecEnv
+
+#: the swarm size the scenarios' ring starts are drawn for (the benchmark's ``swarm`` tasks widen
+#: the ring in proportion beyond it)
+RING_SIZE = 25
+
+
+@dataclass(frozen=True)
+class Draw:
+    """One world a mixture may draw: ``scenario`` with ``overrides`` (on top of the run's world
+    overrides), for the swarm sizes ``sizes`` (``None``: any), drawn with weight ``weight``."""
+
+    label: str
+    scenario: str
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+    sizes: tuple[int, ...] | None = None
+    weight: float = 1.0
+
+
+@dataclass(frozen=True)
+class Mixture:
+    """A named training mixture: the slot sizes, the worlds, the fault kinds laid over them and
+    the validation worlds (``(label, scenario, overrides)``) the best checkpoint is chosen on."""
+
+    name: str
+    sizes: tuple[int, ...]
+    draws: tuple[Draw, ...]
+    faults: tuple[str, ...]
+    validation: tuple[tuple[str, str, Mapping[str, Any]], ...]
+    fault_source: str = "paper_2d_swarm"
+
+    def draws_for(self, n_agents: int) -> list[Draw]:
+        return [d for d in self.draws if d.sizes is None or n_agents in d.sizes]
+
+
+_ANY = (10, 25, 50, 100)
+_NATIVE = (25,)
+#: Every 2D world of the benchmark's ``swarm``, ``faults`` and ``beyond`` suites (the flow-carried
+#: ones without the flow observed: the env's own information set), sizes 10-100 on the paper's
+#: field, and the four faults. The carried worlds keep their own episode length (their boundary
+#: stretches over the whole episode) and a small start jitter (their start is a blob of radius 0.1).
+GENERALIST_2D = Mixture(
+    name="generalist_2d",
+    sizes=(10, 25, 25, 25, 50, 100),
+    draws=(
+        Draw("swarm", "paper_2d_swarm", {}, _ANY, 2.0),
+        Draw("moving_a010", "paper_2d_time_varying", {"A0": 0.1}, _ANY, 1.0),
+        Draw("moving_a015", "paper_2d_time_varying", {"A0": 0.15}, _ANY, 1.0),
+        Draw("ellipse", "ellipse_2d", {}, _NATIVE, 1.0),
+        Draw("random_field", "random_field_2d", {}, _NATIVE, 1.0),
+        Draw("gyre", "gyre_2d", {"max_cycles": 1000, "start_jitter": 0.05}, _NATIVE, 1.5),
+        Draw("random_gyre", "random_gyre_2d", {"max_cycles": 1000, "start_jitter": 0.05}, _NATIVE, 1.5),
+        Draw("split_merge", "split_merge_2d", {"max_cycles": 2000}, _NATIVE, 1.0),
+    ),
+    faults=("clean", "clean", "noisy", "failures", "lossy", "lag"),
+    validation=(
+        ("swarm_n25", "paper_2d_swarm", {}),
+        ("swarm_n100", "paper_2d_swarm", {"n_agents": 100, "start_radius": 1.6}),
+        ("moving_a015", "paper_2d_time_varying", {"A0": 0.15}),
+        ("fault_lag", "paper_2d_swarm_lag", {}),
+        ("fault_failures", "paper_2d_swarm_failures", {}),
+        ("random_field", "random_field_2d", {}),
+        ("ellipse", "ellipse_2d", {}),
+        ("gyre", "gyre_2d", {}),
+        ("random_gyre", "random_gyre_2d", {}),
+        ("split_merge", "split_merge_2d", {}),
+    ),
+)
+#: The paper's 3D worlds: the sphere, the moving sphere and the deforming one (a 5 x 25 grid of
+#: agents each) and the curve (14 agents on a ring of links), in the ``world_padded`` frame, whose
+#: layout is the union of theirs (:data:`swarm_env.frames.PADDED_3D`).
+GENERALIST_3D = Mixture(
+    name="generalist_3d",
+    sizes=(125, 125, 14, 14),
+    draws=(
+        Draw("surface", "paper_3d_surface", {"start_jitter": 0.1}, (125,), 1.0),
+        Draw("moving", "paper_3d_time_varying", {"start_jitter": 0.1}, (125,), 1.0),
+        Draw("deforming", "paper_3d_deforming", {"start_jitter": 0.1}, (125,), 1.0),
+        Draw("curve", "paper_3d_curve", {"start_jitter": 0.1}, (14,), 1.0),
+    ),
+    faults=("clean",),
+    validation=(
+        ("surface_3d", "paper_3d_surface", {}),
+        ("moving_3d", "paper_3d_time_varying", {}),
+        ("deforming_3d", "paper_3d_deforming", {}),
+        ("curve_3d", "paper_3d_curve", {}),
+    ),
+)
+MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D)}
+
+
+def get_mixture(name: str) -> Mixture:
+    """The mixture ``name``, or ``ValueError`` naming the known ones."""
+    if name not in MIXTURES:
+        raise ValueError(f"unknown training mixture {name!r}; expected one of {sorted(MIXTURES)}")
+    return MIXTURES[name]
+
+
+def sized_overrides(scenario: str, n_agents: int) -> dict[str, Any]:
+    """``n_agents`` and, for a ring start, the ring widened to keep the spacing of ``RING_SIZE``."""
+    from swarm_env.scenarios import make_config
+
+    base = make_config(scenario)
+    out: dict[str, Any] = {"n_agents": n_agents}
+    if type(base.start).__name__ in ("RingStart", "RandomRingStart") and n_agents > RING_SIZE:
+        out["start_radius"] = base.start_radius * n_agents / RING_SIZE
+    return out
+
+
+class MixVecEnv(VecEnv):
+    """SB3 ``VecEnv`` over one-env :class:`~swarm_env.vector.BoundaryVecEnv` worlds of fixed sizes
+    whose settings are redrawn at every reset by :meth:`draw` (the strategy a subclass gives).
+
+    The slots of world ``m`` follow those of world ``m - 1``; the autoreset contract is
+    :class:`~swarm_env.vector.BoundaryVecEnv`'s (the last observation of an episode is its
+    ``terminal_observation``; the returned one is the first of the next, drawn, world).
+    ``kinds_now[m]`` names what world ``m`` runs now."""
+
+    def __init__(self, sizes: Sequence[int], *, seed: int = 0, env_kwargs: Mapping[str, Any] | None = None,
+                 overrides: Mapping[str, Any] | None = None, salt: int = 7919) -> None:
+        self.env_kwargs, self.overrides = dict(env_kwargs or {}), dict(overrides or {})
+        self.sizes = tuple(int(n) for n in sizes)
+        self._salt = salt
+        self.rng = np.random.default_rng([seed, salt])
+        self.kinds_now: list[str] = [""] * len(self.sizes)
+        self.worlds = [self._new_world(0)[0]]
+        first = self.worlds[0]
+        self.obs_layout = first.obs_layout
+        self.worlds += [self._new_world(m)[0] for m in range(1, len(self.sizes))]
+        self.frame, self.action_scale = first.frame, first.action_scale
+        self._bounds = np.concatenate([[0], np.cumsum(self.sizes)])
+        super().__init__(int(self._bounds[-1]), first.observation_space, first.action_space)
+
+    def draw(self, m: int) -> tuple[str, dict[str, Any], str]:
+        """The scenario, its overrides and a label for world ``m``'s next episode."""
+        raise NotImplementedError
+
+    def _new_world(self, m: int) -> tuple[BoundaryVecEnv, np.ndarray]:
+        scenario, overrides, label = self.draw(m)
+        self.kinds_now[m] = label
+        env = BoundaryVecEnv(scenario, num_envs=1, **self.env_kwargs, **{**self.overrides, **overrides})
+        if env.n_agents != self.sizes[m]:
+            raise ValueError(f"world {label!r} of slot {m} has {env.n_agents} agents, the slot {self.sizes[m]}")
+        if hasattr(self, "obs_layout") and env.obs_layout != self.obs_layout:
+            raise ValueError(f"world {label!r} ({scenario}) has observation layout {sorted(env.obs_layout)}, "
+                             f"the mixture's first world {sorted(self.obs_layout)}: one policy takes one layout")
+        env.seed(int(self.rng.integers(2**31)))
+        return env, env.reset()
+
+    def reset(self) -> np.ndarray:
+        obs = []
+        for m in range(len(self.worlds)):
+            self.worlds[m], first = self._new_world(m)
+            obs.append(first)
+        return np.concatenate(obs)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self) -> VecEnvStepReturn:
+        actions = np.asarray(self._actions)
+        out_obs, out_rew, out_done, out_info = [], [], [], []
+        for m, env in enumerate(self.worlds):
+            obs, rew, done, info = env.step(actions[self._bounds[m]:self._bounds[m + 1]])
+            if env.episode_metrics:  # its episode ended (and it reset): the next one is drawn anew
+                env.episode_metrics = {}
+                self.worlds[m], obs = self._new_world(m)
+            out_obs.append(obs)
+            out_rew.append(rew)
+            out_done.append(done)
+            out_info.extend(info)
+        return np.concatenate(out_obs), np.concatenate(out_rew), np.concatenate(out_done), out_info
+
+    # ------------------------------------------------------------------ the rest of VecEnv
+    def close(self) -> None:
+        for env in self.worlds:
+            env.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        value = getattr(self, attr_name) if hasattr(self, attr_name) else getattr(self.worlds[0], attr_name)
+        return [value] * len(self._get_indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        for env in self.worlds:
+            env.set_attr(attr_name, value)
+        if attr_name in LIVE_FIELDS:  # and in every world drawn later
+            self.overrides[attr_name] = value
+
+    def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs) -> list[Any]:
+        result = getattr(self.worlds[0], method_name)(*method_args, **method_kwargs)
+        return [result] * len(self._get_indices(indices))
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False] * len(self._get_indices(indices))
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        if seed is not None:
+            self.rng = np.random.default_rng([seed, self._salt])
+        return [seed] * self.num_envs
+
+
+class WorldMixVecEnv(MixVecEnv):
+    """The worlds of ``mixture`` (a :class:`Mixture` or its name), drawn per slot and episode as
+    the module docstring says; ``env_kwargs`` and ``overrides`` are those of every world."""
+
+    def __init__(self, mixture: Mixture | str, *, seed: int = 0, env_kwargs: Mapping[str, Any] | None = None,
+                 overrides: Mapping[str, Any] | None = None) -> None:
+        from agents.fault_mix import check_fault_kinds
+        from swarm_env.scenarios import make_config
+
+        self.mixture = get_mixture(mixture) if isinstance(mixture, str) else mixture
+        check_fault_kinds(self.mixture.fault_source, self.mixture.faults)
+        layouts: dict[tuple, str] = {}
+        for n in sorted(set(self.mixture.sizes)):
+            if not self.mixture.draws_for(n):
+                raise ValueError(f"mixture {self.mixture.name!r} has a slot of {n} agents and no world of that size")
+            for d in self.mixture.draws_for(n):  # every world the run may draw, checked before it starts
+                cfg = make_config(d.scenario, **{**dict(overrides or {}), **sized_overrides(d.scenario, n), **d.overrides})
+                lay = BoundaryVecEnv(cfg, num_envs=1, **dict(env_kwargs or {})).obs_layout
+                layouts.setdefault(tuple((k, s.start, s.stop) for k, s in lay.items()), f"{d.label} (N = {n})")
+        if len(layouts) > 1:
+            described = "; ".join(f"{who}: {[k for k, _, _ in lay]}" for lay, who in layouts.items())
+            raise ValueError(f"the worlds of mixture {self.mixture.name!r} have {len(layouts)} observation layouts "
+                             f"({described}); one policy takes one layout")
+        super().__init__(self.mixture.sizes, seed=seed, env_kwargs=env_kwargs, overrides=overrides, salt=104729)
+
+    def draw(self, m: int) -> tuple[str, dict[str, Any], str]:
+        from agents.fault_mix import fault_overrides
+
+        n = self.sizes[m]
+        draws = self.mixture.draws_for(n)
+        weights = np.array([d.weight for d in draws], dtype=float)
+        pick = draws[int(self.rng.choice(len(draws), p=weights / weights.sum()))]
+        kind = self.mixture.faults[int(self.rng.integers(len(self.mixture.faults)))]
+        factor = float(self.rng.uniform(0.5, 1.5))
+        overrides = {**sized_overrides(pick.scenario, n), **pick.overrides,
+                     **fault_overrides(self.mixture.fault_source, kind, factor)}
+        return pick.scenario, overrides, f"{pick.label}/{kind}"
+
+
+def evaluate_mixture(policy_for: Any, config: Mapping[str, Any], steps: int | None = None) -> dict[str, float]:
+    """Held-out evaluation on every validation world of the run's mixture.
+
+    ``policy_for(world_config)`` gives the policy for a world. Each world runs
+    ``config["eval_episodes"]`` episodes reset with the run's ``eval_seed``, with the training
+    overrides, the world's own ``max_cycles`` and the evaluation overrides on top. Returns the
+    mean over worlds of every metric of :func:`agents.runs.evaluate_held_out` (``reward``, the
+    selection score, included) and ``<label>/mean_error`` and ``<label>/collisions_after_5`` of each.
+    """
+    from agents.metrics import rollout, summarise
+    from agents.runs import SELECTION_SCORE, RewardProbe, RunConfig
+    from swarm_env.scenarios import make_config
+
+    run = RunConfig.of(config)
+    mixture = get_mixture(config["train_mix"])
+    rows: dict[str, dict[str, float]] = {}
+    for label, scenario, overrides in mixture.validation:
+        fields = {**run.world_overrides, "max_cycles": make_config(scenario, **overrides).max_cycles,
+                  **overrides, **run.eval_overrides}
+        world_config = make_config(scenario, **fields)
+        probe = RewardProbe(policy_for(world_config))
+        n = run.eval_steps if steps is None else steps
+        r = rollout(world_config, probe, run.eval_episodes, run.eval_seed, n, on_step=probe.record)
+        rows[label] = {**summarise(r), SELECTION_SCORE: probe.mean_reward()}
+    keys = list(next(iter(rows.values())))
+    out = {k: float(np.mean([row[k] for row in rows.values()])) for k in keys}
+    for label, row in rows.items():
+        out[f"{label}/mean_error"] = row["mean_error"]
+        out[f"{label}/collisions_after_5"] = row["collisions_after_5"]
+    return out

@@ -1,0 +1,160 @@
+"""Training over a mixture of worlds (:mod:`agents.world_mix`) and the recipes of the shipped
+generalists (:mod:`agents.recipes`, ``swarm-env train --recipe``)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from agents import train as train_mod
+from agents import world_mix
+from agents.backends import make_any_policy
+from agents.recipes import RECIPES, recipe
+from agents.world_mix import Draw, Mixture, WorldMixVecEnv, get_mixture, sized_overrides
+from swarm_env import make_config
+from swarm_env.world import World
+
+LOCAL = {"frame": "gradient_log", "action_scale": 12.0}
+
+TINY = Mixture(
+    name="tiny",
+    sizes=(4, 6, 6),
+    draws=(
+        Draw("swarm", "paper_2d_swarm", {"max_cycles": 5}, None, 1.0),
+        Draw("ellipse", "ellipse_2d", {"max_cycles": 7}, (6,), 1.0),
+        Draw("gyre", "gyre_2d", {"max_cycles": 5}, (6,), 2.0),
+    ),
+    faults=("clean", "noisy", "lag"),
+    validation=(("swarm", "paper_2d_swarm", {"n_agents": 5}), ("gyre", "gyre_2d", {"n_agents": 5})),
+)
+
+
+def test_each_slot_keeps_its_size_and_draws_worlds_and_faults_at_every_reset():
+    env = WorldMixVecEnv(TINY, seed=3, env_kwargs=LOCAL)
+    obs = env.reset()
+    assert env.num_envs == 16 and obs.shape == (16, env.observation_space.shape[0])
+    seen: set[str] = set(env.kinds_now)
+    for _ in range(60):
+        obs, rew, done, info = env.step(np.zeros((16, 2), np.float32))
+        assert obs.shape == (16, env.observation_space.shape[0]) and np.isfinite(obs).all()
+        for m, world in enumerate(env.worlds):
+            assert world.n_agents == TINY.sizes[m]
+        seen |= set(env.kinds_now)
+    worlds = {k.split("/")[0] for k in seen}
+    faults = {k.split("/")[1] for k in seen}
+    assert worlds == {"swarm", "ellipse", "gyre"} and faults == {"clean", "noisy", "lag"}
+    # the slot of 4 agents only ever runs the world that allows any size
+    assert env.kinds_now[0].startswith("swarm/")
+
+
+def test_an_episode_end_keeps_the_autoreset_contract_and_redraws_that_slot_only():
+    env = WorldMixVecEnv(Mixture("one", (3, 5), (Draw("swarm", "paper_2d_swarm", {"max_cycles": 4}),),
+                                 ("clean", "lag"), ()), seed=0, env_kwargs=LOCAL)
+    env.reset()
+    before = list(env.worlds)
+    for _ in range(4):
+        obs, rew, done, info = env.step(np.zeros((8, 2), np.float32))
+    assert done.all() and all("terminal_observation" in i for i in info)
+    assert all(a is not b for a, b in zip(before, env.worlds))
+    assert all((w.config.actuation_lag > 0) == k.endswith("/lag") for w, k in zip(env.worlds, env.kinds_now))
+
+
+def test_a_world_whose_layout_differs_is_refused_by_name():
+    bad = Mixture("bad", (25, 25), (Draw("swarm", "paper_2d_swarm", {}, None, 1.0),
+                                    Draw("gyre_flow", "gyre_2d", {"observe_flow": True}, None, 1.0)),
+                  ("clean",), ())
+    with pytest.raises(ValueError, match=r"mixture 'bad' have 2 observation layouts .*gyre_flow \(N = 25\): .*'flow_velocity'"):
+        WorldMixVecEnv(bad, env_kwargs=LOCAL)
+    with pytest.raises(ValueError, match="unknown training mixture 'nope'; expected one of"):
+        get_mixture("nope")
+    with pytest.raises(ValueError, match="slot of 7 agents and no world of that size"):
+        WorldMixVecEnv(Mixture("x", (7,), (Draw("e", "ellipse_2d", {}, (25,)),), ("clean",), ()), env_kwargs=LOCAL)
+
+
+def test_a_ring_start_is_widened_with_the_swarm_size_as_in_the_swarm_tasks():
+    # the benchmark's swarm tasks: N = 50 on a ring of radius 0.8, N = 100 on 1.6 (0.4 at N = 25)
+    assert sized_overrides("paper_2d_swarm", 50)["start_radius"] == pytest.approx(0.8)
+    assert sized_overrides("paper_2d_swarm", 100)["start_radius"] == pytest.approx(1.6)
+    assert sized_overrides("paper_2d_swarm", 10) == {"n_agents": 10}
+    assert "start_radius" not in sized_overrides("gyre_2d", 50)  # a blob start is not a ring
+
+
+def test_every_shipped_mixture_draws_worlds_of_one_layout():
+    for name, mix in world_mix.MIXTURES.items():
+        env_kwargs = dict(RECIPES[name]["env_kwargs"])
+        layouts = set()
+        for draw in mix.draws:
+            for n in sorted(set(mix.sizes)):
+                if draw.sizes is None or n in draw.sizes:
+                    cfg = make_config(draw.scenario, **{**sized_overrides(draw.scenario, n), **draw.overrides})
+                    from swarm_env.vector import BoundaryVecEnv
+
+                    env = BoundaryVecEnv(cfg, num_envs=1, **env_kwargs)
+                    layouts.add(tuple((k, s.start, s.stop) for k, s in env.obs_layout.items()))
+        assert len(layouts) == 1, name
+
+
+def test_a_mixture_run_is_chosen_on_its_validation_worlds_and_acts_at_any_size(tmp_path, monkeypatch):
+    monkeypatch.setitem(world_mix.MIXTURES, "tiny", TINY)
+    train_mod.train("paper_2d_swarm", total_steps=1600, seed=0, out=tmp_path, train_mix="tiny",
+                    hyperparams={"n_steps": 16, "batch_size": 256, "n_epochs": 1, "encoder": "deepsets"},
+                    env_kwargs={**LOCAL, "history": 2}, eval_every=800, eval_episodes=1, eval_steps=6,
+                    progress_bar=False)
+    config = json.loads((tmp_path / "config.json").read_text())
+    assert config["train_mix"] == "tiny" and config["slots"] == 16
+    header = (tmp_path / "evaluations.csv").read_text().splitlines()[0].split(",")
+    assert {"swarm/mean_error", "gyre/mean_error", "gyre/collisions_after_5", "reward"} <= set(header)
+    for scenario, n in (("paper_2d_swarm", 40), ("gyre_2d", 25), ("ellipse_2d", 12)):
+        world = World(make_config(scenario, n_agents=n, start_jitter=0.05), num_envs=2)
+        world.reset(seed=0)
+        v = make_any_policy(f"ppo:{tmp_path}", world).act_batch(world.observe())
+        assert v.shape == (2, n, 2) and np.isfinite(v).all() and np.abs(v).max() > 0
+    with pytest.raises(ValueError, match="train_mix or train_faults, not both"):
+        train_mod.build_config("paper_2d_swarm", "ppo", 100, 1, 0, {}, None, None, 10, 1, 10, 1,
+                               train_faults=["clean"], train_mix="tiny")
+
+
+def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
+    kwargs = recipe("generalist_2d")
+    assert kwargs["train_mix"] == "generalist_2d" and kwargs["separation_distance"] > kwargs.get("min_distance", 0.05)
+    kwargs["hyperparams"]["encoder"] = "mlp"  # a copy: the registry is unchanged
+    assert RECIPES["generalist_2d"]["hyperparams"]["encoder"] == "deepsets"
+    with pytest.raises(SystemExit):
+        train_mod.main(["--recipe", "generalist_2d", "--num-envs", "3"])
+    assert "--num-envs cannot be combined with a recipe" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        train_mod.main(["--recipe", "nope"])
+    assert "unknown recipe 'nope'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        train_mod.main(["--train-mix", "generalist_2d", "--train-faults", "clean"])
+    assert "draws its own faults" in capsys.readouterr().err
+
+
+def test_the_padded_frame_puts_the_surface_and_the_curve_in_one_layout():
+    from swarm_env.frames import encode_observation, frame_layout
+    from swarm_env.vector import BoundaryVecEnv
+
+    envs = {s: BoundaryVecEnv(s, num_envs=1, frame="world_padded", start_jitter=0.05)
+            for s in ("paper_3d_surface", "paper_3d_curve")}
+    assert envs["paper_3d_surface"].obs_layout == envs["paper_3d_curve"].obs_layout
+    for env in envs.values():
+        padded = env.reset()
+        world = env.world.observe().reshape(padded.shape[0], -1)
+        lay, wl = env.obs_layout, env.world.layout
+        for name, s in wl.items():  # every world block, at its fixed place, unchanged
+            np.testing.assert_array_equal(padded[:, lay[name].start:lay[name].start + s.stop - s.start], world[:, s])
+        n_links = wl["link_mask"].stop - wl["link_mask"].start
+        assert (padded[:, lay["link_mask"]][:, n_links:] == 0).all()  # the slots it has not: masked
+        if "curve_offset" not in wl:
+            assert (padded[:, lay["curve_offset"]] == 0).all()
+    with pytest.raises(ValueError, match="'world_padded' .* needs a 3D world"):
+        BoundaryVecEnv("paper_2d_swarm", num_envs=1, frame="world_padded")
+    lossy = make_config("paper_3d_surface", message_loss=0.3)
+    with pytest.raises(ValueError, match="no room for block 'link_age'"):
+        frame_layout(World(lossy, 1).layout, "world_padded")
+    world = World(lossy, 1)
+    world.reset(seed=0)
+    with pytest.raises(ValueError, match="no room for block 'link_age'"):
+        encode_observation(world.observe(), world.layout, "world_padded")
