@@ -17,7 +17,15 @@ import numpy as np
 
 from agents.runs import RunConfig, checked_observations, run_config
 from baselines.policies import BatchPolicy
-from swarm_env.frames import FRAMES, LOCAL_FRAMES, ScalarHistory, decode_action, encode_observation, frame_layout
+from swarm_env.frames import (
+    FRAMES,
+    LOCAL_FRAMES,
+    PADDED_FRAMES,
+    ScalarHistory,
+    decode_action,
+    encode_observation,
+    frame_layout,
+)
 
 
 class LearnedPolicy(BatchPolicy):
@@ -145,7 +153,7 @@ def check_layout(directory: str | Path, config: Mapping[str, Any], world_layout:
     expected, seen = trained, given
     if frame in LOCAL_FRAMES and _dim(given) == _dim(trained) == 2:
         expected, seen = frame_layout(trained, frame), frame_layout(given, frame)
-    if frame == "world_padded":  # any world whose blocks fit the padded layout
+    if frame in PADDED_FRAMES:  # any world whose blocks fit the padded layout
         expected = frame_layout(trained, frame)
         try:
             seen = frame_layout(given, frame)

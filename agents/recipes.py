@@ -42,7 +42,7 @@ RECIPES: dict[str, dict[str, Any]] = {
         "train_mix": "generalist_3d",
         "total_steps": 12_000_000,
         "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128]},
-        "env_kwargs": {"frame": "world_padded", "action_scale": 12.0},
+        "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
         "eval_every": 2_000_000,
         "eval_episodes": 2,
         "checkpoint_every": 4_000_000,

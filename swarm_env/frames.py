@@ -15,7 +15,9 @@ from swarm_env.kernels import clip_scale
 
 #: The speed of an action component of 1 (``action_scale``) unless a run says otherwise.
 DEFAULT_ACTION_SCALE = 5.0
-FRAMES = ("world", "gradient", "gradient_log", "world_padded")
+FRAMES = ("world", "gradient", "gradient_log", "world_padded", "local_padded")
+#: The frames whose layout is the 3D union :data:`PADDED_3D` (one policy for the surface and the curve).
+PADDED_FRAMES = ("world_padded", "local_padded")
 #: The frames in the agent's own ``(n, t)`` axes (2D only; actions decoded in the same axes).
 LOCAL_FRAMES = ("gradient", "gradient_log")
 #: ``distance_log = sign(d) log(1 + abs(d) / DISTANCE_LOG_SCALE)`` of the ``gradient_log`` frame.
@@ -30,6 +32,68 @@ PADDED_3D: tuple[tuple[str, int], ...] = (
 )
 
 
+#: ``frame="local_padded"``: :data:`PADDED_3D` in the agent's own axes ``(n, t1, t2)``, with the
+#: scalar blocks of ``gradient_log`` and the links' ``C`` relative to the agent's.
+LOCAL_PADDED_3D: tuple[tuple[str, int], ...] = (
+    ("C", 1), ("C_minus_C0", 1), ("grad_norm", 1), ("distance_estimate", 1), ("distance_log", 1),
+    ("grad_C", 3), ("grad_C0", 3), ("curve_offset", 3), ("curve_tangent", 3),
+    ("link_rel", 36), ("link_dC", 12), ("link_mask", 12), ("proximity_rel", 12), ("proximity_mask", 4),
+)
+_LOCAL_VECTORS_3D = ("grad_C", "grad_C0", "curve_offset", "curve_tangent", "link_rel", "proximity_rel")
+
+
+def _fixed_layout(blocks: tuple[tuple[str, int], ...]) -> dict[str, slice]:
+    layout, start = {}, 0
+    for name, n in blocks:
+        layout[name] = slice(start, start + n)
+        start += n
+    return layout
+
+
+def local_basis_3d(g: np.ndarray) -> np.ndarray:
+    """The agent's axes ``(..., 3, 3)``, rows ``n, t1, t2``: ``n = g / abs(g)`` (the x axis where
+    ``g`` vanishes), ``t1`` the unit ``e x n`` with ``e`` the z axis (the x axis where ``n`` is
+    within 26 degrees of z, so the cross product never vanishes), ``t2 = n x t1``. A 3D sphere has
+    no tangent field without a singular point, so ``t1`` and ``t2`` turn abruptly where ``e``
+    switches; ``n``, the axis that matters for reaching a surface, is smooth."""
+    norm = np.linalg.norm(g, axis=-1, keepdims=True)
+    ok = norm > 1e-9
+    n = np.where(ok, g / np.where(ok, norm, 1.0), np.array([1.0, 0.0, 0.0]))
+    e = np.where(np.abs(n[..., 2:3]) > 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]))
+    t1 = np.cross(e, n)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    return np.stack([n, t1, np.cross(n, t1)], axis=-2)
+
+
+def _local_padded(obs: np.ndarray, world_layout: dict[str, slice], alive: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """``frame="local_padded"``: the padded observation turned into the agent's axes, and those axes."""
+    padded, _ = encode_observation(obs, world_layout, "world_padded")
+    pl, layout = _padded_layout(world_layout), _fixed_layout(LOCAL_PADDED_3D)
+    g = padded[..., pl["grad_C"]] - padded[..., pl["grad_C0"]]  # zero grad_C0 on the paper's set: grad C
+    basis = local_basis_3d(g.astype(np.float64))
+    out = np.zeros(obs.shape[:-1] + (layout["proximity_mask"].stop,), dtype=np.float32)
+    c = padded[..., pl["C"].start]
+    diff = c - padded[..., pl["C0"].start]
+    gnorm = np.linalg.norm(g, axis=-1)
+    distance = np.clip(diff / np.maximum(gnorm, 1e-6), -_DISTANCE_CLIP, _DISTANCE_CLIP)
+    out[..., layout["C"].start] = c
+    out[..., layout["C_minus_C0"].start] = diff
+    out[..., layout["grad_norm"].start] = gnorm
+    out[..., layout["distance_estimate"].start] = distance
+    out[..., layout["distance_log"].start] = np.sign(distance) * np.log1p(np.abs(distance) / DISTANCE_LOG_SCALE)
+    for name in _LOCAL_VECTORS_3D:
+        v = padded[..., pl[name]].reshape(obs.shape[:-1] + (-1, 3))
+        out[..., layout[name]] = np.einsum("...mj,...ij->...mi", v, basis).reshape(obs.shape[:-1] + (-1,))
+    mask = padded[..., pl["link_mask"]]
+    out[..., layout["link_dC"]] = (padded[..., pl["link_C"]] - c[..., None]) * mask
+    out[..., layout["link_mask"]] = mask
+    out[..., layout["proximity_mask"]] = padded[..., pl["proximity_mask"]]
+    if alive is None:
+        alive = np.any(obs != 0, axis=-1)
+    out *= alive[..., None]
+    return out, basis
+
+
 def _padded_layout(world_layout: dict[str, slice]) -> dict[str, slice]:
     """The ``world_padded`` layout, or ``ValueError`` naming the block that does not fit it."""
     sizes = dict(PADDED_3D)
@@ -39,11 +103,7 @@ def _padded_layout(world_layout: dict[str, slice]) -> dict[str, slice]:
         if name not in sizes or s.stop - s.start > sizes[name]:
             raise ValueError(f"frame 'world_padded' has no room for block {name!r} of size {s.stop - s.start}; "
                              f"its blocks are {dict(PADDED_3D)}")
-    layout, start = {}, 0
-    for name, n in PADDED_3D:
-        layout[name] = slice(start, start + n)
-        start += n
-    return layout
+    return _fixed_layout(PADDED_3D)
 
 
 def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]:
@@ -52,6 +112,9 @@ def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]
         return dict(world_layout)
     if frame == "world_padded":
         return _padded_layout(world_layout)
+    if frame == "local_padded":
+        _padded_layout(world_layout)  # the same check
+        return _fixed_layout(LOCAL_PADDED_3D)
     if frame not in LOCAL_FRAMES:
         raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
     size = {name: s.stop - s.start for name, s in world_layout.items()}
@@ -123,6 +186,8 @@ def encode_observation(
         for name, s in world_layout.items():
             out[..., layout[name].start:layout[name].start + s.stop - s.start] = obs[..., s]
         return out, None
+    if frame == "local_padded":
+        return _local_padded(obs, world_layout, alive)
     if frame not in LOCAL_FRAMES:
         raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
     wl = world_layout
@@ -164,11 +229,14 @@ def encode_observation(
 def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: float) -> np.ndarray:
     """World-frame velocities ``(..., dim)`` from normalised actions in ``[-1, 1]``.
 
-    ``normal`` is the frame of :func:`encode_observation` (None: the world frame).
+    ``normal`` is the frame of :func:`encode_observation`: None in the world frames, the normal
+    ``(..., 2)`` in 2D, the axes ``(..., 3, 3)`` of ``local_padded`` (``v = a_0 n + a_1 t1 + a_2 t2``).
     """
     a = clip_scale(actions, action_scale)  # to the action space [-1, 1], in one compiled pass
     if normal is None:
         return a
+    if normal.ndim == a.ndim + 1:
+        return np.einsum("...i,...ij->...j", a, normal)
     n = normal
     return np.stack(
         [a[..., 0] * n[..., 0] - a[..., 1] * n[..., 1], a[..., 0] * n[..., 1] + a[..., 1] * n[..., 0]], axis=-1

@@ -55,6 +55,15 @@ normalised by running statistics sees the distance estimate in units of its spre
 mostly the approach (order 1), so holding the boundary to 0.01% of its radius means acting on
 inputs of order 1e-4: the log block gives the same precision an order-one input.
 
+``frame="world_padded"`` and ``frame="local_padded"`` (3D only) give every 3D scenario one
+layout, so one policy reads the sphere grid and the curve (:mod:`agents.world_mix`): the union
+of their blocks at fixed places (:data:`swarm_env.frames.PADDED_3D`: 12 link slots, the curve's
+``curve_offset`` and ``curve_tangent``), zero (and masked) where a world has no such block.
+``world_padded`` keeps the world's axes; ``local_padded`` turns every vector into the agent's
+axes ``(n, t1, t2)`` (:func:`swarm_env.frames.local_basis_3d`: ``n`` along ``grad(C - C0)``),
+adds the scalar blocks of ``gradient_log`` and the links' ``C`` relative to the agent's
+(``link_dC``), and decodes an action as ``v = action_scale * (a_0 n + a_1 t1 + a_2 t2)``.
+
 The gradient frame has no ``link_age`` block: with message loss the agents see the last values
 received, without their age, so the layout is the same with and without faults and a policy
 trained on ``paper_2d_swarm`` runs unchanged on the fault scenarios (as in ``docs/rl/faults``).

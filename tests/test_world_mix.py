@@ -158,3 +158,33 @@ def test_the_padded_frame_puts_the_surface_and_the_curve_in_one_layout():
     world.reset(seed=0)
     with pytest.raises(ValueError, match="no room for block 'link_age'"):
         encode_observation(world.observe(), world.layout, "world_padded")
+
+
+def test_the_local_padded_frame_is_the_agents_own_axes_and_actions_come_back_in_them():
+    from swarm_env.frames import decode_action
+    from swarm_env.vector import BoundaryVecEnv
+
+    envs = {s: BoundaryVecEnv(s, num_envs=1, frame="local_padded", action_scale=12.0, start_jitter=0.05)
+            for s in ("paper_3d_surface", "paper_3d_curve")}
+    assert envs["paper_3d_surface"].obs_layout == envs["paper_3d_curve"].obs_layout
+    for env in envs.values():
+        obs = env.reset()
+        raw = env.world.observe().reshape(obs.shape[0], -1)
+        wl, lay = env.world.layout, env.obs_layout
+        g = raw[:, wl["grad_C"]] - raw[:, wl["grad_C0"]]
+        basis = env._normal.reshape(-1, 3, 3)
+        np.testing.assert_allclose(basis @ basis.transpose(0, 2, 1), np.broadcast_to(np.eye(3), basis.shape), atol=1e-9)
+        # the first axis is the gradient's: grad(C - C0) has components (|g|, 0, 0)
+        local_g = obs[:, lay["grad_C"]] - obs[:, lay["grad_C0"]]
+        np.testing.assert_allclose(local_g[:, 0], np.linalg.norm(g, axis=1), rtol=1e-4)
+        np.testing.assert_allclose(local_g[:, 1:], 0.0, atol=1e-5)
+        np.testing.assert_allclose(obs[:, lay["grad_norm"]][:, 0], np.linalg.norm(g, axis=1), rtol=1e-5)
+        # distances are kept: a neighbour's relative position has the same length in either axes
+        rel = raw[:, wl["proximity_rel"]].reshape(len(obs), -1, 3)
+        np.testing.assert_allclose(np.linalg.norm(obs[:, lay["proximity_rel"]].reshape(len(obs), -1, 3), axis=-1),
+                                   np.linalg.norm(rel, axis=-1), rtol=1e-5, atol=1e-6)
+        # the action (1, 0, 0) is a speed of action_scale along the normal
+        v = decode_action(np.tile(np.float32([1, 0, 0]), (len(obs), 1)), basis, 12.0)
+        np.testing.assert_allclose(v, 12.0 * g / np.linalg.norm(g, axis=1, keepdims=True), rtol=1e-5, atol=1e-5)
+    with pytest.raises(ValueError, match="needs a 3D world"):
+        BoundaryVecEnv("paper_2d_swarm", num_envs=1, frame="local_padded")
