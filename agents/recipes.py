@@ -5,20 +5,17 @@ runs/generalist_2d/seed_0``. A recipe is the whole call of :func:`agents.train.t
 ``--seed``, ``--out``, ``--threads`` and ``--total-steps`` may be given beside it, nothing else
 (the recipe is the record of what was trained).
 
-| recipe | trains on | encoder | memory | budget (agent-steps) |
-| --- | --- | --- | --- | --- |
-| ``generalist_2d`` | the mixture ``generalist_2d`` of :mod:`agents.world_mix` | deepsets | a window of 4 steps (``history=4``) | 24 M |
-| ``generalist_3d`` | the mixture ``generalist_3d``: the paper's sphere, moving and deforming spheres and its curve, in the ``world_padded`` frame | deepsets | none | 12 M |
+<recipes table>
 
 Reward of both: the env's error, progress and collision terms with ``error_scale = 0.001``,
 ``w_error = 60``, ``alive_bonus = 0.5`` and a separation ramp from ``separation_distance = 0.1``
-down to ``min_distance`` with ``w_collision = 10`` (ten times the error term's largest value per
-step): the policy learns to keep its distance; no shield runs in training or evaluation.
+down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_distance`` costs 10;
+the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
+distance; no shield runs in training or evaluation.
 """
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 from typing import Any
@@ -40,7 +37,7 @@ RECIPES: dict[str, dict[str, Any]] = {
     "generalist_3d": {
         "scenario": "paper_3d_surface",
         "train_mix": "generalist_3d",
-        "total_steps": 12_000_000,
+        "total_steps": 8_000_000,
         "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128]},
         "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
         "eval_every": 2_000_000,
@@ -49,6 +46,15 @@ RECIPES: dict[str, dict[str, Any]] = {
         "overrides": dict(_REWARD),
     },
 }
+
+
+if __doc__:  # the module table is made from RECIPES, the one record of them (python -OO strips docstrings)
+    __doc__ = __doc__.replace("<recipes table>", "\n".join(
+        ["| recipe | trains on (:mod:`agents.world_mix`) | frame | encoder | memory (``history``) | agent-steps |",
+         "| --- | --- | --- | --- | --- | --- |"]
+        + [f"| ``{name}`` | mixture ``{r['train_mix']}`` | ``{r['env_kwargs']['frame']}`` | {r['hyperparams']['encoder']} "
+           f"| {r['env_kwargs'].get('history', 0)} steps | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
+    ))
 
 
 def recipe(name: str) -> dict[str, Any]:
@@ -62,30 +68,40 @@ def recipe(name: str) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------------- picking and shipping
-def validation_score(run: str | Path) -> dict[str, Any]:
-    """The best held-out (validation) evaluation of a run, ``best.json``: the row its shipped
-    policy was saved at, with ``reward`` the selection score."""
-    path = Path(run) / "best.json"
+def final_validation(run: str | Path) -> dict[str, float]:
+    """The last held-out (validation) evaluation of a run, from its ``evaluations.csv``: the
+    figures of the model the run ended with, and its ``log_error_score``
+    (:func:`agents.world_mix.log_error_score` over the validation worlds' mean errors)."""
+    import csv
+
+    from agents.world_mix import log_error_score
+
+    path = Path(run) / "evaluations.csv"
     if not path.is_file():
-        raise FileNotFoundError(f"no best.json in {run}: has the run finished an evaluation?")
-    return json.loads(path.read_text())
+        raise FileNotFoundError(f"no evaluations.csv in {run}: has the run finished an evaluation?")
+    row = {k: float(v) for k, v in list(csv.DictReader(open(path)))[-1].items() if v not in ("", None)}
+    row["log_error_score"] = log_error_score([v for k, v in row.items() if k.endswith("/mean_error")])
+    return row
 
 
 def pick(runs: list[str]) -> str:
-    """The run whose best validation score (``reward`` of ``best.json``) is highest: the shipped
-    model is chosen on the runs' validation seeds, never on the benchmark's."""
-    return max(runs, key=lambda r: float(validation_score(r)["reward"]))
+    """The run whose final model scores best on the validation worlds (``log_error_score`` of
+    :func:`final_validation`): the shipped model is chosen on the runs' validation seeds, never on
+    the benchmark's. A recipe ships the model its run ended with (the learning rate has decayed
+    to 0 by then), the one :func:`final_validation` measured."""
+    return max(runs, key=lambda r: final_validation(r)["log_error_score"])
 
 
 def ship(run: str | Path, name: str) -> Path:
-    """Copy the run's policy (``policy.json``, ``policy.safetensors``) and ``config.json`` into
-    ``agents/pretrained/<name>`` (the package data ``pretrained:<name>`` loads)."""
+    """Copy the run's last policy (``last/policy.json``, ``last/policy.safetensors``) and its
+    ``config.json`` into ``agents/pretrained/<name>`` (the package data ``pretrained:<name>`` loads)."""
     from agents.pretrained import ROOT
 
     dest = ROOT / name
     dest.mkdir(exist_ok=True)
-    for file in ("policy.json", "policy.safetensors", "config.json"):
-        shutil.copyfile(Path(run) / file, dest / file)
+    for file in ("policy.json", "policy.safetensors"):
+        shutil.copyfile(Path(run) / "last" / file, dest / file)
+    shutil.copyfile(Path(run) / "config.json", dest / "config.json")
     return dest
 
 
@@ -100,14 +116,14 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     runs = args.runs.split(",")
     try:
-        rows = {r: validation_score(r) for r in runs}
+        rows = {r: final_validation(r) for r in runs}
     except FileNotFoundError as exc:
         p.error(str(exc))
-    print("| run | steps | validation reward | mean error | collisions from step 5 |")
+    print("| run | agent-steps | validation log-error score | mean error (mean over worlds) | collisions from step 5 (mean over worlds) |")
     print("| --- | --- | --- | --- | --- |")
     for r, row in rows.items():
-        print(f"| {r} | {int(float(row['steps'])):,} | {float(row['reward']):.4f} | {100 * float(row['mean_error']):.2f}% "
-              f"| {float(row['collisions_after_5']):.1f} |")
+        print(f"| {r} | {int(row['steps']):,} | {row['log_error_score']:.3f} | {100 * row['mean_error']:.2f}% "
+              f"| {row['collisions_after_5']:.1f} |")
     best = pick(runs)
     print(f"picked {best}")
     if args.ship:

@@ -280,10 +280,17 @@ def evaluate_held_out(policy: Any, config: Mapping[str, Any], steps: int | None 
     return {**summarise(r), SELECTION_SCORE: probe.mean_reward()}
 
 
-def is_better(figures: Mapping[str, float], best_score: float) -> bool:
-    """The best-checkpoint rule: a held-out evaluation beats the best so far when its
-    :data:`SELECTION_SCORE` is strictly higher."""
-    return float(figures[SELECTION_SCORE]) > best_score
+def selection_key(config: Mapping[str, Any]) -> str:
+    """The figure a run's best checkpoint is chosen by: :data:`SELECTION_SCORE`, or for a run over
+    a mixture of worlds ``log_error_score`` (:func:`agents.world_mix.evaluate_mixture`: rewards of
+    different worlds do not add up to a measure of tracking)."""
+    return "log_error_score" if config.get("train_mix") else SELECTION_SCORE
+
+
+def is_better(figures: Mapping[str, float], best_score: float, key: str = SELECTION_SCORE) -> bool:
+    """The best-checkpoint rule: a held-out evaluation beats the best so far when its ``key``
+    (:func:`selection_key`) is strictly higher."""
+    return float(figures[key]) > best_score
 
 
 def append_row(path: Path, row: Mapping[str, Any]) -> None:

@@ -87,6 +87,7 @@ from agents.runs import (
     jsonable,
     parsed_overrides,
     run_config,
+    selection_key,
     set_threads,
     versions,
     world_overrides,
@@ -348,8 +349,9 @@ def _eval_callback_class() -> type:
                 self.logger.record(f"eval/{key}", value)
             row = {"steps": self.num_timesteps, "wall_time": round(time.time(), 1), **figures}
             append_row(self.out / "evaluations.csv", row)
-            if is_better(figures, self.best_score):
-                self.best_score = figures["reward"]
+            key = selection_key(self.config)
+            if is_better(figures, self.best_score, key):
+                self.best_score = figures[key]
                 self.model.save(self.out / "best_model.zip")
                 if venv is not None:
                     venv.save(str(self.out / "best_vecnormalize.pkl"))
@@ -534,7 +536,7 @@ def run(
         model = algo_cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb)
         if (resume / "best.json").is_file():
             best = json.loads((resume / "best.json").read_text())
-            best_score, last_eval = float(best["reward"]), int(model.num_timesteps)
+            best_score, last_eval = float(best[selection_key(config)]), int(model.num_timesteps)
     else:
         venv = normalised_env(config, venv)
         model = make_model(config, venv, tb)

@@ -275,14 +275,25 @@ class WorldMixVecEnv(MixVecEnv):
         return pick.scenario, overrides, f"{pick.label}/{kind}"
 
 
+def log_error_score(mean_errors: Sequence[float]) -> float:
+    """``-mean(log10(mean error))`` over the validation worlds: the selection score of a mixture
+    run (higher is better; one more unit is every world's error ten times smaller). Like the
+    benchmark's normalised score it is on the log of the error, so a world with a large error
+    does not drown the others; the per-agent reward it replaces weighs the alive bonus and the
+    progress term alike in every world, and picked a model at 3 M agent-steps with 2.4 times
+    the final model's mean error (``generalist_2d``, seed 0)."""
+    return float(-np.mean(np.log10(np.maximum(np.asarray(mean_errors, dtype=float), 1e-12))))
+
+
 def evaluate_mixture(policy_for: Any, config: Mapping[str, Any], steps: int | None = None) -> dict[str, float]:
     """Held-out evaluation on every validation world of the run's mixture.
 
     ``policy_for(world_config)`` gives the policy for a world. Each world runs
     ``config["eval_episodes"]`` episodes reset with the run's ``eval_seed``, with the training
     overrides, the world's own ``max_cycles`` and the evaluation overrides on top. Returns the
-    mean over worlds of every metric of :func:`agents.runs.evaluate_held_out` (``reward``, the
-    selection score, included) and ``<label>/mean_error`` and ``<label>/collisions_after_5`` of each.
+    mean over worlds of every metric of :func:`agents.runs.evaluate_held_out`, ``log_error_score``
+    (:func:`log_error_score`, the selection score of a mixture run) and ``<label>/mean_error`` and
+    ``<label>/collisions_after_5`` of each.
     """
     from agents.metrics import rollout, summarise
     from agents.runs import SELECTION_SCORE, RewardProbe, RunConfig
@@ -301,6 +312,7 @@ def evaluate_mixture(policy_for: Any, config: Mapping[str, Any], steps: int | No
         rows[label] = {**summarise(r), SELECTION_SCORE: probe.mean_reward()}
     keys = list(next(iter(rows.values())))
     out = {k: float(np.mean([row[k] for row in rows.values()])) for k in keys}
+    out["log_error_score"] = log_error_score([row["mean_error"] for row in rows.values()])
     for label, row in rows.items():
         out[f"{label}/mean_error"] = row["mean_error"]
         out[f"{label}/collisions_after_5"] = row["collisions_after_5"]

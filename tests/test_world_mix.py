@@ -104,8 +104,16 @@ def test_a_mixture_run_is_chosen_on_its_validation_worlds_and_acts_at_any_size(t
                     progress_bar=False)
     config = json.loads((tmp_path / "config.json").read_text())
     assert config["train_mix"] == "tiny" and config["slots"] == 16
-    header = (tmp_path / "evaluations.csv").read_text().splitlines()[0].split(",")
-    assert {"swarm/mean_error", "gyre/mean_error", "gyre/collisions_after_5", "reward"} <= set(header)
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "evaluations.csv")))
+    assert {"swarm/mean_error", "gyre/mean_error", "gyre/collisions_after_5", "log_error_score"} <= set(rows[0])
+    # the best model is the one with the highest log-error score over the validation worlds
+    for row in rows:
+        errors = [float(row["swarm/mean_error"]), float(row["gyre/mean_error"])]
+        assert float(row["log_error_score"]) == pytest.approx(-np.mean(np.log10(errors)))
+    best = json.loads((tmp_path / "best.json").read_text())
+    assert float(best["log_error_score"]) == max(float(r["log_error_score"]) for r in rows)
     for scenario, n in (("paper_2d_swarm", 40), ("gyre_2d", 25), ("ellipse_2d", 12)):
         world = World(make_config(scenario, n_agents=n, start_jitter=0.05), num_envs=2)
         world.reset(seed=0)
@@ -114,6 +122,31 @@ def test_a_mixture_run_is_chosen_on_its_validation_worlds_and_acts_at_any_size(t
     with pytest.raises(ValueError, match="train_mix or train_faults, not both"):
         train_mod.build_config("paper_2d_swarm", "ppo", 100, 1, 0, {}, None, None, 10, 1, 10, 1,
                                train_faults=["clean"], train_mix="tiny")
+
+
+def test_the_pick_is_the_seed_whose_final_model_does_best_on_validation_and_ships_it(tmp_path, monkeypatch):
+    from agents import pretrained, recipes
+
+    header = "steps,mean_error,collisions_after_5,a/mean_error,b/mean_error"
+    runs = []
+    for i, (a, b) in enumerate([(0.01, 0.02), (0.001, 0.05), (0.02, 0.04)]):
+        run = tmp_path / f"seed_{i}"
+        (run / "last").mkdir(parents=True)
+        # an early, better row must not count: the final model is what ships
+        (run / "evaluations.csv").write_text(f"{header}\n10,1e-6,0,1e-6,1e-6\n20,{(a + b) / 2},{i},{a},{b}\n")
+        for f in ("policy.json", "policy.safetensors"):
+            (run / "last" / f).write_text(f"{f} of seed {i}")
+        (run / "config.json").write_text(json.dumps({"seed": i}))
+        runs.append(str(run))
+    # geometric means 0.0141, 0.0071, 0.0283: seed 1 wins though its mean error is the largest but one
+    assert recipes.pick(runs) == runs[1]
+    monkeypatch.setattr(pretrained, "ROOT", tmp_path / "pkg")
+    (tmp_path / "pkg").mkdir()
+    dest = recipes.ship(runs[1], "mine")
+    assert (dest / "policy.json").read_text() == "policy.json of seed 1"
+    assert json.loads((dest / "config.json").read_text()) == {"seed": 1}
+    with pytest.raises(FileNotFoundError, match="no evaluations.csv in"):
+        recipes.pick([str(tmp_path / "nothing")])
 
 
 def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
@@ -188,3 +221,32 @@ def test_the_local_padded_frame_is_the_agents_own_axes_and_actions_come_back_in_
         np.testing.assert_allclose(v, 12.0 * g / np.linalg.norm(g, axis=1, keepdims=True), rtol=1e-5, atol=1e-5)
     with pytest.raises(ValueError, match="needs a 3D world"):
         BoundaryVecEnv("paper_2d_swarm", num_envs=1, frame="local_padded")
+
+
+@pytest.mark.parametrize("name", sorted(RECIPES))
+def test_a_shipped_generalist_is_its_recipe_and_acts_on_every_world_of_its_mixture(name):
+    from agents import pretrained
+
+    config = json.loads((pretrained.directory(name) / "config.json").read_text())
+    spec = recipe(name)
+    assert config["train_mix"] == spec["train_mix"] == name
+    assert config["env_kwargs"] == spec["env_kwargs"] and config["total_steps"] == spec["total_steps"]
+    assert all(config["hyperparams"][k] == v for k, v in spec["hyperparams"].items())
+    assert all(config["world_overrides"][k] == spec[k] for k in ("w_collision", "separation_distance", "w_error"))
+    assert config["train_faults"] == [] and config["env_kwargs"].get("shield") is None  # safe without the shield
+    mix = get_mixture(name)
+    for draw in mix.draws:
+        n = (draw.sizes or mix.sizes)[0]
+        world = World(make_config(draw.scenario, **{**sized_overrides(draw.scenario, n), **draw.overrides}), num_envs=1)
+        world.reset(seed=1)
+        v = make_any_policy(f"pretrained:{name}", world).act_batch(world.observe())
+        assert v.shape == (1, n, world.config.dim) and np.isfinite(v).all()
+
+
+def test_the_generalists_refuse_worlds_outside_their_layout_by_name():
+    flow = World(make_config("gyre_2d", observe_flow=True), num_envs=1)
+    with pytest.raises(ValueError, match="flow_velocity"):
+        make_any_policy("pretrained:generalist_2d", flow)
+    flat = World(make_config("paper_2d_swarm"), num_envs=1)
+    with pytest.raises(ValueError, match="generalist_3d"):
+        make_any_policy("pretrained:generalist_3d", flat)

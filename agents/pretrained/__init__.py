@@ -32,6 +32,13 @@ CARDS: dict[str, dict[str, str]] = {
                                 "record": "docs/beyond/rl/ppo_random_gyre_2d"},
     "deepsets_split_merge_2d": {"trained_on": "split_merge_2d: a boundary that splits and merges",
                                 "record": "docs/beyond/rl/ppo_split_merge_2d"},
+    "generalist_2d": {"trained_on": "every 2D world (mixture generalist_2d: the paper's field, moving fields, random "
+                                    "fields, gyres, split-merge, the ellipse; N = 10-100; the four faults), no shield; "
+                                    "swarm-env train --recipe generalist_2d",
+                      "record": "docs/generalist/generalist_2d"},
+    "generalist_3d": {"trained_on": "the paper's 3D worlds (mixture generalist_3d: the sphere, moving and deforming "
+                                    "spheres, the curve) in the local_padded frame; swarm-env train --recipe generalist_3d",
+                      "record": "docs/generalist/generalist_3d"},
 }
 PREFIX = "pretrained"
 
