@@ -103,7 +103,7 @@ def test_every_shipped_policy_loads_from_the_package_without_pickle(monkeypatch)
             m.setattr(pickle, "loads", refuse)
             policy = make_any_policy(f"pretrained:{name}", world)
         action = policy.act_batch(obs)
-        assert action.shape == (1, world.n_agents, 2) and np.isfinite(action).all() and np.abs(action).max() > 0
+        assert action.shape == (1, world.n_agents, world.config.dim) and np.isfinite(action).all() and np.abs(action).max() > 0
 
 
 def test_convert_policy_round_trips_a_trained_run_and_warns(tmp_path):
