@@ -26,7 +26,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from agents.world_mix import MixVecEnv
+from agents.mix_env import MixVecEnv
 from swarm_env.scenarios import list_scenarios, make_config
 
 FAULT_KINDS = ("clean", "noisy", "failures", "lossy", "lag")

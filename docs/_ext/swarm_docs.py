@@ -832,6 +832,7 @@ API_SECTIONS: list[tuple[str, str, list[str]]] = [
             "agents.benchmarl_tasks",
             "agents.benchmarl_train",
             "agents.fault_mix",
+            "agents.mix_env",
             "agents.world_mix",
             "agents.recipes",
             "agents.pretrained",
