@@ -105,8 +105,9 @@ GENERALIST_2D = Mixture(
     ),
 )
 #: The paper's 3D worlds: the sphere, the moving sphere and the deforming one (a 5 x 25 grid of
-#: agents each) and the curve (14 agents on a ring of links), in the ``world_padded`` frame, whose
-#: layout is the union of theirs (:data:`swarm_env.frames.PADDED_3D`).
+#: agents each) and the curve (14 agents on a ring of links), read in a padded frame
+#: (``local_padded`` in the recipe), whose layout is the union of theirs
+#: (:data:`swarm_env.frames.PADDED_3D`).
 GENERALIST_3D = Mixture(
     name="generalist_3d",
     sizes=(125, 125, 14, 14),
