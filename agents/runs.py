@@ -236,15 +236,19 @@ class RunConfig:
 
         return dict(World(self.world_config(), num_envs=1).layout)
 
-    def held_out_world(self) -> WorldConfig:
-        """The evaluation world: the training overrides, the scenario's own ``max_cycles``, then
-        the evaluation overrides."""
-        overrides = {
+    def held_out_world(self, scenario: str | None = None, overrides: Mapping[str, Any] | None = None) -> WorldConfig:
+        """The evaluation world: the training overrides, the scenario's own ``max_cycles`` (with
+        ``overrides``), then ``overrides`` and the evaluation overrides. ``scenario`` defaults to the
+        run's (a mixture run evaluates on other worlds too, :func:`agents.world_mix.evaluate_mixture`)."""
+        scenario = self.scenario if scenario is None else scenario
+        overrides = dict(overrides or {})
+        fields = {
             **self.world_overrides,
-            "max_cycles": make_config(self.scenario).max_cycles,
+            "max_cycles": make_config(scenario, **overrides).max_cycles,
+            **overrides,
             **self.eval_overrides,
         }
-        return make_config(self.scenario, **overrides)
+        return make_config(scenario, **fields)
 
 
 # ---------------------------------------------------------------------------- held-out evaluation
@@ -274,9 +278,16 @@ def evaluate_held_out(policy: Any, config: Mapping[str, Any], steps: int | None 
     :func:`agents.metrics.summarise` and ``reward``, the mean reward per living agent-step (the
     selection score, :data:`SELECTION_SCORE`)."""
     run = RunConfig.of(config)
+    return evaluate_on(policy, run.held_out_world(), run, steps)
+
+
+def evaluate_on(policy: Any, world_config: WorldConfig, run: RunConfig, steps: int | None = None) -> dict[str, float]:
+    """``policy`` on ``run.eval_episodes`` episodes of ``world_config`` reset with
+    ``run.eval_seed``, for ``steps`` (default ``run.eval_steps``, else the full episode): the
+    metrics of :func:`agents.metrics.summarise` and the mean reward per living agent-step."""
     probe = RewardProbe(policy)
     steps = run.eval_steps if steps is None else steps
-    r = rollout(run.held_out_world(), probe, run.eval_episodes, run.eval_seed, steps, on_step=probe.record)
+    r = rollout(world_config, probe, run.eval_episodes, run.eval_seed, steps, on_step=probe.record)
     return {**summarise(r), SELECTION_SCORE: probe.mean_reward()}
 
 

@@ -626,6 +626,14 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _checked(parser: argparse.ArgumentParser, flag: str, check: Any, *values: Any) -> Any:
+    """``check(*values)``, its ``ValueError`` turned into argparse's exit naming ``flag``."""
+    try:
+        return check(*values)
+    except ValueError as exc:
+        parser.error(f"argument {flag}: {exc}")
+
+
 def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     """What the types of :func:`build_parser` cannot check alone, before anything runs or is
     written (exits like argparse); returns the parsed ``--hp``, ``--override`` and
@@ -639,24 +647,15 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
     if args.shield is not None:
         from swarm_env.shield import check_margin
 
-        try:
-            check_margin(args.shield)
-        except ValueError as exc:
-            parser.error(f"argument --shield: {exc}")
+        _checked(parser, "--shield", check_margin, args.shield)
     if args.train_faults is not None:
         from agents.fault_mix import check_fault_kinds
 
-        try:
-            check_fault_kinds(args.scenario, args.train_faults.split(","))
-        except ValueError as exc:
-            parser.error(f"argument --train-faults: {exc}")
+        _checked(parser, "--train-faults", check_fault_kinds, args.scenario, args.train_faults.split(","))
     if args.train_mix is not None:
         from agents.world_mix import get_mixture
 
-        try:
-            get_mixture(args.train_mix)
-        except ValueError as exc:
-            parser.error(f"argument --train-mix: {exc}")
+        _checked(parser, "--train-mix", get_mixture, args.train_mix)
         if args.train_faults is not None:
             parser.error("argument --train-mix: the mixture draws its own faults; drop --train-faults")
     if args.resume is not None:
@@ -732,10 +731,7 @@ def _main_recipe(parser: argparse.ArgumentParser, args: argparse.Namespace) -> i
     """``swarm-env train --recipe NAME``: the recipe's run (:mod:`agents.recipes`)."""
     from agents.recipes import recipe
 
-    try:
-        kwargs = recipe(args.recipe)
-    except ValueError as exc:
-        parser.error(f"argument --recipe: {exc}")
+    kwargs = _checked(parser, "--recipe", recipe, args.recipe)
     defaults = vars(parser.parse_args([]))
     extra = sorted(k for k, v in vars(args).items() if k not in RECIPE_OPTIONS and v != defaults[k])
     if extra:

@@ -202,21 +202,14 @@ def evaluate_mixture(policy_for: Any, config: Mapping[str, Any], steps: int | No
     (:func:`log_error_score`, the selection score of a mixture run) and ``<label>/mean_error`` and
     ``<label>/collisions_after_5`` of each.
     """
-    from agents.metrics import rollout, summarise
-    from agents.runs import SELECTION_SCORE, RewardProbe, RunConfig
-    from swarm_env.scenarios import make_config
+    from agents.runs import RunConfig, evaluate_on
 
     run = RunConfig.of(config)
     mixture = get_mixture(config["train_mix"])
     rows: dict[str, dict[str, float]] = {}
     for label, scenario, overrides in mixture.validation:
-        fields = {**run.world_overrides, "max_cycles": make_config(scenario, **overrides).max_cycles,
-                  **overrides, **run.eval_overrides}
-        world_config = make_config(scenario, **fields)
-        probe = RewardProbe(policy_for(world_config))
-        n = run.eval_steps if steps is None else steps
-        r = rollout(world_config, probe, run.eval_episodes, run.eval_seed, n, on_step=probe.record)
-        rows[label] = {**summarise(r), SELECTION_SCORE: probe.mean_reward()}
+        world_config = run.held_out_world(scenario, overrides)
+        rows[label] = evaluate_on(policy_for(world_config), world_config, run, steps)
     keys = list(next(iter(rows.values())))
     out = {k: float(np.mean([row[k] for row in rows.values()])) for k in keys}
     out["log_error_score"] = log_error_score([row["mean_error"] for row in rows.values()])

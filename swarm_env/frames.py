@@ -8,6 +8,7 @@ Plain numpy (no learning framework imported), so every backend shares the one en
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -42,7 +43,8 @@ LOCAL_PADDED_3D: tuple[tuple[str, int], ...] = (
 _LOCAL_VECTORS_3D = ("grad_C", "grad_C0", "curve_offset", "curve_tangent", "link_rel", "proximity_rel")
 
 
-def _fixed_layout(blocks: tuple[tuple[str, int], ...]) -> dict[str, slice]:
+def _fixed_layout(blocks: Sequence[tuple[str, int]]) -> dict[str, slice]:
+    """Consecutive slices of the ``(name, size)`` blocks, in order."""
     layout, start = {}, 0
     for name, n in blocks:
         layout[name] = slice(start, start + n)
@@ -130,11 +132,7 @@ def frame_layout(world_layout: dict[str, slice], frame: str) -> dict[str, slice]
         sizes += [("link_rel", size["link_rel"]), ("link_dC", size["link_C"]), ("link_mask", size["link_mask"])]
     if "proximity_rel" in size:
         sizes += [("proximity_rel", size["proximity_rel"]), ("proximity_mask", size["proximity_mask"])]
-    layout, start = {}, 0
-    for name, n in sizes:
-        layout[name] = slice(start, start + n)
-        start += n
-    return layout
+    return _fixed_layout(sizes)
 
 
 def gradient_frame(obs: np.ndarray, world_layout: dict[str, slice]) -> np.ndarray:
