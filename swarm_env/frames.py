@@ -67,6 +67,19 @@ def local_basis_3d(g: np.ndarray) -> np.ndarray:
     return np.stack([n, t1, np.cross(n, t1)], axis=-2)
 
 
+def _write_scalars(out: np.ndarray, layout: dict[str, slice], c: np.ndarray, diff: np.ndarray, gnorm: np.ndarray) -> None:
+    """The scalar blocks of the local frames into ``out``: ``C``, ``C_minus_C0``, ``grad_norm``,
+    the Newton estimate ``distance_estimate = (C - C0) / abs(grad(C - C0))`` clipped to
+    ``[-2, 2]``, and (where the layout has it) ``distance_log``."""
+    distance = np.clip(diff / np.maximum(gnorm, 1e-6), -_DISTANCE_CLIP, _DISTANCE_CLIP)
+    out[..., layout["C"].start] = c
+    out[..., layout["C_minus_C0"].start] = diff
+    out[..., layout["grad_norm"].start] = gnorm
+    out[..., layout["distance_estimate"].start] = distance
+    if "distance_log" in layout:
+        out[..., layout["distance_log"].start] = np.sign(distance) * np.log1p(np.abs(distance) / DISTANCE_LOG_SCALE)
+
+
 def _local_padded(obs: np.ndarray, world_layout: dict[str, slice], alive: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """``frame="local_padded"``: the padded observation turned into the agent's axes, and those axes."""
     padded, _ = encode_observation(obs, world_layout, "world_padded")
@@ -75,14 +88,7 @@ def _local_padded(obs: np.ndarray, world_layout: dict[str, slice], alive: np.nda
     basis = local_basis_3d(g.astype(np.float64))
     out = np.zeros(obs.shape[:-1] + (layout["proximity_mask"].stop,), dtype=np.float32)
     c = padded[..., pl["C"].start]
-    diff = c - padded[..., pl["C0"].start]
-    gnorm = np.linalg.norm(g, axis=-1)
-    distance = np.clip(diff / np.maximum(gnorm, 1e-6), -_DISTANCE_CLIP, _DISTANCE_CLIP)
-    out[..., layout["C"].start] = c
-    out[..., layout["C_minus_C0"].start] = diff
-    out[..., layout["grad_norm"].start] = gnorm
-    out[..., layout["distance_estimate"].start] = distance
-    out[..., layout["distance_log"].start] = np.sign(distance) * np.log1p(np.abs(distance) / DISTANCE_LOG_SCALE)
+    _write_scalars(out, layout, c, c - padded[..., pl["C0"].start], np.linalg.norm(g, axis=-1))
     for name in _LOCAL_VECTORS_3D:
         v = padded[..., pl[name]].reshape(obs.shape[:-1] + (-1, 3))
         out[..., layout[name]] = np.einsum("...mj,...ij->...mi", v, basis).reshape(obs.shape[:-1] + (-1,))
@@ -198,14 +204,7 @@ def encode_observation(
     n0, n1, gnorm = _unit_normal(g0, g1)
     out = np.zeros(obs.shape[:-1] + (max(s.stop for s in layout.values()),), dtype=np.float32)
     c = obs[..., wl["C"].start]
-    diff = c - obs[..., wl["C0"].start]
-    out[..., layout["C"].start] = c
-    out[..., layout["C_minus_C0"].start] = diff
-    out[..., layout["grad_norm"].start] = gnorm
-    distance = np.clip(diff / np.maximum(gnorm, 1e-6), -_DISTANCE_CLIP, _DISTANCE_CLIP)
-    out[..., layout["distance_estimate"].start] = distance
-    if "distance_log" in layout:
-        out[..., layout["distance_log"].start] = np.sign(distance) * np.log1p(np.abs(distance) / DISTANCE_LOG_SCALE)
+    _write_scalars(out, layout, c, c - obs[..., wl["C0"].start], gnorm)
     # every 2D vector of the observation, rotated into (n, t) in one pass
     vx, vy = obs[..., src[:, 0]], obs[..., src[:, 1]]
     a0, a1 = n0[..., None], n1[..., None]
