@@ -16,6 +16,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from swarm_env.fields import BumpField
+from swarm_env.kernels.build import kernel
 from swarm_env.parts import TargetPart, param
 from swarm_env.scenario import Scenario
 from swarm_env.scenarios import register_scenario
@@ -28,9 +29,12 @@ class EllipseTarget(TargetPart):
     centre ``c`` moving with the field's frame.
 
     As for the paper's circle, ``C0(x) = C(p(s*(x)))`` at the nearest point of the boundary;
-    ``s*`` comes from Newton steps on ``(p - x) . p' = 0`` started at the angle of ``x`` scaled to
-    a circle, and ``grad C0 = (grad C(p) . p') grad s*`` with ``grad s* = p' / (|p'|^2 + (p - x) .
-    p'')``. The tangent is ``-p' / |p'|`` (clockwise, as the paper's law travels its circle).
+    ``grad C0 = (grad C(p) . p') grad s*`` with ``grad s* = p' / (|p'|^2 + (p - x) . p'')``. The
+    nearest point is found by bisection (Eberly's method): with ``x`` folded into the first
+    quadrant, it is ``(a^2 x / (t + a^2), b^2 y / (t + b^2))`` at the one root ``t > -b^2`` of
+    ``(a x / (t + a^2))^2 + (b y / (t + b^2))^2 = 1``, bracketed by ``[b y - b^2, |(a x, b y)| - b^2]``
+    halved ``bisection_steps`` times (50: to 1e-15 of the bracket, near the evolute's cusps too). (Newton steps on ``(p - x) . p' = 0`` from the scaled angle,
+    as in version 0, end on a farther critical point from some starts inside the ellipse.) The tangent is ``-p' / |p'|`` (clockwise, as the paper's law travels its circle).
     Relative error is the distance over the mean semi-axis ``(a + b) / 2``.
     """
 
@@ -39,7 +43,7 @@ class EllipseTarget(TargetPart):
 
     semi_major: float = param(2.2, "positive")
     semi_minor: float = param(1.5, "positive")
-    newton_steps: int = param(4, "int>=0")
+    bisection_steps: int = param(50, "int>=1")
 
     def validate(self, scenario: Any) -> None:
         super().validate(scenario)  # the dimension (``dims``)
@@ -53,13 +57,16 @@ class EllipseTarget(TargetPart):
         a, b, cos, sin = self.semi_major, self.semi_minor, np.cos(s), np.sin(s)
         return (np.stack([a * cos, b * sin], -1), np.stack([-a * sin, b * cos], -1), np.stack([-a * cos, -b * sin], -1))
 
+    def _nearest_parameter(self, local: np.ndarray) -> np.ndarray:
+        """The parameter ``s`` of the nearest point of the ellipse to each point of ``local``
+        (centred coordinates, ``(..., 2)``), by the bisection of the class docstring."""
+        flat = np.ascontiguousarray(local, dtype=np.float64).reshape(-1, 2)
+        s = _nearest_parameter(flat, self.semi_major, self.semi_minor, self.bisection_steps)
+        return s.reshape(local.shape[:-1])
+
     def evaluate(self, field: BumpField, points: np.ndarray, t: np.ndarray) -> TargetSample:
         local = points - field.frame_offset(t)[:, None, :]
-        s = np.arctan2(local[..., 1] / self.semi_minor, local[..., 0] / self.semi_major)
-        for _ in range(self.newton_steps):
-            p, d1, d2 = self._curve(s)
-            fp = np.sum(d1 * d1, -1) + np.sum((p - local) * d2, -1)
-            s = s - np.where(fp > 1e-12, np.sum((p - local) * d1, -1) / np.maximum(fp, 1e-12), 0.0)
+        s = self._nearest_parameter(local)
         p, d1, d2 = self._curve(s)
         nearest = p + field.frame_offset(t)[:, None, :]
         level, grad_at = field.evaluate(nearest, t)
@@ -82,6 +89,32 @@ class EllipseTarget(TargetPart):
         p, _, _ = self._curve(np.linspace(0, 2 * np.pi, 200))
         p = p + world.env_field(e).frame_offset(world.t[e : e + 1])
         ax.plot(p[:, 0], p[:, 1], "r--", lw=1.2, label="target")
+
+
+@kernel
+def _nearest_parameter(points, a, b, steps):  # pragma: no cover - compiled
+    """``s`` of the nearest point ``(a cos s, b sin s)`` to each row of ``points`` ``(M, 2)``."""
+    out = np.empty(points.shape[0])
+    for i in range(points.shape[0]):
+        x, y = abs(points[i, 0]), abs(points[i, 1])
+        if y == 0.0:  # on the major axis: inside the evolute's cusp (a x < a^2 - b^2) the nearest point leaves it
+            if a * x < a * a - b * b:
+                u = a * a * x / (a * a - b * b)
+                v = b * np.sqrt(max(0.0, 1.0 - (u / a) ** 2))
+            else:
+                u, v = a, 0.0
+        else:
+            lo, hi = b * y - b * b, np.sqrt((a * x) ** 2 + (b * y) ** 2) - b * b
+            for _ in range(steps):
+                mid = 0.5 * (lo + hi)
+                if (a * x / (mid + a * a)) ** 2 + (b * y / (mid + b * b)) ** 2 > 1.0:
+                    lo = mid
+                else:
+                    hi = mid
+            root = 0.5 * (lo + hi)
+            u, v = a * a * x / (root + a * a), b * b * y / (root + b * b)
+        out[i] = np.arctan2(np.copysign(v, points[i, 1]) / b, np.copysign(u, points[i, 0]) / a)
+    return out
 
 
 @register_scenario
