@@ -59,6 +59,8 @@ def _register() -> None:
         ("aec", versions.ENV_ID): "swarm_env.boundary_v1:env",
         ("parallel", "swarm_env/Boundary-v0"): "swarm_env.versions:retired_boundary_v0",
         ("aec", "swarm_env/Boundary-v0"): "swarm_env.versions:retired_boundary_v0",
+        ("parallel", "swarm_env/Boundary-v1"): "swarm_env.versions:retired_boundary_v1",
+        ("aec", "swarm_env/Boundary-v1"): "swarm_env.versions:retired_boundary_v1",
     }
     registries = {"parallel": pettingzoo.parallel_registry, "aec": pettingzoo.aec_registry}
     for (api, env_id), entry_point in current.items():
@@ -67,6 +69,7 @@ def _register() -> None:
     for env_id, entry_point in (
         (versions.CENTRAL_ENV_ID, "swarm_env.central:CentralEnv"),
         ("swarm_env/BoundaryCentral-v0", "swarm_env.versions:retired_central_v0"),
+        ("swarm_env/BoundaryCentral-v1", "swarm_env.versions:retired_central_v1"),
     ):
         if env_id not in gymnasium.registry:
             gymnasium.register(id=env_id, entry_point=entry_point)

@@ -6,10 +6,10 @@ version they were measured on. Two levels are kept:
 
 | what | where | current |
 | --- | --- | --- |
-| the env ids ``swarm_env/Boundary-vN`` (PettingZoo) and ``swarm_env/BoundaryCentral-vN`` (Gymnasium) | :data:`ENV_ID`, :data:`CENTRAL_ENV_ID` | v1 |
+| the env ids ``swarm_env/Boundary-vN`` (PettingZoo) and ``swarm_env/BoundaryCentral-vN`` (Gymnasium) | :data:`ENV_ID`, :data:`CENTRAL_ENV_ID` | v2 |
 | each scenario, ``<name>-vN`` in benchmark results | :func:`scenario_version`, :func:`version_history` | v0, or the last entry of :data:`HISTORY` |
 
-The env id's version is bumped whenever any scenario's is; a retired id (``swarm_env/Boundary-v0``)
+The env id's version is bumped whenever any scenario's is; a retired id (``swarm_env/Boundary-v0``, ``-v1``)
 stays registered, and making it raises :class:`RetiredVersionError` naming what changed and the
 id to use instead (Gymnasium raises ``DeprecatedEnv`` for the same case).
 
@@ -19,7 +19,7 @@ author adds entries to :data:`HISTORY` (``HISTORY["my_scenario"] = ((0, "..."), 
 
 from __future__ import annotations
 
-ENV_VERSION = 1
+ENV_VERSION = 2
 ENV_ID = f"swarm_env/Boundary-v{ENV_VERSION}"
 CENTRAL_ENV_ID = f"swarm_env/BoundaryCentral-v{ENV_VERSION}"
 
@@ -37,12 +37,23 @@ HISTORY: dict[str, tuple[tuple[int, str], ...]] = {
             "observe='full' is unchanged.",
         ),
     ),
+    "ellipse_2d": (
+        _FIRST,
+        (
+            1,
+            "swarm_env 0.2.0: the nearest point of the ellipse by bisection. Four Newton steps from the scaled "
+            "angle ended on a farther point from some starts inside the ellipse, which overstated the relative "
+            "error (by up to 1.75 at the ring start) and gave grad C0 up to 1e12; C0, grad C0, the relative "
+            "error, the reward and the tangent change wherever that happened.",
+        ),
+    ),
 }
 
 #: Env id versions: (version, what changed).
 ENV_HISTORY: tuple[tuple[int, str], ...] = (
     (0, "first release (swarm_env 0.1.0)"),
     (1, "swarm_env 0.2.0: paper_3d_curve-v1 (observe='paper' keeps the curve blocks); every other scenario unchanged"),
+    (2, "swarm_env 0.2.0: ellipse_2d-v1 (the exact nearest point of the ellipse); every other scenario unchanged"),
 )
 
 
@@ -80,3 +91,5 @@ def _retired(old_id: str, new_id: str):
 #: Entry points of the retired ids (registered by ``import swarm_env``).
 retired_boundary_v0 = _retired("swarm_env/Boundary-v0", ENV_ID)
 retired_central_v0 = _retired("swarm_env/BoundaryCentral-v0", CENTRAL_ENV_ID)
+retired_boundary_v1 = _retired("swarm_env/Boundary-v1", ENV_ID)
+retired_central_v1 = _retired("swarm_env/BoundaryCentral-v1", CENTRAL_ENV_ID)
