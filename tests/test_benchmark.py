@@ -194,3 +194,16 @@ def test_runs_whose_episodes_differ_are_not_merged():
     merged = merge([a, {"tasks": {"t": {**task, "results": {"x": {}, "snake": {"other": 1}}}}}])
     assert merged["tasks"]["t"]["results"] == {"snake": {}, "x": {}}  # the first run's snake kept
     assert a["tasks"]["t"]["results"] == {"snake": {}}  # the inputs untouched
+
+
+def test_a_task_on_a_newer_scenario_version_replaces_the_older_rows():
+    from agents.benchmark.run import merge
+
+    task = {"scenario": "ellipse_2d", "scenario_version": 0, "overrides": {}, "seed": 1, "episodes": 8,
+            "results": {"snake": {"v": 0}, "x": {"v": 0}}}
+    newer = {**task, "scenario_version": 1, "results": {"snake": {"v": 1}}}
+    for runs in ([{"tasks": {"t": task}}, {"tasks": {"t": newer}}], [{"tasks": {"t": newer}}, {"tasks": {"t": task}}]):
+        merged = merge(runs)
+        assert merged["tasks"]["t"]["scenario_version"] == 1
+        assert merged["tasks"]["t"]["results"] == {"snake": {"v": 1}}  # no row of v0 is kept, in either order
+        assert merged["superseded"] == ["t: the rows of ellipse_2d-v0 dropped for -v1"]

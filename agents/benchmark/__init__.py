@@ -15,7 +15,7 @@ writes into ``DIR``:
 
 ```
 {"schema": 1, "package_version", "env_id", "git_commit", "suite", "quick", "created", "wall_seconds", "jobs",
- "score": {"metric", "scale", "zero", "one", "formula"}, "confidence", "merged_from" (after --from-results),
+ "score": {"metric", "scale", "zero", "one", "formula"}, "confidence", "merged_from" and "superseded" (after --from-results),
  "tasks": {name: {"scenario", "scenario_version", "suite", "overrides", "seed", "episodes", "window", "laws",
                   "claim", "best_law",
                   "results": {spec: {"status": "ok" | "n/a", "reason", "observe", "steps", "seconds",

@@ -84,7 +84,10 @@ def _header(results: Mapping[str, Any]) -> list[str]:
         "error (`log(random / error) / log(random / best law)`); "
         "aggregates pool every (task, episode) score, with stratified-bootstrap intervals (Agarwal et al. 2021).",
         "",
-    ]
+    ] + ([f"Merged from {len(results['merged_from'])} runs (commits "
+          f"{', '.join(sorted({(r.get('git_commit') or 'unknown')[:10] for r in results['merged_from']}))}); "
+          + "; ".join(results.get("superseded", [])) + ("." if results.get("superseded") else "") + "", ""]
+         if results.get("merged_from") else [])
 
 
 def _suites(results: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:

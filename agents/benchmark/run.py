@@ -282,9 +282,11 @@ def aggregates(results: dict[str, Any]) -> dict[str, Any]:
 def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """One ``results.json`` content from several runs' (e.g. more policies run later on some
     suites): each task's policies united, the first run's kept where two ran the same policy. The
-    runs must agree on every shared task's scenario, its version, overrides, seed and episode
-    count (so every policy saw the same episodes); ``ValueError`` names the first that does not.
-    The aggregates are not recomputed here (:func:`aggregates`)."""
+    runs must agree on every shared task's scenario, overrides, seed and episode count (so every
+    policy saw the same episodes); ``ValueError`` names the first that does not. A task measured on
+    two versions of its scenario keeps the newer version's rows only (the older measured another
+    env), and ``superseded`` lists what was dropped. The aggregates are not recomputed here
+    (:func:`aggregates`)."""
     import copy
 
     if not runs:
@@ -295,6 +297,13 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     for run in runs[1:]:
         for name, task in run["tasks"].items():
             mine = out["tasks"].setdefault(name, copy.deepcopy(task))
+            old, new = mine["scenario_version"], task["scenario_version"]
+            if mine["scenario"] == task["scenario"] and old != new:
+                out.setdefault("superseded", []).append(
+                    f"{name}: the rows of {task['scenario']}-v{min(old, new)} dropped for -v{max(old, new)}")
+                if new > old:
+                    out["tasks"][name] = copy.deepcopy(task)
+                continue
             differ = [k for k in keys if mine[k] != task[k]]
             if differ:
                 raise ValueError(f"task {name!r} differs between the runs in {', '.join(differ)}: they cannot be merged")
