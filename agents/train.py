@@ -53,7 +53,8 @@ files, with pickle). Loading ``policy.json`` + ``policy.safetensors``
   approach), ``gae_lambda = 0.95``, ``clip_range = 0.2``, ``ent_coef = 0``; learning rate
   ``3e-4`` decaying linearly to 0, which with the best-checkpoint selection guards against the
   late collapse seen in early trials; ``log_std_init = -1`` (initial action noise 0.37, i.e. a
-  speed noise of about 3 at the action scale 8: exploring, yet not throwing the swarm out of the domain); a 64 x 64
+  speed noise of about 3 at the action scale 8: exploring, yet not throwing the swarm out of the domain), and
+  with ``log_std_final`` the noise capped on a line down to it by the end (:func:`noise_ceiling`); a 64 x 64
   tanh MLP for the actor and the critic.
 - **SAC** (``algo="sac"``): the same network, ``batch_size = 1024``, ``learning_starts = 10 000``,
   ``train_freq = 1`` vec-step with ``gradient_steps = 2``; it sees ``E * N`` transitions a step,
@@ -111,6 +112,7 @@ PPO_DEFAULTS: dict[str, Any] = {
     "max_grad_norm": 0.5,
     "net_arch": [64, 64],
     "log_std_init": -1.0,
+    "log_std_final": None,
     "encoder": "mlp",
     "critic": "local",
 }
@@ -184,6 +186,11 @@ def build_config(
             raise ValueError(f"hyper-parameter encoder must be one of {ENCODERS}, got {hp['encoder']!r}")
         if hp["critic"] not in CRITICS:
             raise ValueError(f"hyper-parameter critic must be one of {CRITICS}, got {hp['critic']!r}")
+        final = hp["log_std_final"]
+        if final is not None and not (isinstance(final, (int, float)) and not isinstance(final, bool)
+                                      and np.isfinite(final) and final < hp["log_std_init"]):
+            raise ValueError(f"hyper-parameter log_std_final must be None or a number below log_std_init "
+                             f"({hp['log_std_init']!r}), got {final!r}")
     kwargs = {**default_env_kwargs(scenario, world_overrides(common)), **(env_kwargs or {})}
     if hp.get("critic") == "central":
         kwargs["critic_state"] = True
@@ -266,6 +273,7 @@ def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -
     common = {"seed": config["seed"], "device": "cpu", "verbose": 0, "tensorboard_log": tensorboard_log}
     if config["algo"] == "ppo":
         policy_kwargs = {"net_arch": {"pi": list(net), "vf": list(net)}, "log_std_init": hp.pop("log_std_init")}
+        hp.pop("log_std_final", None)  # a callback's (noise_ceiling), not PPO's
         encoder, critic = hp.pop("encoder", "mlp"), hp.pop("critic", "local")
         policy: Any = "MlpPolicy"
         if (encoder, critic) != ("mlp", "local"):
@@ -278,6 +286,34 @@ def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -
         return PPO(policy, venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
     policy_kwargs = {"net_arch": list(net)}
     return SAC("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
+
+
+def noise_ceiling(config: dict[str, Any]) -> Any:
+    """The callback that lowers the action noise on a schedule, or None: with ``log_std_final`` in
+    the PPO hyperparameters, before each rollout every ``log_std`` is capped at the line from
+    ``log_std_init`` (at step 0) to ``log_std_final`` (at ``total_steps``). A cap, not a value:
+    PPO may lower the noise faster, never keep it above the line. Without it the generalist's
+    noise stayed at 0.16 of the action range (``log_std`` -1.86) and its mean action was too
+    coarse to hold the boundary closer than 0.75%, where the single-world policy, at -3.17, held
+    0.02% (docs/guides/generalist.md)."""
+    hp = config["hyperparams"]
+    if config["algo"] != "ppo" or hp.get("log_std_final") is None:
+        return None
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    start, final, total = float(hp["log_std_init"]), float(hp["log_std_final"]), float(config["total_steps"])
+
+    class NoiseCeiling(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            cap = start + (final - start) * min(1.0, self.model.num_timesteps / total)
+            with torch.no_grad():
+                self.model.policy.log_std.clamp_(max=cap)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return NoiseCeiling()
 
 
 # ---------------------------------------------------------------------------- evaluation during training
@@ -553,7 +589,7 @@ def run(
     if remaining > 0:
         model.learn(
             total_timesteps=remaining,
-            callback=CallbackList([checkpoints, evaluation]),
+            callback=CallbackList([checkpoints, evaluation] + [c for c in (noise_ceiling(config),) if c is not None]),
             progress_bar=progress_bar,
             reset_num_timesteps=resume is None,
             tb_log_name=config["algo"],
