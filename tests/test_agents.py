@@ -143,6 +143,23 @@ def test_bad_training_arguments():
         train_mod.build_config("paper_2d_swarm", "ppo", 10, 1, 0, {"bogus": 1}, None, None, 1, 1, 1, 1)
     with pytest.raises(FileNotFoundError):
         train_mod.train(total_steps=10, resume="/nonexistent/run", progress_bar=False)
+    for bad in (-0.5, "low", float("nan"), True):  # a cap must lie below log_std_init (-1 by default)
+        with pytest.raises(ValueError, match="log_std_final must be None or a number below log_std_init"):
+            train_mod.build_config("paper_2d_swarm", "ppo", 10, 1, 0, {}, {"log_std_final": bad}, None, 1, 1, 1, 1)
+
+
+def test_log_std_final_caps_the_action_noise_on_a_line(tmp_path):
+    # 3 rollouts of 16 steps x 2 envs x 10 agents (320 agent-steps each) out of 960: the cap before the
+    # last rollout is -1 + (-4 + 1) * 640 / 960 = -3, and a learning rate of 0 leaves PPO no other change
+    out = tmp_path / "run"
+    argv = ["--scenario", "paper_2d_swarm", "--total-steps", "960", "--num-envs", "2", "--out", str(out),
+            "--eval-every", "100000", "--eval-episodes", "1", "--eval-steps", "2", "--no-progress-bar",
+            "--hp", "n_steps=16", "--hp", "batch_size=160", "--hp", "n_epochs=1", "--hp", "learning_rate=0",
+            "--hp", "log_std_final=-4", *WORLD]
+    assert train_mod.main(argv) == 0
+    from safetensors.numpy import load_file
+
+    np.testing.assert_allclose(load_file(out / "last" / "policy.safetensors")["log_std"], -3.0, atol=1e-6)
 
 
 def test_eval_writes_table_and_plots_for_the_learned_and_random_policies(run_dir, tmp_path):
