@@ -207,3 +207,18 @@ def test_a_task_on_a_newer_scenario_version_replaces_the_older_rows():
         assert merged["tasks"]["t"]["scenario_version"] == 1
         assert merged["tasks"]["t"]["results"] == {"snake": {"v": 1}}  # no row of v0 is kept, in either order
         assert merged["superseded"] == ["t: the rows of ellipse_2d-v0 dropped for -v1"]
+
+
+def test_a_merge_of_merges_lists_every_run_and_names_the_suites():
+    from agents.benchmark.run import merge
+
+    def run(suite, commit, name):
+        task = {"scenario": "paper_2d_swarm", "scenario_version": 0, "overrides": {}, "seed": 1, "episodes": 8,
+                "results": {"snake": {}}}
+        return {"suite": suite, "git_commit": commit, "created": "c", "wall_seconds": 1.0, "tasks": {name: task}}
+
+    first = merge([run("swarm", "a", "t1"), run("faults", "b", "t2")])
+    assert first["suite"] == "swarm+faults"
+    again = merge([run("beyond", "c", "t3"), first])
+    assert [e["git_commit"] for e in again["merged_from"]] == ["c", "a", "b"] and again["suite"] == "beyond+swarm+faults"
+    assert merge([run("beyond", "c", "t3"), run("all", "d", "t4")])["suite"] == "all"

@@ -292,7 +292,12 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     if not runs:
         raise ValueError("merge needs at least one results.json")
     out = copy.deepcopy(runs[0])
-    out["merged_from"] = [{k: r.get(k) for k in ("suite", "git_commit", "created", "wall_seconds")} for r in runs]
+    # a run that is itself a merge contributes the runs it was merged from
+    out["merged_from"] = [entry for r in runs for entry in r.get("merged_from")
+                          or [{k: r.get(k) for k in ("suite", "git_commit", "created", "wall_seconds")}]]
+    suites = [str(entry["suite"]) for entry in out["merged_from"] if entry.get("suite")]
+    out["suite"] = "all" if "all" in suites else "+".join(dict.fromkeys(suites)) or out.get("suite")
+    out["superseded"] = [line for r in runs for line in r.get("superseded", [])]
     keys = ("scenario", "scenario_version", "overrides", "seed", "episodes")
     for run in runs[1:]:
         for name, task in run["tasks"].items():
