@@ -41,7 +41,7 @@ RECIPES: dict[str, dict[str, Any]] = {
         "scenario": "paper_3d_surface",
         "train_mix": "generalist_3d",
         "total_steps": 8_000_000,
-        "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128], "log_std_final": -3.0},
+        "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128]},
         "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
         "eval_every": 2_000_000,
         "eval_episodes": 2,

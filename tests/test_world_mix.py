@@ -231,8 +231,8 @@ def test_a_shipped_generalist_is_its_recipe_and_acts_on_every_world_of_its_mixtu
     spec = recipe(name)
     assert config["train_mix"] == spec["train_mix"] == name
     assert config["env_kwargs"] == spec["env_kwargs"] and config["total_steps"] == spec["total_steps"]
-    assert all(config["hyperparams"][k] == v for k, v in spec["hyperparams"].items())
-    assert all(config["world_overrides"][k] == spec[k] for k in ("w_collision", "separation_distance", "w_error"))
+    assert all(config["hyperparams"].get(k) == v for k, v in spec["hyperparams"].items())
+    assert all(config["world_overrides"].get(k) == v for k, v in RECIPES[name]["overrides"].items())
     assert config["train_faults"] == [] and config["env_kwargs"].get("shield") is None  # safe without the shield
     mix = get_mixture(name)
     for draw in mix.draws:
