@@ -8,7 +8,6 @@ runs/generalist_2d/seed_0``. A recipe is the whole call of :func:`agents.train.t
 <recipes table>
 
 Reward of both: the env's error, progress and collision terms with ``error_scale = 0.001``,
-``w_progress = 0.3`` with ``progress_peak`` in 2D (0.1 in 3D, where only the curve has a tangent),
 ``w_error = 60``, ``alive_bonus = 0.5`` and a separation ramp from ``separation_distance = 0.1``
 down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_distance`` costs 10;
 the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
@@ -28,14 +27,12 @@ RECIPES: dict[str, dict[str, Any]] = {
         "scenario": "paper_2d_swarm",
         "train_mix": "generalist_2d",
         "total_steps": 16_000_000,
-        "hyperparams": {"encoder": "deepsets", "batch_size": 7520, "log_std_final": -3.0},
+        "hyperparams": {"encoder": "deepsets", "batch_size": 7520},
         "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "history": 4},
         "eval_every": 3_000_000,
         "eval_episodes": 2,
         "checkpoint_every": 6_000_000,
-        # progress pays 3x more than in 3D, and most at progress_speed (the first recipe's policy
-        # travelled the boundary backwards at 5-12, off by 0.75%: docs/guides/generalist.md)
-        "overrides": {**_REWARD, "w_progress": 0.3, "progress_peak": True},
+        "overrides": dict(_REWARD),
     },
     "generalist_3d": {
         "scenario": "paper_3d_surface",

@@ -543,10 +543,12 @@ def run(
     *,
     threads: int | None = None,
     progress_bar: bool = True,
+    from_last: bool = False,
 ) -> dict[str, Any]:
     """Train the run ``config`` (of :func:`build_config`, or a resumed run's ``config.json``) into
-    ``out``, continuing the run in ``resume`` when given, with ``threads`` torch and numba threads
-    (default the config's); returns the final held-out evaluation."""
+    ``out``, continuing the run in ``resume`` when given (from its latest checkpoint, or with
+    ``from_last`` from the model it ended with, ``model.zip``), with ``threads`` torch and numba
+    threads (default the config's); returns the final held-out evaluation."""
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecNormalize
@@ -556,6 +558,8 @@ def run(
     if resume is not None:
         resume = Path(resume)
         found = _latest_checkpoint(resume)  # looked up before config.json is rewritten, used below
+        if from_last and (resume / "model.zip").is_file():
+            found = resume / "model.zip", resume / "vecnormalize.pkl"
         if found is None:
             raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
     out = Path(out)
@@ -612,6 +616,28 @@ def run(
     plot_learning_curve(out)
     venv.close()
     return final
+
+
+def fine_tune(
+    directory: str | Path, extra_steps: int, hyperparams: dict[str, Any], *, threads: int | None = None,
+    progress_bar: bool = True,
+) -> dict[str, Any]:
+    """Continue the finished run in ``directory`` from the model it ended with for ``extra_steps``
+    more agent-steps, with ``hyperparams`` changed (e.g. ``log_std_final``, whose line then runs
+    to the new total), in place; returns the final held-out evaluation. The learning rate's linear
+    decay is over the new total, so it restarts from ``extra_steps / total`` of its initial value."""
+    check_count("extra_steps", extra_steps)
+    directory = Path(directory)
+    config = run_config(directory)
+    if "finished" not in config:
+        raise ValueError(f"the run in {directory} has not finished: fine-tune a finished run")
+    if set(hyperparams) - {"log_std_final"}:  # the others live in the saved model (its optimiser, its schedule)
+        raise ValueError(f"a fine-tune changes log_std_final only, got {sorted(hyperparams)}")
+    config["hyperparams"] = {**config["hyperparams"], **hyperparams}
+    config["fine_tuned"] = {"from_steps": config.pop("finished")["steps"], "hyperparams": dict(hyperparams)}
+    config["total_steps"] = int(config["fine_tuned"]["from_steps"]) + int(extra_steps)
+    (directory / "config.json").write_text(json.dumps(config, indent=2))
+    return run(config, directory, directory, threads=threads, progress_bar=progress_bar, from_last=True)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -148,6 +148,28 @@ def test_bad_training_arguments():
             train_mod.build_config("paper_2d_swarm", "ppo", 10, 1, 0, {}, {"log_std_final": bad}, None, 1, 1, 1, 1)
 
 
+def test_fine_tune_continues_a_finished_run_from_its_last_model(run_dir, tmp_path):
+    import shutil
+
+    from safetensors.numpy import load_file
+
+    run = tmp_path / "run"
+    shutil.copytree(run_dir, run)
+    before = json.loads((run / "config.json").read_text())["finished"]["steps"]
+    with pytest.raises(ValueError, match="a fine-tune changes log_std_final only, got"):
+        train_mod.fine_tune(run, 960, {"learning_rate": 0.0})
+    train_mod.fine_tune(run, 960, {"log_std_final": -4.0}, progress_bar=False)
+    config = json.loads((run / "config.json").read_text())
+    assert config["fine_tuned"] == {"from_steps": before, "hyperparams": {"log_std_final": -4.0}}
+    assert config["total_steps"] == before + 960 and config["finished"]["steps"] >= before + 960
+    # capped at -1 - 3 * steps / total from the first rollout on, which starts at the old run's end
+    assert load_file(run / "last" / "policy.safetensors")["log_std"].max() < -1 - 3 * before / (before + 960) + 0.05
+    with pytest.raises(ValueError, match="has not finished"):
+        config.pop("finished")
+        (run / "config.json").write_text(json.dumps(config))
+        train_mod.fine_tune(run, 960, {"log_std_final": -4.0})
+
+
 def test_log_std_final_caps_the_action_noise_on_a_line(tmp_path):
     # 3 rollouts of 16 steps x 2 envs x 10 agents (320 agent-steps each) out of 960: the cap before the
     # last rollout is -1 + (-4 + 1) * 640 / 960 = -3, and a learning rate of 0 leaves PPO no other change
