@@ -84,10 +84,15 @@ def _header(results: Mapping[str, Any]) -> list[str]:
         "error (`log(random / error) / log(random / best law)`); "
         "aggregates pool every (task, episode) score, with stratified-bootstrap intervals (Agarwal et al. 2021).",
         "",
-    ] + ([f"Merged from {len(results['merged_from'])} runs (commits "
-          f"{', '.join(sorted({(r.get('git_commit') or 'unknown')[:10] for r in results['merged_from']}))}); "
-          + "; ".join(results.get("superseded", [])) + ("." if results.get("superseded") else "") + "", ""]
-         if results.get("merged_from") else [])
+    ] + (_merge_line(results) if results.get("merged_from") else [])
+
+
+def _merge_line(results: Mapping[str, Any]) -> list[str]:
+    """What a merged ``results.json`` came from, and which older rows it dropped."""
+    commits = sorted({(r.get("git_commit") or "unknown")[:10] for r in results["merged_from"]})
+    dropped = results.get("superseded", [])
+    return [f"Merged from {len(results['merged_from'])} runs (commits {', '.join(commits)})"
+            + ("; " + "; ".join(dropped) if dropped else "") + ".", ""]
 
 
 def _suites(results: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:

@@ -30,12 +30,15 @@ class EllipseTarget(TargetPart):
 
     As for the paper's circle, ``C0(x) = C(p(s*(x)))`` at the nearest point of the boundary;
     ``grad C0 = (grad C(p) . p') grad s*`` with ``grad s* = p' / (|p'|^2 + (p - x) . p'')``. The
-    nearest point is found by bisection (Eberly's method): with ``x`` folded into the first
+    tangent is ``-p' / |p'|`` (clockwise, as the paper's law travels its circle). Relative error
+    is the distance over the mean semi-axis ``(a + b) / 2``.
+
+    The nearest point is found by bisection (Eberly's method): with ``x`` folded into the first
     quadrant, it is ``(a^2 x / (t + a^2), b^2 y / (t + b^2))`` at the one root ``t > -b^2`` of
-    ``(a x / (t + a^2))^2 + (b y / (t + b^2))^2 = 1``, bracketed by ``[b y - b^2, |(a x, b y)| - b^2]``
-    halved ``bisection_steps`` times (50: to 1e-15 of the bracket, near the evolute's cusps too). (Newton steps on ``(p - x) . p' = 0`` from the scaled angle,
-    as in version 0, end on a farther critical point from some starts inside the ellipse.) The tangent is ``-p' / |p'|`` (clockwise, as the paper's law travels its circle).
-    Relative error is the distance over the mean semi-axis ``(a + b) / 2``.
+    ``(a x / (t + a^2))^2 + (b y / (t + b^2))^2 = 1``, bracketed by ``[b y - b^2, |(a x, b y)| -
+    b^2]`` and halved ``bisection_steps`` times (50 reach 1e-15 of the bracket, near the cusps of
+    the evolute too). Version 0 took Newton steps on ``(p - x) . p' = 0`` from the scaled angle,
+    which end on a farther point of the ellipse from some starts inside it.
     """
 
     kind: ClassVar[str] = "ellipse"
