@@ -1,6 +1,6 @@
 """Two checkouts of swarm_env timed side by side: ``World.step`` (+ ``observe``) and the SB3 vector env.
 
-``python -m benchmarks.paired_step --base /path/to/old --new /path/to/new [--rounds 5] [--threads 1]``
+``python -m benchmarks.paired_step --base /path/to/old --new /path/to/new [--rounds 5] [--threads 1] [--rows A,B]``
 runs each checkout in its own subprocess (``PYTHONPATH=<checkout>``, its own numba cache dir),
 alternating the order every round, and prints a table of microseconds per step: per round the
 fastest of 7 timings after a warm-up, then the median over rounds and the fastest round. With
@@ -28,6 +28,7 @@ ROWS = [
     ("paper_2d_swarm_noisy", "paper_2d_swarm_noisy", 64, "fused"),
     ("paper_2d_swarm_lossy", "paper_2d_swarm_lossy", 64, "fused"),
     ("paper_2d_swarm_lag", "paper_2d_swarm_lag", 64, "fused"),
+    ("ellipse_2d", "ellipse_2d", 64, "fused"),
     ("paper_2d_swarm, staged", "paper_2d_swarm", 64, "staged"),
     ("paper_3d_curve (staged)", "paper_3d_curve", 64, "staged"),
     ("vector_env paper_2d_swarm", "paper_2d_swarm", 1024, "vector"),
@@ -73,7 +74,7 @@ def best_time(call, clock, seconds: float) -> float:
     return best
 
 
-def _child(cpu_clock: bool) -> None:
+def _child(cpu_clock: bool, rows: list[str]) -> None:
     import numpy as np
 
     import swarm_env
@@ -81,6 +82,8 @@ def _child(cpu_clock: bool) -> None:
     clock = time.thread_time if cpu_clock else time.perf_counter
     out = {}
     for label, scenario, envs, how in ROWS:
+        if rows and label not in rows:
+            continue
         if how == "vector":
             env = swarm_env.vector_env(scenario, num_envs=envs, max_cycles=10**9)
             env.reset()
@@ -101,10 +104,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--new", required=True, help="checkout of the new code")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--threads", type=int, default=0, help="NUMBA_NUM_THREADS for both (0: numba's default)")
+    parser.add_argument("--rows", default="", help="comma-separated row labels to time (default every row)")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    rows = [r for r in args.rows.split(",") if r]
+    unknown = sorted(set(rows) - {label for label, *_ in ROWS})
+    if unknown:
+        parser.error(f"argument --rows: unknown row(s) {unknown}; the rows are {sorted({label for label, *_ in ROWS})}")
     if args.child:
-        _child(cpu_clock=args.threads == 1)
+        _child(cpu_clock=args.threads == 1, rows=rows)
         return 0
     results: dict[str, list[dict[str, float]]] = {"base": [], "new": []}
     cache = os.environ.get("TMPDIR", "/tmp")
@@ -115,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
                 env["NUMBA_NUM_THREADS"] = str(args.threads)
             # this file run as a script, so that swarm_env comes from the checkout on PYTHONPATH
             cmd = [sys.executable, os.path.abspath(__file__), "--child", "--base", "", "--new", "",
-                   "--threads", str(args.threads)]
+                   "--threads", str(args.threads), "--rows", args.rows]
             done = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=cache)
             if done.returncode:
                 raise SystemExit(f"{label} failed:\n{done.stderr}")

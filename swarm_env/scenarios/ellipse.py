@@ -36,9 +36,10 @@ class EllipseTarget(TargetPart):
     The nearest point is found by bisection (Eberly's method): with ``x`` folded into the first
     quadrant, it is ``(a^2 x / (t + a^2), b^2 y / (t + b^2))`` at the one root ``t > -b^2`` of
     ``(a x / (t + a^2))^2 + (b y / (t + b^2))^2 = 1``, bracketed by ``[b y - b^2, |(a x, b y)| -
-    b^2]`` and halved ``bisection_steps`` times (50 reach 1e-15 of the bracket, near the cusps of
-    the evolute too). Version 0 took Newton steps on ``(p - x) . p' = 0`` from the scaled angle,
-    which end on a farther point of the ellipse from some starts inside it.
+    b^2]``, halved ``bisection_steps`` times, then closed by Newton steps from its left end, which
+    climb to the root without passing it (the function is convex and falling). Version 0 took
+    Newton steps on ``(p - x) . p' = 0`` from the scaled angle, which end on a farther point of the
+    ellipse from some starts inside it.
     """
 
     kind: ClassVar[str] = "ellipse"
@@ -46,7 +47,7 @@ class EllipseTarget(TargetPart):
 
     semi_major: float = param(2.2, "positive")
     semi_minor: float = param(1.5, "positive")
-    bisection_steps: int = param(50, "int>=1")
+    bisection_steps: int = param(12, "int>=0")
 
     def validate(self, scenario: Any) -> None:
         super().validate(scenario)  # the dimension (``dims``)
@@ -114,7 +115,16 @@ def _nearest_parameter(points, a, b, steps):  # pragma: no cover - compiled
                     lo = mid
                 else:
                     hi = mid
-            root = 0.5 * (lo + hi)
+            root = lo  # then Newton: F is convex and falling, so from the left it climbs to the root
+            for _ in range(20):
+                ra, rb = a * x / (root + a * a), b * y / (root + b * b)
+                f = ra * ra + rb * rb - 1.0
+                if f <= 0.0:
+                    break
+                step = f / (2.0 * (ra * ra / (root + a * a) + rb * rb / (root + b * b)))
+                root += step
+                if step <= 1e-16 * (abs(root) + b * b):
+                    break
             u, v = a * a * x / (root + a * a), b * b * y / (root + b * b)
         out[i] = np.arctan2(np.copysign(v, points[i, 1]) / b, np.copysign(u, points[i, 0]) / a)
     return out
