@@ -576,7 +576,8 @@ def run(
         model = algo_cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb)
         if (resume / "best.json").is_file():
             best = json.loads((resume / "best.json").read_text())
-            best_score, last_eval = float(best[selection_key(config)]), int(model.num_timesteps)
+            # a best.json from before a mixture run's selection key (log_error_score) ranks nothing
+            best_score, last_eval = float(best.get(selection_key(config), -np.inf)), int(model.num_timesteps)
     else:
         venv = normalised_env(config, venv)
         model = make_model(config, venv, tb)

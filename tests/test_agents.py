@@ -156,6 +156,9 @@ def test_fine_tune_continues_a_finished_run_from_its_last_model(run_dir, tmp_pat
     run = tmp_path / "run"
     shutil.copytree(run_dir, run)
     before = json.loads((run / "config.json").read_text())["finished"]["steps"]
+    best = json.loads((run / "best.json").read_text())
+    best.pop("reward")  # as in a run older than its selection key: the fine-tune goes on regardless
+    (run / "best.json").write_text(json.dumps(best))
     with pytest.raises(ValueError, match="a fine-tune changes log_std_final only, got"):
         train_mod.fine_tune(run, 960, {"learning_rate": 0.0})
     train_mod.fine_tune(run, 960, {"log_std_final": -4.0}, progress_bar=False)
