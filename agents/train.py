@@ -94,6 +94,7 @@ from agents.runs import (
     world_overrides,
 )
 from agents.safe_policy import export_policy, normalisation_of
+from swarm_env.checks import is_real
 from swarm_env.frames import FRAMES
 from swarm_env.scenarios import make_config
 
@@ -187,8 +188,7 @@ def build_config(
         if hp["critic"] not in CRITICS:
             raise ValueError(f"hyper-parameter critic must be one of {CRITICS}, got {hp['critic']!r}")
         final = hp["log_std_final"]
-        if final is not None and not (isinstance(final, (int, float)) and not isinstance(final, bool)
-                                      and np.isfinite(final) and final < hp["log_std_init"]):
+        if final is not None and not (is_real(final) and np.isfinite(final) and final < hp["log_std_init"]):
             raise ValueError(f"hyper-parameter log_std_final must be None or a number below log_std_init "
                              f"({hp['log_std_init']!r}), got {final!r}")
     kwargs = {**default_env_kwargs(scenario, world_overrides(common)), **(env_kwargs or {})}
@@ -594,7 +594,7 @@ def run(
     if remaining > 0:
         model.learn(
             total_timesteps=remaining,
-            callback=CallbackList([checkpoints, evaluation] + [c for c in (noise_ceiling(config),) if c is not None]),
+            callback=CallbackList([c for c in (checkpoints, evaluation, noise_ceiling(config)) if c is not None]),
             progress_bar=progress_bar,
             reset_num_timesteps=resume is None,
             tb_log_name=config["algo"],

@@ -304,7 +304,7 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
             mine = out["tasks"].setdefault(name, copy.deepcopy(task))
             old, new = mine["scenario_version"], task["scenario_version"]
             if mine["scenario"] == task["scenario"] and old != new:
-                out.setdefault("superseded", []).append(
+                out["superseded"].append(
                     f"{name}: the rows of {task['scenario']}-v{min(old, new)} dropped for -v{max(old, new)}")
                 if new > old:
                     out["tasks"][name] = copy.deepcopy(task)
