@@ -22,6 +22,7 @@ from swarm_env.frames import (
     LOCAL_FRAMES,
     PADDED_FRAMES,
     ScalarHistory,
+    check_action_power,
     decode_action,
     encode_observation,
     frame_layout,
@@ -47,6 +48,7 @@ class LearnedPolicy(BatchPolicy):
         *,
         frame: str,
         action_scale: float,
+        action_power: float = 1.0,
         obs_mean: np.ndarray | None = None,
         obs_var: np.ndarray | None = None,
         clip_obs: float = 10.0,
@@ -61,6 +63,7 @@ class LearnedPolicy(BatchPolicy):
         self.layout = dict(world_layout)
         self.frame = frame
         self.action_scale = float(action_scale)
+        self.action_power = check_action_power(action_power)
         self.obs_mean = obs_mean
         self.obs_var = obs_var
         self.clip_obs = float(clip_obs)
@@ -135,7 +138,7 @@ class LearnedPolicy(BatchPolicy):
         flat = self.normalise(flat)
         actions, _ = self.model.predict(flat, deterministic=self.deterministic)
         actions = np.asarray(actions).reshape(obs.shape[:-1] + (-1,))
-        return decode_action(actions, normal, self.action_scale) * alive[..., None]
+        return decode_action(actions, normal, self.action_scale, self.action_power) * alive[..., None]
 
 
 def trained_layout(config: Mapping[str, Any]) -> dict[str, slice]:
@@ -198,5 +201,6 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
     env_kwargs = config["env_kwargs"]
     return LearnedPolicy(
         network, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
+        action_power=float(env_kwargs.get("action_power", 1.0)),
         critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **kwargs,
     )

@@ -332,6 +332,7 @@ def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], e
         }
     return LearnedPolicy(
         model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
+        action_power=float(env_kwargs.get("action_power", 1.0)),
         critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **stats
     )
 
@@ -644,7 +645,7 @@ def fine_tune(
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``swarm-env train`` (the SB3 backend): scenario, algorithm, budget,
     seeds, evaluation, frame, shield, faults, hyperparameters and world overrides."""
-    from swarm_env.argtypes import existing_dir, non_negative_int, positive_float, positive_int
+    from swarm_env.argtypes import at_least_one, existing_dir, non_negative_int, positive_float, positive_int
     from swarm_env.scenarios import list_scenarios
 
     p = argparse.ArgumentParser(prog="swarm-env train", description="Train a policy shared by all agents (SB3).")
@@ -673,6 +674,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint-every", type=positive_int, default=2_000_000)
     p.add_argument("--frame", choices=FRAMES, default=None)
     p.add_argument("--action-scale", type=positive_float, default=None)
+    p.add_argument("--action-power", type=at_least_one, default=None, metavar="P",
+                   help="curve each action component as sign(a) |a|^P (1: linear; above 1 a hovering agent's noise is smaller)")
     p.add_argument("--threads", type=positive_int, default=1)
     p.add_argument("--history", type=positive_int, default=None, metavar="K",
                    help="a memory: the frame's distance blocks at the K previous steps (local frames)")
@@ -756,6 +759,8 @@ def main(argv: list[str] | None = None) -> int:
         env_kwargs["frame"] = args.frame
     if args.action_scale is not None:
         env_kwargs["action_scale"] = args.action_scale
+    if args.action_power is not None:
+        env_kwargs["action_power"] = args.action_power
     if args.history is not None:
         env_kwargs["history"] = args.history
     if args.shield is not None:

@@ -43,6 +43,14 @@ def positive_float(text: str) -> float:
     return value
 
 
+def at_least_one(text: str) -> float:
+    """A finite number of at least 1 (an exponent such as ``--action-power``)."""
+    value = positive_float(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number of at least 1, got {text!r}")
+    return value
+
+
 def existing_dir(text: str) -> str:
     """argparse type: the path of an existing directory (returned as given)."""
     if not Path(text).is_dir():

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from swarm_env.checks import got, is_real
 from swarm_env.kernels import clip_scale
 
 #: The speed of an action component of 1 (``action_scale``) unless a run says otherwise.
@@ -223,13 +224,31 @@ def encode_observation(
     return out, np.stack([n0, n1], axis=-1)
 
 
-def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: float) -> np.ndarray:
+def check_action_power(power: object) -> float:
+    """``action_power`` as a float, or ``ValueError`` naming it: a real number of at least 1."""
+    if not (is_real(power) and np.isfinite(power) and power >= 1):
+        raise ValueError(f"action_power must be a real number of at least 1 (1: linear), got {got(power)}")
+    return float(power)
+
+
+def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: float,
+                  action_power: float = 1.0) -> np.ndarray:
     """World-frame velocities ``(..., dim)`` from normalised actions in ``[-1, 1]``.
+
+    Each component ``a_i`` (clipped to ``[-1, 1]``) becomes ``action_scale * sign(a_i) *
+    abs(a_i) ** action_power``. With ``action_power`` 1 (the default) this is linear. Above 1 a
+    small action means a much smaller speed, while the bound stays ``action_scale``. A Gaussian
+    policy's noise then moves an agent that holds still (``a`` near 0) far less than one that
+    travels fast (the noise is about ``action_scale * sigma ** action_power`` at ``a = 0``).
 
     ``normal`` is the frame of :func:`encode_observation`: None in the world frames, the normal
     ``(..., 2)`` in 2D, the axes ``(..., 3, 3)`` of ``local_padded`` (``v = a_0 n + a_1 t1 + a_2 t2``).
     """
-    a = clip_scale(actions, action_scale)  # to the action space [-1, 1], in one compiled pass
+    if action_power == 1.0:
+        a = clip_scale(actions, action_scale)  # to the action space [-1, 1], in one compiled pass
+    else:
+        a = clip_scale(actions, 1.0)
+        a = action_scale * np.sign(a) * np.abs(a) ** action_power
     if normal is None:
         return a
     if normal.ndim == a.ndim + 1:

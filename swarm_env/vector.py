@@ -18,7 +18,10 @@ adapter only reshapes arrays, scales actions and writes the per-slot info dicts.
 action is a normalised velocity: ``v = action_scale * clip(a, -1, 1)`` (default
 ``action_scale = 5``, 2.5 times the snake's speed along the boundary; :mod:`agents.train` uses 8
 for a faster approach; the world still clips ``|v|`` to ``v_max``). In the ``"gradient"`` frame (below) ``a`` is expressed in the agent's
-local frame ``(n, t)`` and ``v = action_scale * (a_0 n + a_1 t)``.
+local frame ``(n, t)`` and ``v = action_scale * (a_0 n + a_1 t)``. With ``action_power = p > 1``
+each component is curved first, ``a_i -> sign(a_i) abs(a_i) ** p``
+(:func:`swarm_env.frames.decode_action`): the bound is the same, small speeds take larger actions,
+and a Gaussian policy's noise moves a hovering agent far less.
 
 ## Observation frames
 ``frame="world"`` (default): the world's observation unchanged (see
@@ -133,6 +136,7 @@ from swarm_env.frames import (  # noqa: F401 (re-exported: the frames were defin
     FRAMES,
     LOCAL_FRAMES,
     ScalarHistory,
+    check_action_power,
     decode_action,
     encode_observation,
     frame_layout,
@@ -222,6 +226,8 @@ class BoundaryVecEnv(VecEnv):
         history: append the block ``history`` (:class:`swarm_env.frames.ScalarHistory`): the
             frame's distance blocks at each of the ``history`` previous steps (local frames only).
         action_scale: the speed of an action component of 1.
+        action_power: the curve of each action component, ``sign(a) abs(a) ** action_power``
+            (1, the default: linear; see the module's action space).
         shield: None (default), or the margin of the separation shield (:mod:`swarm_env.shield`,
             ``keep = shield * min_distance``) applied to every decoded command before the world
             steps, so that a policy is trained behind the shield it will be evaluated with. The
@@ -239,6 +245,7 @@ class BoundaryVecEnv(VecEnv):
         *,
         frame: str = "world",
         action_scale: float = DEFAULT_ACTION_SCALE,
+        action_power: float = 1.0,
         critic_state: bool = False,
         history: int = 0,
         shield: float | None = None,
@@ -249,6 +256,7 @@ class BoundaryVecEnv(VecEnv):
             raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
         if not (np.isfinite(action_scale) and action_scale > 0):
             raise ValueError(f"action_scale must be a positive number, got {action_scale!r}")
+        power = check_action_power(action_power)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.config = make_config(scenario, **overrides)
@@ -260,6 +268,7 @@ class BoundaryVecEnv(VecEnv):
             raise ValueError(f"shield needs the proximity blocks, which scenario {self.config.name!r} does not observe")
         self.frame = frame
         self.action_scale = float(action_scale)
+        self.action_power = power
         self.n_envs = self.world.num_envs
         self.n_agents = self.world.n_agents
         self.obs_layout = frame_layout(self.world.layout, frame)
@@ -348,7 +357,7 @@ class BoundaryVecEnv(VecEnv):
         if actions.dtype.kind not in "fiu":
             raise InvalidActionError(f"actions must be real numbers (a float array), got dtype {actions.dtype}")
         normal = self._normal
-        velocity = decode_action(actions.reshape(e, n, dim), normal, self.action_scale)
+        velocity = decode_action(actions.reshape(e, n, dim), normal, self.action_scale, self.action_power)
         if not all_finite(velocity):  # NaN and inf are not clipped: name the first living slot
             bad = ~np.isfinite(actions).all(axis=-1) & self.world.alive.reshape(-1)
             if bad.any():
