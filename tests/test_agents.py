@@ -86,6 +86,31 @@ def test_saved_model_gives_the_same_actions(run_dir):
     assert np.abs(velocity).max() > 0
 
 
+def test_a_run_with_action_power_is_replayed_with_its_curve(tmp_path):
+    """``--action-power 2`` is recorded in the run's env_kwargs, and the loaded policy decodes the
+    model's actions with that curve, as the training env did (not linearly)."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    out = tmp_path / "run"
+    argv = ["--scenario", "paper_2d_swarm", "--total-steps", "400", "--num-envs", "2", "--seed", "3", "--out", str(out)]
+    argv += ["--eval-every", "10000", "--eval-episodes", "1", "--eval-steps", "5", "--no-progress-bar"]
+    assert train_mod.main(argv + ["--action-power", "2", *HP, *WORLD]) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["env_kwargs"]["action_power"] == 2.0
+    env = BoundaryVecEnv("paper_2d_swarm", num_envs=2, **config["env_kwargs"], **config["world_overrides"])
+    venv = VecNormalize.load(str(out / "vecnormalize.pkl"), env)
+    venv.training = False
+    venv.seed(11)
+    obs = venv.reset()
+    actions, _ = PPO.load(out / "model.zip", device="cpu").predict(obs, deterministic=True)
+    velocity = load_policy(out, env.world.layout, which="last").act_batch(env.world.observe())
+    curved = decode_action(actions.reshape(2, 10, 2), env._normal, env.action_scale, 2.0)
+    np.testing.assert_allclose(velocity, curved, rtol=1e-5, atol=1e-6)
+    linear = decode_action(actions.reshape(2, 10, 2), env._normal, env.action_scale)
+    assert np.abs(velocity - linear).max() > 1e-3
+
+
 def test_model_round_trip_in_memory(tmp_path):
     config = train_mod.build_config(
         "paper_2d_swarm",

@@ -75,6 +75,8 @@ def test_demo_rejects(extra, flag, expected, capsys, workdir):
         (["--threads", "0"], "--threads"),
         (["--seed", "-1"], "--seed"),
         (["--action-scale", "nan"], "--action-scale"),
+        (["--action-power", "0.5"], "--action-power"),
+        (["--action-power", "inf"], "--action-power"),
         (["--shield", "0.5"], "--shield"),
         (["--shield", "nan"], "--shield"),
         (["--resume", "/nonexistent/run"], "--resume"),

@@ -440,3 +440,36 @@ def test_a_removed_agents_action_is_ignored_in_the_central_view():
     garbage[2] = np.nan
     with pytest.raises(ValueError, match="env 0, agent 1"):
         env.step(garbage)
+
+
+def test_action_power_curves_each_component_and_keeps_the_bound():
+    """``v_i = action_scale * sign(a_i) * abs(a_i) ** p``, each component clipped to [-1, 1] first."""
+    a = np.array([[0.5, -0.25], [1.0, -2.0], [0.0, 0.1]])
+    np.testing.assert_allclose(decode_action(a, None, 12.0, 2.0), [[3.0, -0.75], [12.0, -12.0], [0.0, 0.12]])
+    np.testing.assert_allclose(decode_action(a, None, 12.0, 3.0)[0], [1.5, -0.1875])
+    # in the local frame the curved components are those along n and t
+    n = np.array([[0.0, 1.0]] * 3)
+    np.testing.assert_allclose(decode_action(a, n, 12.0, 2.0)[0], [0.75, 3.0])
+
+
+def test_action_power_moves_the_world_by_the_curved_velocity():
+    env = small(start_jitter=0.02, action_power=2.0)
+    env.seed(5)
+    env.reset()
+    world = World(env.config, num_envs=E)
+    world.reset(seed=5)
+    a = np.random.default_rng(1).uniform(-1, 1, (E * N, 2)).astype(np.float32)
+    env.step(a)
+    a64 = a.astype(np.float64).reshape(E, N, 2)
+    world.step(env.action_scale * np.sign(a64) * a64**2)
+    np.testing.assert_allclose(env.world.positions, world.positions, rtol=0, atol=1e-12)
+    linear = World(env.config, num_envs=E)
+    linear.reset(seed=5)
+    linear.step(env.action_scale * a64)
+    assert np.abs(linear.positions - env.world.positions).max() > 1e-3
+
+
+@pytest.mark.parametrize("bad", [0.5, 0.0, float("nan"), float("inf"), "2", True, None])
+def test_action_power_is_checked_by_name(bad):
+    with pytest.raises(ValueError, match="action_power must be a real number of at least 1"):
+        small(action_power=bad)
