@@ -18,7 +18,9 @@ import subprocess
 import sys
 import time
 
-#: ``(label, scenario, envs, how)``: ``how`` is "fused", "staged" (``world.fused = False``) or "vector".
+#: ``(label, scenario, envs, how)``: ``how`` is "fused", "staged" (``world.fused = False``), "lost"
+#: (fused, every agent moved 1.5 along x after the reset: off the gyre's blob, where the field is
+#: flat and the level set's Newton steps cannot reach it) or "vector".
 ROWS = [
     ("paper_2d_swarm", "paper_2d_swarm", 1, "fused"),
     ("paper_2d_swarm", "paper_2d_swarm", 64, "fused"),
@@ -29,16 +31,19 @@ ROWS = [
     ("paper_2d_swarm_lossy", "paper_2d_swarm_lossy", 64, "fused"),
     ("paper_2d_swarm_lag", "paper_2d_swarm_lag", 64, "fused"),
     ("ellipse_2d", "ellipse_2d", 64, "fused"),
+    ("gyre_2d", "gyre_2d", 64, "fused"),
+    ("gyre_2d lost", "gyre_2d", 64, "lost"),
     ("paper_2d_swarm, staged", "paper_2d_swarm", 64, "staged"),
     ("paper_3d_curve (staged)", "paper_3d_curve", 64, "staged"),
     ("vector_env paper_2d_swarm", "paper_2d_swarm", 1024, "vector"),
 ]
 
 
-def world_step_call(scenario: str, envs: int, speed: float, fused: bool = True, **overrides):
+def world_step_call(scenario: str, envs: int, speed: float, fused: bool = True, shift: float = 0.0, **overrides):
     """A world of ``envs`` envs of ``scenario`` (with the flat ``overrides``) and ``call(i)``, one
     ``step`` + ``observe`` with Gaussian velocities of std ``speed``, back and forth (odd calls
-    undo even ones, so nobody drifts out of the domain)."""
+    undo even ones, so nobody drifts out of the domain); ``shift`` moves every agent that far
+    along x after the reset."""
     import numpy as np
 
     from swarm_env import World, make_config
@@ -46,6 +51,7 @@ def world_step_call(scenario: str, envs: int, speed: float, fused: bool = True, 
     world = World(make_config(scenario, max_cycles=10**9, **overrides), envs)
     world.fused = fused
     world.reset(seed=0)
+    world.positions[..., 0] += shift
     a = np.random.default_rng(0).normal(0.0, speed, world.positions.shape)
     actions = [a, -a]
 
@@ -93,7 +99,7 @@ def _child(cpu_clock: bool, rows: list[str]) -> None:
             def call(i: int, env=env, actions=actions) -> None:
                 env.step(actions[i & 1])
         else:
-            _, call = world_step_call(scenario, envs, 0.5, fused=how == "fused")
+            _, call = world_step_call(scenario, envs, 0.5, fused=how != "staged", shift=1.5 if how == "lost" else 0.0)
         out[f"{label}, E = {envs}"] = best_time(call, clock, 0.05)
     print(json.dumps(out))
 

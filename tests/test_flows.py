@@ -305,9 +305,10 @@ def test_numpy_flow_scenario_runs():
     np.testing.assert_allclose(np.stack(list(obs[0].values())), np.stack(list(obs[1].values())), atol=1e-6)
 
 
-def test_compiled_level_set_is_the_numpy_one():
+def test_compiled_level_set_is_the_numpy_one_where_newton_converges():
     """The carried field's compiled projection (PuffField.level_set) takes the Newton steps of
-    LevelSetTarget's numpy path, which any field without it takes."""
+    LevelSetTarget's numpy path, which any field without it takes, wherever those steps converge;
+    at the points they leave lost, the compiled path goes on to a point of the level set."""
     from swarm_env.targets import LevelSetTarget
 
     env = swarm_env.parallel_env("gyre_2d")
@@ -320,16 +321,73 @@ def test_compiled_level_set_is_the_numpy_one():
 
     target = LevelSetTarget(c0=0.0, max_step=0.1)
     rng = np.random.default_rng(4)
+    lost_seen = 0
     for t in (0.0, 4.0, 9.5):
         tt = np.array([t])
         pts = rng.uniform((0.2, 0.1), (1.8, 0.9), (1, 50, 2))
         field.evaluate(pts, tt)  # as the world does just before the target: the first evaluation is reused
         fast = target.evaluate(field, pts, tt)
         slow = target.evaluate(Plain(), pts, tt)
-        for name in ("nearest", "distance", "tangent", "level", "level_grad"):
-            np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), atol=1e-12, err_msg=name)
+        # lost, as the compiled path's docstring says: a last Newton step longer than 1e-4, or none
+        # at all (a flat field) away from C = 0
+        one_less = LevelSetTarget(c0=0.0, max_step=0.1, newton_steps=target.newton_steps - 1).evaluate(Plain(), pts, tt)
+        c_end, _ = field.evaluate(slow.nearest, tt)
+        last_step = np.linalg.norm(slow.nearest - one_less.nearest, axis=-1)
+        converged = (last_step <= 1e-4) & ~((last_step == 0) & (c_end != 0))
+        lost_seen += int((~converged).sum())
+        for name in ("nearest", "distance", "tangent"):
+            np.testing.assert_allclose(getattr(fast, name)[converged], getattr(slow, name)[converged], atol=1e-12,
+                                       err_msg=name)
+        for name in ("level", "level_grad"):
+            np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)
+        c_fast, _ = field.evaluate(fast.nearest, tt)
+        np.testing.assert_allclose(c_fast[~converged], 0.0, atol=1e-6)  # the lost points land on C = 0
         field._known = None  # and without the reuse
-        np.testing.assert_allclose(target.evaluate(field, pts, tt).nearest, slow.nearest, atol=1e-12)
+        np.testing.assert_allclose(target.evaluate(field, pts, tt).nearest, fast.nearest, atol=1e-12)
+    assert lost_seen > 10  # the draw does test both kinds of point
+
+
+def _contour_distance(field, points, t, c0=0.0, box=(-3.0, 3.0, -3.0, 3.0), cells=1501):
+    """The distance from each point ``(K, 2)`` to ``C = c0`` on the contour lines of a fine grid."""
+    import contourpy
+
+    x, y = np.linspace(box[0], box[1], cells), np.linspace(box[2], box[3], cells)
+    xx, yy = np.meshgrid(x, y)
+    grid = np.ascontiguousarray(np.stack([xx.ravel(), yy.ravel()], -1)[None])
+    c, _ = field.evaluate(grid, np.array([t]))
+    lines = np.concatenate(contourpy.contour_generator(x, y, c[0].reshape(xx.shape)).lines(c0))
+    return np.sqrt(((points[:, None, :] - lines[None]) ** 2).sum(-1)).min(axis=1)
+
+
+@pytest.mark.parametrize("scenario", ["gyre_2d", "random_gyre_2d"])
+def test_the_gyre_distance_is_the_true_distance_far_from_the_blob_too(scenario):
+    """Off the blob the field is flat (C = tanh(-offset) to the last digit) and the Newton steps
+    cannot move; between, they are cut to max_step. The world's distance to C = 0 is, at every
+    point, at least the distance to the contour of a fine grid (it is that of a point of the level
+    set) and at most 1.2 times it, and the median point's is that distance to 1%: near the blob,
+    far from it and inside it. (Version 0 reported 0 for the flat points, and at most 0.2 for the
+    others.)"""
+    from swarm_env import World, make_config
+
+    world = World(make_config(scenario), 1)
+    world.reset(seed=2)
+    rng = np.random.default_rng(0)
+    for _ in range(150):  # stretch the blob a while
+        world.step(rng.normal(0.0, 0.05, world.positions.shape))
+    blob = world.positions[0].mean(axis=0)
+    n = world.n_agents
+    radius = np.linspace(0.02, 2.0, n)
+    angle = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    world.positions[0] = blob + radius[:, None] * np.stack([np.cos(angle), np.sin(angle)], -1)
+    world.step(np.zeros(world.positions.shape))
+    alive = world.alive[0]
+    got = world.sensing.sample.distance[0][alive]
+    truth = _contour_distance(world.env_field(0), world.positions[0][alive], float(world.t[0]))
+    grad = world.observe()[0, alive, world.layout["grad_C"]]
+    assert (np.abs(grad).max(axis=-1) < 1e-6).sum() >= 3  # some points do sit on the flat field
+    assert np.all(got >= truth - 2e-3) and np.all(got <= 1.2 * truth + 2e-3)
+    assert abs(np.median(got / truth) - 1.0) < 0.01
+    np.testing.assert_allclose(world.sensing.relative_error[0][alive], got / 0.25, rtol=1e-12)
 
 
 def test_lockstep_envs_share_one_advance():
@@ -481,4 +539,9 @@ def test_committed_beyond_policies_load_and_act(name):
     world = World(make_config(config["scenario"], max_cycles=40, start_jitter=0.05, **extra), num_envs=2)
     record = episodes.run_episodes(world, make_any_policy(f"pretrained:{name}", world), seed=1)
     assert record.steps == 40 and np.isfinite(record.actions).all()
-    assert record.relative_error[-1].mean() < record.relative_error[0].mean()  # towards the edge
+    if name == "deepsets_random_gyre_2d":
+        # trained on random_gyre_2d-v0, which counted a point off the blob (a flat field) as on its
+        # edge: it learned to leave the blob, and on v1 its error grows (the benchmark reports it)
+        assert record.relative_error[-1].mean() > record.relative_error[0].mean()
+    else:
+        assert record.relative_error[-1].mean() < record.relative_error[0].mean()  # towards the edge

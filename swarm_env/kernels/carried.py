@@ -80,24 +80,245 @@ def _puffs_of_env(centres, shapes, heights, e, cx, cy, i00, i01, i11, w):  # pra
     return n
 
 
+#: The march of :func:`_march` takes at most this many steps of ``max_step``.
+_MARCH_STEPS = 64
+#: :func:`_crossing` bisects a bracket down to ``max_step / 2**_BISECTIONS``, before its Newton finish.
+_BISECTIONS = 8
+#: A last Newton step longer than this leaves a point lost (:func:`_newton_from`): not converged.
+_CONVERGED = 1e-4
+#: Newton steps more, uncut, for a point whose steps neither were cut nor met a flat field but did
+#: not converge (:func:`_newton_from`).
+_EXTRA_STEPS = 6
+#: How many of the nearest puff centres inside the level set a lost point tries (:func:`_newton_from`).
+_CENTRES = 3
+#: Rounds of :func:`_slide` from a crossing towards the nearest point.
+_SLIDES = 6
+
+
+@kernel(inline="always")
+def _c_at(x, y, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset):  # pragma: no cover
+    """``C`` and ``grad C`` at one point, through the one-point buffers ``one_*``."""
+    one_x[0], one_y[0] = x, y
+    _puff_points(one_x, one_y, 1, cx, cy, i00, i01, i11, w, n_puffs, offset, one_c, one_g0, one_g1)
+    return one_c[0], one_g0[0], one_g1[0]
+
+
+@kernel(inline="always")
+def _march(x0, y0, side, dx, dy, c0, max_step, cx, cy, i00, i01, i11, w, n_puffs, offset,
+           one_x, one_y, one_c, one_g0, one_g1):  # pragma: no cover - compiled
+    """A bracket of ``C = c0`` on the ray from ``(x0, y0)`` along the unit ``(dx, dy)``: steps of
+    ``max_step`` until ``C - c0`` leaves the sign ``side`` it has at the start (at most
+    :data:`_MARCH_STEPS` of them). Returns ``(found, ax, ay, bx, by)``, ``a`` on the start's side."""
+    ax, ay = x0, y0
+    for _ in range(_MARCH_STEPS):
+        bx, by = ax + dx * max_step, ay + dy * max_step
+        cb, _g0, _g1 = _c_at(bx, by, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset)
+        if (cb - c0) * side <= 0.0:
+            return True, ax, ay, bx, by
+        ax, ay = bx, by
+    return False, ax, ay, ax, ay
+
+
+@kernel(inline="always")
+def _crossing(ax, ay, bx, by, side, c0, max_step, cx, cy, i00, i01, i11, w, n_puffs, offset,
+              one_x, one_y, one_c, one_g0, one_g1):  # pragma: no cover - compiled
+    """The point of ``C = c0`` in the bracket ``[a, b]`` (``C - c0`` has the sign ``side`` at
+    ``a``, not at ``b``): bisection steps until the bracket is shorter than ``max_step /
+    2**_BISECTIONS``, then up to three Newton steps, each kept only if it brings ``C`` nearer to
+    ``c0``."""
+    tol2 = (max_step * 0.5**_BISECTIONS) ** 2
+    for _ in range(60):
+        if (bx - ax) ** 2 + (by - ay) ** 2 <= tol2:
+            break
+        mx, my = 0.5 * (ax + bx), 0.5 * (ay + by)
+        cm, _g0, _g1 = _c_at(mx, my, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset)
+        if (cm - c0) * side > 0.0:
+            ax, ay = mx, my
+        else:
+            bx, by = mx, my
+    px, py = 0.5 * (ax + bx), 0.5 * (ay + by)
+    cp, g0, g1 = _c_at(px, py, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset)
+    for _ in range(3):  # Newton steps, each kept only if it brings C nearer to c0
+        g2 = g0 * g0 + g1 * g1
+        if g2 <= _EPS:
+            break
+        qx, qy = px - (cp - c0) * g0 / g2, py - (cp - c0) * g1 / g2
+        cq, h0, h1 = _c_at(qx, qy, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset)
+        if abs(cq - c0) >= abs(cp - c0):
+            break
+        px, py, cp, g0, g1 = qx, qy, cq, h0, h1
+    return px, py
+
+
+@kernel(inline="always")
+def _slide(x0, y0, px, py, c0, max_step, cx, cy, i00, i01, i11, w, n_puffs, offset,
+           one_x, one_y, one_c, one_g0, one_g1):  # pragma: no cover - compiled
+    """From a point ``p`` of ``C = c0``, towards the nearest one to ``(x0, y0)``: each of
+    :data:`_SLIDES` rounds moves ``p`` along its tangent by the projection of ``x0 - p`` on it
+    (at most ``max_step``), then back onto the level set by Newton steps, and keeps the move only if
+    it lands on the level set (``|C - c0| < 1e-9``) nearer to ``x0``."""
+    best = (x0 - px) ** 2 + (y0 - py) ** 2
+    for _ in range(_SLIDES):
+        cp, g0, g1 = _c_at(px, py, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset)
+        gn = math.sqrt(g0 * g0 + g1 * g1)
+        if gn * gn <= _EPS:
+            break
+        tx, ty = -g1 / gn, g0 / gn
+        along = (x0 - px) * tx + (y0 - py) * ty
+        along = max(-max_step, min(max_step, along))
+        qx, qy = px + along * tx, py + along * ty
+        for _k in range(3):
+            cq, h0, h1 = _c_at(qx, qy, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset)
+            h2 = h0 * h0 + h1 * h1
+            if h2 <= _EPS:
+                break
+            qx, qy = qx - (cq - c0) * h0 / h2, qy - (cq - c0) * h1 / h2
+        cq, _h0, _h1 = _c_at(qx, qy, one_x, one_y, one_c, one_g0, one_g1, cx, cy, i00, i01, i11, w, n_puffs, offset)
+        d2 = (x0 - qx) ** 2 + (y0 - qy) ** 2
+        if abs(cq - c0) < 1e-9 and d2 < best:
+            best, px, py = d2, qx, qy
+        else:
+            break
+    return px, py
+
+
+@kernel(inline="always")
+def _kth_nearest_inside(x, y, k, cx, cy, inside, n_puffs):  # pragma: no cover - compiled
+    """``(found, x, y)`` of the ``k``-th nearest (1: the nearest) puff centre marked ``inside``."""
+    last = -1.0  # the distance of the (k-1)-th, ties broken by index through ``taken``
+    taken = -1
+    bx, by = x, y
+    for _k in range(k):
+        best, pick_m = np.inf, -1
+        for m in range(n_puffs):
+            if not inside[m]:
+                continue
+            d2 = (cx[m] - x) ** 2 + (cy[m] - y) ** 2
+            if (d2 > last or (d2 == last and m > taken)) and d2 < best:
+                best, pick_m = d2, m
+        if pick_m < 0:
+            return False, x, y
+        last, taken = best, pick_m
+        bx, by = cx[pick_m], cy[pick_m]
+    return True, bx, by
+
+
+@kernel
+def _find_lost(px, py, x0, y0, g0, g1, n, side, dirx, diry, lost, far, cx, cy, i00, i01, i11, w, n_puffs, offset, c0,
+               max_step):  # pragma: no cover - compiled
+    """The nearest points of the lost points of :func:`_newton_from` (its docstring), into ``px``,
+    ``py`` and their gradients into ``g0``, ``g1``; ``side``, ``dirx``, ``diry``: the sign of
+    ``C - c0`` and the unit Newton direction at each start, ``lost`` and ``far``: its flags."""
+    any_far = False
+    one = np.empty((5, 1))  # the one-point buffers of _c_at
+    for q in range(n):  # not converged, but neither cut nor flat: more Newton steps, uncut
+        if not lost[q] or far[q]:
+            continue
+        x, y = px[q], py[q]
+        far[q] = True
+        for _k in range(_EXTRA_STEPS):
+            cq, h0, h1 = _c_at(x, y, one[0], one[1], one[2], one[3], one[4], cx, cy, i00, i01, i11, w, n_puffs,
+                               offset)
+            h2 = h0 * h0 + h1 * h1
+            if h2 <= _EPS:
+                break
+            sx, sy = (cq - c0) * h0 / h2, (cq - c0) * h1 / h2
+            length = math.sqrt(sx * sx + sy * sy)
+            if length > max_step:
+                break
+            x, y = x - sx, y - sy
+            if length <= _CONVERGED:
+                px[q], py[q], g0[q], g1[q], far[q] = x, y, h0, h1, False
+                break
+    for q in range(n):
+        any_far = any_far or far[q]
+    if not any_far:
+        return
+    inside_centre = np.empty(n_puffs, dtype=np.bool_)  # puff centres where C > c0: ends of a bracket
+    for m in range(n_puffs):
+        cm, _g0, _g1 = _c_at(cx[m], cy[m], one[0], one[1], one[2], one[3], one[4], cx, cy, i00, i01, i11, w,
+                             n_puffs, offset)
+        inside_centre[m] = cm > c0
+    for q in range(n):
+        if not far[q]:
+            continue
+        best, ray_found = np.inf, False
+        # the brackets tried: the ray along the Newton direction, then, if it met none, the
+        # segments to the _CENTRES nearest puff centres inside the level set (a point outside)
+        for k in range(_CENTRES + 1):
+            if k == 0:
+                if dirx[q] == 0.0 and diry[q] == 0.0:
+                    continue
+                found, ax, ay, bx, by = _march(x0[q], y0[q], side[q], dirx[q], diry[q], c0, max_step, cx, cy, i00,
+                                               i01, i11, w, n_puffs, offset, one[0], one[1], one[2], one[3], one[4])
+                ray_found = found
+            else:  # only where the ray met none (or the field is flat)
+                found, ax, ay, bx, by = False, x0[q], y0[q], x0[q], y0[q]
+                if side[q] < 0.0 and not ray_found:
+                    found, bx, by = _kth_nearest_inside(x0[q], y0[q], k, cx, cy, inside_centre, n_puffs)
+            if not found:
+                continue
+            fx, fy = _crossing(ax, ay, bx, by, side[q], c0, max_step, cx, cy, i00, i01, i11, w, n_puffs, offset,
+                               one[0], one[1], one[2], one[3], one[4])
+            fx, fy = _slide(x0[q], y0[q], fx, fy, c0, max_step, cx, cy, i00, i01, i11, w, n_puffs, offset,
+                            one[0], one[1], one[2], one[3], one[4])
+            d2 = (fx - x0[q]) ** 2 + (fy - y0[q]) ** 2
+            if d2 < best:
+                best, px[q], py[q] = d2, fx, fy
+        if best < np.inf:
+            _cq, g0[q], g1[q] = _c_at(px[q], py[q], one[0], one[1], one[2], one[3], one[4], cx, cy, i00, i01, i11,
+                                      w, n_puffs, offset)
+
 @kernel(inline="always")
 def _newton_from(px, py, x0, y0, f, g0, g1, n, cx, cy, i00, i01, i11, w, n_puffs, offset, c0, newton_steps,
                  max_step, e, nearest, distance, tangent):  # pragma: no cover - compiled
     """The Newton steps of :func:`_level_set_env` from the ``n`` points ``(x0, y0)`` of env
     ``e``, whose ``C`` and ``grad C`` are in ``f``, ``g0``, ``g1`` (``px``, ``py``: the points
     again, stepped in place), over the puffs prepared by :func:`_puffs_of_env`; into ``nearest``,
-    ``distance`` and ``tangent``."""
+    ``distance`` and ``tangent``.
+
+    A point far from the level set is *lost* to the Newton steps: its last step was longer than
+    :data:`_CONVERGED`, or the field is flat there (``|grad C|^2 <= 1e-12``, ``C != c0``: far outside
+    a blob, ``C = tanh(-offset)`` to the last digit). Its nearest point is then a crossing of the
+    level set (:func:`_crossing`), slid along the level set towards the point (:func:`_slide`):
+    the one found on the ray along the first Newton direction (:func:`_march`), or, for a point
+    outside where that ray meets none (or the field is flat), the nearest of those on the segments
+    to the :data:`_CENTRES` nearest puff centres inside the level set. That point is on the level set, so its distance is at least the true one; the chord
+    of capped steps, or zero where no step could be taken, was less. A lost point with no
+    crossing found keeps the Newton steps' result. A lost point whose last step was neither cut
+    nor flat first takes up to :data:`_EXTRA_STEPS` more Newton steps, uncut; it is done if they
+    converge, and searched for as above if they do not."""
+    side = np.empty(n)
+    dirx = np.empty(n)
+    diry = np.empty(n)
+    lost = np.zeros(n, dtype=np.bool_)
+    far = np.zeros(n, dtype=np.bool_)  # lost with the last step cut to max_step, or flat
+    for q in range(n):
+        side[q] = 1.0 if f[q] > c0 else -1.0
+        gq = math.sqrt(g0[q] * g0[q] + g1[q] * g1[q])
+        dirx[q], diry[q] = (-side[q] * g0[q] / gq, -side[q] * g1[q] / gq) if gq * gq > _EPS else (0.0, 0.0)
     for step in range(newton_steps):
         if step > 0:
             _puff_points(px, py, n, cx, cy, i00, i01, i11, w, n_puffs, offset, f, g0, g1)
         for q in range(n):
             g2 = g0[q] * g0[q] + g1[q] * g1[q]
+            lost[q], far[q] = False, False
             if g2 > _EPS:
                 k = (f[q] - c0) / g2
                 sx, sy = k * g0[q], k * g1[q]
-                scale = min(1.0, max_step / max(math.sqrt(sx * sx + sy * sy), _EPS))
+                length = math.sqrt(sx * sx + sy * sy)
+                scale = min(1.0, max_step / max(length, _EPS))
                 px[q] -= sx * scale
                 py[q] -= sy * scale
+                lost[q], far[q] = length > _CONVERGED, length > max_step
+            elif f[q] != c0:
+                lost[q], far[q] = True, True
+    any_lost = False
+    for q in range(n):
+        any_lost = any_lost or lost[q]
+    if any_lost:  # one compiled function, not inlined: the fused and the staged step take the same bits
+        _find_lost(px, py, x0, y0, g0, g1, n, side, dirx, diry, lost, far, cx, cy, i00, i01, i11, w, n_puffs,
+                   offset, c0, max_step)
     for q in range(n):
         nearest[e, q, 0], nearest[e, q, 1] = px[q], py[q]
         dx, dy = x0[q] - px[q], y0[q] - py[q]
