@@ -61,6 +61,8 @@ def _register() -> None:
         ("aec", "swarm_env/Boundary-v0"): "swarm_env.versions:retired_boundary_v0",
         ("parallel", "swarm_env/Boundary-v1"): "swarm_env.versions:retired_boundary_v1",
         ("aec", "swarm_env/Boundary-v1"): "swarm_env.versions:retired_boundary_v1",
+        ("parallel", "swarm_env/Boundary-v2"): "swarm_env.versions:retired_boundary_v2",
+        ("aec", "swarm_env/Boundary-v2"): "swarm_env.versions:retired_boundary_v2",
     }
     registries = {"parallel": pettingzoo.parallel_registry, "aec": pettingzoo.aec_registry}
     for (api, env_id), entry_point in current.items():
@@ -70,6 +72,7 @@ def _register() -> None:
         (versions.CENTRAL_ENV_ID, "swarm_env.central:CentralEnv"),
         ("swarm_env/BoundaryCentral-v0", "swarm_env.versions:retired_central_v0"),
         ("swarm_env/BoundaryCentral-v1", "swarm_env.versions:retired_central_v1"),
+        ("swarm_env/BoundaryCentral-v2", "swarm_env.versions:retired_central_v2"),
     ):
         if env_id not in gymnasium.registry:
             gymnasium.register(id=env_id, entry_point=entry_point)

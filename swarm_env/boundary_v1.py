@@ -1,8 +1,8 @@
-"""# Boundary tracking (``swarm_env/Boundary-v2``)
+"""# Boundary tracking (``swarm_env/Boundary-v3``)
 
 | | |
 | --- | --- |
-| Import | ``from swarm_env import boundary_v1`` (or ``pettingzoo.make("parallel", "swarm_env/Boundary-v2")``) |
+| Import | ``from swarm_env import boundary_v1`` (or ``pettingzoo.make("parallel", "swarm_env/Boundary-v3")``) |
 | Actions | continuous velocity commands |
 | Parallel API | yes (``boundary_v1.parallel_env``); AEC through ``boundary_v1.env`` |
 | Agents | ``agent_0`` ... ``agent_{N-1}`` (N = 25 in ``paper_2d_swarm``) |
@@ -75,6 +75,9 @@ builds its info spec from the reset):
 Swarm figures come from ``env.metrics()``.
 
 ## Version history
+- v3 (swarm_env 0.2.0): the gyres' level set gives the true distance off the blob, where v2
+  reported 0 (``gyre_2d-v1``, ``random_gyre_2d-v1``); every other scenario is unchanged.
+  ``swarm_env/Boundary-v2`` now raises an error naming this.
 - v2 (swarm_env 0.2.0): the ellipse's nearest point is exact (``ellipse_2d-v1``); every other
   scenario is unchanged. ``swarm_env/Boundary-v1`` now raises an error naming this. (The module
   keeps its name, ``boundary_v1``, so that imports of it go on working.)

@@ -1,4 +1,4 @@
-"""A centralised single-agent view (``swarm_env/BoundaryCentral-v2``): one policy drives all agents.
+"""A centralised single-agent view (``swarm_env/BoundaryCentral-v3``): one policy drives all agents.
 
 | | |
 | --- | --- |
@@ -9,7 +9,7 @@
 | Truncated | after ``max_cycles`` steps |
 | Info | ``metrics()`` of the swarm, plus ``relative_error`` per agent ``(N,)`` |
 
-Usable by any Gymnasium library; ``gymnasium.make("swarm_env/BoundaryCentral-v2", scenario=...)``.
+Usable by any Gymnasium library; ``gymnasium.make("swarm_env/BoundaryCentral-v3", scenario=...)``.
 """
 
 from __future__ import annotations

@@ -6,10 +6,10 @@ version they were measured on. Two levels are kept:
 
 | what | where | current |
 | --- | --- | --- |
-| the env ids ``swarm_env/Boundary-vN`` (PettingZoo) and ``swarm_env/BoundaryCentral-vN`` (Gymnasium) | :data:`ENV_ID`, :data:`CENTRAL_ENV_ID` | v2 |
+| the env ids ``swarm_env/Boundary-vN`` (PettingZoo) and ``swarm_env/BoundaryCentral-vN`` (Gymnasium) | :data:`ENV_ID`, :data:`CENTRAL_ENV_ID` | v3 |
 | each scenario, ``<name>-vN`` in benchmark results | :func:`scenario_version`, :func:`version_history` | v0, or the last entry of :data:`HISTORY` |
 
-The env id's version is bumped whenever any scenario's is; a retired id (``swarm_env/Boundary-v0``, ``-v1``)
+The env id's version is bumped whenever any scenario's is; a retired id (``swarm_env/Boundary-v0``, ``-v1``, ``-v2``)
 stays registered, and making it raises :class:`RetiredVersionError` naming what changed and the
 id to use instead (Gymnasium raises ``DeprecatedEnv`` for the same case).
 
@@ -19,7 +19,7 @@ author adds entries to :data:`HISTORY` (``HISTORY["my_scenario"] = ((0, "..."), 
 
 from __future__ import annotations
 
-ENV_VERSION = 2
+ENV_VERSION = 3
 ENV_ID = f"swarm_env/Boundary-v{ENV_VERSION}"
 CENTRAL_ENV_ID = f"swarm_env/BoundaryCentral-v{ENV_VERSION}"
 
@@ -47,6 +47,20 @@ HISTORY: dict[str, tuple[tuple[int, str], ...]] = {
             "error, the reward and the tangent change wherever that happened.",
         ),
     ),
+    "gyre_2d": (
+        _FIRST,
+        (
+            1,
+            "swarm_env 0.2.0: the level set's nearest point for a point the Newton steps leave lost (a last step "
+            "cut to max_step or above 1e-4, or a flat field off the blob, where version 0 reported a distance of "
+            "0): a point of the level set found along the Newton ray or towards the nearest puff centres inside "
+            "it. The distance, the relative error, the reward and the tangent change wherever that happens.",
+        ),
+    ),
+    "random_gyre_2d": (
+        _FIRST,
+        (1, "swarm_env 0.2.0: as gyre_2d-v1 (the level set's nearest point for the points the Newton steps leave lost)."),
+    ),
 }
 
 #: Env id versions: (version, what changed).
@@ -54,6 +68,8 @@ ENV_HISTORY: tuple[tuple[int, str], ...] = (
     (0, "first release (swarm_env 0.1.0)"),
     (1, "swarm_env 0.2.0: paper_3d_curve-v1 (observe='paper' keeps the curve blocks); every other scenario unchanged"),
     (2, "swarm_env 0.2.0: ellipse_2d-v1 (the exact nearest point of the ellipse); every other scenario unchanged"),
+    (3, "swarm_env 0.2.0: gyre_2d-v1 and random_gyre_2d-v1 (the level set's distance off the blob, where v0 "
+        "reported 0); every other scenario unchanged"),
 )
 
 
@@ -93,3 +109,5 @@ retired_boundary_v0 = _retired("swarm_env/Boundary-v0", ENV_ID)
 retired_central_v0 = _retired("swarm_env/BoundaryCentral-v0", CENTRAL_ENV_ID)
 retired_boundary_v1 = _retired("swarm_env/Boundary-v1", ENV_ID)
 retired_central_v1 = _retired("swarm_env/BoundaryCentral-v1", CENTRAL_ENV_ID)
+retired_boundary_v2 = _retired("swarm_env/Boundary-v2", ENV_ID)
+retired_central_v2 = _retired("swarm_env/BoundaryCentral-v2", CENTRAL_ENV_ID)

@@ -141,7 +141,7 @@ def test_benchmark_command_writes_results_report_and_figures(tmp_path):
     out = tmp_path / "bench"
     assert main(["benchmark", "--suite", "swarm", "--tasks", "swarm_n10,moving_a010", "--quick", "--jobs", "1", "--out", str(out)]) == 0
     results = json.loads((out / "results.json").read_text())
-    assert results["env_id"] == "swarm_env/Boundary-v2" and results["quick"] is True
+    assert results["env_id"] == "swarm_env/Boundary-v3" and results["quick"] is True
     assert set(results["tasks"]) == {"swarm_n10", "moving_a010"}
     task = results["tasks"]["swarm_n10"]
     assert task["scenario_version"] == 0 and task["overrides"]["n_agents"] == 10

@@ -252,7 +252,7 @@ def test_central_view_passes_gymnasium_and_sb3_checkers(scenario):
     from gymnasium.utils.env_checker import check_env
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    env = gymnasium.make("swarm_env/BoundaryCentral-v2", scenario=scenario, max_cycles=20)
+    env = gymnasium.make("swarm_env/BoundaryCentral-v3", scenario=scenario, max_cycles=20)
     check_env(env.unwrapped, skip_render_check=True)
     sb3_check_env(env.unwrapped, warn=False)
 

@@ -69,7 +69,7 @@ def test_every_api_accepts_the_valid_action_kinds(kind):
     for _ in range(4):
         aec.step(_action(kind, 2, rng))
     assert aec.unwrapped.world.steps[0] == 1
-    central = gymnasium.make("swarm_env/BoundaryCentral-v2", scenario="paper_2d_sparsing").unwrapped
+    central = gymnasium.make("swarm_env/BoundaryCentral-v3", scenario="paper_2d_sparsing").unwrapped
     central.reset(seed=0)
     obs, rew, *_ = central.step(_action(kind, 8, rng))
     assert central.world.steps[0] == 1 and np.isfinite(obs).all() and np.isfinite(rew)
@@ -160,7 +160,7 @@ def test_central_env_fuzz(kind, shape_ok, seed, options):
 
     import gymnasium
 
-    env = gymnasium.make("swarm_env/BoundaryCentral-v2", scenario="paper_2d_sparsing", max_cycles=2).unwrapped
+    env = gymnasium.make("swarm_env/BoundaryCentral-v3", scenario="paper_2d_sparsing", max_cycles=2).unwrapped
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         env.reset(seed=seed, options=options)

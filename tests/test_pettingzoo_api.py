@@ -43,13 +43,13 @@ def test_max_cycles():
 
 
 def test_registries():
-    env = pettingzoo.make("parallel", "swarm_env/Boundary-v2", scenario="paper_2d_single", max_cycles=7)
+    env = pettingzoo.make("parallel", "swarm_env/Boundary-v3", scenario="paper_2d_single", max_cycles=7)
     assert env.possible_agents == ["agent_0"]
     obs, _ = env.reset(seed=0)
     assert obs["agent_0"].shape == env.observation_space("agent_0").shape
-    aec = pettingzoo.make("aec", "swarm_env/Boundary-v2", scenario="paper_2d_single")
+    aec = pettingzoo.make("aec", "swarm_env/Boundary-v3", scenario="paper_2d_single")
     aec.reset(seed=0)
-    central = gymnasium.make("swarm_env/BoundaryCentral-v2", scenario="paper_2d_sparsing")
+    central = gymnasium.make("swarm_env/BoundaryCentral-v3", scenario="paper_2d_sparsing")
     obs, _ = central.reset(seed=0)
     assert obs.shape == (4 * env.observation_space("agent_0").shape[0],)
 
@@ -64,11 +64,13 @@ def test_rgb_render_is_an_image(scenario):
     env.close()
 
 
-@pytest.mark.parametrize("api,old", [("parallel", "swarm_env/Boundary-v1"), ("aec", "swarm_env/Boundary-v0")])
+@pytest.mark.parametrize("api,old", [("parallel", "swarm_env/Boundary-v2"), ("aec", "swarm_env/Boundary-v1"),
+                                     ("parallel", "swarm_env/Boundary-v0")])
 def test_a_retired_env_id_names_what_changed_and_the_id_to_use(api, old):
     from swarm_env.versions import RetiredVersionError
 
-    with pytest.raises(RetiredVersionError, match=r"is retired \(.*ellipse_2d-v1.*\); use swarm_env/Boundary-v2$"):
+    with pytest.raises(RetiredVersionError, match=r"is retired \(.*gyre_2d-v1.*\); use swarm_env/Boundary-v3$"):
         pettingzoo.make(api, old, scenario="paper_2d_single")
-    with pytest.raises(RetiredVersionError, match=r"use swarm_env/BoundaryCentral-v2$"):
-        gymnasium.make("swarm_env/BoundaryCentral-v1", scenario="paper_2d_single")
+    for central in ("swarm_env/BoundaryCentral-v1", "swarm_env/BoundaryCentral-v2"):
+        with pytest.raises(RetiredVersionError, match=r"use swarm_env/BoundaryCentral-v3$"):
+            gymnasium.make(central, scenario="paper_2d_single")

@@ -43,7 +43,7 @@ def test_central_env_under_subproc_vec_env():
     import gymnasium
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
-    fns = [lambda: gymnasium.make("swarm_env:swarm_env/BoundaryCentral-v2", scenario="paper_2d_sparsing", max_cycles=5) for _ in range(2)]
+    fns = [lambda: gymnasium.make("swarm_env:swarm_env/BoundaryCentral-v3", scenario="paper_2d_sparsing", max_cycles=5) for _ in range(2)]
     venv = SubprocVecEnv(fns, start_method="spawn")
     try:
         venv.seed(1)

@@ -443,7 +443,7 @@ def scenario_page(name: str, image: str, results: dict | None, paper: dict[str, 
     layout = config.observation_layout()
     version = _optional("swarm_env.versions", "scenario_version")
     history = _optional("swarm_env.versions", "version_history")
-    env_id = _optional("swarm_env.versions", "ENV_ID") or "swarm_env/Boundary-v2"
+    env_id = _optional("swarm_env.versions", "ENV_ID") or "swarm_env/Boundary-v3"
     central_id = env_id.replace("Boundary-", "BoundaryCentral-")
 
     lines = [
