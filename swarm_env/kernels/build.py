@@ -80,7 +80,7 @@ def kernel(fn: Callable | None = None, **options):
     docstring); as ``@kernel`` or ``@kernel(inline="always")``."""
 
     def build(f: Callable) -> Callable:
-        return njit(**FLAGS, **options)(_renamed(f, "_" + DIGEST))
+        return njit(**{**FLAGS, **options})(_renamed(f, "_" + DIGEST))
 
     return build if fn is None else build(fn)
 

@@ -203,7 +203,7 @@ def _kth_nearest_inside(x, y, k, cx, cy, inside, n_puffs):  # pragma: no cover -
     return True, bx, by
 
 
-@kernel
+@kernel(fastmath=False)  # no FMA contraction: the same bits whichever caller compiled it, cached or not
 def _find_lost(px, py, x0, y0, g0, g1, n, side, dirx, diry, lost, far, cx, cy, i00, i01, i11, w, n_puffs, offset, c0,
                max_step):  # pragma: no cover - compiled
     """The nearest points of the lost points of :func:`_newton_from` (its docstring), into ``px``,
