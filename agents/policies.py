@@ -141,6 +141,16 @@ class LearnedPolicy(BatchPolicy):
         return decode_action(actions, normal, self.action_scale, self.action_power) * alive[..., None]
 
 
+def encoding_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The :class:`LearnedPolicy` keywords a run's ``env_kwargs`` fix (its frame, action scale and
+    power, critic state and memory), with the defaults of runs that predate a keyword."""
+    return {
+        "frame": env_kwargs["frame"], "action_scale": env_kwargs["action_scale"],
+        "action_power": float(env_kwargs.get("action_power", 1.0)),
+        "critic_state": bool(env_kwargs.get("critic_state")), "history": int(env_kwargs.get("history", 0)),
+    }
+
+
 def trained_layout(config: Mapping[str, Any]) -> dict[str, slice]:
     """The observation layout of the world a run (its ``config.json``) was trained on."""
     return RunConfig.of(config).layout()
@@ -198,9 +208,4 @@ def load_policy(directory: str | Path, world_layout: Mapping[str, slice], which:
     if norm is not None:
         kwargs = {"obs_mean": np.asarray(norm["obs_mean"]), "obs_var": np.asarray(norm["obs_var"]),
                   "clip_obs": norm["clip_obs"], "epsilon": norm["epsilon"]}
-    env_kwargs = config["env_kwargs"]
-    return LearnedPolicy(
-        network, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        action_power=float(env_kwargs.get("action_power", 1.0)),
-        critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **kwargs,
-    )
+    return LearnedPolicy(network, world_layout, **encoding_kwargs(config["env_kwargs"]), **kwargs)

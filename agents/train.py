@@ -319,7 +319,7 @@ def noise_ceiling(config: dict[str, Any]) -> Any:
 # ---------------------------------------------------------------------------- evaluation during training
 def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], env_kwargs: dict[str, Any]) -> Any:
     """The in-memory ``model`` with the current ``VecNormalize`` statistics as a world policy."""
-    from agents.policies import LearnedPolicy
+    from agents.policies import LearnedPolicy, encoding_kwargs
 
     norm = venv if hasattr(venv, "obs_rms") else None
     stats: dict[str, Any] = {}
@@ -330,11 +330,7 @@ def learned_policy_from(model: Any, venv: Any, world_layout: dict[str, slice], e
             "clip_obs": norm.clip_obs,
             "epsilon": norm.epsilon,
         }
-    return LearnedPolicy(
-        model, world_layout, frame=env_kwargs["frame"], action_scale=env_kwargs["action_scale"],
-        action_power=float(env_kwargs.get("action_power", 1.0)),
-        critic_state=bool(env_kwargs.get("critic_state")), history=int(env_kwargs.get("history", 0)), **stats
-    )
+    return LearnedPolicy(model, world_layout, **encoding_kwargs(env_kwargs), **stats)
 
 
 def evaluate_model(model: Any, venv: Any, config: dict[str, Any], steps: int | None = None) -> dict[str, float]:
