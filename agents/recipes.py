@@ -28,7 +28,7 @@ RECIPES: dict[str, dict[str, Any]] = {
         "train_mix": "generalist_2d",
         "total_steps": 16_000_000,
         "hyperparams": {"encoder": "deepsets", "batch_size": 7520},
-        "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "history": 4},
+        "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4},
         "eval_every": 3_000_000,
         "eval_episodes": 2,
         "checkpoint_every": 6_000_000,
@@ -50,9 +50,11 @@ RECIPES: dict[str, dict[str, Any]] = {
 
 if __doc__:  # the module table is made from RECIPES, the one record of them (python -OO strips docstrings)
     __doc__ = __doc__.replace("<recipes table>", "\n".join(
-        ["| recipe | trains on (:mod:`agents.world_mix`) | frame | encoder | memory (``history``) | agent-steps |",
-         "| --- | --- | --- | --- | --- | --- |"]
-        + [f"| ``{name}`` | mixture ``{r['train_mix']}`` | ``{r['env_kwargs']['frame']}`` | {r['hyperparams']['encoder']} "
+        ["| recipe | trains on (:mod:`agents.world_mix`) | frame | action (``action_scale``, ``action_power``) | encoder "
+         "| memory (``history``) | agent-steps |",
+         "| --- | --- | --- | --- | --- | --- | --- |"]
+        + [f"| ``{name}`` | mixture ``{r['train_mix']}`` | ``{r['env_kwargs']['frame']}`` "
+           f"| {r['env_kwargs']['action_scale']:g}, {r['env_kwargs'].get('action_power', 1.0):g} | {r['hyperparams']['encoder']} "
            f"| {r['env_kwargs'].get('history', 0)} steps | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
     ))
 
