@@ -250,3 +250,18 @@ def test_the_generalists_refuse_worlds_outside_their_layout_by_name():
     flat = World(make_config("paper_2d_swarm"), num_envs=1)
     with pytest.raises(ValueError, match="generalist_3d"):
         make_any_policy("pretrained:generalist_3d", flat)
+
+
+def test_normal_control_reads_the_gradient_law_steering_down_the_gradient_inside(capsys):
+    from agents.normal_control import main, normal_control
+
+    f = normal_control("gradient-tangent", num_envs=2, steps=40)
+    # the gradient law moves against the sign of C - C0 along grad(C - C0): inside (e > 0) it goes down
+    assert f["above_share"] > 0 and f["above"] < 0
+    assert 0 < f["near_share"] + f["below_share"] + f["above_share"] <= 1 and f["spread"] > 0
+    # a random policy's normal velocity spreads far wider than the law's
+    assert normal_control("random", num_envs=2, steps=40)["spread"] > 3 * f["spread"]
+    with pytest.raises(ValueError, match="reads 2D worlds"):
+        normal_control("snake", scenario="paper_3d_surface", steps=2)
+    assert main(["snake", "--num-envs", "1"]) == 0
+    assert capsys.readouterr().out.count("| snake |") == 1
