@@ -3,8 +3,9 @@
 A diagnostic of the hold, not a benchmark. It runs each policy (the specs of
 :func:`agents.backends.make_any_policy`) on ``num_envs`` envs of a 2D scenario reset with
 ``seed``, and over every living agent of the second half of the episode reads the velocity along
-the agent's normal ``n = grad(C - C0) / abs(grad(C - C0))`` (``grad C`` alone where the world has
-no ``grad C0`` block) against its own error ``e = C - C0``:
+the agent's normal ``n`` of the ``gradient`` frames (:func:`swarm_env.frames.gradient_frame`:
+``grad(C - C0) / abs(grad(C - C0))``, ``grad C`` alone where the world has no ``grad C0`` block)
+against its own error ``e = C - C0``:
 
 | figure | meaning |
 | --- | --- |
@@ -25,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from agents.backends import make_any_policy
+from swarm_env.frames import gradient_frame
 from swarm_env.scenarios import make_config
 from swarm_env.world import World
 
@@ -38,9 +40,10 @@ def normal_control(spec: str, scenario: str = "paper_2d_swarm", num_envs: int = 
                    steps: int | None = None, **overrides: Any) -> dict[str, float]:
     """The figures of the module table for policy ``spec`` on ``scenario`` (``steps``: the
     episode's ``max_cycles`` unless given; the figures read its second half)."""
-    world = World(make_config(scenario, **overrides), num_envs=num_envs)
-    if world.config.dim != 2:
-        raise ValueError(f"normal_control reads 2D worlds, {scenario!r} is {world.config.dim}D")
+    config = make_config(scenario, **overrides)
+    if config.dim != 2:
+        raise ValueError(f"normal_control reads 2D worlds, {scenario!r} is {config.dim}D")
+    world = World(config, num_envs=num_envs)
     world.reset(seed=seed)
     policy = make_any_policy(spec, world, seed=seed)
     steps = world.config.max_cycles if steps is None else steps
@@ -49,10 +52,7 @@ def normal_control(spec: str, scenario: str = "paper_2d_swarm", num_envs: int = 
         obs = world.observe()
         v = policy.act_batch(obs)
         if t >= steps // 2:
-            g = obs[..., world.layout["grad_C"]]
-            if "grad_C0" in world.layout:
-                g = g - obs[..., world.layout["grad_C0"]]
-            n = g / np.maximum(np.linalg.norm(g, axis=-1, keepdims=True), 1e-12)
+            n = gradient_frame(obs, world.layout)
             e = obs[..., world.layout["C"]][..., 0] - obs[..., world.layout["C0"]][..., 0]
             velocity_n.append((v * n).sum(-1)[world.alive])
             error.append(e[world.alive])
@@ -73,7 +73,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--num-envs", type=int, default=4)
     p.add_argument("--seed", type=int, default=11)
     args = p.parse_args(argv)
-    print("| policy | mean | spread | abs(e) < 0.002 | e in [-0.013, -0.004] | e in [0.005, 0.013] | median abs(e) |")
+    print(f"| policy | mean | spread | abs(e) < {NEAR:g} | e in [{BELOW[0]:g}, {BELOW[1]:g}] | e in [{ABOVE[0]:g}, {ABOVE[1]:g}] "
+          "| median abs(e) |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
     for spec in args.policies:
         f = normal_control(spec, args.scenario, args.num_envs, args.seed)
