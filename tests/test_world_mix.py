@@ -265,3 +265,29 @@ def test_normal_control_reads_the_gradient_law_steering_down_the_gradient_inside
         normal_control("snake", scenario="paper_3d_surface", steps=2)
     assert main(["snake", "--num-envs", "1"]) == 0
     assert capsys.readouterr().out.count("| snake |") == 1
+
+
+def test_spacing_reads_the_boundary_length_and_the_policy_s_nearest_distance():
+    from agents.spacing import boundary_length, spacing
+
+    # the paper's circle has radius 2 (Section II), so 25 agents have 4 pi / 25 of it each
+    world = World(make_config("paper_2d_swarm"), num_envs=2)
+    world.reset(seed=0)
+    np.testing.assert_allclose(boundary_length(world), 4 * np.pi, rtol=1e-12)
+    f = spacing("random", "paper_2d_swarm", num_envs=2, seed=3, separation=0.6, window=5, every=10, max_cycles=20)
+    assert f["fair_spacing_min"] == pytest.approx(4 * np.pi / 25) and f["below_separation"] == 1.0
+    assert f["below_min_distance"] == 0.0 and 0 < f["nearest_p10"] <= f["nearest_median"]
+    # on the gyre the level set's length is the contour's: check it against the blob's own contour
+    gyre = World(make_config("gyre_2d"), num_envs=1)
+    gyre.reset(seed=1)
+    import matplotlib.pyplot as plt
+
+    x0, x1, y0, y1 = gyre.target.view_box()
+    xx, yy = np.meshgrid(np.linspace(x0, x1, 801), np.linspace(y0, y1, 401))
+    c, _ = gyre.env_field(0).evaluate(np.stack([xx.ravel(), yy.ravel()], -1)[None], gyre.t[:1])
+    lines = plt.contour(xx, yy, c[0].reshape(xx.shape), levels=[gyre.target.c0]).allsegs[0]
+    plt.close("all")
+    length = sum(np.linalg.norm(np.diff(s, axis=0), axis=1).sum() for s in lines)
+    np.testing.assert_allclose(boundary_length(gyre), length, rtol=0.03)
+    with pytest.raises(ValueError, match="circle and level-set targets.*paper_3d_surface"):
+        boundary_length(World(make_config("paper_3d_surface"), num_envs=1))
