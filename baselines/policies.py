@@ -503,7 +503,8 @@ class LawPolicy(ObservationPolicy):
             along = np.sum(force * tangent, axis=-1, keepdims=True) * tangent
         else:
             along = laws.tangential_projection(force, self.boundary_normal(obs), self.gradient_scale(obs, "C-C0"))
-        weight = np.clip(self.boundary_distance(obs) / self.constants.band, 0.0, 1.0)[..., None]
+        with np.errstate(over="ignore", divide="ignore"):  # a flat field's distance is huge or inf: weight 1, as meant
+            weight = np.clip(self.boundary_distance(obs) / self.constants.band, 0.0, 1.0)[..., None]
         return along + weight * (force - along)
 
     # ------------------------------------------------------------------ the terms

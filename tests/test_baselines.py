@@ -847,3 +847,20 @@ def test_the_curve_claim_holds_on_the_paper_set_both_ways() -> None:
     errors = run.relative_error[1:][after, 0]  # (T, 14): every agent
     assert errors.shape[1] == 14
     assert errors.max() < 0.05
+
+
+def test_snake_off_the_blob_acts_without_numpy_warnings() -> None:
+    """Off the gyre's blob the field is flat (``abs(grad C)`` near 0 in float32): the distance
+    estimate is huge, the band weight 1, and no overflow warning reaches the user."""
+    import warnings
+
+    world = World(make_config("gyre_2d", n_agents=4), num_envs=1)
+    far = np.array([[[1.9, 0.9], [1.9, 0.1], [0.1, 0.9], [0.1, 0.1]]])  # corners of the box, far off the blob
+    world.reset(seed=0, positions=far)
+    policy = make_policy("snake", world)
+    obs = world.observe()
+    assert np.abs(obs[..., world.layout["grad_C"]]).max() < 1e-6  # the flat field, or the test proves nothing
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        v = policy.act_batch(obs)
+    assert np.isfinite(v).all()
