@@ -43,7 +43,8 @@ Per agent, ``w_error * (-relative_error) + w_progress * progress + w_collision *
 along the boundary tangent over ``progress_speed``, clipped to [-1, 1], counted only within
 ``progress_band`` relative error of the boundary; ``collision`` is -1 when another agent is
 closer than ``min_distance``. Off by default: ``error_scale`` (a logarithmic error term),
-``separation_distance`` (a collision term that ramps in before ``min_distance``) and
+``separation_distance`` (a collision term that ramps in before ``min_distance``, to
+``-separation_weight``) and
 ``alive_bonus`` (added to every living agent's reward, as MuJoCo's ``healthy_reward``). See
 :mod:`swarm_env.rewards`.
 

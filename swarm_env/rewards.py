@@ -7,7 +7,7 @@ alive_bonus`` (``alive_bonus`` 0 by default):
 | --- | --- | --- |
 | ``error`` | ``-relative_error``, or ``-error_scale * log(1 + relative_error / error_scale)`` when ``error_scale > 0`` | distance to the boundary over its size (PAPER_NOTES item 8); the log form keeps paying for precision below ``error_scale`` |
 | ``progress`` | ``clip(v_t / progress_speed, -1, 1) * max(0, 1 - relative_error / progress_band)`` (with ``progress_peak``, a ``v_t / progress_speed`` above 1 counts as ``2 - v_t / progress_speed``) | speed ``v_t`` along the boundary's tangent, counted only near the boundary |
-| ``collision`` | ``-1`` if another agent is closer than ``min_distance``; with ``separation_distance > min_distance``, ``-(separation_distance - d) / (separation_distance - min_distance)`` for a nearest distance ``d`` between them; else 0 | |
+| ``collision`` | ``-1`` if another agent is closer than ``min_distance``; with ``separation_distance > min_distance``, ``-separation_weight (separation_distance - d) / (separation_distance - min_distance)`` for a nearest distance ``d`` between them (``separation_weight`` 1 by default: the ramp reaches a collision's -1 at ``min_distance``); else 0 | |
 
 ``v_t`` is the step's displacement projected on the boundary tangent at the start of the step,
 over ``dt``. On a 2D circle the tangent points the way the paper's law travels (clockwise on the

@@ -158,6 +158,7 @@ LIVE_FIELDS = frozenset(
         "min_distance",
         "error_scale",
         "separation_distance",
+        "separation_weight",
         "alive_bonus",
         "progress_peak",
         "start_jitter",

@@ -84,6 +84,27 @@ def test_log_error_and_ramped_separation_terms(fused):
 
 
 @pytest.mark.parametrize("fused", [True, False])
+def test_separation_weight_scales_the_ramp_and_not_the_collision(fused):
+    """separation_weight = k: collision = -k (S - d) / (S - m) on the ramp, still -1 below m. The
+    start ring of radius 0.4 puts every agent 0.1 from its neighbours, on the ramp; one agent moved
+    onto another is below m."""
+    world = World(make_config("paper_2d_swarm", separation_distance=0.2, min_distance=0.05, separation_weight=0.25,
+                              w_collision=4.0), num_envs=2)
+    world.fused = fused
+    world.reset(seed=0)
+    start = world.positions.copy()
+    start[:, 1] = start[:, 0] + 0.01
+    world.reset(seed=0, positions=start)
+    result = world.step(np.zeros((2, 25, 2)))
+    d = world.sensing.prox_dist[..., 0]
+    assert np.any(d < 0.05) and np.any((d > 0.05) & (d < 0.2))
+    expected = np.where(d < 0.05, -1.0, np.where(d < 0.2, -0.25 * (0.2 - d) / 0.15, 0.0))
+    np.testing.assert_allclose(result.terms["collision"], expected, rtol=1e-12)
+    with pytest.raises(ValueError, match="separation_weight"):
+        make_config("paper_2d_swarm", separation_weight=-0.5)
+
+
+@pytest.mark.parametrize("fused", [True, False])
 def test_peaked_progress_pays_most_at_progress_speed(fused):
     """At 0.5, 1.5 and 3 times progress_speed along the tangent the progress term is 0.5, 1 and
     1 (clipped); with progress_peak 0.5, 2 - 1.5 = 0.5 and 2 - 3 = -1."""

@@ -25,7 +25,7 @@ import numpy as np
 StepParams = namedtuple(
     "StepParams",
     "v_max dt domain_radius offset sensing_radius progress_speed progress_band min_distance "
-    "w_error w_progress w_collision max_cycles error_scale separation_distance alive_bonus progress_peak",
+    "w_error w_progress w_collision max_cycles error_scale separation_distance alive_bonus progress_peak separation_weight",
 )
 PARAM = StepParams(*range(len(StepParams._fields)))
 

@@ -2,7 +2,7 @@
 
 | stage (per env) | batch kernel | computes |
 | --- | --- | --- |
-| :func:`_reward_env` | :func:`reward_terms` | ``error = -relative_error`` (``-error_scale log(1 + relative_error / error_scale)`` when ``error_scale > 0``); ``progress = clip(v_t / progress_speed, -1, 1) max(0, 1 - relative_error / progress_band)`` (with ``progress_peak``, ``v_t / progress_speed`` above 1 counts as ``2 - v_t / progress_speed``); ``collision = -1`` if the nearest agent is closer than ``min_distance`` (and ``-(separation_distance - d) / (separation_distance - min_distance)`` for ``min_distance <= d < separation_distance``); ``total = w_error error + w_progress progress + w_collision collision + alive_bonus`` |
+| :func:`_reward_env` | :func:`reward_terms` | ``error = -relative_error`` (``-error_scale log(1 + relative_error / error_scale)`` when ``error_scale > 0``); ``progress = clip(v_t / progress_speed, -1, 1) max(0, 1 - relative_error / progress_band)`` (with ``progress_peak``, ``v_t / progress_speed`` above 1 counts as ``2 - v_t / progress_speed``); ``collision = -1`` if the nearest agent is closer than ``min_distance`` (and ``-separation_weight (separation_distance - d) / (separation_distance - min_distance)`` for ``min_distance <= d < separation_distance``); ``total = w_error error + w_progress progress + w_collision collision + alive_bonus`` |
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
     min_distance = params[PARAM.min_distance]
     w_error, w_progress, w_collision = params[PARAM.w_error], params[PARAM.w_progress], params[PARAM.w_collision]
     error_scale, separation = params[PARAM.error_scale], params[PARAM.separation_distance]
-    alive_bonus = params[PARAM.alive_bonus]
+    alive_bonus, depth = params[PARAM.alive_bonus], params[PARAM.separation_weight]
     for i in range(displacement.shape[1]):
         if not alive[e, i]:
             error[e, i] = 0.0
@@ -49,7 +49,7 @@ def _reward_env(displacement, tangent, relative_error, nearest_distance, alive, 
         if near < min_distance:
             collision[e, i] = -1.0
         elif near < separation:
-            collision[e, i] = -(separation - near) / (separation - min_distance)
+            collision[e, i] = -depth * ((separation - near) / (separation - min_distance))
         else:
             collision[e, i] = 0.0
         total[e, i] = w_error * error[e, i] + w_progress * progress[e, i] + w_collision * collision[e, i] + alive_bonus

@@ -19,8 +19,10 @@ class Reward(Part):
     equal to the linear term near the boundary, it grows only logarithmically beyond
     ``error_scale``, so a large ``w_error`` pays for precision near the boundary without letting the
     large errors of the approach swamp the reward; and ``separation_distance
-    > min_distance`` ramps the collision term from 0 at that distance to -1 at ``min_distance``, so
-    that a policy learns to keep clear before it touches. ``alive_bonus`` is added to every living
+    > min_distance`` ramps the collision term from 0 at that distance to ``-separation_weight`` at
+    ``min_distance`` (1 by default, a collision's -1), so that a policy learns to keep clear before
+    it touches; a ``separation_weight`` below 1 makes the ramp wide and weak beside a strong
+    collision (a crowded boundary costs little, touching much). ``alive_bonus`` is added to every living
     agent's reward at every step (Gymnasium's MuJoCo ``healthy_reward``): with a negative error term
     and agents removed when they leave the domain, leaving early is otherwise the cheapest way to
     end the penalties, which a learner finds first. ``progress_peak`` makes the progress term pay
@@ -37,6 +39,7 @@ class Reward(Part):
     progress_band: float = param(0.05, "positive")
     error_scale: float = param(0.0, "non-negative")
     separation_distance: float = param(0.0, "non-negative")
+    separation_weight: float = param(1.0, "non-negative")
     alive_bonus: float = param(0.0, "finite")
     progress_peak: bool = param(False)
 
