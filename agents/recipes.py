@@ -16,8 +16,9 @@ distance; no shield runs in training or evaluation.
 On the gyres that ramp leaves no room on the boundary: its level set is 1.6-1.8 long for most of
 an episode, 0.063-0.070 of it per agent at N = 25, so an agent on it pays 6-7.4 a step, 24-30
 times what the error term gains from 67% to 1% error (``python -m agents.spacing``). A ramp from
-0.06 instead tracked the gyres better and collided 10 to 200 times an episode on tasks where
-this one collides at most once, so it was not shipped (:doc:`/guides/generalist`).
+0.06 instead halved the gyres' error, but collided 1.1 to 23 times an episode on 10 of the 11
+benchmark tasks where this one collides at most once (and 195-311 times on the gyres), so it was
+not shipped (:doc:`/guides/generalist`).
 """
 
 from __future__ import annotations
