@@ -18,7 +18,7 @@ where it keeps one (SB3; RLlib and BenchMARL keep their final checkpoint).
 | --- | --- |
 | ``snake``, ``snake-faithful``, ``gradient-tangent``, ... | ``baselines.make_policy(name, world)`` |
 | ``random`` | :class:`baselines.RandomPolicy` (uniform velocities in ``[-v_max, v_max]``, seeded with ``seed``) |
-| ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last) |
+| ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last; a ``recurrent_ppo`` run loads as ``ppo:DIR``) |
 | ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
 | ``benchmarl:DIR`` | the BenchMARL run in ``DIR`` of :func:`agents.benchmarl_train.train_benchmarl` (its final checkpoint; the ``benchmarl`` extra) |
 | ``pretrained:NAME`` | a policy shipped in the package (:mod:`agents.pretrained`; ``swarm-env pretrained`` lists them), loaded like ``ppo:DIR`` |

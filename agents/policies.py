@@ -69,6 +69,9 @@ class LearnedPolicy(BatchPolicy):
         self.clip_obs = float(clip_obs)
         self.epsilon = float(epsilon)
         self.deterministic = deterministic
+        # a recurrent network (sb3-contrib's LSTM policies) carries its state from step to step
+        self.recurrent = is_recurrent(model)
+        self._state: tuple[np.ndarray, ...] | None = None
         self.obs_size = max(s.stop for s in self.layout.values())
         self.dim = self.layout["grad_C"].stop - self.layout["grad_C"].start
         if frame in LOCAL_FRAMES and self.dim != 2:
@@ -114,6 +117,7 @@ class LearnedPolicy(BatchPolicy):
         reset): forget the memory, if the policy has one."""
         if self.history is not None:
             self.history.reset()
+        self._state = None
 
     def check(self, obs: np.ndarray) -> np.ndarray:
         """``obs`` as float32, or ``ValueError`` naming what is wrong with it."""
@@ -136,9 +140,28 @@ class LearnedPolicy(BatchPolicy):
         if self.critic_pad:
             flat = np.concatenate([flat, np.zeros((flat.shape[0], self.critic_pad), np.float32)], axis=1)
         flat = self.normalise(flat)
-        actions, _ = self.model.predict(flat, deterministic=self.deterministic)
+        if self.recurrent:
+            rows = flat.shape[0]
+            if self._state is not None and self._state[0].shape[1] != rows:
+                raise ValueError(f"a recurrent policy acts on the same agents all episode: it held {self._state[0].shape[1]} "
+                                 f"agents' state and was given {rows}; call reset() before a new episode")
+            start = np.full(rows, self._state is None)
+            actions, self._state = self.model.predict(flat, state=self._state, episode_start=start,
+                                                      deterministic=self.deterministic)
+        else:
+            actions, _ = self.model.predict(flat, deterministic=self.deterministic)
         actions = np.asarray(actions).reshape(obs.shape[:-1] + (-1,))
         return decode_action(actions, normal, self.action_scale, self.action_power) * alive[..., None]
+
+
+def is_recurrent(model: Any) -> bool:
+    """Whether ``model`` (an SB3 model or policy) is one of sb3-contrib's recurrent ones."""
+    try:
+        from sb3_contrib import RecurrentPPO
+        from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+    except ImportError:
+        return False
+    return isinstance(model, (RecurrentPPO, RecurrentActorCriticPolicy))
 
 
 def encoding_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:

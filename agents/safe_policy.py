@@ -31,6 +31,8 @@ import numpy as np
 
 FORMAT = "swarm_env.policy/1"
 POLICY_FILE, WEIGHTS_FILE = "policy.json", "policy.safetensors"
+#: the name a ``policy.json`` gives sb3-contrib's LSTM policy (loaded only with sb3-contrib installed)
+RECURRENT_POLICY = "RecurrentActorCriticPolicy"
 PICKLE_WARNING = (
     "convert-policy loads SB3's zip (cloudpickled entries) and VecNormalize's pkl with pickle, which can run "
     "arbitrary code: convert only files you trust"
@@ -65,14 +67,21 @@ def _space(spec: Mapping[str, Any], what: str) -> Any:
 
 
 def _classes() -> tuple[dict[str, type], dict[str, type]]:
-    """The only classes a ``policy.json`` may name: SB3's PPO and SAC policies, ours, our encoder."""
+    """The only classes a ``policy.json`` may name: SB3's PPO and SAC policies, ours, our encoder,
+    and sb3-contrib's recurrent PPO policy when sb3-contrib is installed."""
     from stable_baselines3.common.policies import ActorCriticPolicy
     from stable_baselines3.sac.policies import SACPolicy
 
     from agents.encoders import SwarmFeatures, SwarmPolicy
 
-    return ({"ActorCriticPolicy": ActorCriticPolicy, "SwarmPolicy": SwarmPolicy, "SACPolicy": SACPolicy},
-            {"SwarmFeatures": SwarmFeatures})
+    policies = {"ActorCriticPolicy": ActorCriticPolicy, "SwarmPolicy": SwarmPolicy, "SACPolicy": SACPolicy}
+    try:
+        from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+    except ImportError:
+        pass
+    else:
+        policies[RECURRENT_POLICY] = RecurrentActorCriticPolicy
+    return policies, {"SwarmFeatures": SwarmFeatures}
 
 
 def _sha256(path: Path) -> str:
@@ -92,6 +101,9 @@ def export_policy(policy: Any, out: str | Path, normalisation: Mapping[str, Any]
     if type(policy) not in names:
         raise TypeError(f"export_policy exports {', '.join(names.values())}, got {type(policy).__name__}")
     kwargs: dict[str, Any] = {"net_arch": policy.net_arch}
+    if names[type(policy)] == RECURRENT_POLICY:
+        kwargs |= {"lstm_hidden_size": policy.lstm_hidden_state_shape[-1], "n_lstm_layers": policy.lstm_actor.num_layers,
+                   "shared_lstm": policy.shared_lstm, "enable_critic_lstm": policy.enable_critic_lstm}
     if hasattr(policy, "log_std_init"):
         kwargs["log_std_init"] = float(policy.log_std_init)
     if isinstance(policy.features_extractor, SwarmFeatures):
@@ -163,6 +175,8 @@ def load_network(directory: str | Path) -> tuple[Any, dict[str, Any] | None]:
     if _sha256(weights) != meta.get("weights_sha256"):
         raise UnsafePolicyError(f"{weights} does not match the SHA-256 in {meta_path}: the weights were changed or replaced")
     policies, extractors = _classes()
+    if meta.get("policy_class") == RECURRENT_POLICY and RECURRENT_POLICY not in policies:
+        raise UnsafePolicyError(f"{meta_path} is a recurrent policy, which needs sb3-contrib: pip install 'swarm-env[recurrent]'")
     if meta.get("policy_class") not in policies:
         raise UnsafePolicyError(f"{meta_path}: policy_class must be one of {sorted(policies)}, got {meta.get('policy_class')!r}")
     kwargs = dict(meta["policy_kwargs"])

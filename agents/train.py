@@ -59,6 +59,12 @@ files, with pickle). Loading ``policy.json`` + ``policy.safetensors``
 - **SAC** (``algo="sac"``): the same network, ``batch_size = 1024``, ``learning_starts = 10 000``,
   ``train_freq = 1`` vec-step with ``gradient_steps = 2``; it sees ``E * N`` transitions a step,
   so it is far slower per agent-step than PPO; provided for comparison.
+- **Recurrent PPO** (``algo="recurrent_ppo"``, the ``recurrent`` extra: sb3-contrib's
+  ``RecurrentPPO``): PPO's settings, with an LSTM of ``lstm_hidden_size = 64`` after the encoder
+  for the actor and another for the critic, trained on the rollout's sequences of ``n_steps``; a
+  memory in place of the ``history`` window. Its ``policy.json`` names sb3-contrib's
+  ``RecurrentActorCriticPolicy`` and loads as ``ppo:DIR``; the loaded policy carries each agent's
+  LSTM state through an episode and forgets it at ``reset`` (:class:`agents.policies.LearnedPolicy`).
 - **Best checkpoint** by the mean per-agent reward of ``eval_episodes`` held-out episodes of the
   scenario's full length (the task's objective: error, travel and collisions together); the
   relative error, speed along the boundary, coverage and collisions are logged beside it.
@@ -98,7 +104,7 @@ from swarm_env.checks import is_real
 from swarm_env.frames import FRAMES
 from swarm_env.scenarios import make_config
 
-ALGOS = ("ppo", "sac")
+ALGOS = ("ppo", "sac", "recurrent_ppo")
 PPO_DEFAULTS: dict[str, Any] = {
     "learning_rate": 3e-4,
     "lr_schedule": "linear",
@@ -129,6 +135,33 @@ SAC_DEFAULTS: dict[str, Any] = {
     "tau": 0.005,
     "net_arch": [64, 64],
 }
+#: PPO's, plus the LSTM of sb3-contrib's ``RecurrentPPO`` (one layer of 64 for the actor, and
+#: another for the critic), which runs after the encoder and before the ``net_arch`` MLP
+RECURRENT_PPO_DEFAULTS: dict[str, Any] = {**PPO_DEFAULTS, "lstm_hidden_size": 64, "n_lstm_layers": 1,
+                                          "enable_critic_lstm": True}
+DEFAULTS = {"ppo": PPO_DEFAULTS, "sac": SAC_DEFAULTS, "recurrent_ppo": RECURRENT_PPO_DEFAULTS}
+#: the algorithms trained by PPO's loss (the encoders and the noise ceiling apply to them)
+PPO_FAMILY = ("ppo", "recurrent_ppo")
+#: the LSTM's keywords, which go to the policy, not to the algorithm
+LSTM_KEYWORDS = ("lstm_hidden_size", "n_lstm_layers", "enable_critic_lstm")
+
+
+def recurrent_ppo_class() -> type:
+    """sb3-contrib's ``RecurrentPPO``, or ``ImportError`` naming the extra that installs it."""
+    try:
+        from sb3_contrib import RecurrentPPO
+    except ImportError as exc:
+        raise ImportError("algo 'recurrent_ppo' needs sb3-contrib: pip install 'swarm-env[recurrent]'") from exc
+    return RecurrentPPO
+
+
+def algo_class(algo: str) -> type:
+    """The SB3 (or sb3-contrib) class that trains ``algo``."""
+    if algo == "recurrent_ppo":
+        return recurrent_ppo_class()
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[algo]
 
 
 class LinearDecay:
@@ -175,12 +208,18 @@ def build_config(
     for name, value in counts.items():
         check_count(name, value)
     common = common_config(scenario, seed, env_overrides, eval_overrides, eval_episodes, eval_steps)
-    hp = dict(PPO_DEFAULTS if algo == "ppo" else SAC_DEFAULTS)
+    hp = dict(DEFAULTS[algo])
     unknown = sorted(set(hyperparams or {}) - set(hp))
     if unknown:
         raise TypeError(f"unknown hyper-parameter(s) {unknown} for {algo}; valid: {sorted(hp)}")
     hp.update(hyperparams or {})
-    if algo == "ppo":
+    if algo == "recurrent_ppo":
+        recurrent_ppo_class()  # refused before anything runs when sb3-contrib is missing
+        if hp["critic"] != "local":
+            raise ValueError(f"algo 'recurrent_ppo' takes critic 'local' (its critic has its own LSTM), got {hp['critic']!r}")
+        for name in ("lstm_hidden_size", "n_lstm_layers"):
+            check_count(f"hyper-parameter {name}", hp[name])
+    if algo in PPO_FAMILY:
         from agents.encoders import CRITICS, ENCODERS
 
         if hp["encoder"] not in ENCODERS:
@@ -262,30 +301,32 @@ def normalised_env(config: dict[str, Any], venv: Any) -> Any:
 
 
 def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -> Any:
-    """A fresh SB3 model of ``config`` on ``venv``."""
-    from stable_baselines3 import PPO, SAC
-
+    """A fresh SB3 (or sb3-contrib) model of ``config`` on ``venv``."""
     hp = dict(config["hyperparams"])
     lr = hp.pop("learning_rate")
     schedule = hp.pop("lr_schedule")
     learning_rate = LinearDecay(lr) if schedule == "linear" else lr
     net = hp.pop("net_arch")
     common = {"seed": config["seed"], "device": "cpu", "verbose": 0, "tensorboard_log": tensorboard_log}
-    if config["algo"] == "ppo":
+    algo_cls = algo_class(config["algo"])
+    if config["algo"] in PPO_FAMILY:
         policy_kwargs = {"net_arch": {"pi": list(net), "vf": list(net)}, "log_std_init": hp.pop("log_std_init")}
         hp.pop("log_std_final", None)  # a callback's (noise_ceiling), not PPO's
         encoder, critic = hp.pop("encoder", "mlp"), hp.pop("critic", "local")
-        policy: Any = "MlpPolicy"
+        recurrent = config["algo"] == "recurrent_ppo"
+        policy: Any = "MlpLstmPolicy" if recurrent else "MlpPolicy"
+        policy_kwargs |= {name: hp.pop(name) for name in LSTM_KEYWORDS if recurrent}
         if (encoder, critic) != ("mlp", "local"):
             from agents.encoders import SwarmFeatures, SwarmPolicy
 
             layout = {k: (s.start, s.stop) for k, s in venv.get_attr("obs_layout", [0])[0].items()}
-            policy = SwarmPolicy
+            # a local critic reads the actor's features, so the LSTM policy takes the encoder as it is
+            policy = policy if recurrent else SwarmPolicy
             policy_kwargs |= {"features_extractor_class": SwarmFeatures,
                               "features_extractor_kwargs": {"layout": layout, "encoder": encoder, "critic": critic}}
-        return PPO(policy, venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
+        return algo_cls(policy, venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
     policy_kwargs = {"net_arch": list(net)}
-    return SAC("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
+    return algo_cls("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
 
 
 def noise_ceiling(config: dict[str, Any]) -> Any:
@@ -297,7 +338,7 @@ def noise_ceiling(config: dict[str, Any]) -> Any:
     coarse to hold the boundary closer than 0.75%, where the single-world policy, at -3.17, held
     0.02% (docs/guides/generalist.md)."""
     hp = config["hyperparams"]
-    if config["algo"] != "ppo" or hp.get("log_std_final") is None:
+    if config["algo"] not in PPO_FAMILY or hp.get("log_std_final") is None:
         return None
     import torch
     from stable_baselines3.common.callbacks import BaseCallback
@@ -477,7 +518,9 @@ def train(
 
     Args:
         scenario: a scenario name.
-        algo: ``"ppo"`` (default) or ``"sac"``.
+        algo: ``"ppo"`` (default), ``"sac"``, or ``"recurrent_ppo"`` (sb3-contrib's ``RecurrentPPO``,
+            the ``recurrent`` extra: an LSTM between the encoder and the MLP, in place of a
+            ``history`` window).
         total_steps: agent-steps in all (a resumed run continues up to this count).
         num_envs: worlds stepped together (the VecEnv has ``num_envs * n_agents`` slots).
         seed: seeds the networks, the action noise and the worlds; evaluation uses
@@ -546,7 +589,6 @@ def run(
     ``out``, continuing the run in ``resume`` when given (from its latest checkpoint, or with
     ``from_last`` from the model it ended with, ``model.zip``), with ``threads`` torch and numba
     threads (default the config's); returns the final held-out evaluation."""
-    from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -569,8 +611,7 @@ def run(
     if resume is not None:
         model_path, norm_path = found
         venv = VecNormalize.load(str(norm_path), venv) if norm_path.is_file() else VecNormalize(venv, gamma=gamma)
-        algo_cls = {"ppo": PPO, "sac": SAC}[config["algo"]]
-        model = algo_cls.load(model_path, env=venv, device="cpu", tensorboard_log=tb)
+        model = algo_class(config["algo"]).load(model_path, env=venv, device="cpu", tensorboard_log=tb)
         if (resume / "best.json").is_file():
             best = json.loads((resume / "best.json").read_text())
             # a best.json from before a mixture run's selection key (log_error_score) ranks nothing
@@ -727,7 +768,12 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
         if _latest_checkpoint(resume) is None:
             parser.error(f"argument --resume: nothing to resume in {args.resume!r}: no checkpoint and no model.zip")
         return parsed  # the run's config.json wins over the other settings
-    valid = PPO_DEFAULTS if args.algo == "ppo" else SAC_DEFAULTS
+    if args.algo == "recurrent_ppo":
+        try:
+            recurrent_ppo_class()
+        except ImportError as exc:
+            parser.error(f"argument --algo: {exc}")
+    valid = DEFAULTS[args.algo]
     unknown = sorted(set(parsed["hp"]) - set(valid))
     if unknown:
         parser.error(f"argument --hp: unknown hyper-parameter(s) {unknown} for {args.algo}; expected: {sorted(valid)}")
