@@ -175,6 +175,35 @@ class LinearDecay:
 
 
 # ---------------------------------------------------------------------------- configuration
+def checked_hyperparams(algo: str, hyperparams: dict[str, Any] | None) -> dict[str, Any]:
+    """``algo``'s defaults updated with ``hyperparams``, or ``TypeError`` / ``ValueError`` naming
+    the hyper-parameter that is unknown or out of range (and ``ImportError`` naming the extra
+    when ``recurrent_ppo``'s sb3-contrib is missing)."""
+    hp = dict(DEFAULTS[algo])
+    unknown = sorted(set(hyperparams or {}) - set(hp))
+    if unknown:
+        raise TypeError(f"unknown hyper-parameter(s) {unknown} for {algo}; valid: {sorted(hp)}")
+    hp.update(hyperparams or {})
+    if algo == "recurrent_ppo":
+        recurrent_ppo_class()  # refused before anything runs when sb3-contrib is missing
+        if hp["critic"] != "local":
+            raise ValueError(f"algo 'recurrent_ppo' takes critic 'local' (its critic has its own LSTM), got {hp['critic']!r}")
+        for name in ("lstm_hidden_size", "n_lstm_layers"):
+            check_count(f"hyper-parameter {name}", hp[name])
+    if algo in PPO_FAMILY:
+        from agents.encoders import CRITICS, ENCODERS
+
+        if hp["encoder"] not in ENCODERS:
+            raise ValueError(f"hyper-parameter encoder must be one of {ENCODERS}, got {hp['encoder']!r}")
+        if hp["critic"] not in CRITICS:
+            raise ValueError(f"hyper-parameter critic must be one of {CRITICS}, got {hp['critic']!r}")
+        final = hp["log_std_final"]
+        if final is not None and not (is_real(final) and np.isfinite(final) and final < hp["log_std_init"]):
+            raise ValueError(f"hyper-parameter log_std_final must be None or a number below log_std_init "
+                             f"({hp['log_std_init']!r}), got {final!r}")
+    return hp
+
+
 def build_config(
     scenario: str,
     algo: str,
@@ -208,28 +237,7 @@ def build_config(
     for name, value in counts.items():
         check_count(name, value)
     common = common_config(scenario, seed, env_overrides, eval_overrides, eval_episodes, eval_steps)
-    hp = dict(DEFAULTS[algo])
-    unknown = sorted(set(hyperparams or {}) - set(hp))
-    if unknown:
-        raise TypeError(f"unknown hyper-parameter(s) {unknown} for {algo}; valid: {sorted(hp)}")
-    hp.update(hyperparams or {})
-    if algo == "recurrent_ppo":
-        recurrent_ppo_class()  # refused before anything runs when sb3-contrib is missing
-        if hp["critic"] != "local":
-            raise ValueError(f"algo 'recurrent_ppo' takes critic 'local' (its critic has its own LSTM), got {hp['critic']!r}")
-        for name in ("lstm_hidden_size", "n_lstm_layers"):
-            check_count(f"hyper-parameter {name}", hp[name])
-    if algo in PPO_FAMILY:
-        from agents.encoders import CRITICS, ENCODERS
-
-        if hp["encoder"] not in ENCODERS:
-            raise ValueError(f"hyper-parameter encoder must be one of {ENCODERS}, got {hp['encoder']!r}")
-        if hp["critic"] not in CRITICS:
-            raise ValueError(f"hyper-parameter critic must be one of {CRITICS}, got {hp['critic']!r}")
-        final = hp["log_std_final"]
-        if final is not None and not (is_real(final) and np.isfinite(final) and final < hp["log_std_init"]):
-            raise ValueError(f"hyper-parameter log_std_final must be None or a number below log_std_init "
-                             f"({hp['log_std_init']!r}), got {final!r}")
+    hp = checked_hyperparams(algo, hyperparams)
     kwargs = {**default_env_kwargs(scenario, world_overrides(common)), **(env_kwargs or {})}
     if hp.get("critic") == "central":
         kwargs["critic_state"] = True
@@ -777,6 +785,10 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
     unknown = sorted(set(parsed["hp"]) - set(valid))
     if unknown:
         parser.error(f"argument --hp: unknown hyper-parameter(s) {unknown} for {args.algo}; expected: {sorted(valid)}")
+    try:
+        checked_hyperparams(args.algo, parsed["hp"])
+    except (TypeError, ValueError) as exc:
+        parser.error(f"argument --hp: {exc}")
     overrides = {**DEFAULT_WORLD_OVERRIDES, **parsed["override"]}
     for flag, fields in (("--override", overrides), ("--eval-override", {**overrides, **parsed["eval_override"]})):
         try:
