@@ -2,7 +2,7 @@
 
 ``python -m benchmarks.train_ppo throughput`` measures end-to-end training speed, rollout and
 update together, in agent-steps per second, of each training setup of :data:`VARIANTS` (the
-MLP, the deepsets encoder, the centralised critic, random faults) with the training defaults of
+MLP, the deepsets encoder, the centralised critic, random faults, the window and the LSTM) with the training defaults of
 :mod:`agents.train` (8 worlds of 25 agents, 200 slots, ``n_steps = 64``, ``batch_size = 3200``,
 ``n_epochs = 5``, 64 x 64 heads; ``--hp`` changes one for all), and the MLP and deepsets on
 the "wide" settings (32 worlds, ``n_steps = 16``, ``batch_size = 6400``), one after the other in
@@ -33,7 +33,12 @@ VARIANTS: dict[str, tuple[dict, dict, list, int | None]] = {
     "deepsets + central critic": ({"encoder": "deepsets", "critic": "central"}, {"frame": "gradient_log"}, [], None),
     "deepsets + random faults": ({"encoder": "deepsets"}, {"frame": "gradient_log"},
                                  ["clean", "noisy", "failures", "lossy", "lag"], None),
+    # the two memories of docs/guides/generalist.md ("Recurrent PPO against the window")
+    "deepsets + window (history 4)": ({"encoder": "deepsets"}, {"frame": "gradient_log", "history": 4}, [], None),
+    "deepsets + LSTM (recurrent_ppo)": ({"encoder": "deepsets"}, {"frame": "gradient_log"}, [], None),
 }
+#: the variants trained by another algorithm than PPO (the ``recurrent`` extra's RecurrentPPO)
+VARIANT_ALGOS = {"deepsets + LSTM (recurrent_ppo)": "recurrent_ppo"}
 
 
 def throughput(steps: int, num_envs: int, threads: int, variants: list[str] | None = None,
@@ -51,7 +56,7 @@ def throughput(steps: int, num_envs: int, threads: int, variants: list[str] | No
     out: dict[str, float] = {}
     for name in variants or list(VARIANTS):
         hp, env_kwargs, faults, worlds = VARIANTS[name]
-        config = build_config("paper_2d_swarm", "ppo", steps, worlds or num_envs, 0, {}, {**hp, **(hyperparams or {})},
+        config = build_config("paper_2d_swarm", VARIANT_ALGOS.get(name, "ppo"), steps, worlds or num_envs, 0, {}, {**hp, **(hyperparams or {})},
                               env_kwargs, 10**12, 1, 10**12, threads, train_faults=faults)
         venv = normalised_env(config, make_vec_env(config))
         model = make_model(config, venv, None)
