@@ -179,13 +179,14 @@ def checked_hyperparams(algo: str, hyperparams: dict[str, Any] | None) -> dict[s
     """``algo``'s defaults updated with ``hyperparams``, or ``TypeError`` / ``ValueError`` naming
     the hyper-parameter that is unknown or out of range (and ``ImportError`` naming the extra
     when ``recurrent_ppo``'s sb3-contrib is missing)."""
+    if algo == "recurrent_ppo":
+        recurrent_ppo_class()  # refused before anything runs when sb3-contrib is missing
     hp = dict(DEFAULTS[algo])
     unknown = sorted(set(hyperparams or {}) - set(hp))
     if unknown:
         raise TypeError(f"unknown hyper-parameter(s) {unknown} for {algo}; valid: {sorted(hp)}")
     hp.update(hyperparams or {})
     if algo == "recurrent_ppo":
-        recurrent_ppo_class()  # refused before anything runs when sb3-contrib is missing
         if hp["critic"] != "local":
             raise ValueError(f"algo 'recurrent_ppo' takes critic 'local' (its critic has its own LSTM), got {hp['critic']!r}")
         for name in ("lstm_hidden_size", "n_lstm_layers"):
@@ -776,17 +777,10 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
         if _latest_checkpoint(resume) is None:
             parser.error(f"argument --resume: nothing to resume in {args.resume!r}: no checkpoint and no model.zip")
         return parsed  # the run's config.json wins over the other settings
-    if args.algo == "recurrent_ppo":
-        try:
-            recurrent_ppo_class()
-        except ImportError as exc:
-            parser.error(f"argument --algo: {exc}")
-    valid = DEFAULTS[args.algo]
-    unknown = sorted(set(parsed["hp"]) - set(valid))
-    if unknown:
-        parser.error(f"argument --hp: unknown hyper-parameter(s) {unknown} for {args.algo}; expected: {sorted(valid)}")
     try:
         checked_hyperparams(args.algo, parsed["hp"])
+    except ImportError as exc:  # the algorithm's package is missing
+        parser.error(f"argument --algo: {exc}")
     except (TypeError, ValueError) as exc:
         parser.error(f"argument --hp: {exc}")
     overrides = {**DEFAULT_WORLD_OVERRIDES, **parsed["override"]}
