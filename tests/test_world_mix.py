@@ -291,3 +291,24 @@ def test_spacing_reads_the_boundary_length_and_the_policy_s_nearest_distance():
     np.testing.assert_allclose(boundary_length(gyre), length, rtol=0.03)
     with pytest.raises(ValueError, match="circle and level-set targets.*paper_3d_surface"):
         boundary_length(World(make_config("paper_3d_surface"), num_envs=1))
+
+
+def test_approach_splits_the_mean_error_by_phase_and_finds_agents_in_a_two_step_cycle(capsys):
+    from agents.approach import approach, main, reversing_share
+
+    f = approach("snake", "swarm_n10", num_envs=2)
+    # the phases partition the episode, so their parts sum to the benchmark's mean error
+    assert sum(f["share"].values()) == pytest.approx(f["mean_error"], rel=1e-9)
+    assert f["share"]["0-25"] > f["share"]["second half"] > 0 and f["steps"] == 1000
+    assert set(f["off_at"]) == {25, 50, 100, 200} and all(0 <= v <= 10 for v in f["off_at"].values())
+    assert approach("random", "swarm_n10", num_envs=2)["mean_error"] > 5 * f["mean_error"]
+    # a two-step cycle reverses every step; a straight line never does
+    t = np.arange(7)[:, None, None, None]
+    cycle = np.concatenate([(t % 2) * 0.1, 0 * t], axis=-1).astype(float)
+    line = np.concatenate([t * 0.1, 0 * t], axis=-1).astype(float)
+    off = np.ones((6, 1, 1), dtype=bool)
+    assert reversing_share(cycle, off) == 1.0 and reversing_share(line, off) == 0.0
+    with pytest.raises(ValueError, match="unknown task 'nope'.*swarm_n25"):
+        approach("snake", "nope")
+    assert main(["snake", "--task", "swarm_n10", "--num-envs", "1"]) == 0
+    assert capsys.readouterr().out.count("| snake |") == 1
