@@ -1,7 +1,7 @@
 """Where a policy's mean error comes from: ``python -m agents.approach SPEC [SPEC ...] --task NAME``.
 
 A diagnostic, not a benchmark. The benchmark's score is each episode's ``mean_error``: the
-relative error averaged over every living agent and every step (:mod:`agents.benchmark.run`). On
+relative error averaged over every living agent and every step (``agents.benchmark.run``). On
 the paper's tasks most of it is the approach, so two policies that hold the boundary alike can
 differ by their slowest agents. This runs each policy (the specs of
 :func:`agents.backends.make_any_policy`) on a benchmark task's scenario and overrides, reset with
@@ -83,6 +83,7 @@ def approach(spec: str, task: str = "swarm_n25", num_envs: int = 8, seed: int = 
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m agents.approach``: the module table's figures of each policy on ``--task``, as a markdown table."""
     p = argparse.ArgumentParser(prog="python -m agents.approach", description=__doc__.splitlines()[0])
     p.add_argument("policies", nargs="+", help="policy specs, e.g. pretrained:generalist_2d snake")
     p.add_argument("--task", default="swarm_n25", help="a benchmark task (swarm-env benchmark --list)")

@@ -67,6 +67,7 @@ def normal_control(spec: str, scenario: str = "paper_2d_swarm", num_envs: int = 
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m agents.normal_control``: the module table's figures of each policy, as a markdown table."""
     p = argparse.ArgumentParser(prog="python -m agents.normal_control", description=__doc__.splitlines()[0])
     p.add_argument("policies", nargs="+", help="policy specs, e.g. pretrained:generalist_2d snake")
     p.add_argument("--scenario", default="paper_2d_swarm")

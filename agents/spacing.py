@@ -74,6 +74,7 @@ def spacing(spec: str, scenario: str = "gyre_2d", num_envs: int = 4, seed: int =
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m agents.spacing``: the module table's figures of each policy, as a markdown table."""
     p = argparse.ArgumentParser(prog="python -m agents.spacing", description=__doc__.splitlines()[0])
     p.add_argument("policies", nargs="+", help="policy specs, e.g. pretrained:generalist_2d gradient-tangent")
     p.add_argument("--scenario", default="gyre_2d")

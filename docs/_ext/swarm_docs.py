@@ -838,6 +838,12 @@ API_SECTIONS: list[tuple[str, str, list[str]]] = [
             "agents.pretrained",
         ],
     ),
+    (
+        "Diagnostics of the learned policies",
+        "What the generalist guide's measurements ran: where the mean error comes from, the spacing on the boundary, "
+        "the steering across it.",
+        ["agents.approach", "agents.spacing", "agents.normal_control"],
+    ),
 ]
 
 
