@@ -24,6 +24,7 @@ not shipped (:doc:`/guides/generalist`).
 from __future__ import annotations
 
 import shutil
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -77,28 +78,64 @@ def recipe(name: str) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------------- picking and shipping
-def final_validation(run: str | Path) -> dict[str, float]:
-    """The last held-out (validation) evaluation of a run, from its ``evaluations.csv``: the
-    figures of the model the run ended with, and its ``log_error_score``
-    (:func:`agents.world_mix.log_error_score` over the validation worlds' mean errors)."""
-    import csv
+#: the issue's bound on safety: at most this many collisions an episode from step 5
+SAFE_COLLISIONS = 1.0
+#: episodes per validation world when the pick measures a run's final model (:func:`validate`)
+PICK_EPISODES = 8
 
-    from agents.world_mix import log_error_score
 
-    path = Path(run) / "evaluations.csv"
-    if not path.is_file():
-        raise FileNotFoundError(f"no evaluations.csv in {run}: has the run finished an evaluation?")
-    row = {k: float(v) for k, v in list(csv.DictReader(open(path)))[-1].items() if v not in ("", None)}
-    row["log_error_score"] = log_error_score([v for k, v in row.items() if k.endswith("/mean_error")])
+def safe_worlds(row: Mapping[str, float]) -> int:
+    """How many validation worlds of ``row`` (``<label>/collisions_after_5`` keys, as
+    :func:`agents.world_mix.evaluate_mixture` writes them) have at most :data:`SAFE_COLLISIONS`
+    collisions an episode from step 5."""
+    return sum(v <= SAFE_COLLISIONS for k, v in row.items() if k.endswith("/collisions_after_5"))
+
+
+def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None = None) -> dict[str, float]:
+    """The run's final model (``last/``, what :func:`ship` copies) measured on the validation
+    worlds of ``mixture`` (default the run's own), ``episodes`` episodes each on the run's
+    evaluation seeds (never the benchmark's): the row of :func:`agents.world_mix.evaluate_mixture`,
+    with ``safe_worlds`` (:func:`safe_worlds`). Kept in ``RUN/pick_validation.json`` with the
+    protocol it was measured under, and measured again when the protocol differs (another
+    mixture, other worlds or another episode count)."""
+    import json
+
+    from agents.policies import load_policy
+    from agents.runs import run_config
+    from agents.world_mix import evaluate_mixture, get_mixture
+    from swarm_env.world import World
+
+    config = run_config(run)
+    mix = get_mixture(mixture or config["train_mix"])
+    worlds = [[label, scenario, dict(overrides)] for label, scenario, overrides in mix.validation]
+    protocol = json.loads(json.dumps({"mixture": mix.name, "episodes": int(episodes), "worlds": worlds}))
+    cache = Path(run) / "pick_validation.json"
+    if cache.is_file():
+        saved = json.loads(cache.read_text())
+        if saved.get("protocol") == protocol:
+            return saved["row"]
+
+    def policy_for(world_config: Any) -> Any:
+        return load_policy(run, World(world_config, 1).layout, which="last")
+
+    row = evaluate_mixture(policy_for, {**config, "train_mix": mix.name, "eval_episodes": int(episodes)})
+    row["safe_worlds"] = float(safe_worlds(row))
+    cache.write_text(json.dumps({"protocol": protocol, "row": row}, indent=1))
     return row
 
 
-def pick(runs: list[str]) -> str:
-    """The run whose final model scores best on the validation worlds (``log_error_score`` of
-    :func:`final_validation`): the shipped model is chosen on the runs' validation seeds, never on
-    the benchmark's. A recipe ships the model its run ended with (the learning rate has decayed
-    to 0 by then), the one :func:`final_validation` measured."""
-    return max(runs, key=lambda r: final_validation(r)["log_error_score"])
+def pick(runs: list[str], episodes: int = PICK_EPISODES, mixture: str | None = None) -> str:
+    """The run whose final model does best on the validation worlds (:func:`validate`): first the
+    most worlds with at most :data:`SAFE_COLLISIONS` collisions an episode (the policy must be
+    safe by itself), then the highest ``log_error_score``. The shipped model is chosen on the
+    runs' validation seeds, never on the benchmark's. A recipe ships the model its run ended
+    with (the learning rate has decayed to 0 by then).
+
+    Before 2026-12-23 the pick was the error score alone, read from the last row of each
+    run's ``evaluations.csv`` (two episodes of ten worlds); it picked the seed of the wide
+    error term that collided most (:doc:`/guides/generalist`)."""
+    rows = {r: validate(r, episodes, mixture) for r in runs}
+    return max(runs, key=lambda r: (rows[r]["safe_worlds"], rows[r]["log_error_score"]))
 
 
 def ship(run: str | Path, name: str) -> Path:
@@ -115,25 +152,43 @@ def ship(run: str | Path, name: str) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m agents.recipes --runs A,B,C [--ship NAME]``: each run's validation score, the
-    pick, and (with ``--ship``) the pick copied into the package."""
+    """``python -m agents.recipes --runs A,B,C [--episodes K] [--validation MIXTURE] [--threads T] [--ship NAME]``:
+    each run's final model on the validation worlds (:func:`validate`), the pick (:func:`pick`),
+    and (with ``--ship``) the pick copied into the package."""
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m agents.recipes", description="Pick a recipe's model on validation.")
     p.add_argument("--runs", required=True, help="comma-separated run directories of one recipe (its seeds)")
+    p.add_argument("--episodes", type=int, default=PICK_EPISODES, help=f"episodes per validation world (default {PICK_EPISODES})")
+    p.add_argument("--validation", default=None, metavar="MIXTURE",
+                   help="measure on this mixture's validation worlds (default: each run's own mixture)")
     p.add_argument("--ship", default=None, metavar="NAME", help="copy the pick into agents/pretrained/NAME")
+    p.add_argument("--threads", type=int, default=1, help="torch and numba threads (default 1, the fastest on a shared machine)")
     args = p.parse_args(argv)
+    if args.threads < 1:
+        p.error(f"--threads must be a positive number of threads, got {args.threads}")
+    from agents.runs import set_threads
+
+    set_threads(args.threads)
+    if args.episodes < 1:
+        p.error(f"--episodes must be a positive number of episodes, got {args.episodes}")
     runs = args.runs.split(",")
+    missing = [r for r in runs if not (Path(r) / "last" / "policy.json").is_file()]
+    if missing:
+        p.error(f"no final model (last/policy.json) in {', '.join(missing)}: has the run finished?")
     try:
-        rows = {r: final_validation(r) for r in runs}
-    except FileNotFoundError as exc:
+        rows = {r: validate(r, args.episodes, args.validation) for r in runs}
+    except ValueError as exc:
         p.error(str(exc))
-    print("| run | agent-steps | validation log-error score | mean error (mean over worlds) | collisions from step 5 (mean over worlds) |")
-    print("| --- | --- | --- | --- | --- |")
+    worlds = sorted(k.split("/")[0] for k in next(iter(rows.values())) if k.endswith("/collisions_after_5"))
+    print(f"| run | worlds with at most {SAFE_COLLISIONS:g} collision an episode (of {len(worlds)}) "
+          "| validation log-error score | mean error (mean over worlds) | collisions from step 5 (mean over worlds) | worlds over |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for r, row in rows.items():
-        print(f"| {r} | {int(row['steps']):,} | {row['log_error_score']:.3f} | {100 * row['mean_error']:.2f}% "
-              f"| {row['collisions_after_5']:.1f} |")
-    best = pick(runs)
+        over = ", ".join(f"{w} {row[w + '/collisions_after_5']:.1f}" for w in worlds if row[w + "/collisions_after_5"] > SAFE_COLLISIONS)
+        print(f"| {r} | {int(row['safe_worlds'])} | {row['log_error_score']:.3f} | {100 * row['mean_error']:.2f}% "
+              f"| {row['collisions_after_5']:.1f} | {over or '-'} |")
+    best = pick(runs, args.episodes, args.validation)
     print(f"picked {best}")
     if args.ship:
         print(f"shipped to {ship(best, args.ship)}")

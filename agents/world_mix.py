@@ -23,7 +23,13 @@ and names the world whose layout differs. A ring start is widened with the swarm
 
 Held-out evaluation during training (the best-checkpoint rule of :mod:`agents.train`) runs on
 the mixture's ``validation`` worlds, one after another, on the run's evaluation seeds (never the
-benchmark's): :func:`evaluate_mixture`.
+benchmark's): :func:`evaluate_mixture`. The pick among a recipe's seeds
+(:func:`agents.recipes.pick`) measures each seed's final model on them again, with more
+episodes. ``generalist_2d`` validates on every 2D task of the benchmark's ``swarm``, ``faults``
+and ``beyond`` suites but the two that observe the flow, with the task's overrides
+(:func:`benchmark_worlds`); until 2026-12-23 it validated on ten of them (``swarm_n25``,
+``swarm_n100``, ``moving_a015``, ``fault_lag``, ``fault_failures``, ``random_field``,
+``ellipse``, the two gyres and ``split_merge``), without the tasks' overrides but for the sizes.
 """
 
 from __future__ import annotations
@@ -71,6 +77,15 @@ class Mixture:
         return [d for d in self.draws if d.sizes is None or n_agents in d.sizes]
 
 
+def benchmark_worlds(suites: Sequence[str], skip: Sequence[str] = ()) -> list[tuple[str, str, dict[str, Any]]]:
+    """The tasks of the benchmark's ``suites`` as validation worlds ``(name, scenario,
+    overrides)`` (:mod:`agents.benchmark.tasks`; the seeds are the run's, never the task's),
+    leaving out the tasks with an override in ``skip``."""
+    from agents.benchmark.tasks import suite_tasks
+
+    return [(t.name, t.scenario, dict(t.overrides)) for s in suites for t in suite_tasks(s) if not set(skip) & set(t.overrides)]
+
+
 _ANY = (10, 25, 50, 100)
 _NATIVE = (25,)
 #: Every 2D world of the benchmark's ``swarm``, ``faults`` and ``beyond`` suites (the flow-carried
@@ -91,18 +106,9 @@ GENERALIST_2D = Mixture(
         Draw("split_merge", "split_merge_2d", {"max_cycles": 2000}, _NATIVE, 1.0),
     ),
     faults=("clean", "clean", "noisy", "failures", "lossy", "lag"),
-    validation=(
-        ("swarm_n25", "paper_2d_swarm", {}),
-        ("swarm_n100", "paper_2d_swarm", {"n_agents": 100, "start_radius": 1.6}),
-        ("moving_a015", "paper_2d_time_varying", {"A0": 0.15}),
-        ("fault_lag", "paper_2d_swarm_lag", {}),
-        ("fault_failures", "paper_2d_swarm_failures", {}),
-        ("random_field", "random_field_2d", {}),
-        ("ellipse", "ellipse_2d", {}),
-        ("gyre", "gyre_2d", {}),
-        ("random_gyre", "random_gyre_2d", {}),
-        ("split_merge", "split_merge_2d", {}),
-    ),
+    # every 2D task of the benchmark's swarm, faults and beyond suites but the two that observe
+    # the flow (another layout), with its overrides, on the run's evaluation seeds
+    validation=tuple(benchmark_worlds(("swarm", "faults", "beyond"), skip=("observe_flow",))),
 )
 #: The paper's 3D worlds: the sphere, the moving sphere and the deforming one (a 5 x 25 grid of
 #: agents each) and the curve (14 agents on a ring of links), read in a padded frame

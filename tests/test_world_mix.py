@@ -124,29 +124,61 @@ def test_a_mixture_run_is_chosen_on_its_validation_worlds_and_acts_at_any_size(t
                                train_faults=["clean"], train_mix="tiny")
 
 
-def test_the_pick_is_the_seed_whose_final_model_does_best_on_validation_and_ships_it(tmp_path, monkeypatch):
+def test_the_pick_measures_each_final_model_and_takes_the_safest_then_the_best_scored_and_ships_it(tmp_path, monkeypatch):
+    import shutil
+
     from agents import pretrained, recipes
 
-    header = "steps,mean_error,collisions_after_5,a/mean_error,b/mean_error"
+    monkeypatch.setitem(world_mix.MIXTURES, "tiny", TINY)
+    base = tmp_path / "base"
+    train_mod.train("paper_2d_swarm", total_steps=800, seed=0, out=base, train_mix="tiny",
+                    hyperparams={"n_steps": 16, "batch_size": 256, "n_epochs": 1, "encoder": "deepsets"},
+                    env_kwargs=LOCAL, eval_every=10**6, eval_episodes=1, eval_steps=6, progress_bar=False)
+    row = recipes.validate(base, episodes=1)
+    # every validation world of the mixture, measured on the final model (last/)
+    assert {"swarm/mean_error", "swarm/collisions_after_5", "gyre/mean_error", "gyre/collisions_after_5"} <= set(row)
+    assert row["safe_worlds"] == sum(row[f"{w}/collisions_after_5"] <= 1 for w in ("swarm", "gyre"))
+    assert row["log_error_score"] == pytest.approx(-np.mean(np.log10([row["swarm/mean_error"], row["gyre/mean_error"]])))
+    # the measurement is kept with its protocol: read back as it is, measured again under another
+    cache = base / "pick_validation.json"
+    saved = json.loads(cache.read_text())
+    saved["row"]["log_error_score"] = 99.0
+    cache.write_text(json.dumps(saved))
+    assert recipes.validate(base, episodes=1)["log_error_score"] == 99.0
+    assert recipes.validate(base, episodes=2)["log_error_score"] == pytest.approx(row["log_error_score"], abs=2)
+    assert json.loads(cache.read_text())["protocol"]["episodes"] == 2
+
+    # three seeds: (collisions an episode on swarm, on gyre; log-error score)
     runs = []
-    for i, (a, b) in enumerate([(0.01, 0.02), (0.001, 0.05), (0.02, 0.04)]):
+    for i, (c_swarm, c_gyre, score) in enumerate([(0.0, 5.0, 2.0), (0.0, 1.0, 1.5), (3.0, 0.0, 1.8)]):
         run = tmp_path / f"seed_{i}"
-        (run / "last").mkdir(parents=True)
-        # an early, better row must not count: the final model is what ships
-        (run / "evaluations.csv").write_text(f"{header}\n10,1e-6,0,1e-6,1e-6\n20,{(a + b) / 2},{i},{a},{b}\n")
-        for f in ("policy.json", "policy.safetensors"):
-            (run / "last" / f).write_text(f"{f} of seed {i}")
-        (run / "config.json").write_text(json.dumps({"seed": i}))
+        shutil.copytree(base, run)
+        saved = json.loads((run / "pick_validation.json").read_text())
+        saved["row"].update({"swarm/collisions_after_5": c_swarm, "gyre/collisions_after_5": c_gyre,
+                             "log_error_score": score, "safe_worlds": (c_swarm <= 1) + (c_gyre <= 1)})
+        (run / "pick_validation.json").write_text(json.dumps(saved))
+        (run / "last" / "marker").write_text(f"seed {i}")
         runs.append(str(run))
-    # geometric means 0.0141, 0.0071, 0.0283: seed 1 wins though its mean error is the largest but one
-    assert recipes.pick(runs) == runs[1]
+    # seed 1 is the only one safe on both worlds, though its error score is the worst
+    assert recipes.pick(runs, episodes=2) == runs[1]
+    # among equally safe seeds the score decides
+    assert recipes.pick([runs[0], runs[2]], episodes=2) == runs[0]
     monkeypatch.setattr(pretrained, "ROOT", tmp_path / "pkg")
     (tmp_path / "pkg").mkdir()
     dest = recipes.ship(runs[1], "mine")
-    assert (dest / "policy.json").read_text() == "policy.json of seed 1"
-    assert json.loads((dest / "config.json").read_text()) == {"seed": 1}
-    with pytest.raises(FileNotFoundError, match="no evaluations.csv in"):
-        recipes.pick([str(tmp_path / "nothing")])
+    assert (dest / "policy.json").read_text() == (base / "last" / "policy.json").read_text()
+    assert json.loads((dest / "config.json").read_text())["seed"] == 0
+
+
+def test_the_pick_command_refuses_runs_without_a_final_model_and_bad_counts(tmp_path, capsys):
+    from agents import recipes
+
+    for argv, message in ((["--runs", str(tmp_path / "nothing")], "no final model"),
+                          (["--runs", str(tmp_path), "--episodes", "0"], "--episodes must be a positive"),
+                          (["--runs", str(tmp_path), "--threads", "0"], "--threads must be a positive")):
+        with pytest.raises(SystemExit):
+            recipes.main(argv)
+        assert message in capsys.readouterr().err
 
 
 def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
