@@ -28,6 +28,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 _REWARD = {"error_scale": 0.001, "w_error": 60, "separation_distance": 0.1, "w_collision": 10, "alive_bonus": 0.5}
 
 RECIPES: dict[str, dict[str, Any]] = {
@@ -87,15 +89,32 @@ PICK_EPISODES = 8
 def safe_worlds(row: Mapping[str, float]) -> int:
     """How many validation worlds of ``row`` (``<label>/collisions_after_5`` keys, as
     :func:`agents.world_mix.evaluate_mixture` writes them) have at most :data:`SAFE_COLLISIONS`
-    collisions an episode from step 5."""
+    collisions an episode from step 5: the issue's target, reported beside the pick."""
     return sum(v <= SAFE_COLLISIONS for k, v in row.items() if k.endswith("/collisions_after_5"))
+
+
+def collision_score(row: Mapping[str, float]) -> float:
+    """``mean(log10(1 + collisions))`` over the validation worlds of ``row``, with each world's
+    collisions an episode from step 5: 0 when no world collides, 1 when each collides 9 times.
+    On the log scale of :func:`agents.world_mix.log_error_score`, and smooth: a count of the
+    worlds under one collision flips on a fraction of a collision, which 8 episodes do not
+    measure (:func:`pick`)."""
+    counts = [v for k, v in row.items() if k.endswith("/collisions_after_5")]
+    return float(np.mean(np.log10(1.0 + np.asarray(counts, dtype=float))))
+
+
+def pick_score(row: Mapping[str, float]) -> float:
+    """The figure :func:`pick` maximises: ``log_error_score - collision_score``. Error and
+    collisions weigh alike on the log scale: every world's error ten times smaller is worth
+    every world's collisions going from 9 an episode to none."""
+    return float(row["log_error_score"]) - collision_score(row)
 
 
 def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None = None) -> dict[str, float]:
     """The run's final model (``last/``, what :func:`ship` copies) measured on the validation
     worlds of ``mixture`` (default the run's own), ``episodes`` episodes each on the run's
     evaluation seeds (never the benchmark's): the row of :func:`agents.world_mix.evaluate_mixture`,
-    with ``safe_worlds`` (:func:`safe_worlds`). Kept in ``RUN/pick_validation.json`` with the
+    with ``safe_worlds``, ``collision_score`` and ``pick_score`` (the functions of those names). Kept in ``RUN/pick_validation.json`` with the
     protocol it was measured under, and measured again when the protocol differs (another
     mixture, other worlds or another episode count)."""
     import json
@@ -120,22 +139,27 @@ def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None
 
     row = evaluate_mixture(policy_for, {**config, "train_mix": mix.name, "eval_episodes": int(episodes)})
     row["safe_worlds"] = float(safe_worlds(row))
+    row["collision_score"] = collision_score(row)
+    row["pick_score"] = pick_score(row)
     cache.write_text(json.dumps({"protocol": protocol, "row": row}, indent=1))
     return row
 
 
 def pick(runs: list[str], episodes: int = PICK_EPISODES, mixture: str | None = None) -> str:
-    """The run whose final model does best on the validation worlds (:func:`validate`): first the
-    most worlds with at most :data:`SAFE_COLLISIONS` collisions an episode (the policy must be
-    safe by itself), then the highest ``log_error_score``. The shipped model is chosen on the
-    runs' validation seeds, never on the benchmark's. A recipe ships the model its run ended
-    with (the learning rate has decayed to 0 by then).
+    """The run whose final model has the highest :func:`pick_score` on the validation worlds
+    (:func:`validate`): its error and its collisions, on one log scale, for the policy must be
+    safe by itself. The shipped model is chosen on the runs' validation seeds, never on the
+    benchmark's. A recipe ships the model its run ended with (the learning rate has decayed to
+    0 by then).
 
-    Before 2026-12-23 the pick was the error score alone, read from the last row of each
-    run's ``evaluations.csv`` (two episodes of ten worlds); it picked the seed of the wide
-    error term that collided most (:doc:`/guides/generalist`)."""
+    Until 2026-12-23 the pick was the error score alone, read from the last row of each run's
+    ``evaluations.csv`` (two episodes of ten worlds); it picked the seed of the wide error term
+    that collided most. Ranking first by :func:`safe_worlds` was tried and dropped: two models
+    with 9 safe worlds of 15 on validation (the shipped one and seed 2 of the wide error term)
+    were 8 and 4 of the 10 ``swarm`` and ``faults`` tasks on the benchmark, and the one the
+    count preferred by its error collided 3 times as often on validation (:doc:`/guides/generalist`)."""
     rows = {r: validate(r, episodes, mixture) for r in runs}
-    return max(runs, key=lambda r: (rows[r]["safe_worlds"], rows[r]["log_error_score"]))
+    return max(runs, key=lambda r: pick_score(rows[r]))
 
 
 def ship(run: str | Path, name: str) -> Path:
@@ -181,13 +205,13 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         p.error(str(exc))
     worlds = sorted(k.split("/")[0] for k in next(iter(rows.values())) if k.endswith("/collisions_after_5"))
-    print(f"| run | worlds with at most {SAFE_COLLISIONS:g} collision an episode (of {len(worlds)}) "
-          "| validation log-error score | mean error (mean over worlds) | collisions from step 5 (mean over worlds) | worlds over |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    print(f"| run | pick score | log-error score | collision score | worlds with at most {SAFE_COLLISIONS:g} collision an episode "
+          f"(of {len(worlds)}) | mean error (mean over worlds) | collisions from step 5 (mean over worlds) | worlds over |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r, row in rows.items():
         over = ", ".join(f"{w} {row[w + '/collisions_after_5']:.1f}" for w in worlds if row[w + "/collisions_after_5"] > SAFE_COLLISIONS)
-        print(f"| {r} | {int(row['safe_worlds'])} | {row['log_error_score']:.3f} | {100 * row['mean_error']:.2f}% "
-              f"| {row['collisions_after_5']:.1f} | {over or '-'} |")
+        print(f"| {r} | {pick_score(row):.3f} | {row['log_error_score']:.3f} | {collision_score(row):.3f} "
+              f"| {safe_worlds(row)} | {100 * row['mean_error']:.2f}% | {row['collisions_after_5']:.1f} | {over or '-'} |")
     best = pick(runs, args.episodes, args.validation)
     print(f"picked {best}")
     if args.ship:

@@ -124,7 +124,7 @@ def test_a_mixture_run_is_chosen_on_its_validation_worlds_and_acts_at_any_size(t
                                train_faults=["clean"], train_mix="tiny")
 
 
-def test_the_pick_measures_each_final_model_and_takes_the_safest_then_the_best_scored_and_ships_it(tmp_path, monkeypatch):
+def test_the_pick_measures_each_final_model_and_weighs_its_collisions_with_its_error_and_ships_it(tmp_path, monkeypatch):
     import shutil
 
     from agents import pretrained, recipes
@@ -150,19 +150,21 @@ def test_the_pick_measures_each_final_model_and_takes_the_safest_then_the_best_s
 
     # three seeds: (collisions an episode on swarm, on gyre; log-error score)
     runs = []
-    for i, (c_swarm, c_gyre, score) in enumerate([(0.0, 5.0, 2.0), (0.0, 1.0, 1.5), (3.0, 0.0, 1.8)]):
+    for i, (c_swarm, c_gyre, score) in enumerate([(0.0, 99.0, 2.0), (0.0, 1.0, 1.5), (9.0, 9.0, 2.2)]):
         run = tmp_path / f"seed_{i}"
         shutil.copytree(base, run)
         saved = json.loads((run / "pick_validation.json").read_text())
-        saved["row"].update({"swarm/collisions_after_5": c_swarm, "gyre/collisions_after_5": c_gyre,
-                             "log_error_score": score, "safe_worlds": (c_swarm <= 1) + (c_gyre <= 1)})
+        saved["row"].update({"swarm/collisions_after_5": c_swarm, "gyre/collisions_after_5": c_gyre, "log_error_score": score})
         (run / "pick_validation.json").write_text(json.dumps(saved))
-        (run / "last" / "marker").write_text(f"seed {i}")
         runs.append(str(run))
-    # seed 1 is the only one safe on both worlds, though its error score is the worst
+    # pick score = log-error score - mean(log10(1 + collisions)): 1.0, 1.349, 1.2
+    row = recipes.validate(runs[0], episodes=2)
+    assert recipes.pick_score(row) == pytest.approx(2.0 - (0.0 + 2.0) / 2)
+    assert recipes.safe_worlds(row) == 1
+    # seed 1 is the safest, though its error score is the worst
     assert recipes.pick(runs, episodes=2) == runs[1]
-    # among equally safe seeds the score decides
-    assert recipes.pick([runs[0], runs[2]], episodes=2) == runs[0]
+    # seed 2 collides 9 times on each world, seed 0 99 times on one: the smooth score prefers seed 2
+    assert recipes.pick([runs[0], runs[2]], episodes=2) == runs[2]
     monkeypatch.setattr(pretrained, "ROOT", tmp_path / "pkg")
     (tmp_path / "pkg").mkdir()
     dest = recipes.ship(runs[1], "mine")
