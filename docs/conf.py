@@ -57,6 +57,7 @@ exclude_patterns = [
     "rl/**",
     "beyond/**",
     "reproduce/**",
+    "generalist/**/*.md",  # records of the runs (tables the commands printed), cited by the guide
     "benchmark/**",
     "Thumbs.db",
     ".DS_Store",
