@@ -29,7 +29,8 @@ episodes. ``generalist_2d`` validates on every 2D task of the benchmark's ``swar
 and ``beyond`` suites but the two that observe the flow, with the task's overrides
 (:func:`benchmark_worlds`); until 2026-12-23 it validated on ten of them (``swarm_n25``,
 ``swarm_n100``, ``moving_a015``, ``fault_lag``, ``fault_failures``, ``random_field``,
-``ellipse``, the two gyres and ``split_merge``), without the tasks' overrides but for the sizes.
+``ellipse``, the two gyres and ``split_merge``; the same starts, as the evaluation overrides set
+``start_jitter`` 0.05).
 """
 
 from __future__ import annotations
