@@ -19,6 +19,7 @@ where it keeps one (SB3; RLlib and BenchMARL keep their final checkpoint).
 | ``snake``, ``snake-faithful``, ``gradient-tangent``, ... | ``baselines.make_policy(name, world)`` |
 | ``random`` | :class:`baselines.RandomPolicy` (uniform velocities in ``[-v_max, v_max]``, seeded with ``seed``) |
 | ``ppo:DIR``, ``sac:DIR`` | the model trained into ``DIR`` by :func:`agents.train.train` (its best checkpoint if any, else the last; a ``recurrent_ppo`` run loads as ``ppo:DIR``) |
+| ``ppo:DIR@last``, ``sac:DIR@last`` | that run's final model (``DIR/last``), the one a recipe ships (:func:`agents.recipes.ship`) |
 | ``rllib:DIR`` | the RLlib PPO run in ``DIR`` of :func:`agents.rllib_train.train_rllib` (its final checkpoint; the ``rllib`` extra) |
 | ``benchmarl:DIR`` | the BenchMARL run in ``DIR`` of :func:`agents.benchmarl_train.train_benchmarl` (its final checkpoint; the ``benchmarl`` extra) |
 | ``pretrained:NAME`` | a policy shipped in the package (:mod:`agents.pretrained`; ``swarm-env pretrained`` lists them), loaded like ``ppo:DIR`` |
@@ -89,6 +90,8 @@ def backend(name: str) -> Backend:
 
 
 SHIELD_SUFFIX = "+shield"
+#: ``ppo:DIR@last``: the run's final model rather than its best checkpoint (SB3 runs only)
+LAST_SUFFIX = "@last"
 
 
 def _resolved(spec: str) -> str:
@@ -104,6 +107,7 @@ def _resolved(spec: str) -> str:
 def _trained_margin(spec: str) -> float:
     """The shield margin the run named by ``spec`` was trained behind (its ``env_kwargs``), else 2."""
     prefix, _, rest = _resolved(spec).partition(":")
+    rest = rest.removesuffix(LAST_SUFFIX)
     if prefix in ("ppo", "sac") and rest and (Path(rest) / "config.json").is_file():
         from agents.runs import run_config
 
@@ -142,10 +146,16 @@ def policy_spec_problem(spec: str) -> str | None:
             return f"{spec!r}: unknown pretrained policy {rest!r}; expected one of: {', '.join(pretrained.names())}"
         return None
     if sep and prefix in PREFIXES:
+        last = rest.endswith(LAST_SUFFIX)
+        rest = rest.removesuffix(LAST_SUFFIX)
+        if last and PREFIXES[prefix].name != "sb3":
+            return f"{spec!r}: {LAST_SUFFIX} is for SB3 runs (ppo:DIR, sac:DIR); a {prefix} run keeps its final checkpoint only"
         if not rest:
             return f"{spec!r} needs a run directory after the colon, e.g. {prefix}:runs/{prefix}"
         if not (Path(rest) / "config.json").is_file():
             return f"{spec!r}: no config.json in {rest!r} (is it a training output directory?)"
+        if last and not (Path(rest) / "last" / "policy.json").is_file():
+            return f"{spec!r}: no final model (last/policy.json) in {rest!r}: has the run finished?"
         return None
     from baselines import POLICY_NAMES
 

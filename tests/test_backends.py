@@ -135,3 +135,28 @@ def test_every_backend_config_has_the_shared_record_and_protocol():
     first = runs.evaluate_held_out(Still(), configs["sb3"], steps=8)
     for name, config in configs.items():
         np.testing.assert_equal(runs.evaluate_held_out(Still(), config, steps=8), first, err_msg=name)
+
+
+def test_a_run_at_last_is_its_final_model_and_is_refused_where_there_is_none(tmp_path):
+    import shutil
+
+    from agents.backends import make_any_policy
+
+    src = "docs/rl/ppo_deepsets"
+    run = tmp_path / "run"
+    (run / "last").mkdir(parents=True)
+    shutil.copyfile(f"{src}/config.json", run / "config.json")
+    for f in ("policy.json", "policy.safetensors"):  # the final model only: no best checkpoint at the top
+        shutil.copyfile(f"{src}/{f}", run / "last" / f)
+    world = World(make_config("paper_2d_swarm", start_jitter=0.05), num_envs=2)
+    world.reset(seed=3)
+    obs = world.observe()
+    assert policy_spec_problem(f"ppo:{run}@last") is None
+    np.testing.assert_array_equal(make_any_policy(f"ppo:{run}@last", world).act_batch(obs),
+                                  make_any_policy(f"ppo:{src}", world).act_batch(obs))
+    from agents.safe_policy import UnsafePolicyError
+
+    with pytest.raises(UnsafePolicyError, match="has no policy.json"):  # without @last: the best checkpoint, which it lacks
+        make_any_policy(f"ppo:{run}", world)
+    assert "no final model (last/policy.json)" in policy_spec_problem(f"ppo:{src}@last")
+    assert "is for SB3 runs" in policy_spec_problem(f"rllib:{run}@last")
