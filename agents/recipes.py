@@ -114,9 +114,9 @@ def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None
     """The run's final model (``last/``, what :func:`ship` copies) measured on the validation
     worlds of ``mixture`` (default the run's own), ``episodes`` episodes each on the run's
     evaluation seeds (never the benchmark's): the row of :func:`agents.world_mix.evaluate_mixture`,
-    with ``safe_worlds``, ``collision_score`` and ``pick_score`` (the functions of those names). Kept in ``RUN/pick_validation.json`` with the
-    protocol it was measured under, and measured again when the protocol differs (another
-    mixture, other worlds or another episode count)."""
+    with ``safe_worlds``, ``collision_score`` and ``pick_score`` (the functions of those names).
+    Kept in ``RUN/pick_validation.json`` with the protocol it was measured under, and measured
+    again when the protocol differs (another mixture, other worlds or another episode count)."""
     import json
 
     from agents.policies import load_policy
@@ -125,6 +125,8 @@ def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None
     from swarm_env.world import World
 
     config = run_config(run)
+    if not (mixture or config.get("train_mix")):
+        raise ValueError(f"{run} was not trained on a mixture of worlds: name the mixture to validate on")
     mix = get_mixture(mixture or config["train_mix"])
     worlds = [[label, scenario, dict(overrides)] for label, scenario, overrides in mix.validation]
     protocol = json.loads(json.dumps({"mixture": mix.name, "episodes": int(episodes), "worlds": worlds}))
@@ -197,9 +199,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1:
         p.error(f"--episodes must be a positive number of episodes, got {args.episodes}")
     runs = args.runs.split(",")
-    missing = [r for r in runs if not (Path(r) / "last" / "policy.json").is_file()]
+    missing = [r for r in runs if not all((Path(r) / f).is_file() for f in ("config.json", "last/policy.json"))]
     if missing:
-        p.error(f"no final model (last/policy.json) in {', '.join(missing)}: has the run finished?")
+        p.error(f"no config.json and final model (last/policy.json) in {', '.join(missing)}: has the run finished?")
     try:
         rows = {r: validate(r, args.episodes, args.validation) for r in runs}
     except ValueError as exc:

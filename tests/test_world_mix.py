@@ -175,12 +175,14 @@ def test_the_pick_measures_each_final_model_and_weighs_its_collisions_with_its_e
 def test_the_pick_command_refuses_runs_without_a_final_model_and_bad_counts(tmp_path, capsys):
     from agents import recipes
 
-    for argv, message in ((["--runs", str(tmp_path / "nothing")], "no final model"),
+    for argv, message in ((["--runs", str(tmp_path / "nothing")], "final model (last/policy.json)"),
                           (["--runs", str(tmp_path), "--episodes", "0"], "--episodes must be a positive"),
                           (["--runs", str(tmp_path), "--threads", "0"], "--threads must be a positive")):
         with pytest.raises(SystemExit):
             recipes.main(argv)
         assert message in capsys.readouterr().err
+    with pytest.raises(ValueError, match="not trained on a mixture of worlds"):
+        recipes.validate("docs/rl/ppo_deepsets")
 
 
 def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
