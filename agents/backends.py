@@ -90,8 +90,6 @@ def backend(name: str) -> Backend:
 
 
 SHIELD_SUFFIX = "+shield"
-#: ``ppo:DIR@last``: the run's final model rather than its best checkpoint (SB3 runs only)
-LAST_SUFFIX = "@last"
 
 
 def _resolved(spec: str) -> str:
@@ -106,6 +104,8 @@ def _resolved(spec: str) -> str:
 
 def _trained_margin(spec: str) -> float:
     """The shield margin the run named by ``spec`` was trained behind (its ``env_kwargs``), else 2."""
+    from agents.runs import LAST_SUFFIX
+
     prefix, _, rest = _resolved(spec).partition(":")
     rest = rest.removesuffix(LAST_SUFFIX)
     if prefix in ("ppo", "sac") and rest and (Path(rest) / "config.json").is_file():
@@ -146,6 +146,8 @@ def policy_spec_problem(spec: str) -> str | None:
             return f"{spec!r}: unknown pretrained policy {rest!r}; expected one of: {', '.join(pretrained.names())}"
         return None
     if sep and prefix in PREFIXES:
+        from agents.runs import LAST_SUFFIX
+
         last = rest.endswith(LAST_SUFFIX)
         rest = rest.removesuffix(LAST_SUFFIX)
         if last and PREFIXES[prefix].name != "sb3":

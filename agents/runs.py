@@ -40,6 +40,10 @@ SELECTION_SCORE = "reward"
 
 
 # ---------------------------------------------------------------------------- small shared pieces
+#: ``ppo:DIR@last``: an SB3 run's final model (``DIR/last``) rather than its best checkpoint
+LAST_SUFFIX = "@last"
+
+
 def set_threads(threads: int) -> None:
     """Limit torch and numba (the world's kernels) to ``threads`` threads.
 

@@ -866,8 +866,8 @@ def load(run_dir: str | Path, world: Any) -> Any:
     """The policy of the SB3 run in ``run_dir`` (its best model, else its last:
     :func:`agents.policies.load_policy`; its final model, ``last/``, when ``run_dir`` ends in
     ``@last``) for ``world`` (a :class:`~swarm_env.world.World` or anything with its ``layout``)."""
-    from agents.backends import LAST_SUFFIX
     from agents.policies import load_policy
+    from agents.runs import LAST_SUFFIX
 
     run = str(run_dir)
     if run.endswith(LAST_SUFFIX):
