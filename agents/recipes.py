@@ -86,11 +86,18 @@ SAFE_COLLISIONS = 1.0
 PICK_EPISODES = 8
 
 
+def world_collisions(row: Mapping[str, float]) -> dict[str, float]:
+    """Each validation world's collisions an episode from step 5 in ``row``, by world label (the
+    ``<label>/collisions_after_5`` keys :func:`agents.world_mix.evaluate_mixture` writes)."""
+    suffix = "/collisions_after_5"
+    return {k.removesuffix(suffix): float(v) for k, v in row.items() if k.endswith(suffix)}
+
+
 def safe_worlds(row: Mapping[str, float]) -> int:
-    """How many validation worlds of ``row`` (``<label>/collisions_after_5`` keys, as
-    :func:`agents.world_mix.evaluate_mixture` writes them) have at most :data:`SAFE_COLLISIONS`
-    collisions an episode from step 5: the issue's target, reported beside the pick."""
-    return sum(v <= SAFE_COLLISIONS for k, v in row.items() if k.endswith("/collisions_after_5"))
+    """How many validation worlds of ``row`` (:func:`world_collisions`) have at most
+    :data:`SAFE_COLLISIONS` collisions an episode from step 5: the issue's target, reported
+    beside the pick."""
+    return sum(v <= SAFE_COLLISIONS for v in world_collisions(row).values())
 
 
 def collision_score(row: Mapping[str, float]) -> float:
@@ -99,8 +106,8 @@ def collision_score(row: Mapping[str, float]) -> float:
     On the log scale of :func:`agents.world_mix.log_error_score`, and smooth: a count of the
     worlds under one collision flips on a fraction of a collision, which 8 episodes do not
     measure (:func:`pick`)."""
-    counts = [v for k, v in row.items() if k.endswith("/collisions_after_5")]
-    return float(np.mean(np.log10(1.0 + np.asarray(counts, dtype=float))))
+    counts = np.asarray(list(world_collisions(row).values()), dtype=float)
+    return float(np.mean(np.log10(1.0 + counts)))
 
 
 def pick_score(row: Mapping[str, float]) -> float:
@@ -160,8 +167,12 @@ def pick(runs: list[str], episodes: int = PICK_EPISODES, mixture: str | None = N
     with 9 safe worlds of 15 on validation (the shipped one and seed 2 of the wide error term)
     were 8 and 4 of the 10 ``swarm`` and ``faults`` tasks on the benchmark, and the one the
     count preferred by its error collided 3 times as often on validation (:doc:`/guides/generalist`)."""
-    rows = {r: validate(r, episodes, mixture) for r in runs}
-    return max(runs, key=lambda r: pick_score(rows[r]))
+    return _best({r: validate(r, episodes, mixture) for r in runs})
+
+
+def _best(rows: Mapping[str, Mapping[str, float]]) -> str:
+    """The run of ``rows`` (run -> :func:`validate` row) with the highest :func:`pick_score`."""
+    return max(rows, key=lambda r: pick_score(rows[r]))
 
 
 def ship(run: str | Path, name: str) -> Path:
@@ -206,15 +217,16 @@ def main(argv: list[str] | None = None) -> int:
         rows = {r: validate(r, args.episodes, args.validation) for r in runs}
     except ValueError as exc:
         p.error(str(exc))
-    worlds = sorted(k.split("/")[0] for k in next(iter(rows.values())) if k.endswith("/collisions_after_5"))
+    worlds = sorted(world_collisions(next(iter(rows.values()))))
     print(f"| run | pick score | log-error score | collision score | worlds with at most {SAFE_COLLISIONS:g} collision an episode "
           f"(of {len(worlds)}) | mean error (mean over worlds) | collisions from step 5 (mean over worlds) | worlds over |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r, row in rows.items():
-        over = ", ".join(f"{w} {row[w + '/collisions_after_5']:.1f}" for w in worlds if row[w + "/collisions_after_5"] > SAFE_COLLISIONS)
+        collisions = world_collisions(row)
+        over = ", ".join(f"{w} {collisions[w]:.1f}" for w in worlds if collisions[w] > SAFE_COLLISIONS)
         print(f"| {r} | {pick_score(row):.3f} | {row['log_error_score']:.3f} | {collision_score(row):.3f} "
               f"| {safe_worlds(row)} | {100 * row['mean_error']:.2f}% | {row['collisions_after_5']:.1f} | {over or '-'} |")
-    best = pick(runs, args.episodes, args.validation)
+    best = _best(rows)  # pick(), on the rows measured above
     print(f"picked {best}")
     if args.ship:
         print(f"shipped to {ship(best, args.ship)}")
