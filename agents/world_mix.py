@@ -36,7 +36,7 @@ and ``beyond`` suites but the two that observe the flow, with the task's overrid
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -132,7 +132,30 @@ GENERALIST_3D = Mixture(
         ("curve_3d", "paper_3d_curve", {}),
     ),
 )
-MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D)}
+
+
+def long_episodes(mix: Mixture, size: int, max_cycles: int, name: str) -> Mixture:
+    """``mix`` renamed ``name``, with every draw a slot of ``size`` agents may take run on
+    ``max_cycles``-step episodes: each such draw is split in two, the same world for the other
+    sizes and one for ``size`` alone with ``max_cycles`` (same weight, so each size draws its worlds
+    with the same odds as before). A draw that sets its own ``max_cycles`` is left as it is."""
+    draws: list[Draw] = []
+    for d in mix.draws:
+        if "max_cycles" in d.overrides or (d.sizes is not None and size not in d.sizes):
+            draws.append(d)
+            continue
+        others = tuple(s for s in (d.sizes or sorted(set(mix.sizes))) if s != size)  # None: any slot's size
+        if others:
+            draws.append(replace(d, sizes=others))
+        draws.append(replace(d, label=f"{d.label}_long", sizes=(size,), overrides={**d.overrides, "max_cycles": max_cycles}))
+    return replace(mix, name=name, draws=tuple(draws))
+
+
+#: :data:`GENERALIST_2D` with its N = 100 slot's paper worlds on 1000-step episodes (the
+#: benchmark's length; they run 300 otherwise): the shipped model crowds at N = 100 after step 300,
+#: which training never reaches there (:doc:`/guides/generalist`).
+GENERALIST_2D_LONG100 = long_episodes(GENERALIST_2D, 100, 1000, "generalist_2d_long100")
+MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100)}
 
 
 def get_mixture(name: str) -> Mixture:

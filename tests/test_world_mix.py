@@ -81,9 +81,32 @@ def test_a_ring_start_is_widened_with_the_swarm_size_as_in_the_swarm_tasks():
     assert "start_radius" not in sized_overrides("gyre_2d", 50)  # a blob start is not a ring
 
 
+def test_long_episodes_lengthens_one_slot_size_only_and_keeps_the_odds_of_each_world():
+    base = world_mix.GENERALIST_2D
+    long = get_mixture("generalist_2d_long100")
+    for n in (10, 25, 50):
+        assert [(d.label, d.overrides, d.weight) for d in long.draws_for(n)] == [
+            (d.label, d.overrides, d.weight) for d in base.draws_for(n)]
+    assert [(d.label, d.weight) for d in long.draws_for(100)] == [
+        ("swarm_long", 2.0), ("moving_a010_long", 1.0), ("moving_a015_long", 1.0)]
+    assert all(d.overrides["max_cycles"] == 1000 for d in long.draws_for(100))
+    assert long.validation == base.validation and long.faults == base.faults
+    # in a run, the slot of 5 runs 9 steps where the slot of 3 runs the run's 4
+    mix = world_mix.long_episodes(Mixture("one", (3, 5), (Draw("swarm", "paper_2d_swarm", {}),), ("clean",), ()),
+                                  5, 9, "one_long")
+    env = WorldMixVecEnv(mix, seed=0, env_kwargs=LOCAL, overrides={"max_cycles": 4})
+    env.reset()
+    ends = []
+    for t in range(1, 10):
+        _, _, done, _ = env.step(np.zeros((8, 2), np.float32))
+        ends += [(t, bool(done[:3].all()), bool(done[3:].all()))] if done.any() else []
+    assert ends == [(4, True, False), (8, True, False), (9, False, True)]
+
+
 def test_every_shipped_mixture_draws_worlds_of_one_layout():
     for name, mix in world_mix.MIXTURES.items():
-        env_kwargs = dict(RECIPES[name]["env_kwargs"])
+        # a mixture without a recipe of its name is a pilot's, derived from generalist_2d
+        env_kwargs = dict(RECIPES[name if name in RECIPES else "generalist_2d"]["env_kwargs"])
         layouts = set()
         for draw in mix.draws:
             for n in sorted(set(mix.sizes)):
