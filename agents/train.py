@@ -730,7 +730,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--train-faults", default=None, metavar="KINDS",
                    help="fault kinds drawn per training episode, comma-separated, from clean,noisy,failures,lossy,lag")
     p.add_argument("--train-mix", default=None, metavar="MIXTURE",
-                   help="train over a mixture of worlds, sizes and faults (agents.world_mix), e.g. generalist_2d")
+                   help="train over a mixture of worlds, sizes and faults (agents.world_mix), e.g. generalist_2d; 'list' prints them")
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10 or encoder=deepsets, critic=central")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
@@ -799,6 +799,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.recipe is not None:
         return _main_recipe(parser, args)
+    if args.train_mix == "list":
+        from agents.world_mix import MIXTURES, describe
+
+        print("\n".join(describe(m) for m in MIXTURES.values()))
+        return 0
     if args.total_steps is None:
         args.total_steps = 20_000_000
     parsed = check_args(parser, args)

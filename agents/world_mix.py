@@ -15,6 +15,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | mixture | slot sizes | worlds (weight) | faults |
 | --- | --- | --- | --- |
 | ``generalist_2d`` | 10, 25, 25, 25, 50, 100 | see :data:`GENERALIST_2D` | clean (x2), noisy, failures, lossy, lag |
+| ``generalist_2d_long100`` | as ``generalist_2d`` | as ``generalist_2d``, the N = 100 slot's paper worlds on 1000-step episodes (:func:`long_episodes`) | as ``generalist_2d`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 
 The layouts of every draw must agree (a policy has one input size); the constructor checks it
@@ -163,6 +164,18 @@ def get_mixture(name: str) -> Mixture:
     if name not in MIXTURES:
         raise ValueError(f"unknown training mixture {name!r}; expected one of {sorted(MIXTURES)}")
     return MIXTURES[name]
+
+
+def describe(mix: Mixture) -> str:
+    """``mix`` in a few lines: its slot sizes, each draw (weight, sizes, overrides), its faults
+    and its validation worlds (what ``swarm-env train --train-mix list`` prints)."""
+    lines = [f"{mix.name}: slots of {', '.join(map(str, mix.sizes))} agents; faults {', '.join(mix.faults)}"]
+    for d in mix.draws:
+        sizes = "any size" if d.sizes is None else "N = " + ", ".join(map(str, d.sizes))
+        extra = f" {dict(d.overrides)}" if d.overrides else ""
+        lines.append(f"  {d.label}: {d.scenario}{extra}, weight {d.weight:g}, {sizes}")
+    lines.append(f"  validation: {', '.join(label for label, _, _ in mix.validation) or 'none'}")
+    return "\n".join(lines)
 
 
 def sized_overrides(scenario: str, n_agents: int) -> dict[str, Any]:

@@ -103,6 +103,15 @@ def test_long_episodes_lengthens_one_slot_size_only_and_keeps_the_odds_of_each_w
     assert ends == [(4, True, False), (8, True, False), (9, False, True)]
 
 
+def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
+    assert train_mod.main(["--train-mix", "list"]) == 0
+    out = capsys.readouterr().out
+    for name, mix in world_mix.MIXTURES.items():
+        assert f"{name}: slots of {', '.join(map(str, mix.sizes))} agents" in out
+    assert "  swarm_long: paper_2d_swarm {'max_cycles': 1000}, weight 2, N = 100" in out
+    assert "  gyre: gyre_2d {'max_cycles': 1000, 'start_jitter': 0.05}, weight 1.5, N = 25" in out
+
+
 def test_every_shipped_mixture_draws_worlds_of_one_layout():
     for name, mix in world_mix.MIXTURES.items():
         # a mixture without a recipe of its name is a pilot's, derived from generalist_2d
