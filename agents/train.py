@@ -222,6 +222,7 @@ def build_config(
     eval_overrides: dict[str, Any] | None = None,
     train_faults: list[str] | None = None,
     train_mix: str | None = None,
+    closing_penalty: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The JSON-able description of a run (what ``config.json`` holds)."""
     if algo not in ALGOS:
@@ -253,6 +254,9 @@ def build_config(
         if train_faults:
             raise ValueError("train_mix draws its own faults: give train_mix or train_faults, not both")
         slots = sum(get_mixture(train_mix).sizes)  # the mixture fixes its worlds; num_envs is unused
+    from agents.closing import checked_closing_penalty
+
+    closing = checked_closing_penalty(closing_penalty)
     return {
         "scenario": scenario,
         "algo": algo,
@@ -273,12 +277,14 @@ def build_config(
         "threads": int(threads),
         "train_faults": list(train_faults or []),
         "train_mix": train_mix,
+        **({} if closing is None else {"closing_penalty": closing}),
         "versions": versions(),
     }
 
 
 def make_vec_env(config: dict[str, Any]) -> Any:
-    """The training env of ``config``: ``VecMonitor(BoundaryVecEnv)`` (not yet normalised)."""
+    """The training env of ``config``: ``VecMonitor(BoundaryVecEnv)`` (not yet normalised), with
+    the closing-speed term of :mod:`agents.closing` inside the monitor when the config sets one."""
     from stable_baselines3.common.vec_env import VecMonitor
 
     from swarm_env.vector import BoundaryVecEnv
@@ -297,6 +303,10 @@ def make_vec_env(config: dict[str, Any]) -> Any:
         env = BoundaryVecEnv(
             config["scenario"], num_envs=config["num_envs"], **config["env_kwargs"], **world_overrides(config)
         )
+    if config.get("closing_penalty"):
+        from agents.closing import ClosingPenalty
+
+        env = ClosingPenalty(env, **config["closing_penalty"])
     return VecMonitor(env)
 
 
@@ -520,6 +530,7 @@ def train(
     progress_bar: bool = True,
     train_faults: list[str] | None = None,
     train_mix: str | None = None,
+    closing_penalty: dict[str, Any] | None = None,
     **env_overrides: Any,
 ) -> dict[str, Any]:
     """Train ``algo`` on ``scenario`` for ``total_steps`` agent-steps; returns the final held-out
@@ -552,6 +563,8 @@ def train(
             worlds, sizes and faults drawn per episode, the best model chosen on its validation
             worlds; ``scenario`` is then the world the run's layout is recorded from and
             ``num_envs`` is unused.
+        closing_penalty: ``{"weight": W, "horizon": H}``, a training-only reward term on the
+            speed at which agents close on each other (:mod:`agents.closing`); ``None``: none.
         **env_overrides: WorldConfig fields (on top of ``DEFAULT_WORLD_OVERRIDES``).
     """
     if resume is not None:
@@ -580,6 +593,7 @@ def train(
             eval_overrides,
             train_faults,
             train_mix,
+            closing_penalty,
         )
     out = Path(f"runs/{config['algo']}" if out is None else out)
     return run(config, out, resume, threads=threads, progress_bar=progress_bar)
@@ -731,6 +745,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fault kinds drawn per training episode, comma-separated, from clean,noisy,failures,lossy,lag")
     p.add_argument("--train-mix", default=None, metavar="MIXTURE",
                    help="train over a mixture of worlds, sizes and faults (agents.world_mix), e.g. generalist_2d; 'list' prints them")
+    p.add_argument("--closing-penalty", type=positive_float, default=None, metavar="WEIGHT",
+                   help="a training-only reward term on closing speed, horizon 3 steps (agents.closing)")
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10 or encoder=deepsets, critic=central")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
@@ -838,6 +854,7 @@ def main(argv: list[str] | None = None) -> int:
         progress_bar=not args.no_progress_bar,
         train_faults=args.train_faults.split(",") if args.train_faults else None,
         train_mix=args.train_mix,
+        closing_penalty=None if args.closing_penalty is None else {"weight": args.closing_penalty},
         **parsed["override"],
     )
     print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))

@@ -834,6 +834,7 @@ API_SECTIONS: list[tuple[str, str, list[str]]] = [
             "agents.fault_mix",
             "agents.mix_env",
             "agents.world_mix",
+            "agents.closing",
             "agents.recipes",
             "agents.pretrained",
         ],

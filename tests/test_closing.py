@@ -1,0 +1,82 @@
+"""The training-only closing-speed term (:mod:`agents.closing`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from agents import train as train_mod
+from agents.closing import ClosingPenalty, checked_closing_penalty
+from agents.world_mix import Draw, Mixture, WorldMixVecEnv
+from swarm_env.vector import BoundaryVecEnv
+
+TWO = {"n_agents": 2, "frame": "world", "action_scale": 10.0}
+
+
+def _pair(max_cycles: int = 50, weight: float = 2.0) -> tuple[BoundaryVecEnv, ClosingPenalty]:
+    """The same two-agent world, bare and wrapped, with the agents 0.4 apart on the x axis."""
+    plain = BoundaryVecEnv("paper_2d_swarm", num_envs=1, max_cycles=max_cycles, **TWO)
+    wrapped = ClosingPenalty(BoundaryVecEnv("paper_2d_swarm", num_envs=1, max_cycles=max_cycles, **TWO), weight)
+    for env in (plain, wrapped):
+        env.reset()
+    for world in (plain.world, wrapped.venv.world):
+        world.reset(positions=np.array([[[1.8, 0.0], [2.2, 0.0]]]))
+    return plain, wrapped
+
+
+@pytest.mark.parametrize(("speed", "risk"), [
+    (1.0, 1.0),  # each moves 0.1: 0.4 apart -> 0.2, closing 0.2 a step, gap 0.15: touch within 3 steps
+    (0.1, 0.06 / 0.33),  # each moves 0.01: 0.4 -> 0.38, closing 0.02, gap 0.33: 3 * 0.02 / 0.33
+    (-0.5, 0.0),  # moving apart pays nothing
+])
+def test_the_term_is_the_weight_times_the_time_to_collision_risk_worked_by_hand(speed, risk):
+    plain, wrapped = _pair()
+    actions = np.array([[speed, 0.0], [-speed, 0.0]], np.float32)
+    _, r_plain, _, _ = plain.step(actions)
+    _, r_wrapped, _, _ = wrapped.step(actions)
+    np.testing.assert_allclose(r_wrapped - r_plain, [-2.0 * risk, -2.0 * risk], atol=1e-5)
+
+
+def test_the_last_step_of_an_episode_pays_nothing():
+    plain, wrapped = _pair(max_cycles=1)
+    actions = np.array([[1.0, 0.0], [-1.0, 0.0]], np.float32)
+    _, r_plain, done, _ = plain.step(actions)
+    _, r_wrapped, _, _ = wrapped.step(actions)
+    assert done.all()
+    np.testing.assert_array_equal(r_wrapped, r_plain)
+
+
+def test_a_mixture_pays_the_term_in_every_slot_and_keeps_its_observations():
+    mix = Mixture("two", (4, 6), (Draw("swarm", "paper_2d_swarm", {"max_cycles": 8}),), ("clean", "failures"), ())
+    kwargs = {"frame": "gradient_log", "action_scale": 12.0}
+    plain, wrapped = WorldMixVecEnv(mix, seed=1, env_kwargs=kwargs), ClosingPenalty(WorldMixVecEnv(mix, seed=1, env_kwargs=kwargs), 5.0)
+    np.testing.assert_array_equal(plain.reset(), wrapped.reset())
+    rng = np.random.default_rng(0)
+    paid = 0.0
+    for _ in range(20):
+        actions = rng.uniform(-1, 1, (10, 2)).astype(np.float32)
+        o1, r1, d1, _ = plain.step(actions)
+        o2, r2, d2, _ = wrapped.step(actions)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(d1, d2)
+        assert (r2 <= r1 + 1e-6).all() and (r1 - r2 <= 5.0 + 1e-5).all()
+        paid += float((r1 - r2).sum())
+    assert paid > 0
+
+
+def test_bad_settings_are_refused_by_name_and_a_run_records_the_term():
+    for bad, match in [({"weight": 0}, r"closing_penalty\['weight'\] must be a positive"),
+                       ({"weight": 1, "horizon": float("nan")}, r"\['horizon'\] must be a positive finite"),
+                       ({"weight": 1, "speed": 2}, r"takes 'weight' and 'horizon', got \['speed'\]"),
+                       ({}, r"\['weight'\] must be a positive finite number, got None"),
+                       (2.0, "must be a mapping")]:
+        with pytest.raises(ValueError, match=match):
+            checked_closing_penalty(bad)
+    with pytest.raises(TypeError, match="wraps a BoundaryVecEnv or a MixVecEnv, got"):
+        ClosingPenalty(object(), 1.0)
+    config = train_mod.build_config("paper_2d_swarm", "ppo", 10, 1, 0, {}, None, {"frame": "gradient_log"}, 1, 1, 1, 1,
+                                    closing_penalty={"weight": 2})
+    assert config["closing_penalty"] == {"weight": 2.0, "horizon": 3.0}
+    venv = train_mod.make_vec_env(config)
+    assert isinstance(venv.venv, ClosingPenalty) and venv.venv.weight == 2.0
+    assert "closing_penalty" not in train_mod.build_config("paper_2d_swarm", "ppo", 10, 1, 0, {}, None, None, 1, 1, 1, 1)
