@@ -79,6 +79,8 @@ def test_demo_rejects(extra, flag, expected, capsys, workdir):
         (["--action-power", "inf"], "--action-power"),
         (["--shield", "0.5"], "--shield"),
         (["--shield", "nan"], "--shield"),
+        (["--closing-penalty", "0"], "--closing-penalty"),
+        (["--closing-penalty", "nan"], "--closing-penalty"),
         (["--resume", "/nonexistent/run"], "--resume"),
         (["--hp", "n_stepz=3"], "--hp"),
         (["--hp", "n_steps"], "--hp"),

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from agents import train as train_mod
 from agents.closing import ClosingPenalty, checked_closing_penalty
 from agents.world_mix import Draw, Mixture, WorldMixVecEnv
+from swarm_cli import main
 from swarm_env.vector import BoundaryVecEnv
 
 TWO = {"n_agents": 2, "frame": "world", "action_scale": 10.0}
@@ -80,3 +83,12 @@ def test_bad_settings_are_refused_by_name_and_a_run_records_the_term():
     venv = train_mod.make_vec_env(config)
     assert isinstance(venv.venv, ClosingPenalty) and venv.venv.weight == 2.0
     assert "closing_penalty" not in train_mod.build_config("paper_2d_swarm", "ppo", 10, 1, 0, {}, None, None, 1, 1, 1, 1)
+
+
+def test_the_command_line_trains_with_the_term_and_records_it(tmp_path):
+    out = tmp_path / "run"
+    main(["train", "--num-envs", "1", "--total-steps", "80", "--eval-episodes", "1", "--eval-steps", "5",
+          "--hp", "n_steps=16", "--hp", "batch_size=80", "-o", "n_agents=5", "--no-progress-bar",
+          "--closing-penalty", "2.5", "--out", str(out)])
+    config = json.loads((out / "config.json").read_text())
+    assert config["closing_penalty"] == {"weight": 2.5, "horizon": 3.0} and config["finished"]["steps"] >= 80
