@@ -9,7 +9,7 @@ before the contact, the "time to collision" of crowd navigation:
 
 | quantity | value |
 | --- | --- |
-| closing of a pair ``(i, j)`` | ``c = d_ij(t) - d_ij(t + 1)``, the distance they closed this step (both alive at ``t`` and ``t + 1``) |
+| closing of a pair ``(i, j)`` | ``c = d_ij(t) - d_ij(t + 1)``, the distance they closed this step (both alive at ``t`` and ``t + 1``, and ``d_ij(t + 1)`` within the world's ``sensing_radius``: a pair the agents can sense) |
 | risk of the pair | ``clip(c * H / max(d_ij(t + 1) - min_distance, 1e-9), 0, 1)`` if ``c > 0``, else 0: 1 when at this closing speed they touch within ``H`` steps |
 | agent ``i``'s term | ``-W * max_j risk_ij``, added to its reward (0 for an agent not alive at both steps) |
 
@@ -52,14 +52,14 @@ def pair_distances(positions: np.ndarray) -> np.ndarray:
 
 
 def closing_risk(before: np.ndarray, after: np.ndarray, alive: np.ndarray, min_distance: float,
-                 horizon: float) -> np.ndarray:
+                 horizon: float, radius: float = np.inf) -> np.ndarray:
     """Each agent's largest pair risk of the module table, ``(E, N)`` in ``[0, 1]``, from the
     positions ``(E, N, dim)`` before and after a step; ``alive`` ``(E, N)`` marks the agents alive
-    at both."""
+    at both, and only pairs closer than ``radius`` after the step count."""
     d0, d1 = pair_distances(before), pair_distances(after)
     closing = d0 - d1
     n = alive.shape[1]
-    valid = alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None] & (closing > 0)
+    valid = alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None] & (closing > 0) & (d1 < radius)
     gap = np.maximum(d1 - min_distance, 1e-9)
     risk = np.where(valid, np.minimum(closing * horizon / gap, 1.0), 0.0)
     return risk.max(axis=2) if n > 1 else np.zeros(alive.shape)
@@ -110,6 +110,7 @@ class ClosingPenalty(VecEnvWrapper):
             alive = was_alive & world.alive & ~np.asarray(dones[slots]).reshape(e, n)
             if not alive.any():
                 continue
-            risk = closing_risk(before, world.positions, alive, world.config.min_distance, self.horizon)
+            radius = getattr(world.config, "sensing_radius", np.inf)  # a world without proximity sensing: every pair
+            risk = closing_risk(before, world.positions, alive, world.config.min_distance, self.horizon, radius)
             rewards[slots] -= (self.weight * risk).astype(np.float32).reshape(-1)
         return obs, rewards, dones, infos

@@ -16,14 +16,14 @@ from swarm_env.vector import BoundaryVecEnv
 TWO = {"n_agents": 2, "frame": "world", "action_scale": 10.0}
 
 
-def _pair(max_cycles: int = 50, weight: float = 2.0) -> tuple[BoundaryVecEnv, ClosingPenalty]:
-    """The same two-agent world, bare and wrapped, with the agents 0.4 apart on the x axis."""
+def _pair(max_cycles: int = 50, weight: float = 2.0, x: tuple[float, float] = (1.8, 2.2)) -> tuple[BoundaryVecEnv, ClosingPenalty]:
+    """The same two-agent world, bare and wrapped, with the agents at ``x`` on the x axis."""
     plain = BoundaryVecEnv("paper_2d_swarm", num_envs=1, max_cycles=max_cycles, **TWO)
     wrapped = ClosingPenalty(BoundaryVecEnv("paper_2d_swarm", num_envs=1, max_cycles=max_cycles, **TWO), weight)
     for env in (plain, wrapped):
         env.reset()
     for world in (plain.world, wrapped.venv.world):
-        world.reset(positions=np.array([[[1.8, 0.0], [2.2, 0.0]]]))
+        world.reset(positions=np.array([[[x[0], 0.0], [x[1], 0.0]]]))
     return plain, wrapped
 
 
@@ -41,12 +41,46 @@ def test_the_term_is_the_weight_times_the_time_to_collision_risk_worked_by_hand(
 
 
 def test_the_last_step_of_an_episode_pays_nothing():
-    plain, wrapped = _pair(max_cycles=1)
+    # 3 apart: the next episode's start (about 0.8 apart) would read as closing 2.2 in a step
+    plain, wrapped = _pair(max_cycles=1, x=(-1.5, 1.5))
     actions = np.array([[1.0, 0.0], [-1.0, 0.0]], np.float32)
     _, r_plain, done, _ = plain.step(actions)
     _, r_wrapped, _, _ = wrapped.step(actions)
     assert done.all()
     np.testing.assert_array_equal(r_wrapped, r_plain)
+
+
+def test_each_pair_is_its_own_agents_within_sensing_range_and_the_horizon_scales_it():
+    """Two envs of 3 agents, horizon 2: in env 0 agents 0 and 2 close (agent 1 apart), in env 1
+    agents 1 and 2 close from beyond the sensing radius (0.5) to within it, and agent 2 closes on
+    agent 0 from 1.2 to 1.0 (out of range): only in-range closing pairs pay, each its own agents."""
+    kw = {"n_agents": 3, "frame": "world", "action_scale": 10.0}
+    plain = BoundaryVecEnv("paper_2d_swarm", num_envs=2, **kw)
+    wrapped = ClosingPenalty(BoundaryVecEnv("paper_2d_swarm", num_envs=2, **kw), 1.0, horizon=2)
+    start = np.array([[[1.0, 0.0], [-1.0, 0.0], [1.3, 0.0]],
+                      [[0.4, 1.0], [1.0, 1.0], [1.6, 1.0]]])
+    for env, world in ((plain, plain.world), (wrapped, wrapped.venv.world)):
+        env.reset()
+        world.reset(positions=start)
+    actions = np.zeros((6, 2), np.float32)
+    actions[0], actions[2] = (0.5, 0.0), (-0.5, 0.0)  # env 0: 0.3 -> 0.2 apart
+    actions[4], actions[5] = (1.0, 0.0), (-1.0, 0.0)  # env 1: 0.6 -> 0.4 apart; agent 0 to agent 2: 1.2 -> 1.0
+    _, r_plain, _, _ = plain.step(actions)
+    _, r_wrapped, _, _ = wrapped.step(actions)
+    near = min(2 * 0.1 / (0.2 - 0.05), 1.0)  # closing 0.1, gap 0.15, horizon 2: clipped to 1
+    mid = 2 * 0.2 / (0.4 - 0.05)  # closing 0.2, gap 0.35: 1.14, clipped to 1
+    assert near == 1.0 and mid > 1.0
+    np.testing.assert_allclose(r_wrapped - r_plain, [-1.0, 0.0, -1.0, 0.0, -1.0, -1.0], atol=1e-5)
+    # slower: env 0's pair pays in proportion to the horizon; env 1's ends 0.58 apart, out of range
+    for world in (plain.world, wrapped.venv.world):
+        world.reset(positions=start)
+    actions[:] = 0
+    actions[0], actions[2] = (0.05, 0.0), (-0.05, 0.0)  # env 0: 0.3 -> 0.29, closing 0.01, gap 0.24
+    actions[4], actions[5] = (0.1, 0.0), (-0.1, 0.0)  # env 1: 0.6 -> 0.58, beyond the sensing radius
+    _, r_plain, _, _ = plain.step(actions)
+    _, r_wrapped, _, _ = wrapped.step(actions)
+    slow = 2 * 0.01 / (0.29 - 0.05)
+    np.testing.assert_allclose(r_wrapped - r_plain, [-slow, 0.0, -slow, 0.0, 0.0, 0.0], atol=1e-5)
 
 
 def test_a_mixture_pays_the_term_in_every_slot_and_keeps_its_observations():
