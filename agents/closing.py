@@ -27,6 +27,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
+from swarm_env.rewards import living_pairs, pair_distances
+
 
 def checked_closing_penalty(spec: Mapping[str, Any] | None) -> dict[str, float] | None:
     """``spec`` as ``{"weight": W, "horizon": H}`` (``horizon`` 3 steps by default), or ``None``
@@ -45,24 +47,16 @@ def checked_closing_penalty(spec: Mapping[str, Any] | None) -> dict[str, float] 
     return {k: float(v) for k, v in out.items()}
 
 
-def pair_distances(positions: np.ndarray) -> np.ndarray:
-    """Distances between every pair of agents, ``(E, N, N)``, from positions ``(E, N, dim)``."""
-    diff = positions[:, :, None, :] - positions[:, None, :, :]
-    return np.sqrt(np.einsum("eijd,eijd->eij", diff, diff))
-
-
 def closing_risk(before: np.ndarray, after: np.ndarray, alive: np.ndarray, min_distance: float,
                  horizon: float, radius: float = np.inf) -> np.ndarray:
     """Each agent's largest pair risk of the module table, ``(E, N)`` in ``[0, 1]``, from the
     positions ``(E, N, dim)`` before and after a step; ``alive`` ``(E, N)`` marks the agents alive
     at both, and only pairs closer than ``radius`` after the step count."""
-    d0, d1 = pair_distances(before), pair_distances(after)
-    closing = d0 - d1
-    n = alive.shape[1]
-    valid = alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None] & (closing > 0) & (d1 < radius)
+    d1 = pair_distances(after)
+    closing = pair_distances(before) - d1
+    valid = living_pairs(alive) & (closing > 0) & (d1 < radius)
     gap = np.maximum(d1 - min_distance, 1e-9)
-    risk = np.where(valid, np.minimum(closing * horizon / gap, 1.0), 0.0)
-    return risk.max(axis=2) if n > 1 else np.zeros(alive.shape)
+    return np.where(valid, np.minimum(closing * horizon / gap, 1.0), 0.0).max(axis=2)
 
 
 def batched_worlds(venv: Any) -> list[tuple[int, Any]]:
@@ -101,13 +95,12 @@ class ClosingPenalty(VecEnvWrapper):
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
         rewards = np.array(rewards, dtype=np.float32)
-        now = {id(w): w for _, w in batched_worlds(self.venv)}
         for start, world, before, was_alive in self._before:
-            if now.get(id(world)) is not world:  # redrawn: its episode ended
-                continue
             e, n = was_alive.shape
             slots = slice(start, start + e * n)
-            alive = was_alive & world.alive & ~np.asarray(dones[slots]).reshape(e, n)
+            # an agent that left this step, and every slot of an env that ended (reset, or redrawn
+            # by a MixVecEnv), is done: only the rest were alive at both steps of one episode
+            alive = was_alive & ~np.asarray(dones[slots]).reshape(e, n)
             if not alive.any():
                 continue
             radius = getattr(world.config, "sensing_radius", np.inf)  # a world without proximity sensing: every pair

@@ -54,13 +54,22 @@ def coverage(coordinate: np.ndarray, near: np.ndarray, bins: int) -> np.ndarray:
     return occupied.mean(axis=1)
 
 
+def pair_distances(positions: np.ndarray) -> np.ndarray:
+    """Distances between every pair of agents, ``(E, N, N)``, from positions ``(E, N, dim)``."""
+    diff = positions[:, :, None, :] - positions[:, None, :, :]
+    return np.sqrt(np.einsum("eijd,eijd->eij", diff, diff))
+
+
+def living_pairs(alive: np.ndarray) -> np.ndarray:
+    """``(E, N, N)``: ``True`` for each pair of two different agents alive in ``alive`` ``(E, N)``."""
+    n = alive.shape[1]
+    return alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None]
+
+
 def min_pair_distance(positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
     """Smallest distance between two living agents in each env, ``(E,)`` (``inf`` if < 2)."""
-    diff = positions[:, :, None, :] - positions[:, None, :, :]
-    d = np.sqrt(np.einsum("eijd,eijd->eij", diff, diff))
-    n = positions.shape[1]
-    valid = alive[:, :, None] & alive[:, None, :] & ~np.eye(n, dtype=bool)[None]
-    return np.where(valid, d, np.inf).reshape(positions.shape[0], -1).min(axis=1)
+    d = np.where(living_pairs(alive), pair_distances(positions), np.inf)
+    return d.reshape(positions.shape[0], -1).min(axis=1)
 
 
 def metrics(
