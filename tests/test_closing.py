@@ -16,10 +16,12 @@ from swarm_env.vector import BoundaryVecEnv
 TWO = {"n_agents": 2, "frame": "world", "action_scale": 10.0}
 
 
-def _pair(max_cycles: int = 50, weight: float = 2.0, x: tuple[float, float] = (1.8, 2.2)) -> tuple[BoundaryVecEnv, ClosingPenalty]:
+def _pair(max_cycles: int = 50, weight: float = 2.0, x: tuple[float, float] = (1.8, 2.2),
+          **overrides: float) -> tuple[BoundaryVecEnv, ClosingPenalty]:
     """The same two-agent world, bare and wrapped, with the agents at ``x`` on the x axis."""
-    plain = BoundaryVecEnv("paper_2d_swarm", num_envs=1, max_cycles=max_cycles, **TWO)
-    wrapped = ClosingPenalty(BoundaryVecEnv("paper_2d_swarm", num_envs=1, max_cycles=max_cycles, **TWO), weight)
+    kw = {**TWO, "max_cycles": max_cycles, **overrides}
+    plain = BoundaryVecEnv("paper_2d_swarm", num_envs=1, **kw)
+    wrapped = ClosingPenalty(BoundaryVecEnv("paper_2d_swarm", num_envs=1, **kw), weight)
     for env in (plain, wrapped):
         env.reset()
     for world in (plain.world, wrapped.venv.world):
@@ -41,8 +43,9 @@ def test_the_term_is_the_weight_times_the_time_to_collision_risk_worked_by_hand(
 
 
 def test_the_last_step_of_an_episode_pays_nothing():
-    # 3 apart: the next episode's start (about 0.8 apart) would read as closing 2.2 in a step
-    plain, wrapped = _pair(max_cycles=1, x=(-1.5, 1.5))
+    # 3 apart: the next episode's start, a ring of radius 0.2 (0.4 apart, within the sensing
+    # radius), would read as closing 2.6 in a step
+    plain, wrapped = _pair(max_cycles=1, x=(-1.5, 1.5), start_radius=0.2)
     actions = np.array([[1.0, 0.0], [-1.0, 0.0]], np.float32)
     _, r_plain, done, _ = plain.step(actions)
     _, r_wrapped, _, _ = wrapped.step(actions)
