@@ -15,17 +15,18 @@ import time
 
 import numpy as np
 
+from swarm_env.argtypes import positive_int
+
 
 def measure(rounds: int = 10, steps: int = 50, weight: float = 0.3) -> dict[str, float]:
     """Median seconds per step, bare and with the term, and their ratio."""
     from agents.closing import ClosingPenalty
-    from agents.recipes import recipe
+    from agents.recipes import RECIPES
     from agents.runs import DEFAULT_WORLD_OVERRIDES
     from agents.world_mix import WorldMixVecEnv
 
-    r = recipe("generalist_2d")
-    reward = {k: r[k] for k in ("error_scale", "w_error", "separation_distance", "w_collision", "alive_bonus")}
-    kwargs = {"env_kwargs": r["env_kwargs"], "overrides": {**DEFAULT_WORLD_OVERRIDES, **reward}}
+    r = RECIPES["generalist_2d"]
+    kwargs = {"env_kwargs": r["env_kwargs"], "overrides": {**DEFAULT_WORLD_OVERRIDES, **r["overrides"]}}
     envs = {"bare": WorldMixVecEnv(r["train_mix"], seed=0, **kwargs),
             "closing": ClosingPenalty(WorldMixVecEnv(r["train_mix"], seed=0, **kwargs), weight)}
     rng = np.random.default_rng(0)
@@ -44,8 +45,8 @@ def measure(rounds: int = 10, steps: int = 50, weight: float = 0.3) -> dict[str,
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--rounds", type=int, default=10)
-    p.add_argument("--steps", type=int, default=50)
+    p.add_argument("--rounds", type=positive_int, default=10)
+    p.add_argument("--steps", type=positive_int, default=50)
     args = p.parse_args(argv)
     m = measure(args.rounds, args.steps)
     print(f"median step: bare {m['bare_s'] * 1e3:.2f} ms, with the term {m['closing_s'] * 1e3:.2f} ms, "
