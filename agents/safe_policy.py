@@ -93,24 +93,12 @@ def export_policy(policy: Any, out: str | Path, normalisation: Mapping[str, Any]
     into ``out``; ``normalisation`` is ``{"obs_mean", "obs_var", "clip_obs", "epsilon"}`` or None."""
     from safetensors.torch import save_model
 
-    from agents.encoders import SwarmFeatures
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     names = {cls: name for name, cls in _classes()[0].items()}
     if type(policy) not in names:
         raise TypeError(f"export_policy exports {', '.join(names.values())}, got {type(policy).__name__}")
-    kwargs: dict[str, Any] = {"net_arch": policy.net_arch}
-    if names[type(policy)] == RECURRENT_POLICY:
-        kwargs |= {"lstm_hidden_size": policy.lstm_hidden_state_shape[-1], "n_lstm_layers": policy.lstm_actor.num_layers,
-                   "shared_lstm": policy.shared_lstm, "enable_critic_lstm": policy.enable_critic_lstm}
-    if hasattr(policy, "log_std_init"):
-        kwargs["log_std_init"] = float(policy.log_std_init)
-    if isinstance(policy.features_extractor, SwarmFeatures):
-        fx = policy.features_extractor
-        kwargs["features_extractor_class"] = "SwarmFeatures"
-        kwargs["features_extractor_kwargs"] = {"layout": {k: [s.start, s.stop] for k, s in fx._lay.items()},
-                                               "encoder": fx.encoder, "critic": fx.critic}
+    kwargs = network_kwargs(policy)
     save_model(policy, str(out / WEIGHTS_FILE))  # shared tensors (the extractor's aliases) once
     norm = None
     if normalisation is not None:
@@ -130,6 +118,25 @@ def export_policy(policy: Any, out: str | Path, normalisation: Mapping[str, Any]
     }
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=1) + "\n")
     return out / POLICY_FILE
+
+
+def network_kwargs(policy: Any) -> dict[str, Any]:
+    """The keyword arguments that rebuild ``policy``'s network (``policy.json``'s ``policy_kwargs``,
+    as JSON): ``net_arch``, the LSTM's sizes, ``log_std_init``, and the swarm encoder with its layout."""
+    from agents.encoders import SwarmFeatures
+
+    kwargs: dict[str, Any] = {"net_arch": policy.net_arch}
+    if type(policy).__name__ == RECURRENT_POLICY:
+        kwargs |= {"lstm_hidden_size": policy.lstm_hidden_state_shape[-1], "n_lstm_layers": policy.lstm_actor.num_layers,
+                   "shared_lstm": policy.shared_lstm, "enable_critic_lstm": policy.enable_critic_lstm}
+    if hasattr(policy, "log_std_init"):
+        kwargs["log_std_init"] = float(policy.log_std_init)
+    if isinstance(policy.features_extractor, SwarmFeatures):
+        fx = policy.features_extractor
+        kwargs["features_extractor_class"] = "SwarmFeatures"
+        kwargs["features_extractor_kwargs"] = {"layout": {k: [s.start, s.stop] for k, s in fx._lay.items()},
+                                               "encoder": fx.encoder, "critic": fx.critic}
+    return kwargs
 
 
 def normalisation_of(venv: Any) -> dict[str, Any] | None:

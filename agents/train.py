@@ -223,6 +223,7 @@ def build_config(
     train_faults: list[str] | None = None,
     train_mix: str | None = None,
     closing_penalty: dict[str, Any] | None = None,
+    warm_start: str | None = None,
 ) -> dict[str, Any]:
     """The JSON-able description of a run (what ``config.json`` holds)."""
     if algo not in ALGOS:
@@ -257,6 +258,11 @@ def build_config(
     from agents.closing import checked_closing_penalty
 
     closing = checked_closing_penalty(closing_penalty)
+    if warm_start is not None and algo != "ppo":
+        raise ValueError(f"warm_start starts a PPO run from a PPO policy, got algo {algo!r}")
+    from agents.warm_start import checked_warm_start
+
+    start = checked_warm_start(warm_start)
     return {
         "scenario": scenario,
         "algo": algo,
@@ -278,6 +284,7 @@ def build_config(
         "train_faults": list(train_faults or []),
         "train_mix": train_mix,
         **({} if closing is None else {"closing_penalty": closing}),
+        **({} if start is None else {"warm_start": start}),
         "versions": versions(),
     }
 
@@ -531,6 +538,7 @@ def train(
     train_faults: list[str] | None = None,
     train_mix: str | None = None,
     closing_penalty: dict[str, Any] | None = None,
+    warm_start: str | None = None,
     **env_overrides: Any,
 ) -> dict[str, Any]:
     """Train ``algo`` on ``scenario`` for ``total_steps`` agent-steps; returns the final held-out
@@ -565,6 +573,8 @@ def train(
             ``num_envs`` is unused.
         closing_penalty: ``{"weight": W, "horizon": H}``, a training-only reward term on the
             speed at which agents close on each other (:mod:`agents.closing`); ``None``: none.
+        warm_start: a PPO policy to start the network from (``pretrained:NAME``, ``ppo:DIR``,
+            ``ppo:DIR@last``; :mod:`agents.warm_start`), read without pickle; ``None``: a random start.
         **env_overrides: WorldConfig fields (on top of ``DEFAULT_WORLD_OVERRIDES``).
     """
     if resume is not None:
@@ -594,6 +604,7 @@ def train(
             train_faults,
             train_mix,
             closing_penalty,
+            warm_start,
         )
     out = Path(f"runs/{config['algo']}" if out is None else out)
     return run(config, out, resume, threads=threads, progress_bar=progress_bar)
@@ -625,8 +636,6 @@ def run(
         if found is None:
             raise FileNotFoundError(f"nothing to resume in {resume}: no checkpoint and no model.zip")
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.json").write_text(json.dumps(config, indent=2))
     venv = make_vec_env(config)
     gamma = config["hyperparams"]["gamma"]
     tb = str(out / "tb")
@@ -642,6 +651,12 @@ def run(
     else:
         venv = normalised_env(config, venv)
         model = make_model(config, venv, tb)
+        if config.get("warm_start"):
+            from agents.warm_start import warm_start
+
+            warm_start(model, venv, config["warm_start"])  # refuses a policy that does not fit, before out is written
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps(config, indent=2))
     slots = venv.num_envs
     evaluation = _eval_callback_class()(config, out, best_score, last_eval)
     checkpoints = CheckpointCallback(
@@ -747,6 +762,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="train over a mixture of worlds, sizes and faults (agents.world_mix), e.g. generalist_2d; 'list' prints them")
     p.add_argument("--closing-penalty", type=positive_float, default=None, metavar="WEIGHT",
                    help="a training-only reward term on closing speed, horizon 3 steps (agents.closing)")
+    p.add_argument("--warm-start", default=None, metavar="SPEC",
+                   help="start the network from a PPO policy: pretrained:NAME, ppo:DIR or ppo:DIR@last (agents.warm_start)")
     add_key_value_option(p, "--hp", help="a hyper-parameter, e.g. n_epochs=10 or encoder=deepsets, critic=central")
     add_key_value_option(p, "--override", "-o", help="a WorldConfig field, e.g. w_progress=0.2")
     add_key_value_option(p, "--eval-override", help="a WorldConfig field for evaluation only")
@@ -786,6 +803,14 @@ def check_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dic
         _checked(parser, "--train-mix", get_mixture, args.train_mix)
         if args.train_faults is not None:
             parser.error("argument --train-mix: the mixture draws its own faults; drop --train-faults")
+    if args.warm_start is not None:
+        from agents.warm_start import checked_warm_start
+
+        if args.resume is not None:
+            parser.error("argument --warm-start: a resumed run continues its own model; drop --warm-start")
+        if args.algo != "ppo":
+            parser.error(f"argument --warm-start: a warm start trains PPO from a PPO policy, got --algo {args.algo}")
+        _checked(parser, "--warm-start", checked_warm_start, args.warm_start)
     if args.resume is not None:
         resume = Path(args.resume)
         if not (resume / "config.json").is_file():
@@ -835,28 +860,34 @@ def main(argv: list[str] | None = None) -> int:
     if args.shield is not None:
         env_kwargs["shield"] = args.shield
     out = args.out or (args.resume if args.resume else f"runs/{args.algo}")
-    final = train(
-        args.scenario,
-        algo=args.algo,
-        total_steps=args.total_steps,
-        num_envs=args.num_envs,
-        seed=args.seed,
-        out=out,
-        resume=args.resume,
-        hyperparams=parsed["hp"],
-        env_kwargs=env_kwargs,
-        eval_every=args.eval_every,
-        eval_episodes=args.eval_episodes,
-        eval_steps=args.eval_steps,
-        eval_overrides=parsed["eval_override"],
-        checkpoint_every=args.checkpoint_every,
-        threads=args.threads,
-        progress_bar=not args.no_progress_bar,
-        train_faults=args.train_faults.split(",") if args.train_faults else None,
-        train_mix=args.train_mix,
-        closing_penalty=None if args.closing_penalty is None else {"weight": args.closing_penalty},
-        **parsed["override"],
-    )
+    from agents.warm_start import WarmStartError
+
+    try:
+        final = train(
+            args.scenario,
+            algo=args.algo,
+            total_steps=args.total_steps,
+            num_envs=args.num_envs,
+            seed=args.seed,
+            out=out,
+            resume=args.resume,
+            hyperparams=parsed["hp"],
+            env_kwargs=env_kwargs,
+            eval_every=args.eval_every,
+            eval_episodes=args.eval_episodes,
+            eval_steps=args.eval_steps,
+            eval_overrides=parsed["eval_override"],
+            checkpoint_every=args.checkpoint_every,
+            threads=args.threads,
+            progress_bar=not args.no_progress_bar,
+            train_faults=args.train_faults.split(",") if args.train_faults else None,
+            train_mix=args.train_mix,
+            closing_penalty=None if args.closing_penalty is None else {"weight": args.closing_penalty},
+            warm_start=args.warm_start,
+            **parsed["override"],
+        )
+    except WarmStartError as exc:  # raised before anything is written
+        parser.error(f"argument --warm-start: {exc}")
     print(json.dumps({"out": str(out), "final_evaluation": final}, indent=2))
     return 0
 

@@ -1,0 +1,20 @@
+"""The pilot of ``docs/generalist/compare/warm_hold_3d``: the shipped ``generalist_3d`` trained on
+for 3 M agent-steps more with the reward of ``compare/hold_3d_reward`` (``w_error`` 120,
+``alive_bonus`` 1.0: twice the pay for a tight hold) and a learning rate of 1e-4 decaying to 0
+(:mod:`agents.warm_start`). From scratch that reward held the spheres tighter and lost the curve;
+this asks whether the shipped model can learn the tighter hold and keep the curve.
+``python warm_hold_3d.py SEED [STEPS]`` from a clone writes ``runs/warm_hold_3d/seed_SEED``."""
+
+import sys
+
+from agents.recipes import recipe
+from agents.train import train
+
+seed = int(sys.argv[1])
+steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3_000_000
+kwargs = recipe("generalist_3d")
+kwargs |= {"w_error": 120, "alive_bonus": 1.0, "total_steps": steps, "eval_every": 1_000_000,
+           "checkpoint_every": 3_000_000, "warm_start": "pretrained:generalist_3d",
+           "hyperparams": {**kwargs["hyperparams"], "learning_rate": 1e-4}}
+out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_hold_3d/seed_{seed}"
+train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)

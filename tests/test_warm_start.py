@@ -1,0 +1,150 @@
+"""Warm starts (:mod:`agents.warm_start`): a new run's network from a saved policy, without pickle."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from agents import train as train_mod
+from agents.warm_start import WarmStartError, checked_warm_start, policy_directory, warm_start
+from swarm_cli import main
+
+TINY = {"n_steps": 16, "batch_size": 32, "encoder": "mlp"}
+
+
+@pytest.fixture(scope="module")
+def source(tmp_path_factory) -> Path:
+    """A tiny PPO run on ``paper_2d_single`` (MLP encoder, observations normalised), trained here."""
+    run = tmp_path_factory.mktemp("source") / "run"
+    train_mod.train("paper_2d_single", total_steps=64, num_envs=2, seed=3, out=str(run), eval_every=10**9,
+                    eval_episodes=1, eval_steps=5, progress_bar=False, hyperparams=TINY)
+    return run
+
+
+def _fresh(spec: str | None, **hp) -> tuple[dict, object, object]:
+    """A run's config, normalised env and untrained model (seed 0) on ``paper_2d_single``."""
+    config = train_mod.build_config("paper_2d_single", "ppo", 64, 2, 0, {}, {**TINY, **hp}, None, 10**9, 1, 10**9, 1,
+                                    warm_start=spec)
+    venv = train_mod.normalised_env(config, train_mod.make_vec_env(config))
+    return config, venv, train_mod.make_model(config, venv, None)
+
+
+def _state(model) -> dict[str, torch.Tensor]:
+    return {k: v.clone() for k, v in model.policy.state_dict().items()}
+
+
+def test_a_warm_start_begins_from_the_policys_weights_and_statistics(source):
+    saved = json.loads((source / "last" / "policy.json").read_text())
+    config, venv, model = _fresh(f"ppo:{source}@last")
+    assert config["warm_start"] == {"policy": f"ppo:{source}@last", "weights_sha256": saved["weights_sha256"]}
+    random_start = _state(model)
+    warm_start(model, venv, config["warm_start"])
+    from safetensors.torch import load_file
+
+    weights = load_file(str(source / "last" / "policy.safetensors"))
+    changed = 0
+    for name, tensor in model.policy.state_dict().items():
+        torch.testing.assert_close(tensor, weights[name], rtol=0, atol=0)
+        changed += not torch.equal(tensor, random_start[name])
+    assert changed > 0  # the random start was replaced
+    np.testing.assert_array_equal(venv.obs_rms.mean, saved["normalisation"]["obs_mean"])
+    np.testing.assert_array_equal(venv.obs_rms.var, saved["normalisation"]["obs_var"])
+    assert venv.obs_rms.count >= 1e6  # the loaded statistics are not replaced by the first rollout
+
+
+def test_a_run_with_a_warm_start_trains_on_from_it_and_records_it(source, tmp_path):
+    out = tmp_path / "warm"
+    train_mod.train("paper_2d_single", total_steps=32, num_envs=2, seed=5, out=str(out), eval_every=10**9,
+                    eval_episodes=1, eval_steps=5, progress_bar=False, hyperparams={**TINY, "learning_rate": 1e-6, "lr_schedule": "constant"},
+                    warm_start=f"ppo:{source}@last")
+    config = json.loads((out / "config.json").read_text())
+    assert config["warm_start"]["policy"] == f"ppo:{source}@last"
+    from safetensors.torch import load_file
+
+    before = load_file(str(source / "last" / "policy.safetensors"))
+    after = load_file(str(out / "last" / "policy.safetensors"))
+    gap = max(float((after[k] - before[k]).abs().max()) for k in before)
+    assert 0 < gap < 1e-3  # trained on (a learning rate of 1e-6 moves it a little), not restarted
+
+
+@pytest.mark.parametrize(("hp", "match"), [
+    ({"net_arch": [32, 32]}, "network differs from the run's in net_arch"),
+    ({"encoder": "deepsets"}, "the policy's class is ActorCriticPolicy, the run's is SwarmPolicy"),
+])
+def test_a_policy_that_does_not_fit_is_refused_by_name_and_changes_nothing(source, hp, match):
+    config, venv, model = _fresh(f"ppo:{source}@last", **hp)
+    before = _state(model)
+    mean = venv.obs_rms.mean.copy() if venv.norm_obs else None
+    with pytest.raises(WarmStartError, match=match):
+        warm_start(model, venv, config["warm_start"])
+    for name, tensor in model.policy.state_dict().items():
+        assert torch.equal(tensor, before[name])
+    if venv.norm_obs:
+        np.testing.assert_array_equal(venv.obs_rms.mean, mean)
+
+
+def test_another_worlds_observations_are_refused_and_nothing_is_written(source, tmp_path):
+    out = tmp_path / "other"
+    with pytest.raises(WarmStartError, match=r"observation_space has shape \(\d+,\), the run's has \(\d+,\)"):
+        train_mod.train("paper_2d_swarm", total_steps=32, num_envs=1, out=str(out), progress_bar=False,
+                        hyperparams=TINY, warm_start=f"ppo:{source}@last", n_agents=5)
+    assert not out.exists()
+
+
+def test_changed_weights_and_bad_specs_are_refused(source, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(source / "last", copy / "last")
+    shutil.copyfile(source / "config.json", copy / "config.json")
+    record = checked_warm_start(f"ppo:{copy}@last")
+    with pytest.raises(WarmStartError, match="its weights changed since the run was configured"):
+        config, venv, model = _fresh(None)
+        warm_start(model, venv, {**record, "weights_sha256": "0" * 64})
+    for spec, match in [(str(source), "expected pretrained:NAME, ppo:DIR or ppo:DIR@last"),
+                        (f"ppo:{tmp_path / 'none'}", "no policy.json in"),
+                        ("pretrained:nope", "unknown pretrained policy 'nope'")]:
+        with pytest.raises(ValueError, match=match):
+            policy_directory(spec)
+    meta = json.loads((copy / "last" / "policy.json").read_text())
+    (copy / "last" / "policy.json").write_text(json.dumps({**meta, "algo": "sac"}))
+    with pytest.raises(ValueError, match="takes a PPO policy, got algo 'sac'"):
+        checked_warm_start(f"ppo:{copy}@last")
+    with pytest.raises(ValueError, match="got algo 'sac'"):
+        train_mod.build_config("paper_2d_single", "sac", 64, 2, 0, {}, None, None, 1, 1, 1, 1,
+                               warm_start=f"ppo:{source}@last")
+
+
+def test_the_shipped_generalist_fits_its_recipes_network():
+    from agents.recipes import recipe
+
+    kwargs = recipe("generalist_2d")
+    config = train_mod.build_config(
+        kwargs["scenario"], "ppo", 64, 1, 0, {k: v for k, v in kwargs.items() if k not in train_mod.train.__code__.co_varnames},
+        kwargs["hyperparams"], kwargs["env_kwargs"], 10**9, 1, 10**9, 1, train_mix=kwargs["train_mix"],
+        warm_start="pretrained:generalist_2d")
+    venv = train_mod.normalised_env(config, train_mod.make_vec_env(config))
+    model = train_mod.make_model(config, venv, None)
+    warm_start(model, venv, config["warm_start"])
+    from safetensors.torch import load_file
+
+    from agents.pretrained import directory
+
+    shipped = load_file(str(directory("generalist_2d") / "policy.safetensors"))
+    state = model.policy.state_dict()  # the file holds each shared tensor once (the encoder's aliases)
+    assert shipped and all(torch.equal(state[k], t) for k, t in shipped.items())
+
+
+def test_the_command_line_refuses_a_warm_start_that_does_not_fit(source, tmp_path, capsys):
+    out = tmp_path / "cli"
+    with pytest.raises(SystemExit) as exc:
+        main(["train", "--scenario", "paper_2d_single", "--num-envs", "2", "--total-steps", "32", "--hp", "n_steps=16",
+              "--hp", "batch_size=32", "--hp", "net_arch=[32,32]", "--no-progress-bar", "--out", str(out),
+              "--warm-start", f"ppo:{source}@last"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --warm-start:" in err and "net_arch" in err and "Traceback" not in err
+    assert not out.exists()
