@@ -76,6 +76,7 @@ import argparse
 import csv
 import json
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -287,6 +288,26 @@ def build_config(
         **({} if start is None else {"warm_start": start}),
         "versions": versions(),
     }
+
+
+def leaving_pays(config: dict[str, Any]) -> str | None:
+    """Why an agent of the run ``config`` would earn more by leaving the domain (where its
+    episode ends and it is paid nothing more) than by staying, or None: with an ``alive_bonus``,
+    when the error term at 100% relative error, or the closing-speed term's weight, costs more a
+    step than the bonus pays. Two pilots trained that way lost their agents to the domain's edge
+    (:doc:`/guides/generalist`, "Two safety levers"); the cost of a collision is meant to exceed it."""
+    world = config["world_config"]
+    bonus = float(world.get("alive_bonus", 0.0))
+    if bonus <= 0:
+        return None
+    scale, weight = float(world["error_scale"]), float(world["w_error"])
+    lost = weight * (scale * np.log1p(1.0 / scale) if scale > 0 else 1.0)  # the error term of rewards.py at 100%
+    closing = float((config.get("closing_penalty") or {}).get("weight", 0.0))
+    for what, cost in (("the error term at 100% relative error", lost), ("the closing-speed term at its worst", closing)):
+        if cost > bonus:
+            return (f"{what} costs {cost:.2f} a step, more than alive_bonus {bonus:g} pays: an agent far from the "
+                    f"boundary earns more by leaving the domain; raise alive_bonus above {cost:.2f} or lower the term")
+    return None
 
 
 def make_vec_env(config: dict[str, Any]) -> Any:
@@ -607,6 +628,8 @@ def train(
             warm_start,
         )
     out = Path(f"runs/{config['algo']}" if out is None else out)
+    if resume is None and (why := leaving_pays(config)):
+        warnings.warn(why, UserWarning, stacklevel=2)
     return run(config, out, resume, threads=threads, progress_bar=progress_bar)
 
 

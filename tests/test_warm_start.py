@@ -148,3 +148,25 @@ def test_the_command_line_refuses_a_warm_start_that_does_not_fit(source, tmp_pat
     err = capsys.readouterr().err
     assert "argument --warm-start:" in err and "net_arch" in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_a_reward_that_pays_agents_to_leave_is_warned_of(tmp_path, monkeypatch):
+    """The error term at 100% is ``w_error * error_scale * log(1 + 1 / error_scale)``: 0.41 a step at
+    60 and 0.001 (the recipes' 0.5 bonus covers it), 0.83 at 120."""
+    def config(closing=None, **overrides):
+        return train_mod.build_config("paper_2d_swarm", "ppo", 10, 1, 0, {"error_scale": 0.001, **overrides}, None,
+                                      None, 1, 1, 1, 1, closing_penalty=closing)
+
+    assert train_mod.leaving_pays(config(w_error=60, alive_bonus=0.5)) is None
+    assert train_mod.leaving_pays(config(w_error=120, alive_bonus=1.0)) is None
+    assert train_mod.leaving_pays(config(w_error=120)) is None  # no bonus: nothing to compare
+    why = train_mod.leaving_pays(config(w_error=120, alive_bonus=0.5))
+    assert why.startswith("the error term at 100% relative error costs 0.83 a step, more than alive_bonus 0.5")
+    why = train_mod.leaving_pays(config({"weight": 3.0}, w_error=60, alive_bonus=0.5))
+    assert why.startswith("the closing-speed term at its worst costs 3.00 a step")
+    monkeypatch.chdir(tmp_path)
+    with pytest.warns(UserWarning, match="earns more by leaving the domain"):
+        with pytest.raises(WarmStartError):  # warned before the run starts (which this bad warm start stops)
+            train_mod.train("paper_2d_swarm", total_steps=32, num_envs=1, progress_bar=False, hyperparams=TINY,
+                            warm_start="pretrained:generalist_2d", n_agents=5, w_error=120, alive_bonus=0.5,
+                            error_scale=0.001)
