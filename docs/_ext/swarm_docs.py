@@ -835,6 +835,7 @@ API_SECTIONS: list[tuple[str, str, list[str]]] = [
             "agents.mix_env",
             "agents.world_mix",
             "agents.closing",
+            "agents.warm_start",
             "agents.recipes",
             "agents.pretrained",
         ],
