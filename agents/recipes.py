@@ -2,16 +2,21 @@
 
 One command retrains a shipped model: ``swarm-env train --recipe generalist_2d --seed 0 --out
 runs/generalist_2d/seed_0``. A recipe is the whole call of :func:`agents.train.train` as data;
-``--seed``, ``--out``, ``--threads`` and ``--total-steps`` may be given beside it, nothing else
-(the recipe is the record of what was trained).
+``--seed``, ``--out``, ``--threads``, ``--total-steps`` and ``--warm-start`` may be given beside
+it, nothing else (the recipe is the record of what was trained).
 
 <recipes table>
 
-Reward of both: the env's error, progress and collision terms with ``error_scale = 0.001``,
+The common reward: the env's error, progress and collision terms with ``error_scale = 0.001``,
 ``w_error = 60``, ``alive_bonus = 0.5`` and a separation ramp from ``separation_distance = 0.1``
 down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_distance`` costs 10;
 the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
 distance; no shield runs in training or evaluation.
+
+A recipe that starts from another shipped model (``generalist_3d`` from ``generalist_3d_base``)
+is two commands from scratch: the base's recipe, then this one with ``--warm-start`` naming the
+base's final model, e.g. ``swarm-env train --recipe generalist_3d --warm-start
+ppo:runs/generalist_3d_base/seed_1@last``.
 
 On the gyres that ramp leaves no room on the boundary: its level set is 1.6-1.8 long for most of
 an episode, 0.063-0.070 of it per agent at N = 25, so an agent on it pays 6-7.4 a step, 24-30
@@ -30,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from agents.train import PPO_DEFAULTS
+
 _REWARD = {"error_scale": 0.001, "w_error": 60, "separation_distance": 0.1, "w_collision": 10, "alive_bonus": 0.5}
 
 RECIPES: dict[str, dict[str, Any]] = {
@@ -44,7 +51,7 @@ RECIPES: dict[str, dict[str, Any]] = {
         "checkpoint_every": 6_000_000,
         "overrides": dict(_REWARD),
     },
-    "generalist_3d": {
+    "generalist_3d_base": {
         "scenario": "paper_3d_surface",
         "train_mix": "generalist_3d",
         "total_steps": 8_000_000,
@@ -55,17 +62,35 @@ RECIPES: dict[str, dict[str, Any]] = {
         "checkpoint_every": 4_000_000,
         "overrides": dict(_REWARD),
     },
+    # the base trained on with twice the pay for a tight hold: from scratch that reward held the
+    # spheres tighter and lost the curve; from the base it holds both tighter (guides/generalist.md)
+    "generalist_3d": {
+        "scenario": "paper_3d_surface",
+        "train_mix": "generalist_3d",
+        "warm_start": "pretrained:generalist_3d_base",
+        "total_steps": 3_000_000,
+        "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128], "learning_rate": 1e-4},
+        "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
+        "eval_every": 1_000_000,
+        "eval_episodes": 2,
+        "checkpoint_every": 3_000_000,
+        "overrides": {**_REWARD, "w_error": 120, "alive_bonus": 1.0},
+    },
 }
 
 
 if __doc__:  # the module table is made from RECIPES, the one record of them (python -OO strips docstrings)
     __doc__ = __doc__.replace("<recipes table>", "\n".join(
-        ["| recipe | trains on (:mod:`agents.world_mix`) | frame | action (``action_scale``, ``action_power``) | encoder "
-         "| memory (``history``) | agent-steps |",
-         "| --- | --- | --- | --- | --- | --- | --- |"]
-        + [f"| ``{name}`` | mixture ``{r['train_mix']}`` | ``{r['env_kwargs']['frame']}`` "
+        ["| recipe | starts from (:mod:`agents.warm_start`) | trains on (:mod:`agents.world_mix`) | frame "
+         "| action (``action_scale``, ``action_power``) | encoder | memory (``history``) | reward beyond the common one "
+         "| learning rate (decaying linearly to 0) | agent-steps |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        + [f"| ``{name}`` | {'``' + r['warm_start'] + '``' if r.get('warm_start') else 'a random draw'} "
+           f"| mixture ``{r['train_mix']}`` | ``{r['env_kwargs']['frame']}`` "
            f"| {r['env_kwargs']['action_scale']:g}, {r['env_kwargs'].get('action_power', 1.0):g} | {r['hyperparams']['encoder']} "
-           f"| {r['env_kwargs'].get('history', 0)} steps | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
+           f"| {r['env_kwargs'].get('history', 0)} steps "
+           f"| {', '.join(f'``{k} = {v:g}``' for k, v in r['overrides'].items() if _REWARD.get(k) != v) or '-'} "
+           f"| {r['hyperparams'].get('learning_rate', PPO_DEFAULTS['learning_rate']):g} | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
     ))
 
 

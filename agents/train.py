@@ -758,7 +758,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--algo", choices=ALGOS, default="ppo")
     p.add_argument("--recipe", default=None, metavar="NAME",
                    help="a shipped model's whole recipe (agents.recipes), e.g. generalist_2d; only --seed, --out, "
-                        "--threads, --total-steps and --no-progress-bar may be given with it")
+                        "--threads, --total-steps, --warm-start and --no-progress-bar may be given with it")
     p.add_argument("--total-steps", type=positive_int, default=None, help="agent-steps in all (default 20 M)")
     p.add_argument(
         "--num-envs", type=positive_int, default=8, help="worlds stepped together (slots = worlds x agents)"
@@ -916,12 +916,13 @@ def main(argv: list[str] | None = None) -> int:
 
 
 #: the options ``--recipe`` may be given with (the rest is the recipe's)
-RECIPE_OPTIONS = ("recipe", "seed", "out", "threads", "total_steps", "no_progress_bar", "backend")
+RECIPE_OPTIONS = ("recipe", "seed", "out", "threads", "total_steps", "no_progress_bar", "backend", "warm_start")
 
 
 def _main_recipe(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     """``swarm-env train --recipe NAME``: the recipe's run (:mod:`agents.recipes`)."""
     from agents.recipes import recipe
+    from agents.warm_start import checked_warm_start
 
     kwargs = _checked(parser, "--recipe", recipe, args.recipe)
     defaults = vars(parser.parse_args([]))
@@ -929,11 +930,22 @@ def _main_recipe(parser: argparse.ArgumentParser, args: argparse.Namespace) -> i
     if extra:
         flags = ", ".join("--" + k.replace("_", "-") for k in extra)
         parser.error(f"argument --recipe: {flags} cannot be combined with a recipe (it is the record of the run); "
-                     f"only --seed, --out, --threads, --total-steps and --no-progress-bar can")
+                     f"only --seed, --out, --threads, --total-steps, --warm-start and --no-progress-bar can")
     if args.total_steps is not None:
         kwargs["total_steps"] = args.total_steps
+    if args.warm_start is not None:  # e.g. a base model retrained in place of the shipped one
+        if not kwargs.get("warm_start"):
+            parser.error(f"argument --warm-start: recipe {args.recipe!r} starts from a random draw; "
+                         f"only a recipe with a warm start takes another one")
+        _checked(parser, "--warm-start", checked_warm_start, args.warm_start)
+        kwargs["warm_start"] = args.warm_start
     out = args.out or f"runs/{args.recipe}/seed_{args.seed}"
-    final = train(**kwargs, seed=args.seed, out=out, threads=args.threads, progress_bar=not args.no_progress_bar)
+    from agents.warm_start import WarmStartError
+
+    try:
+        final = train(**kwargs, seed=args.seed, out=out, threads=args.threads, progress_bar=not args.no_progress_bar)
+    except WarmStartError as exc:  # raised before anything is written
+        parser.error(f"argument --warm-start: {exc}")
     print(json.dumps({"out": str(out), "recipe": args.recipe, "final_evaluation": final}, indent=2))
     return 0
 

@@ -223,3 +223,13 @@ def test_learned_policy_checks_the_layout_against_the_model(tiny_run):
         LearnedPolicy(model, _world().layout, frame="world", action_scale=8.0)
     with pytest.raises(ValueError, match="frame must be one of"):
         LearnedPolicy(model, _world().layout, frame="polar", action_scale=8.0)
+
+
+@pytest.mark.parametrize("extra", [
+    ["--recipe", "generalist_2d", "--warm-start", "pretrained:generalist_3d_base"],  # a recipe from a random draw
+    ["--recipe", "generalist_3d", "--warm-start", "ppo:/nonexistent/run@last"],
+])
+def test_a_recipe_takes_another_warm_start_only_in_place_of_its_own(extra, capsys, workdir, monkeypatch):
+    monkeypatch.setattr(train_mod, "train", _never)
+    _rejected(["train", "--out", str(workdir / "run"), *extra], "--warm-start", capsys, workdir)
+

@@ -297,12 +297,17 @@ def test_a_shipped_generalist_is_its_recipe_and_acts_on_every_world_of_its_mixtu
 
     config = json.loads((pretrained.directory(name) / "config.json").read_text())
     spec = recipe(name)
-    assert config["train_mix"] == spec["train_mix"] == name
+    assert config["train_mix"] == spec["train_mix"] and name.startswith(spec["train_mix"])
+    if spec.get("warm_start"):  # it started from the shipped model its recipe names, bit for bit
+        base = json.loads((pretrained.directory(spec["warm_start"].partition(":")[2]) / "policy.json").read_text())
+        assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["warm_start"], base["weights_sha256"])
+    else:
+        assert "warm_start" not in config
     assert config["env_kwargs"] == spec["env_kwargs"] and config["total_steps"] == spec["total_steps"]
     assert all(config["hyperparams"].get(k) == v for k, v in spec["hyperparams"].items())
     assert all(config["world_overrides"].get(k) == v for k, v in RECIPES[name]["overrides"].items())
     assert config["train_faults"] == [] and config["env_kwargs"].get("shield") is None  # safe without the shield
-    mix = get_mixture(name)
+    mix = get_mixture(spec["train_mix"])
     for draw in mix.draws:
         n = (draw.sizes or mix.sizes)[0]
         world = World(make_config(draw.scenario, **{**sized_overrides(draw.scenario, n), **draw.overrides}), num_envs=1)

@@ -36,9 +36,13 @@ CARDS: dict[str, dict[str, str]] = {
                                     "fields, gyres, split-merge, the ellipse; N = 10-100; the four faults), no shield; "
                                     "swarm-env train --recipe generalist_2d",
                       "record": "docs/generalist/generalist_2d"},
-    "generalist_3d": {"trained_on": "the paper's 3D worlds (mixture generalist_3d: the sphere, moving and deforming "
-                                    "spheres, the curve) in the local_padded frame; swarm-env train --recipe generalist_3d",
+    "generalist_3d": {"trained_on": "generalist_3d_base trained on 3 M agent-steps with twice the pay for a tight hold "
+                                    "(w_error 120, alive_bonus 1.0); swarm-env train --recipe generalist_3d",
                       "record": "docs/generalist/generalist_3d"},
+    "generalist_3d_base": {"trained_on": "the paper's 3D worlds (mixture generalist_3d: the sphere, moving and deforming "
+                                         "spheres, the curve) in the local_padded frame, from scratch; "
+                                         "swarm-env train --recipe generalist_3d_base",
+                           "record": "docs/generalist/generalist_3d_base"},
 }
 PREFIX = "pretrained"
 
