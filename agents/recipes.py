@@ -13,8 +13,8 @@ down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_dis
 the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
 distance; no shield runs in training or evaluation.
 
-A recipe that starts from another shipped model (``generalist_3d`` from ``generalist_3d_base``)
-is two commands from scratch: the base's recipe, then this one with ``--warm-start`` naming the
+A recipe that starts from another shipped model (``generalist_2d`` from ``generalist_2d_base``,
+``generalist_3d`` from ``generalist_3d_base``) is two commands from scratch: the base's recipe, then this one with ``--warm-start`` naming the
 base's final model, e.g. ``swarm-env train --recipe generalist_3d --warm-start
 ppo:runs/generalist_3d_base/seed_1@last``.
 
@@ -40,7 +40,7 @@ from agents.train import PPO_DEFAULTS
 _REWARD = {"error_scale": 0.001, "w_error": 60, "separation_distance": 0.1, "w_collision": 10, "alive_bonus": 0.5}
 
 RECIPES: dict[str, dict[str, Any]] = {
-    "generalist_2d": {
+    "generalist_2d_base": {
         "scenario": "paper_2d_swarm",
         "train_mix": "generalist_2d",
         "total_steps": 16_000_000,
@@ -50,6 +50,20 @@ RECIPES: dict[str, dict[str, Any]] = {
         "eval_episodes": 2,
         "checkpoint_every": 6_000_000,
         "overrides": dict(_REWARD),
+    },
+    # the base trained on with its N = 100 slot's paper worlds on 1000-step episodes and three times
+    # the separation ramp's weight (guides/generalist.md, "Warm starts")
+    "generalist_2d": {
+        "scenario": "paper_2d_swarm",
+        "train_mix": "generalist_2d_long100",
+        "warm_start": "pretrained:generalist_2d_base",
+        "total_steps": 4_000_000,
+        "hyperparams": {"encoder": "deepsets", "batch_size": 7520, "learning_rate": 1e-4},
+        "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4},
+        "eval_every": 2_000_000,
+        "eval_episodes": 2,
+        "checkpoint_every": 2_000_000,
+        "overrides": {**_REWARD, "w_collision": 30},
     },
     "generalist_3d_base": {
         "scenario": "paper_3d_surface",

@@ -1,5 +1,5 @@
 """The cost of the training-only closing-speed term (:mod:`agents.closing`) on the training env
-of the ``generalist_2d`` recipe: ``python -m benchmarks.closing_step [--rounds 10] [--steps 50]``.
+of the ``generalist_2d_base`` recipe (the from-scratch run): ``python -m benchmarks.closing_step [--rounds 10] [--steps 50]``.
 
 Steps the recipe's mixture (six world slots, 235 agents) bare and wrapped by
 :class:`agents.closing.ClosingPenalty`, the two built alike and timed in alternation, ``steps``
@@ -25,7 +25,7 @@ def measure(rounds: int = 10, steps: int = 50, weight: float = 0.3) -> dict[str,
     from agents.runs import DEFAULT_WORLD_OVERRIDES
     from agents.world_mix import WorldMixVecEnv
 
-    r = RECIPES["generalist_2d"]
+    r = RECIPES["generalist_2d_base"]
     kwargs = {"env_kwargs": r["env_kwargs"], "overrides": {**DEFAULT_WORLD_OVERRIDES, **r["overrides"]}}
     envs = {"bare": WorldMixVecEnv(r["train_mix"], seed=0, **kwargs),
             "closing": ClosingPenalty(WorldMixVecEnv(r["train_mix"], seed=0, **kwargs), weight)}

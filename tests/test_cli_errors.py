@@ -226,7 +226,7 @@ def test_learned_policy_checks_the_layout_against_the_model(tiny_run):
 
 
 @pytest.mark.parametrize("extra", [
-    ["--recipe", "generalist_2d", "--warm-start", "pretrained:generalist_3d_base"],  # a recipe from a random draw
+    ["--recipe", "generalist_2d_base", "--warm-start", "pretrained:generalist_3d_base"],  # a recipe from a random draw
     ["--recipe", "generalist_3d", "--warm-start", "ppo:/nonexistent/run@last"],
 ])
 def test_a_recipe_takes_another_warm_start_only_in_place_of_its_own(extra, capsys, workdir, monkeypatch):

@@ -118,24 +118,25 @@ def test_changed_weights_and_bad_specs_are_refused(source, tmp_path):
                                warm_start=f"ppo:{source}@last")
 
 
-def test_the_shipped_generalist_fits_its_recipes_network():
+@pytest.mark.parametrize("name", ["generalist_2d", "generalist_3d"])
+def test_a_recipes_warm_start_fits_its_network_and_starts_it(name):
+    """The shipped base a recipe starts from loads into the network the recipe builds, every tensor."""
     from agents.recipes import recipe
 
-    kwargs = recipe("generalist_2d")
+    kwargs = recipe(name)
+    spec = kwargs.pop("warm_start")
+    named = set(train_mod.train.__code__.co_varnames)
     config = train_mod.build_config(
-        kwargs["scenario"], "ppo", 64, 1, 0, {k: v for k, v in kwargs.items() if k not in train_mod.train.__code__.co_varnames},
-        kwargs["hyperparams"], kwargs["env_kwargs"], 10**9, 1, 10**9, 1, train_mix=kwargs["train_mix"],
-        warm_start="pretrained:generalist_2d")
+        kwargs["scenario"], "ppo", 64, 1, 0, {k: v for k, v in kwargs.items() if k not in named},
+        kwargs["hyperparams"], kwargs["env_kwargs"], 10**9, 1, 10**9, 1, train_mix=kwargs["train_mix"], warm_start=spec)
     venv = train_mod.normalised_env(config, train_mod.make_vec_env(config))
     model = train_mod.make_model(config, venv, None)
     warm_start(model, venv, config["warm_start"])
     from safetensors.torch import load_file
 
-    from agents.pretrained import directory
-
-    shipped = load_file(str(directory("generalist_2d") / "policy.safetensors"))
+    base = load_file(str(policy_directory(spec) / "policy.safetensors"))
     state = model.policy.state_dict()  # the file holds each shared tensor once (the encoder's aliases)
-    assert shipped and all(torch.equal(state[k], t) for k, t in shipped.items())
+    assert base and all(torch.equal(state[k], t) for k, t in base.items())
 
 
 def test_the_command_line_refuses_a_warm_start_that_does_not_fit(source, tmp_path, capsys):

@@ -218,10 +218,10 @@ def test_the_pick_command_refuses_runs_without_a_final_model_and_bad_counts(tmp_
 
 
 def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
-    kwargs = recipe("generalist_2d")
+    kwargs = recipe("generalist_2d_base")
     assert kwargs["train_mix"] == "generalist_2d" and kwargs["separation_distance"] > kwargs.get("min_distance", 0.05)
     kwargs["hyperparams"]["encoder"] = "mlp"  # a copy: the registry is unchanged
-    assert RECIPES["generalist_2d"]["hyperparams"]["encoder"] == "deepsets"
+    assert RECIPES["generalist_2d_base"]["hyperparams"]["encoder"] == "deepsets"
     with pytest.raises(SystemExit):
         train_mod.main(["--recipe", "generalist_2d", "--num-envs", "3"])
     assert "--num-envs cannot be combined with a recipe" in capsys.readouterr().err
@@ -297,7 +297,7 @@ def test_a_shipped_generalist_is_its_recipe_and_acts_on_every_world_of_its_mixtu
 
     config = json.loads((pretrained.directory(name) / "config.json").read_text())
     spec = recipe(name)
-    assert config["train_mix"] == spec["train_mix"] and name.startswith(spec["train_mix"])
+    assert config["train_mix"] == spec["train_mix"]
     if spec.get("warm_start"):  # it started from the shipped model its recipe names, bit for bit
         base = json.loads((pretrained.directory(spec["warm_start"].partition(":")[2]) / "policy.json").read_text())
         assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["warm_start"], base["weights_sha256"])

@@ -11,5 +11,5 @@ from agents.recipes import recipe
 from agents.train import train
 
 seed, weight = int(sys.argv[1]), float(sys.argv[2])
-kwargs = {**recipe("generalist_2d"), "closing_penalty": {"weight": weight, "horizon": 3}}
+kwargs = {**recipe("generalist_2d_base"), "closing_penalty": {"weight": weight, "horizon": 3}}
 train(**kwargs, seed=seed, out=f"runs/closing_penalty/w{weight:g}_seed_{seed}", threads=1, progress_bar=False)

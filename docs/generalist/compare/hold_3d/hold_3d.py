@@ -12,6 +12,6 @@ from agents.train import train
 
 CHANGES = {"scale6": {"action_scale": 6.0}, "power15": {"action_power": 1.5}}
 kind, seed = sys.argv[1], int(sys.argv[2])
-kwargs = recipe("generalist_3d")
+kwargs = recipe("generalist_3d_base")
 kwargs["env_kwargs"] = {**kwargs["env_kwargs"], **CHANGES[kind]}
 train(**kwargs, seed=seed, out=f"runs/hold_3d/{kind}_seed_{seed}", threads=1, progress_bar=False)

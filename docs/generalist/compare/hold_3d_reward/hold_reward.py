@@ -15,5 +15,5 @@ from agents.recipes import recipe
 from agents.train import train
 
 seed = int(sys.argv[1])
-kwargs = {**recipe("generalist_3d"), "w_error": 120, "alive_bonus": 1.0}
+kwargs = {**recipe("generalist_3d_base"), "w_error": 120, "alive_bonus": 1.0}
 train(**kwargs, seed=seed, out=f"runs/hold_3d_reward/seed_{seed}", threads=1, progress_bar=False)

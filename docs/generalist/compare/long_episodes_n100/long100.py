@@ -21,6 +21,6 @@ for d in base.draws:
         draws.append(d)
 mix = dataclasses.replace(base, name="generalist_2d_long100", draws=tuple(draws))
 world_mix.MIXTURES[mix.name] = mix
-kwargs = {**recipe("generalist_2d"), "train_mix": mix.name, "total_steps": 8_000_000}
+kwargs = {**recipe("generalist_2d_base"), "train_mix": mix.name, "total_steps": 8_000_000}
 seed = int(sys.argv[1])
 train(**kwargs, seed=seed, out=f"runs/long100_8m_s{seed}", progress_bar=False)

@@ -10,5 +10,5 @@ from agents.recipes import recipe
 from agents.train import train
 
 seed = int(sys.argv[1])
-kwargs = {**recipe("generalist_2d"), "train_mix": "generalist_2d_long100"}
+kwargs = {**recipe("generalist_2d_base"), "train_mix": "generalist_2d_long100"}
 train(**kwargs, seed=seed, out=f"runs/long100_16m/seed_{seed}", threads=1, progress_bar=False)

@@ -25,6 +25,6 @@ mix = dataclasses.replace(base, name="generalist_2d_tight_moving", draws=base.dr
 world_mix.MIXTURES[mix.name] = mix
 reward = {"error_scale": 0.01, "w_error": 30, "separation_distance": 0.1, "w_collision": 30,
           "separation_weight": 1 / 3, "alive_bonus": 2.0}
-kwargs = {**recipe("generalist_2d"), **reward, "train_mix": mix.name}
+kwargs = {**recipe("generalist_2d_base"), **reward, "train_mix": mix.name}
 seed = int(sys.argv[1])
 train(**kwargs, seed=seed, out=f"runs/tight_moving/seed_{seed}", threads=1, progress_bar=False)

@@ -11,8 +11,8 @@ from agents.train import train
 
 seed = int(sys.argv[1])
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
-kwargs = recipe("generalist_2d")
+kwargs = recipe("generalist_2d_base")
 kwargs |= {"total_steps": steps, "eval_every": 2_000_000, "checkpoint_every": 2_000_000,
-           "warm_start": "pretrained:generalist_2d", "hyperparams": {**kwargs["hyperparams"], "learning_rate": 1e-4}}
+           "warm_start": "pretrained:generalist_2d_base", "hyperparams": {**kwargs["hyperparams"], "learning_rate": 1e-4}}
 out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_control/seed_{seed}"
 train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)

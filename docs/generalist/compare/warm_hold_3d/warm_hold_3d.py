@@ -1,4 +1,4 @@
-"""The pilot of ``docs/generalist/compare/warm_hold_3d``: the shipped ``generalist_3d`` trained on
+"""The pilot of ``docs/generalist/compare/warm_hold_3d``: the old shipped ``generalist_3d`` (now ``generalist_3d_base``) trained on
 for 3 M agent-steps more with the reward of ``compare/hold_3d_reward`` (``w_error`` 120,
 ``alive_bonus`` 1.0: twice the pay for a tight hold) and a learning rate of 1e-4 decaying to 0
 (:mod:`agents.warm_start`). From scratch that reward held the spheres tighter and lost the curve;
@@ -12,9 +12,9 @@ from agents.train import train
 
 seed = int(sys.argv[1])
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3_000_000
-kwargs = recipe("generalist_3d")
+kwargs = recipe("generalist_3d_base")
 kwargs |= {"w_error": 120, "alive_bonus": 1.0, "total_steps": steps, "eval_every": 1_000_000,
-           "checkpoint_every": 3_000_000, "warm_start": "pretrained:generalist_3d",
+           "checkpoint_every": 3_000_000, "warm_start": "pretrained:generalist_3d_base",
            "hyperparams": {**kwargs["hyperparams"], "learning_rate": 1e-4}}
 out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_hold_3d/seed_{seed}"
 train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)

@@ -1,4 +1,4 @@
-"""The pilot of ``docs/generalist/compare/warm_long100``: the shipped ``generalist_2d`` trained on
+"""The pilot of ``docs/generalist/compare/warm_long100``: the old shipped ``generalist_2d`` (now ``generalist_2d_base``) trained on
 for 4 M agent-steps more, on the mixture ``generalist_2d_long100`` (its N = 100 slot's paper worlds
 on 1000-step episodes), with the recipe's reward and a learning rate of 1e-4 decaying to 0
 (:mod:`agents.warm_start`). ``python warm_long100.py SEED [STEPS]`` from a clone writes
@@ -11,9 +11,9 @@ from agents.train import train
 
 seed = int(sys.argv[1])
 steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
-kwargs = recipe("generalist_2d")
+kwargs = recipe("generalist_2d_base")
 kwargs |= {"train_mix": "generalist_2d_long100", "total_steps": steps, "eval_every": 2_000_000,
-           "checkpoint_every": 2_000_000, "warm_start": "pretrained:generalist_2d",
+           "checkpoint_every": 2_000_000, "warm_start": "pretrained:generalist_2d_base",
            "hyperparams": {**kwargs["hyperparams"], "learning_rate": 1e-4}}
 out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_long100/seed_{seed}"
 train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
