@@ -35,8 +35,6 @@ from typing import Any
 
 import numpy as np
 
-from agents.train import PPO_DEFAULTS
-
 _REWARD = {"error_scale": 0.001, "w_error": 60, "separation_distance": 0.1, "w_collision": 10, "alive_bonus": 0.5}
 
 RECIPES: dict[str, dict[str, Any]] = {
@@ -44,7 +42,7 @@ RECIPES: dict[str, dict[str, Any]] = {
         "scenario": "paper_2d_swarm",
         "train_mix": "generalist_2d",
         "total_steps": 16_000_000,
-        "hyperparams": {"encoder": "deepsets", "batch_size": 7520},
+        "hyperparams": {"encoder": "deepsets", "batch_size": 7520, "learning_rate": 3e-4},
         "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4},
         "eval_every": 3_000_000,
         "eval_episodes": 2,
@@ -69,7 +67,7 @@ RECIPES: dict[str, dict[str, Any]] = {
         "scenario": "paper_3d_surface",
         "train_mix": "generalist_3d",
         "total_steps": 8_000_000,
-        "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128]},
+        "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128], "learning_rate": 3e-4},
         "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
         "eval_every": 2_000_000,
         "eval_episodes": 2,
@@ -104,7 +102,7 @@ if __doc__:  # the module table is made from RECIPES, the one record of them (py
            f"| {r['env_kwargs']['action_scale']:g}, {r['env_kwargs'].get('action_power', 1.0):g} | {r['hyperparams']['encoder']} "
            f"| {r['env_kwargs'].get('history', 0)} steps "
            f"| {', '.join(f'``{k} = {v:g}``' for k, v in r['overrides'].items() if _REWARD.get(k) != v) or '-'} "
-           f"| {r['hyperparams'].get('learning_rate', PPO_DEFAULTS['learning_rate']):g} | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
+           f"| {r['hyperparams']['learning_rate']:g} | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
     ))
 
 
