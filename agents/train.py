@@ -599,6 +599,8 @@ def train(
         **env_overrides: WorldConfig fields (on top of ``DEFAULT_WORLD_OVERRIDES``).
     """
     if resume is not None:
+        if warm_start is not None:
+            raise ValueError("warm_start starts a new run; a resumed run continues its own model: drop warm_start")
         check_count("total_steps", total_steps)
         resume = Path(resume)
         config = run_config(resume)
@@ -677,7 +679,7 @@ def run(
         if config.get("warm_start"):
             from agents.warm_start import warm_start
 
-            warm_start(model, venv, config["warm_start"])  # refuses a policy that does not fit, before out is written
+            warm_start(model, venv, config["warm_start"], config["env_kwargs"])  # refuses a policy that does not fit, before out is written
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(config, indent=2))
     slots = venv.num_envs
@@ -921,6 +923,22 @@ RECIPE_OPTIONS = ("recipe", "seed", "out", "threads", "total_steps", "no_progres
 
 def _main_recipe(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     """``swarm-env train --recipe NAME``: the recipe's run (:mod:`agents.recipes`)."""
+    from agents.warm_start import WarmStartError
+
+    kwargs = recipe_call(parser, args)
+    out = args.out or f"runs/{args.recipe}/seed_{args.seed}"
+    try:
+        final = train(**kwargs, seed=args.seed, out=out, threads=args.threads, progress_bar=not args.no_progress_bar)
+    except WarmStartError as exc:  # raised before anything is written
+        parser.error(f"argument --warm-start: {exc}")
+    print(json.dumps({"out": str(out), "recipe": args.recipe, "final_evaluation": final}, indent=2))
+    return 0
+
+
+def recipe_call(parser: argparse.ArgumentParser, args: argparse.Namespace) -> dict[str, Any]:
+    """The keyword arguments of :func:`train` that ``swarm-env train --recipe NAME`` runs (without
+    ``seed``, ``out``, ``threads`` and ``progress_bar``): the recipe, with ``--total-steps`` and
+    ``--warm-start`` in place of its own; exits like argparse on any other option."""
     from agents.recipes import recipe
     from agents.warm_start import checked_warm_start
 
@@ -939,15 +957,7 @@ def _main_recipe(parser: argparse.ArgumentParser, args: argparse.Namespace) -> i
                          f"only a recipe with a warm start takes another one")
         _checked(parser, "--warm-start", checked_warm_start, args.warm_start)
         kwargs["warm_start"] = args.warm_start
-    out = args.out or f"runs/{args.recipe}/seed_{args.seed}"
-    from agents.warm_start import WarmStartError
-
-    try:
-        final = train(**kwargs, seed=args.seed, out=out, threads=args.threads, progress_bar=not args.no_progress_bar)
-    except WarmStartError as exc:  # raised before anything is written
-        parser.error(f"argument --warm-start: {exc}")
-    print(json.dumps({"out": str(out), "recipe": args.recipe, "final_evaluation": final}, indent=2))
-    return 0
+    return kwargs
 
 
 def load(run_dir: str | Path, world: Any) -> Any:

@@ -60,31 +60,63 @@ def policy_directory(spec: str) -> Path:
 
 def checked_warm_start(spec: str | None) -> dict[str, str] | None:
     """The ``warm_start`` record of ``config.json`` for ``spec`` (None: a random start):
-    ``{"policy": spec, "weights_sha256": ...}``; ``ValueError`` if ``spec`` names no PPO policy."""
+    ``{"policy": spec, "weights_sha256": ...}``; ``ValueError`` if ``spec`` names no PPO policy,
+    or one whose ``policy.json`` or weights are not what they should be."""
     if spec is None:
         return None
     import json
 
-    meta = json.loads((policy_directory(spec) / POLICY_FILE).read_text())
+    from agents.safe_policy import WEIGHTS_FILE, _sha256
+
+    directory = policy_directory(spec)
+    try:
+        meta = json.loads((directory / POLICY_FILE).read_text())
+        sha = str(meta["weights_sha256"])
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise ValueError(f"warm start {spec!r}: {directory / POLICY_FILE} is not a policy.json with weights_sha256 ({exc!r})") from exc
     if meta.get("algo") != "ppo":
         raise ValueError(f"warm start {spec!r}: a warm start takes a PPO policy, got algo {meta.get('algo')!r}")
-    return {"policy": str(spec), "weights_sha256": str(meta["weights_sha256"])}
+    weights = directory / WEIGHTS_FILE
+    if not weights.is_file() or _sha256(weights) != sha:
+        raise ValueError(f"warm start {spec!r}: {weights} is missing or does not match the SHA-256 in its {POLICY_FILE}")
+    return {"policy": str(spec), "weights_sha256": sha}
 
 
-def warm_start(model: Any, venv: Any, record: dict[str, str]) -> None:
+#: the env settings that give an action and an observation their meaning, compared with the
+#: policy's training run when its ``config.json`` is there (the shapes alone do not show them)
+MEANING_KEYS: dict[str, Any] = {"frame": None, "action_scale": None, "action_power": 1.0, "history": None}
+
+
+def _trained_env_kwargs(spec: str) -> dict[str, Any] | None:
+    """The ``env_kwargs`` of the run that trained ``spec``'s policy, or None without its config."""
+    import json
+
+    directory = policy_directory(spec)
+    for path in (directory / "config.json", directory.parent / "config.json"):  # DIR/last: the run's is above
+        if path.is_file():
+            return dict(json.loads(path.read_text()).get("env_kwargs") or {})
+    return None
+
+
+def warm_start(model: Any, venv: Any, record: dict[str, str], env_kwargs: dict[str, Any] | None = None) -> None:
     """Load the policy of ``record`` (:func:`checked_warm_start`) into the fresh ``model`` and,
     when ``venv`` (a ``VecNormalize``) normalises observations, its statistics into ``venv``.
-    ``WarmStartError`` naming the difference when the networks do not match, before anything changes."""
+    ``WarmStartError`` naming the difference when the networks do not match, or when the run's
+    ``env_kwargs`` give its actions or observations another meaning (:data:`MEANING_KEYS`) than
+    the policy's training run did, before anything changes."""
     import numpy as np
 
     from agents.safe_policy import load_network
 
     spec = record["policy"]
-    loaded, normalisation = load_network(policy_directory(spec))
-    meta_sha = checked_warm_start(spec)["weights_sha256"]  # load_network checked the file against it
+    try:
+        meta_sha = checked_warm_start(spec)["weights_sha256"]
+        loaded, normalisation = load_network(policy_directory(spec))
+    except ValueError as exc:  # UnsafePolicyError included
+        raise WarmStartError(str(exc)) from exc
     if meta_sha != record["weights_sha256"]:
         raise WarmStartError(f"warm start {spec!r}: its weights changed since the run was configured "
-                         f"(SHA-256 {meta_sha[:12]}..., the config records {record['weights_sha256'][:12]}...)")
+                             f"(SHA-256 {meta_sha[:12]}..., the config records {record['weights_sha256'][:12]}...)")
     if type(loaded) is not type(model.policy):
         raise WarmStartError(f"warm start {spec!r}: the policy's class is {type(loaded).__name__}, "
                              f"the run's is {type(model.policy).__name__}")
@@ -97,13 +129,25 @@ def warm_start(model: Any, venv: Any, record: dict[str, str]) -> None:
     if ours != theirs:
         diff = sorted(k for k in set(ours) | set(theirs) if ours.get(k) != theirs.get(k))
         raise WarmStartError(f"warm start {spec!r}: its network differs from the run's in {', '.join(diff)} "
-                         f"(policy {[theirs.get(k) for k in diff]}, run {[ours.get(k) for k in diff]})")
+                             f"(policy {[theirs.get(k) for k in diff]}, run {[ours.get(k) for k in diff]})")
+    trained = _trained_env_kwargs(spec)
+    if trained is not None and env_kwargs is not None:
+        differ = {k: (trained.get(k, d), env_kwargs.get(k, d)) for k, d in MEANING_KEYS.items()
+                  if trained.get(k, d) != env_kwargs.get(k, d)}
+        if differ:
+            raise WarmStartError(f"warm start {spec!r}: the run's env settings give its actions and observations "
+                                 "another meaning than the policy was trained with: "
+                                 + ", ".join(f"{k} {ours!r} (policy {theirs!r})" for k, (theirs, ours) in differ.items()))
     norm_obs = bool(getattr(venv, "norm_obs", False))
     if norm_obs != (normalisation is not None):
         have = "normalises" if normalisation is not None else "does not normalise"
         want = "does" if norm_obs else "does not"
         raise WarmStartError(f"warm start {spec!r}: the policy {have} its observations and the run {want}")
-    model.policy.load_state_dict(loaded.state_dict(), strict=True)
+    theirs_state, ours_state = loaded.state_dict(), model.policy.state_dict()
+    shapes = {k: tuple(v.shape) for k, v in theirs_state.items()}
+    if shapes != {k: tuple(v.shape) for k, v in ours_state.items()}:  # checked before any tensor is copied
+        raise WarmStartError(f"warm start {spec!r}: its tensors differ from the run's network in names or shapes")
+    model.policy.load_state_dict(theirs_state, strict=True)
     if normalisation is not None:
         venv.obs_rms.mean = np.asarray(normalisation["obs_mean"], dtype=np.float64)
         venv.obs_rms.var = np.asarray(normalisation["obs_var"], dtype=np.float64)

@@ -3,6 +3,8 @@ and a learned policy rejects observations that do not fit the run it was trained
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -233,3 +235,9 @@ def test_a_recipe_takes_another_warm_start_only_in_place_of_its_own(extra, capsy
     monkeypatch.setattr(train_mod, "train", _never)
     _rejected(["train", "--out", str(workdir / "run"), *extra], "--warm-start", capsys, workdir)
 
+
+
+def test_a_resumed_run_refuses_a_warm_start(capsys, workdir, monkeypatch):
+    monkeypatch.setattr(train_mod, "train", _never)
+    run = Path(__file__).resolve().parents[1] / "docs" / "generalist" / "generalist_2d" / "seed_0"
+    _rejected(TRAIN + ["--resume", str(run), "--warm-start", "pretrained:generalist_2d"], "--warm-start", capsys, workdir)

@@ -171,3 +171,51 @@ def test_a_reward_that_pays_agents_to_leave_is_warned_of(tmp_path, monkeypatch):
             train_mod.train("paper_2d_swarm", total_steps=32, num_envs=1, progress_bar=False, hyperparams=TINY,
                             warm_start="pretrained:generalist_2d", n_agents=5, w_error=120, alive_bonus=0.5,
                             error_scale=0.001)
+
+
+def test_a_recipe_runs_from_the_warm_start_given_in_place_of_its_own():
+    from agents.recipes import recipe
+
+    parser = train_mod.build_parser()
+    own = train_mod.recipe_call(parser, parser.parse_args(["--recipe", "generalist_3d"]))
+    assert own == recipe("generalist_3d") and own["warm_start"] == "pretrained:generalist_3d_base"
+    other = train_mod.recipe_call(parser, parser.parse_args(["--recipe", "generalist_3d", "--warm-start",
+                                                             "pretrained:generalist_3d", "--total-steps", "64"]))
+    assert other == {**own, "warm_start": "pretrained:generalist_3d", "total_steps": 64}
+
+
+def test_settings_that_change_what_an_action_means_are_refused(source):
+    config, venv, model = _fresh(f"ppo:{source}@last")
+    before = _state(model)
+    trained = json.loads((source / "config.json").read_text())["env_kwargs"]
+    with pytest.raises(WarmStartError, match=r"another meaning .*action_scale 4.0 \(policy "):
+        warm_start(model, venv, config["warm_start"], {**trained, "action_scale": 4.0})
+    assert all(torch.equal(t, before[k]) for k, t in model.policy.state_dict().items())
+    warm_start(model, venv, config["warm_start"], dict(trained))  # the same settings: accepted
+
+
+def test_weights_that_no_longer_match_their_json_are_refused(source, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(source / "last", copy / "last")
+    record = checked_warm_start(f"ppo:{copy}@last")
+    weights = copy / "last" / "policy.safetensors"
+    weights.write_bytes(weights.read_bytes()[:-4] + b"\0\0\0\0")
+    with pytest.raises(ValueError, match="does not match the SHA-256"):
+        checked_warm_start(f"ppo:{copy}@last")
+    config, venv, model = _fresh(None)
+    with pytest.raises(WarmStartError, match="does not match the SHA-256"):
+        warm_start(model, venv, record)
+
+
+def test_a_warm_started_run_resumes_from_its_own_checkpoint(source, tmp_path):
+    copy, out = tmp_path / "copy", tmp_path / "warm"
+    shutil.copytree(source, copy)
+    train_mod.train("paper_2d_single", total_steps=64, num_envs=2, seed=5, out=str(out), eval_every=10**9,
+                    eval_episodes=1, eval_steps=5, checkpoint_every=32, progress_bar=False, hyperparams=TINY,
+                    warm_start=f"ppo:{copy}@last")
+    shutil.rmtree(copy)  # a resume reads the run's own checkpoint, not the policy it started from
+    with pytest.raises(ValueError, match="a resumed run continues its own model"):
+        train_mod.train(resume=str(out), total_steps=96, warm_start=f"ppo:{source}@last")
+    train_mod.train(resume=str(out), total_steps=96, progress_bar=False)
+    config = json.loads((out / "config.json").read_text())
+    assert config["finished"]["steps"] >= 96 and config["warm_start"]["policy"] == f"ppo:{copy}@last"

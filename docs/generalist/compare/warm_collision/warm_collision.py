@@ -1,5 +1,5 @@
 """The pilot of ``docs/generalist/compare/warm_collision``: the run of ``compare/warm_long100`` (the
-shipped ``generalist_2d`` trained on for 4 M agent-steps on ``generalist_2d_long100``, learning rate
+old shipped ``generalist_2d`` (now ``generalist_2d_base``) trained on for 4 M agent-steps on ``generalist_2d_long100``, learning rate
 1e-4) with the separation ramp's weight ``w_collision`` at 30 instead of 10. From scratch a
 stronger separation costs the approach; a warm start already knows it.
 ``python warm_collision.py SEED [STEPS]`` from a clone writes ``runs/warm_collision/seed_SEED``."""
