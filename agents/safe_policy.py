@@ -84,7 +84,8 @@ def _classes() -> tuple[dict[str, type], dict[str, type]]:
     return policies, {"SwarmFeatures": SwarmFeatures}
 
 
-def _sha256(path: Path) -> str:
+def file_sha256(path: Path) -> str:
+    """The SHA-256 of the file at ``path``, in hex (what ``policy.json`` records of its weights)."""
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
@@ -114,7 +115,7 @@ def export_policy(policy: Any, out: str | Path, normalisation: Mapping[str, Any]
         "policy_kwargs": kwargs,
         "normalisation": norm,
         "weights": WEIGHTS_FILE,
-        "weights_sha256": _sha256(out / WEIGHTS_FILE),
+        "weights_sha256": file_sha256(out / WEIGHTS_FILE),
     }
     (out / POLICY_FILE).write_text(json.dumps(meta, indent=1) + "\n")
     return out / POLICY_FILE
@@ -179,7 +180,7 @@ def load_network(directory: str | Path) -> tuple[Any, dict[str, Any] | None]:
     weights = d / WEIGHTS_FILE
     if not weights.is_file():
         raise UnsafePolicyError(f"{weights} is missing")
-    if _sha256(weights) != meta.get("weights_sha256"):
+    if file_sha256(weights) != meta.get("weights_sha256"):
         raise UnsafePolicyError(f"{weights} does not match the SHA-256 in {meta_path}: the weights were changed or replaced")
     policies, extractors = _classes()
     if meta.get("policy_class") == RECURRENT_POLICY and RECURRENT_POLICY not in policies:

@@ -66,7 +66,7 @@ def checked_warm_start(spec: str | None) -> dict[str, str] | None:
         return None
     import json
 
-    from agents.safe_policy import WEIGHTS_FILE, _sha256
+    from agents.safe_policy import WEIGHTS_FILE, file_sha256
 
     directory = policy_directory(spec)
     try:
@@ -77,7 +77,7 @@ def checked_warm_start(spec: str | None) -> dict[str, str] | None:
     if meta.get("algo") != "ppo":
         raise ValueError(f"warm start {spec!r}: a warm start takes a PPO policy, got algo {meta.get('algo')!r}")
     weights = directory / WEIGHTS_FILE
-    if not weights.is_file() or _sha256(weights) != sha:
+    if not weights.is_file() or file_sha256(weights) != sha:
         raise ValueError(f"warm start {spec!r}: {weights} is missing or does not match the SHA-256 in its {POLICY_FILE}")
     return {"policy": str(spec), "weights_sha256": sha}
 
