@@ -296,12 +296,17 @@ def leaving_pays(config: dict[str, Any]) -> str | None:
     when the error term at 100% relative error, or the closing-speed term's weight, costs more a
     step than the bonus pays. Two pilots trained that way lost their agents to the domain's edge
     (:doc:`/guides/generalist`, "Two safety levers"); the cost of a collision is meant to exceed it."""
-    world = config["world_config"]
-    bonus = float(world.get("alive_bonus", 0.0))
+    from swarm_env.kernels.records import step_params
+    from swarm_env.rewards import reward_terms
+
+    world = make_config(config["scenario"], **config["world_overrides"])
+    bonus = float(world.alive_bonus)
     if bonus <= 0:
         return None
-    scale, weight = float(world["error_scale"]), float(world["w_error"])
-    lost = weight * (scale * np.log1p(1.0 / scale) if scale > 0 else 1.0)  # the error term of rewards.py at 100%
+    still = np.zeros((1, 1, world.dim))  # one agent at 100% relative error, alone: the env's own error term
+    terms, _ = reward_terms(step_params(world), still, still, np.ones((1, 1)), np.full((1, 1, 1), np.inf),
+                            np.ones((1, 1), bool))
+    lost = -float(world.w_error * terms["error"][0, 0])
     closing = float((config.get("closing_penalty") or {}).get("weight", 0.0))
     for what, cost in (("the error term at 100% relative error", lost), ("the closing-speed term at its worst", closing)):
         if cost > bonus:
