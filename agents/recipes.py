@@ -37,57 +37,45 @@ import numpy as np
 
 _REWARD = {"error_scale": 0.001, "w_error": 60, "separation_distance": 0.1, "w_collision": 10, "alive_bonus": 0.5}
 
+_BASE_2D: dict[str, Any] = {
+    "scenario": "paper_2d_swarm",
+    "train_mix": "generalist_2d",
+    "total_steps": 16_000_000,
+    "hyperparams": {"encoder": "deepsets", "batch_size": 7520, "learning_rate": 3e-4},
+    "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4},
+    "eval_every": 3_000_000,
+    "eval_episodes": 2,
+    "checkpoint_every": 6_000_000,
+    "overrides": dict(_REWARD),
+}
+_BASE_3D: dict[str, Any] = {
+    "scenario": "paper_3d_surface",
+    "train_mix": "generalist_3d",
+    "total_steps": 8_000_000,
+    "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128], "learning_rate": 3e-4},
+    "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
+    "eval_every": 2_000_000,
+    "eval_episodes": 2,
+    "checkpoint_every": 4_000_000,
+    "overrides": dict(_REWARD),
+}
+
+
+#: each warm-started recipe is its base with what it changes written over it
 RECIPES: dict[str, dict[str, Any]] = {
-    "generalist_2d_base": {
-        "scenario": "paper_2d_swarm",
-        "train_mix": "generalist_2d",
-        "total_steps": 16_000_000,
-        "hyperparams": {"encoder": "deepsets", "batch_size": 7520, "learning_rate": 3e-4},
-        "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4},
-        "eval_every": 3_000_000,
-        "eval_episodes": 2,
-        "checkpoint_every": 6_000_000,
-        "overrides": dict(_REWARD),
-    },
+    "generalist_2d_base": _BASE_2D,
     # the base trained on with its N = 100 slot's paper worlds on 1000-step episodes and three times
     # the separation ramp's weight (guides/generalist.md, "Warm starts")
-    "generalist_2d": {
-        "scenario": "paper_2d_swarm",
-        "train_mix": "generalist_2d_long100",
-        "warm_start": "pretrained:generalist_2d_base",
-        "total_steps": 4_000_000,
-        "hyperparams": {"encoder": "deepsets", "batch_size": 7520, "learning_rate": 1e-4},
-        "env_kwargs": {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4},
-        "eval_every": 2_000_000,
-        "eval_episodes": 2,
-        "checkpoint_every": 2_000_000,
-        "overrides": {**_REWARD, "w_collision": 30},
-    },
-    "generalist_3d_base": {
-        "scenario": "paper_3d_surface",
-        "train_mix": "generalist_3d",
-        "total_steps": 8_000_000,
-        "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128], "learning_rate": 3e-4},
-        "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
-        "eval_every": 2_000_000,
-        "eval_episodes": 2,
-        "checkpoint_every": 4_000_000,
-        "overrides": dict(_REWARD),
-    },
+    "generalist_2d": {**_BASE_2D, "train_mix": "generalist_2d_long100", "warm_start": "pretrained:generalist_2d_base",
+                      "total_steps": 4_000_000, "hyperparams": {**_BASE_2D["hyperparams"], "learning_rate": 1e-4},
+                      "eval_every": 2_000_000, "checkpoint_every": 2_000_000, "overrides": {**_REWARD, "w_collision": 30}},
+    "generalist_3d_base": _BASE_3D,
     # the base trained on with twice the pay for a tight hold: from scratch that reward held the
     # spheres tighter and lost the curve; from the base it holds both tighter (guides/generalist.md)
-    "generalist_3d": {
-        "scenario": "paper_3d_surface",
-        "train_mix": "generalist_3d",
-        "warm_start": "pretrained:generalist_3d_base",
-        "total_steps": 3_000_000,
-        "hyperparams": {"encoder": "deepsets", "net_arch": [128, 128], "learning_rate": 1e-4},
-        "env_kwargs": {"frame": "local_padded", "action_scale": 12.0},
-        "eval_every": 1_000_000,
-        "eval_episodes": 2,
-        "checkpoint_every": 3_000_000,
-        "overrides": {**_REWARD, "w_error": 120, "alive_bonus": 1.0},
-    },
+    "generalist_3d": {**_BASE_3D, "warm_start": "pretrained:generalist_3d_base",
+                      "total_steps": 3_000_000, "hyperparams": {**_BASE_3D["hyperparams"], "learning_rate": 1e-4},
+                      "eval_every": 1_000_000, "checkpoint_every": 3_000_000,
+                      "overrides": {**_REWARD, "w_error": 120, "alive_bonus": 1.0}},
 }
 
 
