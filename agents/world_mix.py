@@ -16,7 +16,9 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | --- | --- | --- | --- |
 | ``generalist_2d`` | 10, 25, 25, 25, 50, 100 | see :data:`GENERALIST_2D` | clean (x2), noisy, failures, lossy, lag |
 | ``generalist_2d_long100`` | as ``generalist_2d`` | as ``generalist_2d``, the N = 100 slot's paper worlds on 1000-step episodes (:func:`long_episodes`) | as ``generalist_2d`` |
+| ``generalist_2d_gyre_room`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``separation_distance = 0.06`` (:func:`with_draw_overrides`) | as ``generalist_2d`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
+| ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
 
 The layouts of every draw must agree (a policy has one input size); the constructor checks it
 and names the world whose layout differs. A ring start is widened with the swarm size
@@ -156,7 +158,30 @@ def long_episodes(mix: Mixture, size: int, max_cycles: int, name: str) -> Mixtur
 #: benchmark's length; they run 300 otherwise): the shipped model crowds at N = 100 after step 300,
 #: which training never reaches there (:doc:`/guides/generalist`).
 GENERALIST_2D_LONG100 = long_episodes(GENERALIST_2D, 100, 1000, "generalist_2d_long100")
-MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100)}
+
+
+def with_draw_overrides(mix: Mixture, labels: Sequence[str], overrides: Mapping[str, Any], name: str) -> Mixture:
+    """``mix`` renamed ``name``, with ``overrides`` written over those of its draws labelled
+    ``labels`` (reward terms included: a draw's overrides reach its env as the run's do); a label
+    no draw has is a ``ValueError`` naming the mixture's labels."""
+    known = [d.label for d in mix.draws]
+    if missing := [lab for lab in labels if lab not in known]:
+        raise ValueError(f"mixture {mix.name!r} has no draw {missing}; its draws are {known}")
+    draws = tuple(replace(d, overrides={**d.overrides, **overrides}) if d.label in labels else d for d in mix.draws)
+    return replace(mix, name=name, draws=draws)
+
+
+#: :data:`GENERALIST_2D_LONG100` with the separation ramp starting at 0.06 instead of 0.1 on the
+#: two gyres only: their boundary is 0.063-0.070 per agent at N = 25, inside the ramp from 0.1, so
+#: the common reward paid more for leaving it than for tracking it (:doc:`/guides/generalist`);
+#: the other worlds keep the ramp that taught the policy its separation. Tried, not shipped.
+GENERALIST_2D_GYRE_ROOM = with_draw_overrides(GENERALIST_2D_LONG100, ("gyre", "random_gyre"),
+                                              {"separation_distance": 0.06}, "generalist_2d_gyre_room")
+#: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
+#: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
+GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
+MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100,
+                                                   GENERALIST_2D_GYRE_ROOM, GENERALIST_3D_CURVE)}
 
 
 def get_mixture(name: str) -> Mixture:

@@ -103,6 +103,33 @@ def test_long_episodes_lengthens_one_slot_size_only_and_keeps_the_odds_of_each_w
     assert ends == [(4, True, False), (8, True, False), (9, False, True)]
 
 
+def test_draw_overrides_reach_the_env_of_the_named_draws_only():
+    room = get_mixture("generalist_2d_gyre_room")
+    long = get_mixture("generalist_2d_long100")
+    for a, b in zip(room.draws, long.draws):
+        if a.label in ("gyre", "random_gyre"):
+            assert a.overrides == {**b.overrides, "separation_distance": 0.06}
+        else:
+            assert a == b
+    assert room.validation == long.validation and room.sizes == long.sizes
+    # the override reaches the reward of the world drawn: a one-draw mixture of the gyre
+    mix = world_mix.with_draw_overrides(
+        Mixture("g", (25,), (Draw("gyre", "gyre_2d", {"separation_distance": 0.1}),), ("clean",), ()),
+        ("gyre",), {"separation_distance": 0.06}, "g_room")
+    env = WorldMixVecEnv(mix, seed=0, env_kwargs=LOCAL, overrides={"separation_distance": 0.1, "min_distance": 0.05})
+    env.reset()
+    assert env.worlds[0].config.separation_distance == 0.06
+    with pytest.raises(ValueError, match=r"has no draw \['gyres'\]; its draws are \['gyre'\]"):
+        world_mix.with_draw_overrides(mix, ("gyres",), {}, "x")
+
+
+def test_the_curve_mixture_puts_six_slots_on_the_curve():
+    curve = get_mixture("generalist_3d_curve")
+    assert curve.sizes == (125, 125, 14, 14, 14, 14, 14, 14)
+    assert curve.draws == world_mix.GENERALIST_3D.draws and curve.validation == world_mix.GENERALIST_3D.validation
+    assert [d.label for d in curve.draws_for(14)] == ["curve"]
+
+
 def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
     assert train_mod.main(["--train-mix", "list"]) == 0
     out = capsys.readouterr().out
@@ -115,7 +142,8 @@ def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
 def test_every_shipped_mixture_draws_worlds_of_one_layout():
     for name, mix in world_mix.MIXTURES.items():
         # a mixture without a recipe of its name is a pilot's, derived from generalist_2d
-        env_kwargs = dict(RECIPES[name if name in RECIPES else "generalist_2d"]["env_kwargs"])
+        pilot_of = "generalist_3d" if name.startswith("generalist_3d") else "generalist_2d"
+        env_kwargs = dict(RECIPES[name if name in RECIPES else pilot_of]["env_kwargs"])
         layouts = set()
         for draw in mix.draws:
             for n in sorted(set(mix.sizes)):

@@ -1,0 +1,17 @@
+"""The pilot of ``docs/generalist/compare/warm_curve_3d``: the shipped ``generalist_3d`` recipe (the
+base trained on for 3 M agent-steps, ``w_error`` 120, ``alive_bonus`` 1.0, learning rate 1e-4) on
+the mixture ``generalist_3d_curve``, with six slots of the curve instead of two (84 of 334 agents
+on it instead of 28 of 278): the curve is the 3D world the shipped model is furthest from the best
+law on (0.95% against the gradient law's 0.07%).
+``python warm_curve_3d.py SEED [STEPS]`` from a clone writes ``runs/warm_curve_3d/seed_SEED``."""
+
+import sys
+
+from agents.recipes import recipe
+from agents.train import train
+
+seed = int(sys.argv[1])
+steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3_000_000
+kwargs = recipe("generalist_3d") | {"train_mix": "generalist_3d_curve", "total_steps": steps}
+out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_curve_3d/seed_{seed}"
+train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)

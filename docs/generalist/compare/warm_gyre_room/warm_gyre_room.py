@@ -1,0 +1,18 @@
+"""The pilot of ``docs/generalist/compare/warm_gyre_room``: the shipped ``generalist_2d`` recipe (the
+base trained on for 4 M agent-steps, ``w_collision`` 30, learning rate 1e-4) on the mixture
+``generalist_2d_gyre_room``: the separation ramp starts at 0.06 instead of 0.1 on the two gyres
+only, where the boundary is 0.063-0.070 per agent and the ramp from 0.1 paid more for leaving it
+than for tracking it. From scratch a ramp from 0.06 on every world halved the gyres' error and
+collided everywhere (``compare/separation_0.06``); here the other worlds keep the ramp from 0.1.
+``python warm_gyre_room.py SEED [STEPS]`` from a clone writes ``runs/warm_gyre_room/seed_SEED``."""
+
+import sys
+
+from agents.recipes import recipe
+from agents.train import train
+
+seed = int(sys.argv[1])
+steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
+kwargs = recipe("generalist_2d") | {"train_mix": "generalist_2d_gyre_room", "total_steps": steps}
+out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_gyre_room/seed_{seed}"
+train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
