@@ -17,6 +17,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | ``generalist_2d`` | 10, 25, 25, 25, 50, 100 | see :data:`GENERALIST_2D` | clean (x2), noisy, failures, lossy, lag |
 | ``generalist_2d_long100`` | as ``generalist_2d`` | as ``generalist_2d``, the N = 100 slot's paper worlds on 1000-step episodes (:func:`long_episodes`) | as ``generalist_2d`` |
 | ``generalist_2d_gyre_room`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``separation_distance = 0.06`` (:func:`with_draw_overrides`) | as ``generalist_2d`` |
+| ``generalist_2d_gyre_heavy`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres at weight 6 instead of 1.5 | as ``generalist_2d`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 | ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
 
@@ -177,11 +178,16 @@ def with_draw_overrides(mix: Mixture, labels: Sequence[str], overrides: Mapping[
 #: the other worlds keep the ramp that taught the policy its separation. Tried, not shipped.
 GENERALIST_2D_GYRE_ROOM = with_draw_overrides(GENERALIST_2D_LONG100, ("gyre", "random_gyre"),
                                               {"separation_distance": 0.06}, "generalist_2d_gyre_room")
+#: :data:`GENERALIST_2D_LONG100` with the two gyres drawn four times as often (weight 6 each): 12 of
+#: the N = 25 slots' 19 units of weight instead of 3 of 10, for the shipped model loses most of its
+#: agents on them in the first 60 steps (:doc:`/guides/generalist`). Tried, not shipped.
+GENERALIST_2D_GYRE_HEAVY = replace(GENERALIST_2D_LONG100, name="generalist_2d_gyre_heavy", draws=tuple(
+    replace(d, weight=6.0) if d.label in ("gyre", "random_gyre") else d for d in GENERALIST_2D_LONG100.draws))
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
 #: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
 GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
 MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100,
-                                                   GENERALIST_2D_GYRE_ROOM, GENERALIST_3D_CURVE)}
+                                                   GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_3D_CURVE)}
 
 
 def get_mixture(name: str) -> Mixture:

@@ -123,6 +123,14 @@ def test_draw_overrides_reach_the_env_of_the_named_draws_only():
         world_mix.with_draw_overrides(mix, ("gyres",), {}, "x")
 
 
+def test_the_gyre_heavy_mixture_draws_the_gyres_four_times_as_often():
+    heavy, long = get_mixture("generalist_2d_gyre_heavy"), get_mixture("generalist_2d_long100")
+    weights = {d.label: d.weight for d in heavy.draws_for(25)}
+    assert weights.pop("gyre") == weights.pop("random_gyre") == 4 * 1.5
+    assert weights == {d.label: d.weight for d in long.draws_for(25) if "gyre" not in d.label}
+    assert [d.overrides for d in heavy.draws] == [d.overrides for d in long.draws]
+
+
 def test_the_curve_mixture_puts_six_slots_on_the_curve():
     curve = get_mixture("generalist_3d_curve")
     assert curve.sizes == (125, 125, 14, 14, 14, 14, 14, 14)
