@@ -1,0 +1,17 @@
+"""The pilot of ``docs/generalist/compare/warm_curve_paid``: the shipped ``generalist_3d`` recipe (the
+base trained on for 3 M agent-steps, ``w_error`` 120, ``alive_bonus`` 1.0, learning rate 1e-4) on
+the mixture ``generalist_3d_curve_paid``: six slots of the curve, each paid twice the recipe's
+reward for the hold there (``w_error`` 240, ``alive_bonus`` 2.0). On six slots alone, one seed of
+two held the curve at 0.63% against the shipped model's 0.92% on validation (``compare/warm_curve_3d``).
+``python warm_curve_paid.py SEED [STEPS]`` from a clone writes ``runs/warm_curve_paid/seed_SEED``."""
+
+import sys
+
+from agents.recipes import recipe
+from agents.train import train
+
+seed = int(sys.argv[1])
+steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3_000_000
+kwargs = recipe("generalist_3d") | {"train_mix": "generalist_3d_curve_paid", "total_steps": steps}
+out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_curve_paid/seed_{seed}"
+train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
