@@ -294,24 +294,33 @@ def leaving_pays(config: dict[str, Any]) -> str | None:
     """Why an agent of the run ``config`` would earn more by leaving the domain (where its
     episode ends and it is paid nothing more) than by staying, or None: with an ``alive_bonus``,
     when the error term at 100% relative error, or the closing-speed term's weight, costs more a
-    step than the bonus pays. Two pilots trained that way lost their agents to the domain's edge
+    step than the bonus pays; on a mixture (``train_mix``), in each of its draws, with the draw's own
+    overrides over the run's (a draw may carry reward terms). Two pilots trained that way lost their agents to the domain's edge
     (:doc:`/guides/generalist`, "Two safety levers"); the cost of a collision is meant to exceed it."""
     from swarm_env.kernels.records import step_params
     from swarm_env.rewards import reward_terms
 
-    world = make_config(config["scenario"], **config["world_overrides"])
-    bonus = float(world.alive_bonus)
-    if bonus <= 0:
-        return None
-    still = np.zeros((1, 1, world.dim))  # one agent at 100% relative error, alone: the env's own error term
-    terms, _ = reward_terms(step_params(world), still, still, np.ones((1, 1)), np.full((1, 1, 1), np.inf),
-                            np.ones((1, 1), bool))
-    lost = -float(world.w_error * terms["error"][0, 0])
+    worlds = [("", config["scenario"], {})]
+    if config.get("train_mix"):  # a mixture's draws may carry their own reward terms
+        from agents.world_mix import get_mixture
+
+        worlds = [(f" (draw {d.label!r} of {config['train_mix']!r})", d.scenario, dict(d.overrides))
+                  for d in get_mixture(config["train_mix"]).draws]
     closing = float((config.get("closing_penalty") or {}).get("weight", 0.0))
-    for what, cost in (("the error term at 100% relative error", lost), ("the closing-speed term at its worst", closing)):
-        if cost > bonus:
-            return (f"{what} costs {cost:.2f} a step, more than alive_bonus {bonus:g} pays: an agent far from the "
-                    f"boundary earns more by leaving the domain; raise alive_bonus above {cost:.2f} or lower the term")
+    for where, scenario, overrides in worlds:
+        world = make_config(scenario, **{**config["world_overrides"], **overrides})
+        bonus = float(world.alive_bonus)
+        if bonus <= 0:
+            continue
+        still = np.zeros((1, 1, world.dim))  # one agent at 100% relative error, alone: the env's own error term
+        terms, _ = reward_terms(step_params(world), still, still, np.ones((1, 1)), np.full((1, 1, 1), np.inf),
+                                np.ones((1, 1), bool))
+        lost = -float(world.w_error * terms["error"][0, 0])
+        for what, cost in (("the error term at 100% relative error", lost), ("the closing-speed term at its worst", closing)):
+            if cost > bonus:
+                return (f"{what} costs {cost:.2f} a step{where}, more than alive_bonus {bonus:g} pays: an agent far "
+                        f"from the boundary earns more by leaving the domain; raise alive_bonus above {cost:.2f} or "
+                        "lower the term")
     return None
 
 

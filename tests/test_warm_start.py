@@ -165,6 +165,16 @@ def test_a_reward_that_pays_agents_to_leave_is_warned_of(tmp_path, monkeypatch):
     assert why.startswith("the error term at 100% relative error costs 0.83 a step, more than alive_bonus 0.5")
     why = train_mod.leaving_pays(config({"weight": 3.0}, w_error=60, alive_bonus=0.5))
     assert why.startswith("the closing-speed term at its worst costs 3.00 a step")
+    # a mixture's draws are checked with their own reward terms over the run's
+    run_3d = {"scenario": "paper_3d_surface", "world_overrides": {"error_scale": 0.001, "w_error": 120, "alive_bonus": 1.0}}
+    assert train_mod.leaving_pays({**run_3d, "train_mix": "generalist_3d_curve_paid"}) is None  # 1.66 against 2
+    from agents import world_mix
+
+    mix = world_mix.with_draw_overrides(world_mix.GENERALIST_3D, ("curve",), {"w_error": 480, "alive_bonus": 2.0}, "greedy")
+    monkeypatch.setitem(world_mix.MIXTURES, "greedy", mix)
+    why = train_mod.leaving_pays({**run_3d, "train_mix": "greedy"})
+    assert why.startswith("the error term at 100% relative error costs 3.32 a step (draw 'curve' of 'greedy'), "
+                          "more than alive_bonus 2 pays")
     monkeypatch.chdir(tmp_path)
     with pytest.warns(UserWarning, match="earns more by leaving the domain"):
         with pytest.raises(WarmStartError):  # warned before the run starts (which this bad warm start stops)

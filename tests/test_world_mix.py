@@ -140,9 +140,6 @@ def test_the_curve_mixture_puts_six_slots_on_the_curve():
     assert paid.sizes == curve.sizes
     assert [d.overrides for d in paid.draws_for(14)] == [{"start_jitter": 0.1, "w_error": 240, "alive_bonus": 2.0}]
     assert paid.draws_for(125) == curve.draws_for(125)
-    # leaving still costs more than the error term pays there: the reward guard's figure by hand,
-    # 240 * 0.001 * log(1 + 1 / 0.001) = 1.66 a step at 100% error, against a bonus of 2
-    assert 240 * 0.001 * np.log(1 + 1 / 0.001) < 2.0
 
 
 def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
