@@ -18,6 +18,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | ``generalist_2d_long100`` | as ``generalist_2d`` | as ``generalist_2d``, the N = 100 slot's paper worlds on 1000-step episodes (:func:`long_episodes`) | as ``generalist_2d`` |
 | ``generalist_2d_gyre_room`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``separation_distance = 0.06`` (:func:`with_draw_overrides`) | as ``generalist_2d`` |
 | ``generalist_2d_gyre_heavy`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres at weight 6 instead of 1.5 | as ``generalist_2d`` |
+| ``generalist_2d_gyre_wide`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``error_scale = 0.1``, ``w_error = 10``, ``alive_bonus = 3`` | as ``generalist_2d`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 | ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
 | ``generalist_3d_curve_paid`` | as ``generalist_3d_curve`` | as ``generalist_3d``, the curve with ``w_error = 240`` and ``alive_bonus = 2`` | clean |
@@ -184,6 +185,14 @@ GENERALIST_2D_GYRE_ROOM = with_draw_overrides(GENERALIST_2D_LONG100, ("gyre", "r
 #: agents on them in the first 60 steps (:doc:`/guides/generalist`). Tried, not shipped.
 GENERALIST_2D_GYRE_HEAVY = replace(GENERALIST_2D_LONG100, name="generalist_2d_gyre_heavy", draws=tuple(
     replace(d, weight=6.0) if d.label in ("gyre", "random_gyre") else d for d in GENERALIST_2D_LONG100.draws))
+#: :data:`GENERALIST_2D_LONG100` with a wide error term on the two gyres (``error_scale`` 0.1,
+#: ``w_error`` 10, ``alive_bonus`` 3.0 there): off the blob the recipe's term pays 0.006 a step
+#: for a tenth less error, this one 0.087, and 1.95 rather than 0.25 for going from 67% to 1%; the
+#: shipped model overshoots the gyre's boundary and never comes back (:doc:`/guides/generalist`).
+#: Tried, not shipped.
+GENERALIST_2D_GYRE_WIDE = with_draw_overrides(GENERALIST_2D_LONG100, ("gyre", "random_gyre"),
+                                              {"error_scale": 0.1, "w_error": 10, "alive_bonus": 3.0},
+                                              "generalist_2d_gyre_wide")
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
 #: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
 GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
@@ -194,7 +203,7 @@ GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(
 GENERALIST_3D_CURVE_PAID = with_draw_overrides(GENERALIST_3D_CURVE, ("curve",), {"w_error": 240, "alive_bonus": 2.0},
                                                "generalist_3d_curve_paid")
 MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100,
-                                                   GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_3D_CURVE,
+                                                   GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_2D_GYRE_WIDE, GENERALIST_3D_CURVE,
                                                    GENERALIST_3D_CURVE_PAID)}
 
 

@@ -104,14 +104,16 @@ def test_long_episodes_lengthens_one_slot_size_only_and_keeps_the_odds_of_each_w
 
 
 def test_draw_overrides_reach_the_env_of_the_named_draws_only():
-    room = get_mixture("generalist_2d_gyre_room")
     long = get_mixture("generalist_2d_long100")
-    for a, b in zip(room.draws, long.draws):
-        if a.label in ("gyre", "random_gyre"):
-            assert a.overrides == {**b.overrides, "separation_distance": 0.06}
-        else:
-            assert a == b
-    assert room.validation == long.validation and room.sizes == long.sizes
+    for name, gyres in (("generalist_2d_gyre_room", {"separation_distance": 0.06}),
+                        ("generalist_2d_gyre_wide", {"error_scale": 0.1, "w_error": 10, "alive_bonus": 3.0})):
+        mix = get_mixture(name)
+        for a, b in zip(mix.draws, long.draws, strict=True):
+            if a.label in ("gyre", "random_gyre"):
+                assert a.overrides == {**b.overrides, **gyres}, name
+            else:
+                assert a == b, name
+        assert mix.validation == long.validation and mix.sizes == long.sizes
     # the override reaches the reward of the world drawn: a one-draw mixture of the gyre
     mix = world_mix.with_draw_overrides(
         Mixture("g", (25,), (Draw("gyre", "gyre_2d", {"separation_distance": 0.1}),), ("clean",), ()),
