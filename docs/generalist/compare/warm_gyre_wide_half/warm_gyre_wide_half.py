@@ -1,0 +1,17 @@
+"""The pilot of ``docs/generalist/compare/warm_gyre_wide_half``: the shipped ``generalist_2d`` recipe (the
+base trained on for 4 M agent-steps, ``w_collision`` 30, learning rate 1e-4) on the mixture
+``generalist_2d_gyre_wide_half``: the gyre-wide pilot at half the pull (``error_scale`` 0.1,
+``w_error`` 5, ``alive_bonus`` 1.5 on the gyres) that keeps paying for the way back off the blob, where the
+recipe's log term is nearly flat and the shipped model's agents, past the boundary, never return.
+``python warm_gyre_wide_half.py SEED [STEPS]`` from a clone writes ``runs/warm_gyre_wide_half/seed_SEED``."""
+
+import sys
+
+from agents.recipes import recipe
+from agents.train import train
+
+seed = int(sys.argv[1])
+steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
+kwargs = recipe("generalist_2d") | {"train_mix": "generalist_2d_gyre_wide_half", "total_steps": steps}
+out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_gyre_wide_half/seed_{seed}"
+train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
