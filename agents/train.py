@@ -308,7 +308,10 @@ def leaving_pays(config: dict[str, Any]) -> str | None:
                   for d in get_mixture(config["train_mix"]).draws]
     closing = float((config.get("closing_penalty") or {}).get("weight", 0.0))
     for where, scenario, overrides in worlds:
-        world = make_config(scenario, **{**config["world_overrides"], **overrides})
+        try:
+            world = make_config(scenario, **{**config["world_overrides"], **overrides})
+        except TypeError as exc:  # a draw's override that is no field of its scenario
+            raise TypeError(f"{exc}{where}") from exc
         bonus = float(world.alive_bonus)
         if bonus <= 0:
             continue

@@ -166,8 +166,11 @@ GENERALIST_2D_LONG100 = long_episodes(GENERALIST_2D, 100, 1000, "generalist_2d_l
 
 def with_draw_overrides(mix: Mixture, labels: Sequence[str], overrides: Mapping[str, Any], name: str) -> Mixture:
     """``mix`` renamed ``name``, with ``overrides`` written over those of its draws labelled
-    ``labels`` (reward terms included: a draw's overrides reach its env as the run's do); a label
-    no draw has is a ``ValueError`` naming the mixture's labels."""
+    ``labels`` (reward terms included: a draw's overrides reach its env as the run's do). Labels
+    match exactly: the ``<label>_long`` draws of :func:`long_episodes` are labels of their own. A
+    label no draw has is a ``ValueError`` naming the mixture's labels."""
+    if isinstance(labels, str):
+        raise TypeError(f"labels must be a sequence of draw labels, got the string {labels!r}; write ({labels!r},)")
     known = [d.label for d in mix.draws]
     if missing := [lab for lab in labels if lab not in known]:
         raise ValueError(f"mixture {mix.name!r} has no draw {missing}; its draws are {known}")

@@ -175,6 +175,16 @@ def test_a_reward_that_pays_agents_to_leave_is_warned_of(tmp_path, monkeypatch):
     why = train_mod.leaving_pays({**run_3d, "train_mix": "greedy"})
     assert why.startswith("the error term at 100% relative error costs 3.32 a step (draw 'curve' of 'greedy'), "
                           "more than alive_bonus 2 pays")
+    # every draw is checked, not the first or the last alone: a run without a bonus, a first draw
+    # without one, and an overpaid draw in the middle
+    mid = world_mix.with_draw_overrides(world_mix.GENERALIST_3D, ("moving",), {"w_error": 480, "alive_bonus": 2.0}, "mid")
+    monkeypatch.setitem(world_mix.MIXTURES, "mid", mid)
+    no_bonus = {**run_3d, "world_overrides": {"error_scale": 0.001, "w_error": 120}}
+    assert "(draw 'moving' of 'mid')" in train_mod.leaving_pays({**no_bonus, "train_mix": "mid"})
+    bad = world_mix.with_draw_overrides(world_mix.GENERALIST_3D, ("curve",), {"not_a_field": 1}, "bad")
+    monkeypatch.setitem(world_mix.MIXTURES, "bad", bad)
+    with pytest.raises(TypeError, match=r"not_a_field.*\(draw 'curve' of 'bad'\)"):
+        train_mod.leaving_pays({**run_3d, "train_mix": "bad"})
     monkeypatch.chdir(tmp_path)
     with pytest.warns(UserWarning, match="earns more by leaving the domain"):
         with pytest.raises(WarmStartError):  # warned before the run starts (which this bad warm start stops)

@@ -124,6 +124,8 @@ def test_draw_overrides_reach_the_env_of_the_named_draws_only():
     assert env.worlds[0].config.separation_distance == 0.06
     with pytest.raises(ValueError, match=r"has no draw \['gyres'\]; its draws are \['gyre'\]"):
         world_mix.with_draw_overrides(mix, ("gyres",), {}, "x")
+    with pytest.raises(TypeError, match=r"got the string 'gyre'; write \('gyre',\)"):
+        world_mix.with_draw_overrides(mix, "gyre", {}, "x")
 
 
 def test_the_gyre_heavy_mixture_draws_the_gyres_four_times_as_often():
@@ -156,7 +158,7 @@ def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
 
 def test_every_shipped_mixture_draws_worlds_of_one_layout():
     for name, mix in world_mix.MIXTURES.items():
-        # a mixture without a recipe of its name is a pilot's, derived from generalist_2d
+        # a mixture without a recipe of its name is a pilot's, derived from generalist_2d or generalist_3d
         pilot_of = "generalist_3d" if name.startswith("generalist_3d") else "generalist_2d"
         env_kwargs = dict(RECIPES[name if name in RECIPES else pilot_of]["env_kwargs"])
         layouts = set()
