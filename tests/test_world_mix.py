@@ -278,6 +278,20 @@ def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
     assert "draws its own faults" in capsys.readouterr().err
 
 
+def test_a_pilot_is_its_recipe_with_its_changes_and_the_script_s_arguments():
+    from agents.recipes import pilot_call
+
+    kwargs, seed, out = pilot_call("warm_x", "generalist_3d", ["2"], train_mix="generalist_3d_curve", w_error=240)
+    assert (seed, out) == (2, "runs/warm_x/seed_2")
+    assert kwargs == {**recipe("generalist_3d"), "train_mix": "generalist_3d_curve", "w_error": 240}
+    assert kwargs["total_steps"] == 3_000_000  # the recipe's own, with no STEPS given
+    kwargs, seed, out = pilot_call("warm_x", "generalist_2d_base", ["1", "500", "elsewhere"], total_steps=4_000_000)
+    assert (kwargs["total_steps"], seed, out) == (500, 1, "elsewhere")  # STEPS over the changes' total_steps
+    for argv in ([], ["0", "1", "out", "extra"]):
+        with pytest.raises(SystemExit, match=r"usage: python warm_x.py SEED \[STEPS \[OUT\]\]"):
+            pilot_call("warm_x", "generalist_2d", argv)
+
+
 def test_the_padded_frame_puts_the_surface_and_the_curve_in_one_layout():
     from swarm_env.frames import encode_observation, frame_layout
     from swarm_env.vector import BoundaryVecEnv

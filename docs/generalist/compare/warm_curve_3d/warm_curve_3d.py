@@ -7,11 +7,6 @@ law on (0.95% against the gradient law's 0.07%).
 
 import sys
 
-from agents.recipes import recipe
-from agents.train import train
+from agents.recipes import run_pilot
 
-seed = int(sys.argv[1])
-steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3_000_000
-kwargs = recipe("generalist_3d") | {"train_mix": "generalist_3d_curve", "total_steps": steps}
-out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_curve_3d/seed_{seed}"
-train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
+run_pilot("warm_curve_3d", "generalist_3d", sys.argv[1:], train_mix="generalist_3d_curve")

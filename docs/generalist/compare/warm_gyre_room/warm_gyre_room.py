@@ -8,11 +8,6 @@ collided everywhere (``compare/separation_0.06``); here the other worlds keep th
 
 import sys
 
-from agents.recipes import recipe
-from agents.train import train
+from agents.recipes import run_pilot
 
-seed = int(sys.argv[1])
-steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
-kwargs = recipe("generalist_2d") | {"train_mix": "generalist_2d_gyre_room", "total_steps": steps}
-out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_gyre_room/seed_{seed}"
-train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
+run_pilot("warm_gyre_room", "generalist_2d", sys.argv[1:], train_mix="generalist_2d_gyre_room")

@@ -7,11 +7,6 @@ for holding the boundary, which from the 3D base held every 3D world tighter
 
 import sys
 
-from agents.recipes import recipe
-from agents.train import train
+from agents.recipes import run_pilot
 
-seed = int(sys.argv[1])
-steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
-kwargs = recipe("generalist_2d") | {"w_error": 120, "alive_bonus": 1.0, "total_steps": steps}
-out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_hold_2d/seed_{seed}"
-train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
+run_pilot("warm_hold_2d", "generalist_2d", sys.argv[1:], w_error=120, alive_bonus=1.0)

@@ -7,14 +7,8 @@ this asks whether the shipped model can learn the tighter hold and keep the curv
 
 import sys
 
-from agents.recipes import recipe
-from agents.train import train
+from agents.recipes import RECIPES, run_pilot
 
-seed = int(sys.argv[1])
-steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3_000_000
-kwargs = recipe("generalist_3d_base")
-kwargs |= {"w_error": 120, "alive_bonus": 1.0, "total_steps": steps, "eval_every": 1_000_000,
-           "checkpoint_every": 3_000_000, "warm_start": "pretrained:generalist_3d_base",
-           "hyperparams": {**kwargs["hyperparams"], "learning_rate": 1e-4}}
-out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_hold_3d/seed_{seed}"
-train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
+run_pilot("warm_hold_3d", "generalist_3d_base", sys.argv[1:],
+          w_error=120, alive_bonus=1.0, total_steps=3_000_000, eval_every=1_000_000,
+          checkpoint_every=3_000_000, warm_start="pretrained:generalist_3d_base", hyperparams={**RECIPES["generalist_3d_base"]["hyperparams"], "learning_rate": 1e-4})

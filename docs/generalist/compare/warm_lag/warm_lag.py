@@ -9,15 +9,10 @@ import dataclasses
 import sys
 
 from agents import world_mix
-from agents.recipes import recipe
-from agents.train import train
+from agents.recipes import run_pilot
 
 base = world_mix.GENERALIST_2D_LONG100
 mix = dataclasses.replace(base, name="generalist_2d_long100_lag3", faults=base.faults + ("lag", "lag"))
 world_mix.MIXTURES[mix.name] = mix
-seed = int(sys.argv[1])
-steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
-kwargs = recipe("generalist_2d")
-kwargs |= {"train_mix": mix.name, "total_steps": steps, "warm_start": "pretrained:generalist_2d"}
-out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_lag/seed_{seed}"
-train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
+run_pilot("warm_lag", "generalist_2d", sys.argv[1:], train_mix=mix.name, total_steps=4_000_000,
+          warm_start="pretrained:generalist_2d")

@@ -6,14 +6,8 @@ on 1000-step episodes), with the recipe's reward and a learning rate of 1e-4 dec
 
 import sys
 
-from agents.recipes import recipe
-from agents.train import train
+from agents.recipes import RECIPES, run_pilot
 
-seed = int(sys.argv[1])
-steps = int(sys.argv[2]) if len(sys.argv) > 2 else 4_000_000
-kwargs = recipe("generalist_2d_base")
-kwargs |= {"train_mix": "generalist_2d_long100", "total_steps": steps, "eval_every": 2_000_000,
-           "checkpoint_every": 2_000_000, "warm_start": "pretrained:generalist_2d_base",
-           "hyperparams": {**kwargs["hyperparams"], "learning_rate": 1e-4}}
-out = sys.argv[3] if len(sys.argv) > 3 else f"runs/warm_long100/seed_{seed}"
-train(**kwargs, seed=seed, out=out, threads=1, progress_bar=False)
+run_pilot("warm_long100", "generalist_2d_base", sys.argv[1:],
+          train_mix="generalist_2d_long100", total_steps=4_000_000, eval_every=2_000_000,
+          checkpoint_every=2_000_000, warm_start="pretrained:generalist_2d_base", hyperparams={**RECIPES["generalist_2d_base"]["hyperparams"], "learning_rate": 1e-4})
