@@ -279,7 +279,7 @@ def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
 
 
 def test_a_pilot_is_its_recipe_with_its_changes_and_the_script_s_arguments():
-    from agents.recipes import pilot_call
+    from agents.pilots import pilot_call
 
     kwargs, seed, out = pilot_call("warm_x", "generalist_3d", ["2"], train_mix="generalist_3d_curve", w_error=240)
     assert (seed, out) == (2, "runs/warm_x/seed_2")

@@ -837,6 +837,7 @@ API_SECTIONS: list[tuple[str, str, list[str]]] = [
             "agents.closing",
             "agents.warm_start",
             "agents.recipes",
+            "agents.pilots",
             "agents.pretrained",
         ],
     ),

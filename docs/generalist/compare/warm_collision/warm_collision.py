@@ -6,7 +6,8 @@ stronger separation costs the approach; a warm start already knows it.
 
 import sys
 
-from agents.recipes import RECIPES, run_pilot
+from agents.pilots import run_pilot
+from agents.recipes import RECIPES
 
 run_pilot("warm_collision", "generalist_2d_base", sys.argv[1:],
           train_mix="generalist_2d_long100", total_steps=4_000_000, eval_every=2_000_000,

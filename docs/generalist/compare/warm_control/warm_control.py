@@ -6,7 +6,8 @@ clone writes ``runs/warm_control/seed_SEED``."""
 
 import sys
 
-from agents.recipes import RECIPES, run_pilot
+from agents.pilots import run_pilot
+from agents.recipes import RECIPES
 
 run_pilot("warm_control", "generalist_2d_base", sys.argv[1:],
           total_steps=4_000_000, eval_every=2_000_000, checkpoint_every=2_000_000,

@@ -7,6 +7,6 @@ law on (0.95% against the gradient law's 0.07%).
 
 import sys
 
-from agents.recipes import run_pilot
+from agents.pilots import run_pilot
 
 run_pilot("warm_curve_3d", "generalist_3d", sys.argv[1:], train_mix="generalist_3d_curve")

@@ -7,6 +7,6 @@ two held the curve at 0.63% against the shipped model's 0.92% on validation (``c
 
 import sys
 
-from agents.recipes import run_pilot
+from agents.pilots import run_pilot
 
 run_pilot("warm_curve_paid", "generalist_3d", sys.argv[1:], train_mix="generalist_3d_curve_paid")

@@ -8,6 +8,6 @@ it to stop at the boundary.
 
 import sys
 
-from agents.recipes import run_pilot
+from agents.pilots import run_pilot
 
 run_pilot("warm_gyre_heavy", "generalist_2d", sys.argv[1:], train_mix="generalist_2d_gyre_heavy")

@@ -8,6 +8,6 @@ collided everywhere (``compare/separation_0.06``); here the other worlds keep th
 
 import sys
 
-from agents.recipes import run_pilot
+from agents.pilots import run_pilot
 
 run_pilot("warm_gyre_room", "generalist_2d", sys.argv[1:], train_mix="generalist_2d_gyre_room")

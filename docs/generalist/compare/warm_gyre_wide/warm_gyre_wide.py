@@ -7,6 +7,6 @@ recipe's log term is nearly flat and the shipped model's agents, past the bounda
 
 import sys
 
-from agents.recipes import run_pilot
+from agents.pilots import run_pilot
 
 run_pilot("warm_gyre_wide", "generalist_2d", sys.argv[1:], train_mix="generalist_2d_gyre_wide")

@@ -7,6 +7,6 @@ for holding the boundary, which from the 3D base held every 3D world tighter
 
 import sys
 
-from agents.recipes import run_pilot
+from agents.pilots import run_pilot
 
 run_pilot("warm_hold_2d", "generalist_2d", sys.argv[1:], w_error=120, alive_bonus=1.0)

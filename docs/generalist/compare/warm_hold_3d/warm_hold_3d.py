@@ -7,7 +7,8 @@ this asks whether the shipped model can learn the tighter hold and keep the curv
 
 import sys
 
-from agents.recipes import RECIPES, run_pilot
+from agents.pilots import run_pilot
+from agents.recipes import RECIPES
 
 run_pilot("warm_hold_3d", "generalist_3d_base", sys.argv[1:],
           w_error=120, alive_bonus=1.0, total_steps=3_000_000, eval_every=1_000_000,

@@ -9,7 +9,7 @@ import dataclasses
 import sys
 
 from agents import world_mix
-from agents.recipes import run_pilot
+from agents.pilots import run_pilot
 
 base = world_mix.GENERALIST_2D_LONG100
 mix = dataclasses.replace(base, name="generalist_2d_long100_lag3", faults=base.faults + ("lag", "lag"))

@@ -6,7 +6,8 @@ on 1000-step episodes), with the recipe's reward and a learning rate of 1e-4 dec
 
 import sys
 
-from agents.recipes import RECIPES, run_pilot
+from agents.pilots import run_pilot
+from agents.recipes import RECIPES
 
 run_pilot("warm_long100", "generalist_2d_base", sys.argv[1:],
           train_mix="generalist_2d_long100", total_steps=4_000_000, eval_every=2_000_000,
