@@ -20,6 +20,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | ``generalist_2d_gyre_heavy`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres at weight 6 instead of 1.5 | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``error_scale = 0.1``, ``w_error = 10``, ``alive_bonus = 3`` | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide_half`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide``, with ``w_error = 5`` and ``alive_bonus = 1.5`` on the gyres | as ``generalist_2d`` |
+| ``generalist_2d_gyre_wide_room`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``separation_distance = 0.06`` on the gyres | as ``generalist_2d`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 | ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
 | ``generalist_3d_curve_paid`` | as ``generalist_3d_curve`` | as ``generalist_3d``, the curve with ``w_error = 240`` and ``alive_bonus = 2`` | clean |
@@ -202,6 +203,11 @@ GENERALIST_2D_GYRE_WIDE = with_draw_overrides(GENERALIST_2D_LONG100, ("gyre", "r
 GENERALIST_2D_GYRE_WIDE_HALF = with_draw_overrides(GENERALIST_2D_LONG100, ("gyre", "random_gyre"),
                                                    {"error_scale": 0.1, "w_error": 5, "alive_bonus": 1.5},
                                                    "generalist_2d_gyre_wide_half")
+#: :data:`GENERALIST_2D_GYRE_WIDE_HALF` with the separation ramp of
+#: :data:`GENERALIST_2D_GYRE_ROOM` on the gyres (from 0.06): the seeds whose wide term held the gyre
+#: tighter crowded its short boundary (133-239 collisions an episode). Tried, not shipped.
+GENERALIST_2D_GYRE_WIDE_ROOM = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HALF, ("gyre", "random_gyre"),
+                                                   {"separation_distance": 0.06}, "generalist_2d_gyre_wide_room")
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
 #: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
 GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
@@ -213,7 +219,7 @@ GENERALIST_3D_CURVE_PAID = with_draw_overrides(GENERALIST_3D_CURVE, ("curve",), 
                                                "generalist_3d_curve_paid")
 MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100,
                                                    GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_2D_GYRE_WIDE,
-                                                   GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_3D_CURVE,
+                                                   GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_2D_GYRE_WIDE_ROOM, GENERALIST_3D_CURVE,
                                                    GENERALIST_3D_CURVE_PAID)}
 
 

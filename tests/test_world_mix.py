@@ -107,7 +107,9 @@ def test_draw_overrides_reach_the_env_of_the_named_draws_only():
     long = get_mixture("generalist_2d_long100")
     for name, gyres in (("generalist_2d_gyre_room", {"separation_distance": 0.06}),
                         ("generalist_2d_gyre_wide", {"error_scale": 0.1, "w_error": 10, "alive_bonus": 3.0}),
-                        ("generalist_2d_gyre_wide_half", {"error_scale": 0.1, "w_error": 5, "alive_bonus": 1.5})):
+                        ("generalist_2d_gyre_wide_half", {"error_scale": 0.1, "w_error": 5, "alive_bonus": 1.5}),
+                        ("generalist_2d_gyre_wide_room", {"error_scale": 0.1, "w_error": 5, "alive_bonus": 1.5,
+                                                          "separation_distance": 0.06})):
         mix = get_mixture(name)
         for a, b in zip(mix.draws, long.draws, strict=True):
             if a.label in ("gyre", "random_gyre"):
