@@ -21,6 +21,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | ``generalist_2d_gyre_wide`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``error_scale = 0.1``, ``w_error = 10``, ``alive_bonus = 3`` | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide_half`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide``, with ``w_error = 5`` and ``alive_bonus = 1.5`` on the gyres | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide_room`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``separation_distance = 0.06`` on the gyres | as ``generalist_2d`` |
+| ``generalist_2d_gyre_wide_spaced`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``w_collision = 90`` on the gyres | as ``generalist_2d`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 | ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
 | ``generalist_3d_curve_paid`` | as ``generalist_3d_curve`` | as ``generalist_3d``, the curve with ``w_error = 240`` and ``alive_bonus = 2`` | clean |
@@ -208,6 +209,11 @@ GENERALIST_2D_GYRE_WIDE_HALF = with_draw_overrides(GENERALIST_2D_LONG100, ("gyre
 #: tighter crowded its short boundary (133-239 collisions an episode). Tried, not shipped.
 GENERALIST_2D_GYRE_WIDE_ROOM = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HALF, ("gyre", "random_gyre"),
                                                    {"separation_distance": 0.06}, "generalist_2d_gyre_wide_room")
+#: :data:`GENERALIST_2D_GYRE_WIDE_HALF` with three times the collision weight on the gyres
+#: (``w_collision`` 90 there, on the recipe's 30): started from the shipped model, the half wide term
+#: took ``gyre`` from 99.6% to 63.5% on one seed, at 45 collisions an episode. Tried, not shipped.
+GENERALIST_2D_GYRE_WIDE_SPACED = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HALF, ("gyre", "random_gyre"),
+                                                     {"w_collision": 90}, "generalist_2d_gyre_wide_spaced")
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
 #: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
 GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
@@ -219,7 +225,8 @@ GENERALIST_3D_CURVE_PAID = with_draw_overrides(GENERALIST_3D_CURVE, ("curve",), 
                                                "generalist_3d_curve_paid")
 MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100,
                                                    GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_2D_GYRE_WIDE,
-                                                   GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_2D_GYRE_WIDE_ROOM, GENERALIST_3D_CURVE,
+                                                   GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_2D_GYRE_WIDE_ROOM,
+                                                   GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_3D_CURVE,
                                                    GENERALIST_3D_CURVE_PAID)}
 
 

@@ -109,7 +109,9 @@ def test_draw_overrides_reach_the_env_of_the_named_draws_only():
                         ("generalist_2d_gyre_wide", {"error_scale": 0.1, "w_error": 10, "alive_bonus": 3.0}),
                         ("generalist_2d_gyre_wide_half", {"error_scale": 0.1, "w_error": 5, "alive_bonus": 1.5}),
                         ("generalist_2d_gyre_wide_room", {"error_scale": 0.1, "w_error": 5, "alive_bonus": 1.5,
-                                                          "separation_distance": 0.06})):
+                                                          "separation_distance": 0.06}),
+                        ("generalist_2d_gyre_wide_spaced", {"error_scale": 0.1, "w_error": 5, "alive_bonus": 1.5,
+                                                            "w_collision": 90})):
         mix = get_mixture(name)
         for a, b in zip(mix.draws, long.draws, strict=True):
             if a.label in ("gyre", "random_gyre"):
