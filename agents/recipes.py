@@ -13,9 +13,10 @@ down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_dis
 the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
 distance; no shield runs in training or evaluation.
 
-A recipe that starts from another shipped model (``generalist_2d`` from ``generalist_2d_base``,
-``generalist_3d`` from ``generalist_3d_base``) is two commands from scratch: the base's recipe, then this one with ``--warm-start`` naming the
-base's final model, e.g. ``swarm-env train --recipe generalist_3d --warm-start
+A recipe that starts from another shipped model (``generalist_2d`` from ``generalist_2d_stage1``,
+which starts from ``generalist_2d_base``; ``generalist_3d`` from ``generalist_3d_base``) is two or
+three commands from scratch: the base's recipe, then each next one with ``--warm-start`` naming the
+final model of the one before, e.g. ``swarm-env train --recipe generalist_3d --warm-start
 ppo:runs/generalist_3d_base/seed_1@last``.
 
 On the gyres that ramp leaves no room on the boundary: its level set is 1.6-1.8 long for most of
@@ -61,14 +62,19 @@ _BASE_3D: dict[str, Any] = {
 }
 
 
+# the base trained on with its N = 100 slot's paper worlds on 1000-step episodes and three times the
+# separation ramp's weight (guides/generalist.md, "Warm starts"); shipped as generalist_2d until the
+# second stage took the name and these weights were renamed generalist_2d_stage1 (the SHA-256 is the same)
+_STAGE1: dict[str, Any] = {**_BASE_2D, "train_mix": "generalist_2d_long100", "warm_start": "pretrained:generalist_2d_base",
+                           "total_steps": 4_000_000, "hyperparams": {**_BASE_2D["hyperparams"], "learning_rate": 1e-4},
+                           "eval_every": 2_000_000, "checkpoint_every": 2_000_000, "overrides": {**_REWARD, "w_collision": 30}}
 #: each warm-started recipe is its base with what it changes written over it
 RECIPES: dict[str, dict[str, Any]] = {
     "generalist_2d_base": _BASE_2D,
-    # the base trained on with its N = 100 slot's paper worlds on 1000-step episodes and three times
-    # the separation ramp's weight (guides/generalist.md, "Warm starts")
-    "generalist_2d": {**_BASE_2D, "train_mix": "generalist_2d_long100", "warm_start": "pretrained:generalist_2d_base",
-                      "total_steps": 4_000_000, "hyperparams": {**_BASE_2D["hyperparams"], "learning_rate": 1e-4},
-                      "eval_every": 2_000_000, "checkpoint_every": 2_000_000, "overrides": {**_REWARD, "w_collision": 30}},
+    "generalist_2d_stage1": _STAGE1,
+    # the first stage trained on once more, with the gyres' wide error term at half the pull and three
+    # times its collision weight there (guides/generalist.md, "Second stages")
+    "generalist_2d": {**_STAGE1, "train_mix": "generalist_2d_gyre_wide_spaced", "warm_start": "pretrained:generalist_2d_stage1"},
     "generalist_3d_base": _BASE_3D,
     # the base trained on with twice the pay for a tight hold: from scratch that reward held the
     # spheres tighter and lost the curve; from the base it holds both tighter (guides/generalist.md)
