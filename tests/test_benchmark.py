@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 
 import numpy as np
@@ -170,6 +171,40 @@ def test_benchmark_command_writes_results_report_and_figures(tmp_path):
     assert "pretrained:deepsets_2d_swarm" in m["tasks"]["swarm_n10"]["results"] and "moving_a010" in m["tasks"]
     assert m["aggregate"]["pretrained:deepsets_2d_swarm"]["tasks"] == ["swarm_n10"]
     assert len(m["merged_from"]) == 2
+    # a learned policy's row names the weights it measured; a scripted law's has none
+    from agents import pretrained
+
+    weights = pretrained.directory("deepsets_2d_swarm") / "policy.safetensors"
+    row = m["tasks"]["swarm_n10"]["results"]["pretrained:deepsets_2d_swarm"]
+    assert row["weights_sha256"] == hashlib.sha256(weights.read_bytes()).hexdigest()
+    assert "weights_sha256" not in m["tasks"]["swarm_n10"]["results"]["snake"]
+    assert all("git_dirty" in entry for entry in m["merged_from"])
+
+
+def test_a_run_on_a_checkout_with_uncommitted_changes_says_so(tmp_path):
+    """``git_dirty``: False on a clean checkout, True once a tracked file changes (untracked files
+    do not count), None outside git; the report's header and merge line then say so."""
+    import subprocess
+
+    from agents.benchmark.report import _header
+    from agents.benchmark.run import git_dirty
+
+    assert git_dirty(tmp_path) is None
+    git = ["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t"]
+    subprocess.run([*git, "init", "-q"], check=True)
+    (tmp_path / "a.txt").write_text("a")
+    subprocess.run([*git, "add", "a.txt"], check=True)
+    subprocess.run([*git, "commit", "-qm", "a"], check=True)
+    (tmp_path / "new.txt").write_text("untracked")
+    assert git_dirty(tmp_path) is False
+    (tmp_path / "a.txt").write_text("b")
+    assert git_dirty(tmp_path) is True
+    base = {"package_version": "0", "env_id": "e", "created": "c", "git_commit": "0123456789abc"}
+    assert "commit 0123456789 with uncommitted changes" in _header({**base, "git_dirty": True})[0]
+    assert "uncommitted" not in _header({**base, "git_dirty": False})[0]
+    merged = _header({**base, "merged_from": [{"git_commit": "aaaaaaaaaaaa", "git_dirty": True},
+                                               {"git_commit": "bbbbbbbbbbbb", "git_dirty": False}]})
+    assert "(commits aaaaaaaaaa+uncommitted, bbbbbbbbbb)" in "".join(merged)
 
 
 def test_benchmark_refuses_bad_flags_before_any_work(capsys):

@@ -8,17 +8,18 @@ writes into ``DIR``:
 
 | file | content |
 | --- | --- |
-| ``results.json`` | every episode's figures per task and policy, their intervals, the aggregates, the package version, each scenario's version, the env id and the git commit |
+| ``results.json`` | every episode's figures per task and policy, their intervals, the aggregates, the package version, each scenario's version, the env id, the git commit (and whether the checkout had uncommitted changes), and the SHA-256 of each learned policy's weights |
 | ``report.md``, ``leaderboard.md``, ``suite_<suite>.md``, ``intervals.png``, ``profiles.png`` | :mod:`agents.benchmark.report` |
 
 ``results.json`` (schema 1):
 
 ```
-{"schema": 1, "package_version", "env_id", "git_commit", "suite", "quick", "created", "wall_seconds", "jobs",
+{"schema": 1, "package_version", "env_id", "git_commit", "git_dirty", "suite", "quick", "created", "wall_seconds", "jobs",
  "score": {"metric", "scale", "zero", "one", "formula"}, "confidence", "merged_from" and "superseded" (after --from-results),
  "tasks": {name: {"scenario", "scenario_version", "suite", "overrides", "seed", "episodes", "window", "laws",
                   "claim", "best_law",
-                  "results": {spec: {"status": "ok" | "n/a", "reason", "observe", "steps", "seconds",
+                  "results": {spec: {"status": "ok" | "n/a", "reason", "weights_sha256" (learned policies),
+                                     "observe", "steps", "seconds",
                                      "metrics": {metric: {"estimate", "low", "high"}},
                                      "episodes": {metric: [one value per episode]}}}}},
  "aggregate": {spec: {"tasks", "iqm", "mean", "optimality_gap", "prob_improvement_over_snake", "improvement_tasks"}},

@@ -73,7 +73,7 @@ def aggregate_table(agg: Mapping[str, Any], ranked: bool = False) -> list[str]:
 
 
 def _header(results: Mapping[str, Any]) -> list[str]:
-    commit = (results.get("git_commit") or "unknown")[:10]
+    commit = (results.get("git_commit") or "unknown")[:10] + (" with uncommitted changes" if results.get("git_dirty") else "")
     return [
         f"swarm_env {results['package_version']} ({results['env_id']}), commit {commit}, {results['created']}"
         + (" — **quick smoke run, not a result**" if results.get("quick") else ""),
@@ -89,7 +89,8 @@ def _header(results: Mapping[str, Any]) -> list[str]:
 
 def _merge_line(results: Mapping[str, Any]) -> list[str]:
     """What a merged ``results.json`` came from, and which older rows it dropped."""
-    commits = sorted({(r.get("git_commit") or "unknown")[:10] for r in results["merged_from"]})
+    commits = sorted({(r.get("git_commit") or "unknown")[:10] + ("+uncommitted" if r.get("git_dirty") else "")
+                      for r in results["merged_from"]})
     dropped = results.get("superseded", [])
     return [f"Merged from {len(results['merged_from'])} runs (commits {', '.join(commits)})"
             + ("; " + "; ".join(dropped) if dropped else "") + ".", ""]

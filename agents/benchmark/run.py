@@ -112,14 +112,30 @@ def run_job(task: Task, spec: str, steps: int | None = None, episodes: int | Non
     except CANNOT_ACT as exc:
         return {"status": "n/a", "reason": _named(f"{type(exc).__name__}: {exc}", spec)}
     metrics = episode_metrics(run, task.t0, task.t1, config.n_agents)
+    sha = weights_sha256(spec)
     return {
         "status": "ok",
         "reason": None,
+        **({"weights_sha256": sha} if sha else {}),
         "observe": config.observation.kind,
         "episodes": {k: [float(x) if np.isfinite(x) else None for x in v] for k, v in metrics.items()},
         "steps": int(run.steps),
         "seconds": time.perf_counter() - started,
     }
+
+
+def weights_sha256(spec: str) -> str | None:
+    """The SHA-256 of the weights a learned policy's spec loads (``pretrained:NAME``, ``ppo:DIR`` or
+    ``ppo:DIR@last``, with or without ``+shield``), as its ``policy.json`` records it (the loader
+    refuses weights that do not match it); None for a scripted law or any other form. A result row
+    then says which weights it measured, whatever the commit's package held."""
+    from agents.warm_start import POLICY_FILE, policy_directory
+
+    try:
+        directory = policy_directory(spec.removesuffix("+shield"))
+        return str(json.loads((directory / POLICY_FILE).read_text())["weights_sha256"])
+    except (ValueError, OSError, KeyError, TypeError):
+        return None
 
 
 def _named(reason: str, spec: str) -> str:
@@ -294,7 +310,7 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     out = copy.deepcopy(runs[0])
     # a run that is itself a merge contributes the runs it was merged from
     out["merged_from"] = [entry for r in runs for entry in r.get("merged_from")
-                          or [{k: r.get(k) for k in ("suite", "git_commit", "created", "wall_seconds")}]]
+                          or [{k: r.get(k) for k in ("suite", "git_commit", "git_dirty", "created", "wall_seconds")}]]
     suites = [str(entry["suite"]) for entry in out["merged_from"] if entry.get("suite")]
     out["suite"] = "all" if "all" in suites else "+".join(dict.fromkeys(suites)) or out.get("suite")
     out["superseded"] = [line for r in runs for line in r.get("superseded", [])]
@@ -317,12 +333,24 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _git_commit() -> str | None:
+def _git_commit(root: Path | None = None) -> str | None:
     try:
-        root = Path(__file__).resolve().parents[2]
+        root = Path(__file__).resolve().parents[2] if root is None else root
         return subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return None
+
+
+def git_dirty(root: Path | None = None) -> bool | None:
+    """True when the checkout at ``root`` (default: this package's) has uncommitted changes to tracked
+    files, so that ``git_commit`` alone does not say what ran; None outside a git checkout."""
+    try:
+        root = Path(__file__).resolve().parents[2] if root is None else root
+        out = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                             capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return bool(out.strip())
 
 
 def summarise(suite: str, tasks: Sequence[Task], raw: dict[str, dict[str, dict[str, Any]]], quick: bool = False) -> dict[str, Any]:
@@ -335,6 +363,8 @@ def summarise(suite: str, tasks: Sequence[Task], raw: dict[str, dict[str, dict[s
         results = {}
         for spec, res in raw[task.name].items():
             entry = {"status": res["status"], "reason": res.get("reason")}
+            if res.get("weights_sha256"):
+                entry["weights_sha256"] = res["weights_sha256"]
             if res["status"] == "ok":
                 entry.update(observe=res["observe"], steps=res["steps"], seconds=round(res["seconds"], 2),
                              metrics=_intervals(res["episodes"], seed=k), episodes=res["episodes"])
@@ -357,6 +387,7 @@ def summarise(suite: str, tasks: Sequence[Task], raw: dict[str, dict[str, dict[s
         "package_version": swarm_env.__version__,
         "env_id": versions.ENV_ID,
         "git_commit": _git_commit(),
+        "git_dirty": git_dirty(),
         "suite": suite,
         "quick": quick,
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
