@@ -4,6 +4,7 @@ generalists (:mod:`agents.recipes`, ``swarm-env train --recipe``)."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -448,3 +449,36 @@ def test_approach_splits_the_mean_error_by_phase_and_finds_agents_in_a_two_step_
         approach("snake", "nope")
     assert main(["snake", "--task", "swarm_n10", "--num-envs", "1"]) == 0
     assert capsys.readouterr().out.count("| snake |") == 1
+
+
+# the pilots whose seeds' records are not beside their script: the shipped recipes' own folders
+_PILOT_RECORDS = {"tune_gyre_spaced": "generalist_2d", "warm_collision": "generalist_2d_stage1", "warm_hold_3d": "generalist_3d"}
+_COMPARE = Path(__file__).resolve().parents[1] / "docs" / "generalist" / "compare"
+
+
+@pytest.mark.parametrize("script", sorted(p for p in _COMPARE.glob("*/*.py") if "run_pilot(" in p.read_text()),
+                         ids=lambda p: p.stem)
+def test_a_pilot_script_still_trains_what_its_records_say_it_trained(script, monkeypatch):
+    """Each pilot script, run as ``python NAME.py 0``, calls ``train`` with the mixture, length,
+    learning rate, reward terms and starting weights (by SHA-256) of its seed 0's recorded
+    ``config.json``: renaming a recipe or a shipped model must not change what a committed script
+    trains."""
+    import runpy
+    import sys
+
+    from agents import pilots
+    from agents.warm_start import checked_warm_start
+
+    calls: list[dict] = []
+    monkeypatch.setattr(pilots, "train", lambda **kwargs: calls.append(kwargs) or {})  # the training, not the call under test
+    monkeypatch.setattr(sys, "argv", [str(script), "0"])
+    runpy.run_path(str(script), run_name="__main__")
+    (call,) = calls
+    folder = _COMPARE.parent / _PILOT_RECORDS[script.stem] if script.stem in _PILOT_RECORDS else script.parent
+    config = json.loads((folder / "seed_0" / "config.json").read_text())
+    assert call["train_mix"] == config["train_mix"] and call["total_steps"] == config["total_steps"]
+    assert call["hyperparams"]["learning_rate"] == config["hyperparams"]["learning_rate"]
+    for term in ("w_error", "alive_bonus", "w_collision", "error_scale", "separation_distance"):
+        assert call[term] == config["world_overrides"][term], term
+    recorded = (config.get("warm_start") or {}).get("weights_sha256")
+    assert (checked_warm_start(call.get("warm_start")) or {}).get("weights_sha256") == recorded

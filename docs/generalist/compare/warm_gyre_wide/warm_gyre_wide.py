@@ -1,4 +1,4 @@
-"""The pilot of ``docs/generalist/compare/warm_gyre_wide``: the shipped ``generalist_2d`` recipe (the
+"""The pilot of ``docs/generalist/compare/warm_gyre_wide``: the ``generalist_2d_stage1`` recipe (then the shipped ``generalist_2d``) (the
 base trained on for 4 M agent-steps, ``w_collision`` 30, learning rate 1e-4) on the mixture
 ``generalist_2d_gyre_wide``: on the two gyres only, a wide error term (``error_scale`` 0.1,
 ``w_error`` 10, ``alive_bonus`` 3.0) that keeps paying for the way back off the blob, where the
@@ -9,4 +9,4 @@ import sys
 
 from agents.pilots import run_pilot
 
-run_pilot("warm_gyre_wide", "generalist_2d", sys.argv[1:], train_mix="generalist_2d_gyre_wide")
+run_pilot("warm_gyre_wide", "generalist_2d_stage1", sys.argv[1:], train_mix="generalist_2d_gyre_wide")

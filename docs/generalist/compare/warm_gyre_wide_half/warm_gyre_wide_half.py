@@ -1,4 +1,4 @@
-"""The pilot of ``docs/generalist/compare/warm_gyre_wide_half``: the shipped ``generalist_2d`` recipe (the
+"""The pilot of ``docs/generalist/compare/warm_gyre_wide_half``: the ``generalist_2d_stage1`` recipe (then the shipped ``generalist_2d``) (the
 base trained on for 4 M agent-steps, ``w_collision`` 30, learning rate 1e-4) on the mixture
 ``generalist_2d_gyre_wide_half``: the gyre-wide pilot at half the pull (``error_scale`` 0.1,
 ``w_error`` 5, ``alive_bonus`` 1.5 on the gyres) that keeps paying for the way back off the blob, where the
@@ -9,4 +9,4 @@ import sys
 
 from agents.pilots import run_pilot
 
-run_pilot("warm_gyre_wide_half", "generalist_2d", sys.argv[1:], train_mix="generalist_2d_gyre_wide_half")
+run_pilot("warm_gyre_wide_half", "generalist_2d_stage1", sys.argv[1:], train_mix="generalist_2d_gyre_wide_half")

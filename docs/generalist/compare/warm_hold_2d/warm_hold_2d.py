@@ -1,4 +1,4 @@
-"""The pilot of ``docs/generalist/compare/warm_hold_2d``: the shipped ``generalist_2d`` recipe (the
+"""The pilot of ``docs/generalist/compare/warm_hold_2d``: the ``generalist_2d_stage1`` recipe (then the shipped ``generalist_2d``) (the
 base trained on for 4 M agent-steps on ``generalist_2d_long100``, ``w_collision`` 30, learning rate
 1e-4) with the 3D recipe's tighter hold, ``w_error`` 120 and ``alive_bonus`` 1.0: twice the pay
 for holding the boundary, which from the 3D base held every 3D world tighter
@@ -9,4 +9,4 @@ import sys
 
 from agents.pilots import run_pilot
 
-run_pilot("warm_hold_2d", "generalist_2d", sys.argv[1:], w_error=120, alive_bonus=1.0)
+run_pilot("warm_hold_2d", "generalist_2d_stage1", sys.argv[1:], w_error=120, alive_bonus=1.0)
