@@ -184,13 +184,16 @@ def test_benchmark_command_writes_results_report_and_figures(tmp_path):
 def test_a_run_on_a_checkout_with_uncommitted_changes_says_so(tmp_path):
     """``git_dirty``: False on a clean checkout, True once a tracked file changes (untracked files
     do not count), None outside git; the report's header and merge line then say so."""
+    import shutil
     import subprocess
 
     from agents.benchmark.report import _header
     from agents.benchmark.run import git_dirty
 
+    if shutil.which("git") is None:
+        pytest.skip("no git binary")
     assert git_dirty(tmp_path) is None
-    git = ["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t"]
+    git = ["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false"]
     subprocess.run([*git, "init", "-q"], check=True)
     (tmp_path / "a.txt").write_text("a")
     subprocess.run([*git, "add", "a.txt"], check=True)
@@ -205,6 +208,22 @@ def test_a_run_on_a_checkout_with_uncommitted_changes_says_so(tmp_path):
     merged = _header({**base, "merged_from": [{"git_commit": "aaaaaaaaaaaa", "git_dirty": True},
                                                {"git_commit": "bbbbbbbbbbbb", "git_dirty": False}]})
     assert "(commits aaaaaaaaaa+uncommitted, bbbbbbbbbb)" in "".join(merged)
+
+
+def test_a_spec_whose_rows_measured_other_weights_is_not_merged():
+    """A shipped name moved to a new model between two runs: its rows of the two runs, on two
+    tasks, record different weights, and the merge refuses them by name; the same weights merge."""
+    from agents.benchmark.run import merge
+
+    def run(task: str, sha: str) -> dict:
+        row = {"status": "ok", "weights_sha256": sha}
+        return {"tasks": {task: {"scenario": task, "scenario_version": 0, "overrides": {}, "seed": 1, "episodes": 8,
+                                 "results": {"pretrained:m": row, "snake": {"status": "ok"}}}}}
+
+    with pytest.raises(ValueError, match=r"'pretrained:m' measured other weights on task 'b' \(SHA-256 bbbbbbbbbbbb...\) than on 'a'"):
+        merge([run("a", "a" * 64), run("b", "b" * 64)])
+    merged = merge([run("a", "a" * 64), run("b", "a" * 64)])
+    assert set(merged["tasks"]) == {"a", "b"}
 
 
 def test_benchmark_refuses_bad_flags_before_any_work(capsys):

@@ -301,7 +301,8 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     runs must agree on every shared task's scenario, overrides, seed and episode count (so every
     policy saw the same episodes); ``ValueError`` names the first that does not. A task measured on
     two versions of its scenario keeps the newer version's rows only (the older measured another
-    env), and ``superseded`` lists what was dropped. The aggregates are not recomputed here
+    env), and ``superseded`` lists what was dropped. A spec whose rows record different
+    ``weights_sha256`` is a ``ValueError``. The aggregates are not recomputed here
     (:func:`aggregates`)."""
     import copy
 
@@ -330,6 +331,19 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
                 raise ValueError(f"task {name!r} differs between the runs in {', '.join(differ)}: they cannot be merged")
             for spec, res in task["results"].items():
                 mine["results"].setdefault(spec, copy.deepcopy(res))
+    # one spec, one set of weights: a shipped name that moved to another model between two runs
+    # would pool two policies into one aggregate (rows from before weights_sha256 was recorded
+    # cannot be checked)
+    seen: dict[str, tuple[str, str]] = {}
+    for name, task in out["tasks"].items():
+        for spec, res in task["results"].items():
+            if (sha := res.get("weights_sha256")) is None:
+                continue
+            first_sha, first_task = seen.setdefault(spec, (sha, name))
+            if sha != first_sha:
+                raise ValueError(f"{spec!r} measured other weights on task {name!r} (SHA-256 {sha[:12]}...) than on "
+                                 f"{first_task!r} ({first_sha[:12]}...): rerun it on every task, or give the old model "
+                                 "another name")
     return out
 
 
