@@ -24,6 +24,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | ``generalist_2d_gyre_wide_spaced`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``w_collision = 90`` on the gyres | as ``generalist_2d`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 | ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
+| ``generalist_3d_curve_spheres`` | 125 (x3), 14 (x6) | as ``generalist_3d`` | clean |
 | ``generalist_3d_curve_paid`` | as ``generalist_3d_curve`` | as ``generalist_3d``, the curve with ``w_error = 240`` and ``alive_bonus = 2`` | clean |
 
 The layouts of every draw must agree (a policy has one input size); the constructor checks it
@@ -218,6 +219,10 @@ GENERALIST_2D_GYRE_WIDE_SPACED = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HAL
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
 #: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
 GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
+#: :data:`GENERALIST_3D_CURVE` with a third slot of 125 for the spheres: a second stage on the curve
+#: mixture held the curve tighter but collided more on the spheres. Tried, not shipped.
+GENERALIST_3D_CURVE_SPHERES = replace(GENERALIST_3D_CURVE, name="generalist_3d_curve_spheres",
+                                      sizes=(125, 125, 125, 14, 14, 14, 14, 14, 14))
 #: :data:`GENERALIST_3D_CURVE` with the curve's reward doubled (``w_error`` 240 and ``alive_bonus``
 #: 2.0 there, on the 3D recipe's 120 and 1.0: leaving still costs more than the error term): from
 #: the base, doubling the pay for the hold took the curve from 1.55% to 0.92% on validation. Tried,
@@ -227,7 +232,7 @@ GENERALIST_3D_CURVE_PAID = with_draw_overrides(GENERALIST_3D_CURVE, ("curve",), 
 MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100,
                                                    GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_2D_GYRE_WIDE,
                                                    GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_2D_GYRE_WIDE_ROOM,
-                                                   GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_3D_CURVE,
+                                                   GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_3D_CURVE, GENERALIST_3D_CURVE_SPHERES,
                                                    GENERALIST_3D_CURVE_PAID)}
 
 

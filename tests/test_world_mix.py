@@ -150,6 +150,8 @@ def test_the_curve_mixture_puts_six_slots_on_the_curve():
     assert paid.sizes == curve.sizes
     assert [d.overrides for d in paid.draws_for(14)] == [{"start_jitter": 0.1, "w_error": 240, "alive_bonus": 2.0}]
     assert paid.draws_for(125) == curve.draws_for(125)
+    spheres = get_mixture("generalist_3d_curve_spheres")
+    assert spheres.sizes == (125, 125, 125, 14, 14, 14, 14, 14, 14) and spheres.draws == curve.draws
 
 
 def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
