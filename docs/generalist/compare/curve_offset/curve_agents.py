@@ -12,6 +12,7 @@ Over the 56 agents (4 envs x 14) this prints:
 | ``radial share`` | mean of ``radial^2 / |offset|^2``: how much of the offset is off the sphere |
 | ``inside`` | agents whose mean radial offset is negative (inside the sphere), of 56 |
 | ``corr curvature`` | correlation over agents of the mean error with the curve's mean curvature at the agent's nearest points |
+| ``per step`` | the correlation of the error with the curvature at the nearest point over every agent-step (each agent laps the curve, so its mean curvature is near the curve's; this one sees where on the curve the error is) |
 | ``corr speed`` | the same with the agent's mean speed along the curve |
 | ``corr spacing`` | the same with the agent's mean distance to its nearest other agent |
 | ``near / alone`` | mean error over the agent-steps with another agent inside the sensing radius (0.3), and over the others |
@@ -35,8 +36,8 @@ def curvature(phi: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.cross(d1, d2), axis=-1) / np.linalg.norm(d1, axis=-1) ** 3
 
 
-print("| policy | mean | radial share | inside | corr curvature | corr speed | corr spacing | near / alone | speed | worst 3: error (radial, spacing) |")
-print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+print("| policy | mean | radial share | inside | corr curvature | per step | corr speed | corr spacing | near / alone | speed | worst 3: error (radial, spacing) |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for spec in sys.argv[1:]:
     world = World(make_config("paper_3d_curve", start_jitter=0.05), num_envs=4)
     world.reset(seed=5)
@@ -70,6 +71,6 @@ for spec in sys.argv[1:]:
     near = r["spacing"] < world.config.sensing_radius
     split = f"{100 * r['err'][near].mean():.2f}% / {100 * r['err'][~near].mean():.2f}% ({100 * near.mean():.0f}% near)"
     worst = np.argsort(err)[::-1][:3]
-    print(f"| {spec} | {100 * err.mean():.2f}% | {share:.2f} | {int((radial < 0).sum())} | {corr['kappa']:+.2f} | "
+    print(f"| {spec} | {100 * err.mean():.2f}% | {share:.2f} | {int((radial < 0).sum())} | {corr['kappa']:+.2f} | {np.corrcoef(r['err'].ravel(), r['kappa'].ravel())[0, 1]:+.2f} | "
           f"{corr['speed']:+.2f} | {corr['spacing']:+.2f} | {split} | {np.median(speed):.2f} | "
           + "; ".join(f"{100 * err[i]:.2f}% ({radial[i]:+.4f}, {r['spacing'].mean(0)[i]:.3f})" for i in worst) + " |")
