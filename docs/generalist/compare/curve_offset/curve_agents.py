@@ -25,6 +25,8 @@ import sys
 import numpy as np
 
 from agents.backends import make_any_policy
+from swarm_env.episodes import run_episodes
+from swarm_env.rewards import living_pairs, pair_distances
 from swarm_env.scenarios import make_config
 from swarm_env.targets import viviani_curve
 from swarm_env.world import World
@@ -36,28 +38,34 @@ def curvature(phi: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.cross(d1, d2), axis=-1) / np.linalg.norm(d1, axis=-1) ** 3
 
 
+def second_half(spec: str) -> tuple[World, dict[str, np.ndarray]]:
+    """Run ``spec`` on the diagnostic's worlds; the world at the end, and each record of the
+    second half's states (``steps // 2`` to ``steps - 1``) as ``(T, E * N)``."""
+    world = World(make_config("paper_3d_curve", start_jitter=0.05), num_envs=4)
+    steps = world.config.max_cycles
+    rec: dict[str, list[np.ndarray]] = {k: [] for k in ("err", "radial", "phi", "kappa", "spacing")}
+
+    def record(result: object, was_alive: np.ndarray) -> None:
+        """Each state of the second half, after the step that reached it."""
+        if not steps // 2 <= world.steps[0] < steps:
+            return
+        s = world.sensing.sample
+        offset = world.positions - s.nearest
+        normal = s.nearest / np.linalg.norm(s.nearest, axis=-1, keepdims=True)
+        rec["err"].append(world.sensing.relative_error.copy())
+        rec["radial"].append(np.sum(offset * normal, axis=-1))
+        rec["phi"].append(s.parameter.copy())
+        rec["kappa"].append(curvature(s.parameter))
+        rec["spacing"].append(np.where(living_pairs(world.alive), pair_distances(world.positions), np.inf).min(axis=-1))
+
+    run_episodes(world, make_any_policy(spec, world, seed=5), seed=5, on_step=record)
+    return world, {k: np.array(v).reshape(len(v), -1) for k, v in rec.items()}
+
+
 print("| policy | mean | radial share | inside | corr curvature | per step | corr speed | corr spacing | near / alone | speed | worst 3: error (radial, spacing) |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 for spec in sys.argv[1:]:
-    world = World(make_config("paper_3d_curve", start_jitter=0.05), num_envs=4)
-    world.reset(seed=5)
-    policy = make_any_policy(spec, world, seed=5)
-    steps = world.config.max_cycles
-    rec: dict[str, list[np.ndarray]] = {k: [] for k in ("err", "radial", "phi", "kappa", "spacing")}
-    for t in range(steps):
-        if t >= steps // 2:
-            s = world.sensing.sample
-            offset = world.positions - s.nearest
-            normal = s.nearest / np.linalg.norm(s.nearest, axis=-1, keepdims=True)
-            d = np.linalg.norm(world.positions[:, :, None] - world.positions[:, None], axis=-1)
-            d[:, np.arange(d.shape[1]), np.arange(d.shape[1])] = np.inf
-            rec["err"].append(world.sensing.relative_error.copy())
-            rec["radial"].append(np.sum(offset * normal, axis=-1))
-            rec["phi"].append(s.parameter.copy())
-            rec["kappa"].append(curvature(s.parameter))
-            rec["spacing"].append(d.min(axis=-1))
-        world.step(policy.act_batch(world.observe()))
-    r = {k: np.array(v).reshape(len(v), -1) for k, v in rec.items()}  # (T, E * N)
+    world, r = second_half(spec)
     err, radial = r["err"].mean(0), r["radial"].mean(0)
     offset2 = (r["err"] * world.config.target.radius) ** 2
     share = np.mean(np.where(offset2 > 0, r["radial"] ** 2 / np.maximum(offset2, 1e-30), 0.0))

@@ -14,9 +14,8 @@ runs ``paper_3d_curve`` on 4 envs reset with seed 5 (not the benchmark's seeds),
 
 import sys
 
-import numpy as np
-
 from agents.backends import make_any_policy
+from swarm_env.episodes import run_episodes
 from swarm_env.scenarios import make_config
 from swarm_env.world import World
 
@@ -24,14 +23,8 @@ print("| policy | mean | spread in time | worst agent | by quarter |")
 print("| --- | --- | --- | --- | --- |")
 for spec in sys.argv[1:]:
     world = World(make_config("paper_3d_curve", start_jitter=0.05), num_envs=4)
-    world.reset(seed=5)
-    policy = make_any_policy(spec, world, seed=5)
     steps = world.config.max_cycles
-    errors = []
-    for _ in range(steps):
-        errors.append(world.sensing.relative_error.copy())
-        world.step(policy.act_batch(world.observe()))
-    e = np.array(errors)  # (T, E, N)
+    e = run_episodes(world, make_any_policy(spec, world, seed=5), seed=5).relative_error[:steps]  # (T, E, N), before each step
     late = e[steps // 2:]
     quarters = ", ".join(f"{100 * e[i * steps // 4:(i + 1) * steps // 4].mean():.2f}%" for i in range(4))
     print(f"| {spec} | {100 * late.mean():.2f}% | {100 * late.std(axis=0).mean():.2f}% | "
