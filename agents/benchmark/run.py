@@ -347,10 +347,12 @@ def merge(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _git_commit(root: Path | None = None) -> str | None:
+_CHECKOUT = Path(__file__).resolve().parents[2]
+
+
+def _git_commit() -> str | None:
     try:
-        root = Path(__file__).resolve().parents[2] if root is None else root
-        return subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+        return subprocess.run(["git", "-C", str(_CHECKOUT), "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return None
 
@@ -359,8 +361,7 @@ def git_dirty(root: Path | None = None) -> bool | None:
     """True when the checkout at ``root`` (default: this package's) has uncommitted changes to tracked
     files, so that ``git_commit`` alone does not say what ran; None outside a git checkout."""
     try:
-        root = Path(__file__).resolve().parents[2] if root is None else root
-        out = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+        out = subprocess.run(["git", "-C", str(root or _CHECKOUT), "status", "--porcelain", "--untracked-files=no"],
                              capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None
