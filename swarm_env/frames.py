@@ -259,6 +259,30 @@ def decode_action(actions: np.ndarray, normal: np.ndarray | None, action_scale: 
     )
 
 
+def encode_velocity(velocity: np.ndarray, normal: np.ndarray | None, action_scale: float,
+                    action_power: float = 1.0) -> np.ndarray:
+    """The actions in ``[-1, 1]`` that :func:`decode_action` turns into ``velocity`` (world frame,
+    ``(..., dim)``): the inverse of the decoding, for a teacher's commands (:mod:`agents.imitation`).
+
+    The velocity is written in the frame's axes (``normal`` as :func:`decode_action` takes it),
+    divided by ``action_scale`` and each component uncurved, ``sign(u) abs(u) ** (1 / action_power)``.
+    A component beyond the bound (a speed above ``action_scale`` along that axis) is clipped to
+    ``[-1, 1]``: the nearest action there is, whose decoding is then slower than ``velocity``.
+    """
+    v = np.asarray(velocity, dtype=np.float64)
+    if normal is None:
+        u = v
+    elif normal.ndim == v.ndim + 1:  # 3D axes (..., 3, 3), rows n, t1, t2
+        u = np.einsum("...j,...ij->...i", v, normal)
+    else:  # 2D: n and t = (-n_y, n_x)
+        n = normal
+        u = np.stack([v[..., 0] * n[..., 0] + v[..., 1] * n[..., 1], v[..., 1] * n[..., 0] - v[..., 0] * n[..., 1]], axis=-1)
+    u = np.clip(u / action_scale, -1.0, 1.0)
+    if action_power != 1.0:
+        u = np.sign(u) * np.abs(u) ** (1.0 / action_power)
+    return u.astype(np.float32)
+
+
 #: The scalar blocks a local frame's ``history`` remembers (those of the frame that are present).
 HISTORY_BLOCKS = ("C_minus_C0", "distance_estimate", "distance_log")
 

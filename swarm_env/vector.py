@@ -104,6 +104,10 @@ wrapper that annotates every slot copies it first (SB3's ``VecMonitor`` only wri
 After a step in which envs ended, ``episode_metrics`` holds their :meth:`World.metrics` just
 before the reset (each ``(k,)``, with ``env_index``); :meth:`metrics` is the world's now.
 
+``sensed`` is the world observation ``(E, N, D)`` (:mod:`swarm_env.observations`, world axes)
+that the last returned observation encodes: what a scripted law or the shield reads for the same
+state (a teacher's, :mod:`agents.imitation`). After an autoreset it is the next episode's first.
+
 ## Seeding
 The world has one generator for all envs. ``seed(s)`` stores ``s`` and the next ``reset()``
 reseeds the world with it (SB3 semantics: seeds apply at the next reset); ``reset()`` without
@@ -313,8 +317,7 @@ class BoundaryVecEnv(VecEnv):
 
     def _observe(self, restart: np.ndarray | None = None, push: bool = True) -> np.ndarray:
         raw = self.world.observe()
-        if self.shield is not None:
-            self._sensed = raw.copy()  # what the shield reads at the next step
+        self.sensed = raw.copy()  # the world observation the returned one encodes (the shield reads it)
         obs, self._normal = encode_observation(raw, self.world.layout, self.frame, self.world.alive)
         if self.history is not None:
             obs = np.concatenate([obs, self.history.block(obs, self.world.alive, restart, push)], axis=-1)
@@ -368,7 +371,7 @@ class BoundaryVecEnv(VecEnv):
                 )
         if self.shield is not None:
             keep = self.shield * self.config.min_distance
-            velocity = shield_velocities(velocity, self._sensed, self.world.layout, keep, self.config.dt)
+            velocity = shield_velocities(velocity, self.sensed, self.world.layout, keep, self.config.dt)
         was_alive = self.world.alive.copy()
         result = self.world.step(velocity)
         obs = self._observe()

@@ -1,0 +1,234 @@
+"""Imitation as a first stage: a policy's weights fitted to scripted teachers (``python -m agents.imitation``).
+
+Reinforcement learning from the shipped generalist's weights has not found a policy that tracks
+the flow-carried worlds and the crowded N = 100 swarm while keeping its agents apart
+(:doc:`/guides/generalist`). The scripted laws behind the separation shield do both on several of
+those worlds, by a rule. This module fits the learned policy's actions to theirs (DAgger, Ross et
+al. 2011), so that reinforcement learning can start from there. The teachers are a training
+signal only: the fitted policy is the same network, reads the env's own observation, and runs
+with no law and no shield inside.
+
+Each world of the mixture has its teacher (:data:`TEACHERS`, :func:`teacher_spec`), the law with
+the lower mean error behind the shield on the validation worlds (4 episodes each, the runs'
+validation seeds, never the benchmark's):
+
+| worlds | teacher | measured on validation (error, collisions from step 5) |
+| --- | --- | --- |
+| the paper's field and the moving fields, N = 10-50 | ``snake+shield`` | 1.02-1.30%, 0 (``swarm_n25``: 1.02%) |
+| the same at N = 100 | ``gradient-tangent+shield`` | 0.16%, 0 (the snake: 5.40%) |
+| ``random_field``, ``ellipse``, ``split_merge`` | ``gradient-tangent+shield`` | 0.24%, 1.07%, 0.47%; 0 |
+| ``gyre``, ``random_gyre`` | ``gradient-tangent+shield`` | 22.5%, 2.5; 93.6%, 6.5 (the snake: 69.6%, 96.9%) |
+
+The faults are laid over the worlds as in training, and the teacher acts on the faulty
+observation the student gets.
+
+One round of :func:`distil`:
+
+1. :func:`collect`: step the mixture's worlds (:class:`agents.world_mix.WorldMixVecEnv`) for
+   ``steps`` steps. Each living agent's observation in the student's frame is kept with its
+   teacher's command for the same state, read from the world observation
+   (:attr:`swarm_env.vector.BoundaryVecEnv.sensed`) and written as the action that decodes to it
+   (:func:`swarm_env.frames.encode_velocity`). In round 0 the teachers' commands step the worlds.
+   In the later rounds the student's do, so the data covers the states the student reaches
+   (DAgger).
+2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
+   teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
+
+The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
+config with an ``imitation`` record) and ``last/`` (weights plus JSON). So ``python -m
+agents.recipes --runs DIR`` validates it, and ``swarm-env train --warm-start ppo:DIR@last`` trains
+on from it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: Each draw label's teacher, ``{label: ((largest N, spec), ...)}`` in increasing N: the first
+#: entry whose N is at least the world's (see the module table).
+TEACHERS: dict[str, tuple[tuple[int, str], ...]] = {
+    "swarm": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
+    "moving_a010": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
+    "moving_a015": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
+    "random_field": ((100, "gradient-tangent+shield"),),
+    "ellipse": ((100, "gradient-tangent+shield"),),
+    "split_merge": ((100, "gradient-tangent+shield"),),
+    "gyre": ((100, "gradient-tangent+shield"),),
+    "random_gyre": ((100, "gradient-tangent+shield"),),
+}
+
+
+def teacher_spec(kind: str, n_agents: int) -> str:
+    """The teacher of a mixture world (``kind`` as :attr:`agents.mix_env.MixVecEnv.kinds_now`
+    names it, ``label/fault``; a ``<label>_long`` draw is its label's) with ``n_agents`` agents;
+    ``ValueError`` naming the labels :data:`TEACHERS` knows."""
+    label = kind.split("/")[0].removesuffix("_long")
+    if label not in TEACHERS:
+        raise ValueError(f"no teacher for the world {kind!r}; the teachers know {sorted(TEACHERS)}")
+    for largest, spec in TEACHERS[label]:
+        if n_agents <= largest:
+            return spec
+    raise ValueError(f"no teacher for {label!r} at N = {n_agents}; its teachers go up to N = {TEACHERS[label][-1][0]}")
+
+
+@dataclass
+class Demonstrations:
+    """Observations ``(M, D)`` in the student's frame and the teacher's actions ``(M, dim)`` for
+    them, with the agent-steps of each world kind (``label/fault``)."""
+
+    obs: np.ndarray
+    actions: np.ndarray
+    kinds: Counter
+
+    def __add__(self, other: Demonstrations) -> Demonstrations:
+        return Demonstrations(np.concatenate([self.obs, other.obs]), np.concatenate([self.actions, other.actions]),
+                              self.kinds + other.kinds)
+
+
+def mean_action(policy: Any, obs: np.ndarray) -> np.ndarray:
+    """The policy's deterministic action for ``obs`` ``(M, D)``, clipped to the action space."""
+    import torch
+
+    with torch.no_grad():
+        mean = policy.get_distribution(torch.as_tensor(obs, dtype=torch.float32)).distribution.mean
+    return np.clip(mean.numpy(), -1.0, 1.0)
+
+
+def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]]) -> np.ndarray:
+    """Every slot's teacher action ``(slots, dim)`` for the worlds of ``env`` (a
+    :class:`~agents.mix_env.MixVecEnv`) now; ``teachers`` keeps each world's teacher by slot,
+    made anew when the slot's world is redrawn."""
+    from agents.backends import make_any_policy
+    from swarm_env.frames import encode_observation, encode_velocity
+
+    out = []
+    for m, world_env in enumerate(env.worlds):
+        if m not in teachers or teachers[m][0] is not world_env:
+            teachers[m] = (world_env, make_any_policy(teacher_spec(env.kinds_now[m], world_env.n_agents), world_env.world))
+        raw = world_env.sensed
+        velocity = teachers[m][1].act_batch(raw)
+        _, normal = encode_observation(raw, world_env.world.layout, world_env.frame, world_env.world.alive)
+        out.append(encode_velocity(velocity, normal, world_env.action_scale, world_env.action_power).reshape(-1, velocity.shape[-1]))
+    return np.concatenate(out)
+
+
+def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str, Any], steps: int, seed: int,
+            student: Any = None) -> Demonstrations:
+    """``steps`` steps of the mixture's worlds (seeded ``seed``), stepped by the teachers'
+    actions, or by ``student``'s (a policy network) when given; every living agent's observation
+    with its teacher's action."""
+    from agents.world_mix import WorldMixVecEnv
+
+    env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
+    obs = env.reset()
+    teachers: dict[int, tuple[Any, Any]] = {}
+    xs, ys, kinds = [], [], Counter()
+    for _ in range(steps):
+        labels = teacher_actions(env, teachers)
+        alive = np.concatenate([w.slot_mask for w in env.worlds])
+        xs.append(obs[alive].astype(np.float32))
+        ys.append(labels[alive])
+        for m, w in enumerate(env.worlds):
+            kinds[env.kinds_now[m]] += int(w.slot_mask.sum())
+        obs, _, _, _ = env.step(labels if student is None else mean_action(student, obs))
+    env.close()
+    return Demonstrations(np.concatenate(xs), np.concatenate(ys), kinds)
+
+
+def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096, learning_rate: float = 3e-4,
+        seed: int = 0) -> list[float]:
+    """Fit ``policy``'s mean action to the teachers' (mean squared error, Adam) for ``epochs``
+    passes over ``demos`` in shuffled minibatches; returns each pass's mean loss. The critic and
+    ``log_std`` are not fitted (no loss reaches them)."""
+    import torch
+
+    policy.set_training_mode(True)
+    optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
+    obs, target = torch.as_tensor(demos.obs), torch.as_tensor(demos.actions)
+    generator = torch.Generator().manual_seed(seed)
+    losses = []
+    for _ in range(epochs):
+        order, total = torch.randperm(len(obs), generator=generator), 0.0
+        for start in range(0, len(obs), batch_size):
+            batch = order[start:start + batch_size]
+            mean = policy.get_distribution(obs[batch]).distribution.mean
+            loss = torch.mean((mean - target[batch]) ** 2)
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            total += float(loss.detach()) * len(batch)
+        losses.append(total / len(obs))
+    policy.set_training_mode(False)
+    return losses
+
+
+def distil(out: str | Path, start: str = "pretrained:generalist_2d", *, mixture: str = "generalist_2d_long100",
+           rounds: int = 3, steps: int = 4000, epochs: int = 2, learning_rate: float = 1e-3, seed: int = 0,
+           threads: int = 2) -> Path:
+    """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
+    ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
+    step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far).
+    Writes the run directory ``out`` (module docstring) and returns it."""
+    from agents.runs import check_count, set_threads, world_overrides
+    from agents.safe_policy import export_policy, load_network
+    from agents.warm_start import checked_warm_start, policy_directory
+
+    for name, value in (("rounds", rounds), ("steps", steps), ("epochs", epochs)):
+        check_count(name, value)
+    set_threads(threads)
+    record = checked_warm_start(start)
+    directory = policy_directory(start)
+    config_path = next(p for p in (directory / "config.json", directory.parent / "config.json") if p.is_file())
+    config = json.loads(config_path.read_text())
+    policy, normalisation = load_network(directory)
+    if normalisation is not None:
+        raise ValueError(f"{start!r} normalises its observations; imitation fits a policy that reads them raw (deepsets)")
+    env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
+    started, data, log = time.perf_counter(), None, []
+    for r in range(rounds):
+        demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy)
+        data = demos if data is None else data + demos
+        losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r)
+        log.append({"round": r, "stepped_by": "teachers" if r == 0 else "student", "samples": len(data.obs),
+                    "losses": [round(x, 6) for x in losses], "seconds": round(time.perf_counter() - started, 1)})
+        print(json.dumps(log[-1]), flush=True)
+    out = Path(out)
+    export_policy(policy, out / "last", None, "ppo")
+    config.pop("finished", None)
+    config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
+        "teachers": {k: [list(t) for t in v] for k, v in TEACHERS.items()}, "rounds": rounds, "steps": steps,
+        "epochs": epochs, "learning_rate": learning_rate, "kinds": dict(sorted(data.kinds.items())), "log": log,
+        "seconds": round(time.perf_counter() - started, 1)}}
+    (out / "config.json").write_text(json.dumps(config, indent=2))
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
+    parser.add_argument("--out", required=True, help="the run directory to write")
+    parser.add_argument("--start", default="pretrained:generalist_2d", help="the policy fitted (a warm-start spec)")
+    parser.add_argument("--mixture", default="generalist_2d_long100", help="the worlds the data comes from")
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=4000, help="steps of the mixture's worlds a round")
+    parser.add_argument("--epochs", type=int, default=2, help="passes over the data after each round")
+    parser.add_argument("--learning-rate", type=float, default=1e-3, help="Adam's step size")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=2)
+    args = parser.parse_args(argv)
+    out = distil(args.out, args.start, mixture=args.mixture, rounds=args.rounds, steps=args.steps, epochs=args.epochs,
+                 learning_rate=args.learning_rate, seed=args.seed, threads=args.threads)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
