@@ -18,6 +18,10 @@ validation seeds, never the benchmark's):
 | the same at N = 100 | ``gradient-tangent+shield`` | 0.16%, 0 (the snake: 5.40%) |
 | ``random_field``, ``ellipse``, ``split_merge`` | ``gradient-tangent+shield`` | 0.24%, 1.07%, 0.47%; 0 |
 | ``gyre``, ``random_gyre`` | ``gradient-tangent+shield`` | 22.5%, 2.5; 93.6%, 6.5 (the snake: 69.6%, 96.9%) |
+| 3D: the sphere, moving and deforming sphere | :data:`START`, the fitted policy's own start, frozen | ``generalist_3d``: 0.12%, 0.12%, 0.18%; at most 0.2 (``snake+shield``: 0.109% and 0.202% on the static and deforming spheres) |
+| 3D: the curve | ``gradient-tangent+shield`` | 0.072%, 0 (the snake 0.154%; ``generalist_3d`` 0.871%) |
+
+``docs/generalist/compare/imitation/teachers.py`` measures the 2D columns.
 
 The faults are laid over the worlds as in training, and the teacher acts on the faulty
 observation the student gets.
@@ -53,31 +57,53 @@ from typing import Any
 
 import numpy as np
 
-#: Each draw label's teacher, ``{label: ((largest N, spec), ...)}`` in increasing N: the first
-#: entry whose N is at least the world's (see the module table).
-TEACHERS: dict[str, tuple[tuple[int, str], ...]] = {
-    "swarm": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
-    "moving_a010": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
-    "moving_a015": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
-    "random_field": ((100, "gradient-tangent+shield"),),
-    "ellipse": ((100, "gradient-tangent+shield"),),
-    "split_merge": ((100, "gradient-tangent+shield"),),
-    "gyre": ((100, "gradient-tangent+shield"),),
-    "random_gyre": ((100, "gradient-tangent+shield"),),
+#: The teacher that is the fitted policy's own start, frozen: it keeps what the start does well.
+START = "start"
+#: Each draw label's teacher by dimension, ``{dim: {label: ((largest N, spec), ...)}}`` in
+#: increasing N: the first entry whose N is at least the world's (see the module table).
+TEACHERS: dict[int, dict[str, tuple[tuple[int, str], ...]]] = {
+    2: {
+        "swarm": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
+        "moving_a010": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
+        "moving_a015": ((50, "snake+shield"), (100, "gradient-tangent+shield")),
+        "random_field": ((100, "gradient-tangent+shield"),),
+        "ellipse": ((100, "gradient-tangent+shield"),),
+        "split_merge": ((100, "gradient-tangent+shield"),),
+        "gyre": ((100, "gradient-tangent+shield"),),
+        "random_gyre": ((100, "gradient-tangent+shield"),),
+    },
+    3: {
+        "surface": ((125, START),),
+        "moving": ((125, START),),
+        "deforming": ((125, START),),
+        "curve": ((14, "gradient-tangent+shield"),),
+    },
 }
 
 
-def teacher_spec(kind: str, n_agents: int) -> str:
-    """The teacher of a mixture world (``kind`` as :attr:`agents.mix_env.MixVecEnv.kinds_now`
-    names it, ``label/fault``; a ``<label>_long`` draw is its label's) with ``n_agents`` agents;
-    ``ValueError`` naming the labels :data:`TEACHERS` knows."""
+def teacher_spec(kind: str, n_agents: int, dim: int = 2) -> str:
+    """The teacher of a ``dim``-D mixture world (``kind`` as
+    :attr:`agents.mix_env.MixVecEnv.kinds_now` names it, ``label/fault``; a ``<label>_long`` draw
+    is its label's) with ``n_agents`` agents; ``ValueError`` naming the labels :data:`TEACHERS` knows."""
+    if dim not in TEACHERS:
+        raise ValueError(f"no teachers in {dim}D; they are for dim {sorted(TEACHERS)}")
+    table = TEACHERS[dim]
     label = kind.split("/")[0].removesuffix("_long")
-    if label not in TEACHERS:
-        raise ValueError(f"no teacher for the world {kind!r}; the teachers know {sorted(TEACHERS)}")
-    for largest, spec in TEACHERS[label]:
+    if label not in table:
+        raise ValueError(f"no teacher for the world {kind!r}; the {dim}D teachers know {sorted(table)}")
+    for largest, spec in table[label]:
         if n_agents <= largest:
             return spec
-    raise ValueError(f"no teacher for {label!r} at N = {n_agents}; its teachers go up to N = {TEACHERS[label][-1][0]}")
+    raise ValueError(f"no teacher for {label!r} at N = {n_agents}; its teachers go up to N = {table[label][-1][0]}")
+
+
+#: The shipped models made by imitation, as keyword arguments of :func:`distil`: ``python -m
+#: agents.imitation --recipe NAME --seed S --out DIR`` retrains one (only ``--seed``, ``--out`` and
+#: ``--threads`` may be given beside it).
+RECIPES: dict[str, dict[str, Any]] = {
+    "generalist_2d": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
+                      "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3},
+}
 
 
 @dataclass
@@ -103,17 +129,23 @@ def mean_action(policy: Any, obs: np.ndarray) -> np.ndarray:
     return np.clip(mean.numpy(), -1.0, 1.0)
 
 
-def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]]) -> np.ndarray:
+def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str | None = None) -> np.ndarray:
     """Every slot's teacher action ``(slots, dim)`` for the worlds of ``env`` (a
     :class:`~agents.mix_env.MixVecEnv`) now; ``teachers`` keeps each world's teacher by slot,
-    made anew when the slot's world is redrawn."""
+    made anew when the slot's world is redrawn. ``start`` is the policy spec the teacher
+    :data:`START` names."""
     from agents.backends import make_any_policy
     from swarm_env.frames import encode_observation, encode_velocity
 
     out = []
     for m, world_env in enumerate(env.worlds):
         if m not in teachers or teachers[m][0] is not world_env:
-            teachers[m] = (world_env, make_any_policy(teacher_spec(env.kinds_now[m], world_env.n_agents), world_env.world))
+            spec = teacher_spec(env.kinds_now[m], world_env.n_agents, world_env.config.dim)
+            if spec == START:
+                if start is None:
+                    raise ValueError(f"the teacher of {env.kinds_now[m]!r} is the start policy, and none was given")
+                spec = start
+            teachers[m] = (world_env, make_any_policy(spec, world_env.world))
         raw = world_env.sensed
         velocity = teachers[m][1].act_batch(raw)
         _, normal = encode_observation(raw, world_env.world.layout, world_env.frame, world_env.world.alive)
@@ -122,10 +154,10 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]]) -> np.ndarra
 
 
 def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str, Any], steps: int, seed: int,
-            student: Any = None) -> Demonstrations:
+            student: Any = None, start: str | None = None) -> Demonstrations:
     """``steps`` steps of the mixture's worlds (seeded ``seed``), stepped by the teachers'
     actions, or by ``student``'s (a policy network) when given; every living agent's observation
-    with its teacher's action."""
+    with its teacher's action (``start``: the spec of the teacher :data:`START`)."""
     from agents.world_mix import WorldMixVecEnv
 
     env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
@@ -133,7 +165,7 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
     teachers: dict[int, tuple[Any, Any]] = {}
     xs, ys, kinds = [], [], Counter()
     for _ in range(steps):
-        labels = teacher_actions(env, teachers)
+        labels = teacher_actions(env, teachers, start)
         alive = np.concatenate([w.slot_mask for w in env.worlds])
         xs.append(obs[alive].astype(np.float32))
         ys.append(labels[alive])
@@ -171,8 +203,8 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
     return losses
 
 
-def distil(out: str | Path, start: str = "pretrained:generalist_2d", *, mixture: str = "generalist_2d_long100",
-           rounds: int = 3, steps: int = 4000, epochs: int = 2, learning_rate: float = 1e-3, seed: int = 0,
+def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
+           rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, seed: int = 0,
            threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
@@ -181,6 +213,8 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d", *, mixture:
     from agents.runs import check_count, set_threads, world_overrides
     from agents.safe_policy import export_policy, load_network
     from agents.warm_start import checked_warm_start, policy_directory
+    from agents.world_mix import WorldMixVecEnv, get_mixture
+    from swarm_env.scenarios import make_config
 
     for name, value in (("rounds", rounds), ("steps", steps), ("epochs", epochs)):
         check_count(name, value)
@@ -192,10 +226,19 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d", *, mixture:
     policy, normalisation = load_network(directory)
     if normalisation is not None:
         raise ValueError(f"{start!r} normalises its observations; imitation fits a policy that reads them raw (deepsets)")
+    if not (np.isfinite(learning_rate) and learning_rate > 0):
+        raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
+    dim = make_config(get_mixture(mixture).draws[0].scenario).dim
+    probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
+    if probe.observation_space.shape != policy.observation_space.shape:
+        raise ValueError(f"the worlds of mixture {mixture!r} give observations of shape {probe.observation_space.shape}, "
+                         f"the policy {start!r} reads {policy.observation_space.shape}: a {dim}D mixture for a policy of other worlds?")
+    probe.close()
     started, data, log = time.perf_counter(), None, []
     for r in range(rounds):
-        demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy)
+        demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy,
+                        start=start)
         data = demos if data is None else data + demos
         losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r)
         log.append({"round": r, "stepped_by": "teachers" if r == 0 else "student", "samples": len(data.obs),
@@ -205,27 +248,62 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d", *, mixture:
     export_policy(policy, out / "last", None, "ppo")
     config.pop("finished", None)
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
-        "teachers": {k: [list(t) for t in v] for k, v in TEACHERS.items()}, "rounds": rounds, "steps": steps,
+        "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
         "epochs": epochs, "learning_rate": learning_rate, "kinds": dict(sorted(data.kinds.items())), "log": log,
         "seconds": round(time.perf_counter() - started, 1)}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
     return out
 
 
+def plot_losses(runs: Sequence[str | Path], labels: Sequence[str], out: str | Path) -> Path:
+    """The imitation loss of each run (its ``config.json``'s ``imitation`` log), pass by pass over
+    the rounds, one line per run, with the rounds' starts marked; written to ``out`` (a PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for run, label in zip(runs, labels, strict=True):
+        log = json.loads((Path(run) / "config.json").read_text())["imitation"]["log"]
+        losses = [x for r in log for x in r["losses"]]
+        ax.plot(np.arange(1, len(losses) + 1), losses, marker="o", markersize=3, label=label)
+        starts = np.cumsum([0] + [len(r["losses"]) for r in log[:-1]]) + 0.5
+    for x in starts[1:]:
+        ax.axvline(x, color="0.85", linewidth=0.8, zorder=0)
+    ax.set_xlabel("pass over the data (grey lines: a new round's data, stepped by the student)")
+    ax.set_ylabel("mean squared action error")
+    ax.set_yscale("log")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return Path(out)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
-    parser.add_argument("--start", default="pretrained:generalist_2d", help="the policy fitted (a warm-start spec)")
-    parser.add_argument("--mixture", default="generalist_2d_long100", help="the worlds the data comes from")
-    parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--steps", type=int, default=4000, help="steps of the mixture's worlds a round")
-    parser.add_argument("--epochs", type=int, default=2, help="passes over the data after each round")
-    parser.add_argument("--learning-rate", type=float, default=1e-3, help="Adam's step size")
+    parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
+                        help="a shipped model's imitation stage (RECIPES); only --seed, --out and --threads beside it")
+    parser.add_argument("--start", default=None, help="the policy fitted (a warm-start spec; default pretrained:generalist_2d_stage2)")
+    parser.add_argument("--mixture", default=None, help="the worlds the data comes from (default generalist_2d_long100)")
+    parser.add_argument("--rounds", type=int, default=None, help="rounds of collection and fitting (default 5)")
+    parser.add_argument("--steps", type=int, default=None, help="steps of the mixture's worlds a round (default 4000)")
+    parser.add_argument("--epochs", type=int, default=None, help="passes over the data after each round (default 3)")
+    parser.add_argument("--learning-rate", type=float, default=None, help="Adam's step size (default 1e-3)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
-    out = distil(args.out, args.start, mixture=args.mixture, rounds=args.rounds, steps=args.steps, epochs=args.epochs,
-                 learning_rate=args.learning_rate, seed=args.seed, threads=args.threads)
+    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate")
+             and v is not None}
+    if args.recipe is not None and given:
+        parser.error(f"--recipe {args.recipe} is the whole call; drop {', '.join('--' + k.replace('_', '-') for k in given)}")
+    kwargs = dict(RECIPES[args.recipe]) if args.recipe is not None else given
+    try:
+        out = distil(args.out, **kwargs, seed=args.seed, threads=args.threads)
+    except ValueError as exc:
+        parser.error(str(exc))
     print(f"wrote {out}")
     return 0
 

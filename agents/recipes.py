@@ -1,7 +1,7 @@
 """The training recipes of the shipped generalist policies: ``swarm-env train --recipe NAME``.
 
-One command retrains a shipped model: ``swarm-env train --recipe generalist_2d --seed 0 --out
-runs/generalist_2d/seed_0``. A recipe is the whole call of :func:`agents.train.train` as data;
+One command retrains a shipped model: ``swarm-env train --recipe generalist_2d_stage2 --seed 0 --out
+runs/generalist_2d_stage2/seed_0``. A recipe is the whole call of :func:`agents.train.train` as data;
 ``--seed``, ``--out``, ``--threads``, ``--total-steps`` and ``--warm-start`` may be given beside
 it, nothing else (the recipe is the record of what was trained).
 
@@ -13,7 +13,10 @@ down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_dis
 the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
 distance; no shield runs in training or evaluation.
 
-A recipe that starts from another shipped model (``generalist_2d`` from ``generalist_2d_stage1``,
+The shipped ``generalist_2d`` is not trained here: it is ``generalist_2d_stage2`` fitted to
+scripted teachers (:mod:`agents.imitation`, whose ``RECIPES`` hold its call).
+
+A recipe that starts from another shipped model (``generalist_2d_stage2`` from ``generalist_2d_stage1``,
 which starts from ``generalist_2d_base``; ``generalist_3d`` from ``generalist_3d_base``) is two or
 three commands from scratch: the base's recipe, then each next one with ``--warm-start`` naming the
 final model of the one before, e.g. ``swarm-env train --recipe generalist_3d --warm-start
@@ -73,8 +76,9 @@ RECIPES: dict[str, dict[str, Any]] = {
     "generalist_2d_base": _BASE_2D,
     "generalist_2d_stage1": _STAGE1,
     # the first stage trained on once more, with the gyres' wide error term at half the pull and three
-    # times its collision weight there (guides/generalist.md, "Second stages")
-    "generalist_2d": {**_STAGE1, "train_mix": "generalist_2d_gyre_wide_spaced", "warm_start": "pretrained:generalist_2d_stage1"},
+    # times its collision weight there (guides/generalist.md, "Second stages"); shipped as generalist_2d
+    # until the imitation stage (agents.imitation) took the name on 2026-12-24
+    "generalist_2d_stage2": {**_STAGE1, "train_mix": "generalist_2d_gyre_wide_spaced", "warm_start": "pretrained:generalist_2d_stage1"},
     "generalist_3d_base": _BASE_3D,
     # the base trained on with twice the pay for a tight hold: from scratch that reward held the
     # spheres tighter and lost the curve; from the base it holds both tighter (guides/generalist.md)
@@ -104,6 +108,11 @@ def recipe(name: str) -> dict[str, Any]:
     """A copy of recipe ``name`` as keyword arguments of :func:`agents.train.train`, or
     ``ValueError`` naming the known recipes."""
     if name not in RECIPES:
+        from agents.imitation import RECIPES as IMITATIONS
+
+        if name in IMITATIONS:
+            raise ValueError(f"{name!r} is made by imitation, not trained by a recipe: python -m agents.imitation "
+                             f"--recipe {name} --seed 0 --out runs/{name}/seed_0; the training recipes are {sorted(RECIPES)}")
         raise ValueError(f"unknown recipe {name!r}; expected one of {sorted(RECIPES)}")
     spec = {k: (dict(v) if isinstance(v, dict) else v) for k, v in RECIPES[name].items()}
     overrides = spec.pop("overrides")

@@ -239,5 +239,5 @@ def test_a_recipe_takes_another_warm_start_only_in_place_of_its_own(extra, capsy
 
 def test_a_resumed_run_refuses_a_warm_start(capsys, workdir, monkeypatch):
     monkeypatch.setattr(train_mod, "train", _never)
-    run = Path(__file__).resolve().parents[1] / "docs" / "generalist" / "generalist_2d" / "seed_0"
+    run = Path(__file__).resolve().parents[1] / "docs" / "generalist" / "generalist_2d_stage2" / "seed_0"
     _rejected(TRAIN + ["--resume", str(run), "--warm-start", "pretrained:generalist_2d"], "--warm-start", capsys, workdir)

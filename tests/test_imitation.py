@@ -57,24 +57,34 @@ def test_the_teachers_are_the_tables_laws_by_world_and_size():
         imitation.teacher_spec("pond/clean", 25)
     with pytest.raises(ValueError, match="up to N = 100"):
         imitation.teacher_spec("swarm/clean", 200)
+    assert imitation.teacher_spec("curve/clean", 14, dim=3) == "gradient-tangent+shield"
+    assert imitation.teacher_spec("deforming/clean", 125, dim=3) == imitation.START
+    with pytest.raises(ValueError, match="no teacher for the world 'gyre/clean'; the 3D teachers"):
+        imitation.teacher_spec("gyre/clean", 25, dim=3)
 
 
-def test_a_teachers_label_decodes_to_the_teachers_command():
+@pytest.mark.parametrize("mixture, kwargs", [
+    ("generalist_2d", {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 2}),
+    ("generalist_3d", {"frame": "local_padded", "action_scale": 12.0}),
+])
+def test_a_teachers_label_decodes_to_the_teachers_command(mixture, kwargs):
     from agents.world_mix import WorldMixVecEnv
 
-    kwargs = {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 2}
-    env = WorldMixVecEnv("generalist_2d", seed=4, env_kwargs=kwargs)
+    power = kwargs.get("action_power", 1.0)
+    env = WorldMixVecEnv(mixture, seed=4, env_kwargs=kwargs)
     env.reset()
     teachers: dict = {}
+    first = "pretrained:generalist_3d"  # the spheres' teacher in 3D (imitation.START)
     for _ in range(3):
-        labels = imitation.teacher_actions(env, teachers)
+        labels = imitation.teacher_actions(env, teachers, first)
         start = 0
         for m, w in enumerate(env.worlds):
             n = w.n_agents
-            law = make_any_policy(imitation.teacher_spec(env.kinds_now[m], n), w.world)
+            spec = imitation.teacher_spec(env.kinds_now[m], n, w.config.dim)
+            law = make_any_policy(first if spec == imitation.START else spec, w.world)
             want = law.act_batch(w.sensed)[0]
             _, normal = encode_observation(w.sensed, w.world.layout, w.frame, w.world.alive)
-            got = decode_action(labels[start:start + n][None], normal, 12.0, 2.0)[0]
+            got = decode_action(labels[start:start + n][None], normal, 12.0, power)[0]
             inside = np.abs(encode_velocity(want[None], normal, 12.0, 1.0)[0]).max(axis=-1) < 0.999
             alive = w.world.alive[0] & inside
             assert alive.any()
@@ -83,11 +93,20 @@ def test_a_teachers_label_decodes_to_the_teachers_command():
         env.step(labels)
 
 
+def test_the_start_as_teacher_needs_the_start_named():
+    from agents.world_mix import WorldMixVecEnv
+
+    env = WorldMixVecEnv("generalist_3d", seed=4, env_kwargs={"frame": "local_padded", "action_scale": 12.0})
+    env.reset()
+    with pytest.raises(ValueError, match="is the start policy, and none was given"):
+        imitation.teacher_actions(env, {})
+
+
 def test_fit_moves_the_mean_action_to_the_teachers():
     from agents.safe_policy import load_network
     from agents.warm_start import policy_directory
 
-    policy, _ = load_network(policy_directory("pretrained:generalist_2d"))
+    policy, _ = load_network(policy_directory("pretrained:generalist_2d_stage2"))
     rng = np.random.default_rng(0)
     obs = rng.normal(size=(512, policy.observation_space.shape[0])).astype(np.float32)
     target = np.clip(rng.normal(0.3, 0.2, size=(512, 2)), -1, 1).astype(np.float32)
@@ -108,13 +127,57 @@ def test_distil_writes_a_run_that_validates_and_warm_starts(tmp_path):
     record = config["imitation"]
     assert [r["stepped_by"] for r in record["log"]] == ["teachers", "student"]
     assert record["log"][1]["samples"] > record["log"][0]["samples"] > 0
-    assert config["warm_start"]["policy"] == "pretrained:generalist_2d"
+    assert config["warm_start"]["policy"] == "pretrained:generalist_2d_stage2"
     assert checked_warm_start(f"ppo:{out}@last")["weights_sha256"] != config["warm_start"]["weights_sha256"]
     world = World(swarm_env.make_config("paper_2d_swarm"), 1)
     policy = load_policy(out, world.layout, which="last")
     assert policy.act_batch(_reset(world)).shape == (1, 25, 2)
+    png = imitation.plot_losses([out], ["seed 0"], tmp_path / "losses.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def _reset(world):
     world.reset(seed=0)
     return world.observe()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--recipe", "generalist_2d", "--rounds", "2"], "is the whole call; drop --rounds"),
+    (["--rounds", "0"], "rounds must be a positive"),
+    (["--learning-rate", "nan", "--rounds", "1"], "learning_rate must be a positive number, got nan"),
+    (["--start", "pretrained:nope"], "unknown pretrained policy 'nope'"),
+    (["--mixture", "generalist_3d"], "needs a 2D scenario"),
+])
+def test_the_command_refuses_bad_input_by_name_before_it_writes(argv, message, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        imitation.main(["--out", str(tmp_path / "bc"), *argv])
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "bc").exists()
+
+
+@pytest.mark.parametrize("name", sorted(imitation.RECIPES))
+def test_a_shipped_imitation_model_is_its_recipe_and_acts_on_every_world_of_its_mixture(name):
+    from agents import pretrained
+    from agents.world_mix import get_mixture, sized_overrides
+    from swarm_env.world import World
+
+    config = json.loads((pretrained.directory(name) / "config.json").read_text())
+    spec, record = imitation.RECIPES[name], config["imitation"]
+    assert config["train_mix"] == spec["mixture"]
+    assert {k: record[k] for k in ("rounds", "steps", "epochs", "learning_rate")} == \
+        {k: spec[k] for k in ("rounds", "steps", "epochs", "learning_rate")}
+    start = json.loads((pretrained.directory(spec["start"].partition(":")[2]) / "policy.json").read_text())
+    # fitted from the shipped model its recipe names, bit for bit, into other weights
+    assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["start"], start["weights_sha256"])
+    own = json.loads((pretrained.directory(name) / "policy.json").read_text())
+    assert own["weights_sha256"] != start["weights_sha256"]
+    mix = get_mixture(spec["mixture"])
+    dim = swarm_env.make_config(mix.draws[0].scenario).dim
+    assert record["teachers"] == {k: [list(t) for t in v] for k, v in imitation.TEACHERS[dim].items()}
+    assert config["env_kwargs"].get("shield") is None  # no shield inside: the teachers' shield was a teacher's
+    for draw in mix.draws:
+        n = (draw.sizes or mix.sizes)[0]
+        world = World(swarm_env.make_config(draw.scenario, **{**sized_overrides(draw.scenario, n), **draw.overrides}), 1)
+        world.reset(seed=1)
+        v = make_any_policy(f"pretrained:{name}", world).act_batch(world.observe())
+        assert v.shape == (1, n, world.config.dim) and np.isfinite(v).all()

@@ -118,7 +118,7 @@ def test_changed_weights_and_bad_specs_are_refused(source, tmp_path):
                                warm_start=f"ppo:{source}@last")
 
 
-@pytest.mark.parametrize("name", ["generalist_2d", "generalist_3d"])
+@pytest.mark.parametrize("name", ["generalist_2d_stage2", "generalist_3d"])
 def test_a_recipes_warm_start_fits_its_network_and_starts_it(name):
     """The shipped base a recipe starts from loads into the network the recipe builds, every tensor."""
     from agents.recipes import recipe

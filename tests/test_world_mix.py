@@ -166,7 +166,7 @@ def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
 def test_every_shipped_mixture_draws_worlds_of_one_layout():
     for name, mix in world_mix.MIXTURES.items():
         # a mixture without a recipe of its name is a pilot's, derived from generalist_2d or generalist_3d
-        pilot_of = "generalist_3d" if name.startswith("generalist_3d") else "generalist_2d"
+        pilot_of = "generalist_3d" if name.startswith("generalist_3d") else "generalist_2d_stage2"
         env_kwargs = dict(RECIPES[name if name in RECIPES else pilot_of]["env_kwargs"])
         layouts = set()
         for draw in mix.draws:
@@ -275,8 +275,11 @@ def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
     kwargs["hyperparams"]["encoder"] = "mlp"  # a copy: the registry is unchanged
     assert RECIPES["generalist_2d_base"]["hyperparams"]["encoder"] == "deepsets"
     with pytest.raises(SystemExit):
-        train_mod.main(["--recipe", "generalist_2d", "--num-envs", "3"])
+        train_mod.main(["--recipe", "generalist_2d_stage2", "--num-envs", "3"])
     assert "--num-envs cannot be combined with a recipe" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # the shipped generalist_2d is an imitation stage, named as such
+        train_mod.main(["--recipe", "generalist_2d"])
+    assert "python -m agents.imitation --recipe generalist_2d" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         train_mod.main(["--recipe", "nope"])
     assert "unknown recipe 'nope'" in capsys.readouterr().err
@@ -296,7 +299,7 @@ def test_a_pilot_is_its_recipe_with_its_changes_and_the_script_s_arguments():
     assert (kwargs["total_steps"], seed, out) == (500, 1, "elsewhere")  # STEPS over the changes' total_steps
     for argv in ([], ["0", "1", "out", "extra"]):
         with pytest.raises(SystemExit, match=r"usage: python warm_x.py SEED \[STEPS \[OUT\]\]"):
-            pilot_call("warm_x", "generalist_2d", argv)
+            pilot_call("warm_x", "generalist_2d_stage2", argv)
 
 
 def test_the_padded_frame_puts_the_surface_and_the_curve_in_one_layout():
@@ -454,7 +457,7 @@ def test_approach_splits_the_mean_error_by_phase_and_finds_agents_in_a_two_step_
 
 
 # the pilots whose seeds' records are not beside their script: the shipped recipes' own folders
-_PILOT_RECORDS = {"tune_gyre_spaced": "generalist_2d", "warm_collision": "generalist_2d_stage1", "warm_hold_3d": "generalist_3d"}
+_PILOT_RECORDS = {"tune_gyre_spaced": "generalist_2d_stage2", "warm_collision": "generalist_2d_stage1", "warm_hold_3d": "generalist_3d"}
 _COMPARE = Path(__file__).resolve().parents[1] / "docs" / "generalist" / "compare"
 
 

@@ -32,10 +32,16 @@ CARDS: dict[str, dict[str, str]] = {
                                 "record": "docs/beyond/rl/ppo_random_gyre_2d"},
     "deepsets_split_merge_2d": {"trained_on": "split_merge_2d: a boundary that splits and merges",
                                 "record": "docs/beyond/rl/ppo_split_merge_2d"},
-    "generalist_2d": {"trained_on": "generalist_2d_stage1 trained on 4 M agent-steps more, with the gyres' wide error "
-                                    "term at half the pull and w_collision 90 on the gyres; no shield; "
-                                    "swarm-env train --recipe generalist_2d",
+    "generalist_2d": {"trained_on": "generalist_2d_stage2 fitted to scripted teachers behind the separation shield "
+                                    "(DAgger, 5 rounds on the mixture generalist_2d_long100: the snake at N <= 50 on the "
+                                    "paper's and moving fields, the gradient law elsewhere); no law and no shield inside; "
+                                    "python -m agents.imitation --recipe generalist_2d",
                       "record": "docs/generalist/generalist_2d"},
+    "generalist_2d_stage2": {"trained_on": "generalist_2d_stage1 trained on 4 M agent-steps more, with the gyres' wide "
+                                           "error term at half the pull and w_collision 90 on the gyres (shipped as "
+                                           "generalist_2d until the imitation stage took the name, 2026-12-24); no shield; "
+                                           "swarm-env train --recipe generalist_2d_stage2",
+                             "record": "docs/generalist/generalist_2d_stage2"},
     "generalist_2d_stage1": {"trained_on": "generalist_2d_base trained on 4 M agent-steps with the N = 100 paper worlds "
                                            "on 1000-step episodes and w_collision 30 (shipped as generalist_2d until "
                                            "2026-12-24); no shield; swarm-env train --recipe generalist_2d_stage1",
