@@ -31,7 +31,7 @@ One round of :func:`distil`:
 1. :func:`collect`: step the mixture's worlds (:class:`agents.world_mix.WorldMixVecEnv`) for
    ``steps`` steps. Each living agent's observation in the student's frame is kept with its
    teacher's command for the same state, read from the world observation
-   (:attr:`swarm_env.vector.BoundaryVecEnv.sensed`) and written as the action that decodes to it
+   (``sensed`` of :class:`swarm_env.vector.BoundaryVecEnv`) and written as the action that decodes to it
    (:func:`swarm_env.frames.encode_velocity`). In round 0 the teachers' commands step the worlds.
    In the later rounds the student's do, so the data covers the states the student reaches
    (DAgger).
@@ -83,7 +83,7 @@ TEACHERS: dict[int, dict[str, tuple[tuple[int, str], ...]]] = {
 
 def teacher_spec(kind: str, n_agents: int, dim: int = 2) -> str:
     """The teacher of a ``dim``-D mixture world (``kind`` as
-    :attr:`agents.mix_env.MixVecEnv.kinds_now` names it, ``label/fault``; a ``<label>_long`` draw
+    ``kinds_now`` of :class:`agents.mix_env.MixVecEnv` names it, ``label/fault``; a ``<label>_long`` draw
     is its label's) with ``n_agents`` agents; ``ValueError`` naming the labels :data:`TEACHERS` knows."""
     if dim not in TEACHERS:
         raise ValueError(f"no teachers in {dim}D; they are for dim {sorted(TEACHERS)}")
@@ -282,6 +282,8 @@ def plot_losses(runs: Sequence[str | Path], labels: Sequence[str], out: str | Pa
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
+    --epochs K --learning-rate LR] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
