@@ -57,6 +57,8 @@ from typing import Any
 
 import numpy as np
 
+from agents.recipes import IMITATION_RECIPES
+
 #: The teacher that is the fitted policy's own start, frozen: it keeps what the start does well.
 START = "start"
 #: Each draw label's teacher by dimension, ``{dim: {label: ((largest N, spec), ...)}}`` in
@@ -99,11 +101,9 @@ def teacher_spec(kind: str, n_agents: int, dim: int = 2) -> str:
 
 #: The shipped models made by imitation, as keyword arguments of :func:`distil`: ``python -m
 #: agents.imitation --recipe NAME --seed S --out DIR`` retrains one (only ``--seed``, ``--out`` and
-#: ``--threads`` may be given beside it).
-RECIPES: dict[str, dict[str, Any]] = {
-    "generalist_2d": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
-                      "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3},
-}
+#: ``--threads`` may be given beside it). The data lives in :mod:`agents.recipes` beside the training
+#: recipes, which name these when asked for one.
+RECIPES: dict[str, dict[str, Any]] = IMITATION_RECIPES
 
 
 @dataclass

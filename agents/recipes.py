@@ -104,13 +104,20 @@ if __doc__:  # the module table is made from RECIPES, the one record of them (py
     ))
 
 
+#: The shipped models made by imitation rather than trained: keyword arguments of
+#: :func:`agents.imitation.distil` (``python -m agents.imitation --recipe NAME``).
+IMITATION_RECIPES: dict[str, dict[str, Any]] = {
+    # generalist_2d_stage2 fitted to the shielded laws, five rounds of DAgger (guides/generalist.md, "Imitation")
+    "generalist_2d": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
+                      "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3},
+}
+
+
 def recipe(name: str) -> dict[str, Any]:
     """A copy of recipe ``name`` as keyword arguments of :func:`agents.train.train`, or
     ``ValueError`` naming the known recipes."""
     if name not in RECIPES:
-        from agents.imitation import RECIPES as IMITATIONS
-
-        if name in IMITATIONS:
+        if name in IMITATION_RECIPES:
             raise ValueError(f"{name!r} is made by imitation, not trained by a recipe: python -m agents.imitation "
                              f"--recipe {name} --seed 0 --out runs/{name}/seed_0; the training recipes are {sorted(RECIPES)}")
         raise ValueError(f"unknown recipe {name!r}; expected one of {sorted(RECIPES)}")
