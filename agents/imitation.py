@@ -18,10 +18,11 @@ validation seeds, never the benchmark's):
 | the same at N = 100 | ``gradient-tangent+shield`` | 0.16%, 0 (the snake: 5.40%) |
 | ``random_field``, ``ellipse``, ``split_merge`` | ``gradient-tangent+shield`` | 0.24%, 1.07%, 0.47%; 0 |
 | ``gyre``, ``random_gyre`` | ``gradient-tangent+shield`` | 22.5%, 2.5; 93.6%, 6.5 (the snake: 69.6%, 96.9%) |
-| 3D: the sphere, moving and deforming sphere | :data:`START`, the fitted policy's own start, frozen | ``generalist_3d``: 0.12%, 0.12%, 0.18%; at most 0.2 (``snake+shield``: 0.109% and 0.202% on the static and deforming spheres) |
-| 3D: the curve | ``gradient-tangent+shield`` | 0.072%, 0 (the snake 0.154%; ``generalist_3d`` 0.871%) |
+| 3D: the sphere, moving and deforming sphere | :data:`START`, the fitted policy's own start, frozen | ``generalist_3d_stage1``: 0.12%, 0.12%, 0.18%; at most 0.2 collisions (``snake+shield``: 0.109% and 0.202% on the static and deforming spheres) |
+| 3D: the curve | ``gradient-tangent+shield`` | 0.072%, 0 (the snake 0.154%; ``generalist_3d_stage1`` 0.871%) |
 
-``docs/generalist/compare/imitation/teachers.py`` measures the 2D columns.
+``docs/generalist/compare/imitation/teachers.py`` measures the 2D rows; the 3D rows came from the same
+evaluation (:func:`agents.world_mix.evaluate_mixture`'s worlds, 4 episodes) on the 3D validation worlds.
 
 The faults are laid over the worlds as in training, and the teacher acts on the faulty
 observation the student gets.

@@ -13,13 +13,14 @@ down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_dis
 the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
 distance; no shield runs in training or evaluation.
 
-The shipped ``generalist_2d`` is not trained here: it is ``generalist_2d_stage2`` fitted to
-scripted teachers (:mod:`agents.imitation`, whose ``RECIPES`` hold its call).
+The shipped ``generalist_2d`` and ``generalist_3d`` are not trained here: they are
+``generalist_2d_stage2`` and ``generalist_3d_stage1`` fitted to scripted teachers
+(:mod:`agents.imitation`; their calls are :data:`IMITATION_RECIPES`).
 
 A recipe that starts from another shipped model (``generalist_2d_stage2`` from ``generalist_2d_stage1``,
-which starts from ``generalist_2d_base``; ``generalist_3d`` from ``generalist_3d_base``) is two or
+which starts from ``generalist_2d_base``; ``generalist_3d_stage1`` from ``generalist_3d_base``) is two or
 three commands from scratch: the base's recipe, then each next one with ``--warm-start`` naming the
-final model of the one before, e.g. ``swarm-env train --recipe generalist_3d --warm-start
+final model of the one before, e.g. ``swarm-env train --recipe generalist_3d_stage1 --warm-start
 ppo:runs/generalist_3d_base/seed_1@last``.
 
 On the gyres that ramp leaves no room on the boundary: its level set is 1.6-1.8 long for most of
@@ -82,7 +83,8 @@ RECIPES: dict[str, dict[str, Any]] = {
     "generalist_3d_base": _BASE_3D,
     # the base trained on with twice the pay for a tight hold: from scratch that reward held the
     # spheres tighter and lost the curve; from the base it holds both tighter (guides/generalist.md)
-    "generalist_3d": {**_BASE_3D, "warm_start": "pretrained:generalist_3d_base",
+    # shipped as generalist_3d until the imitation stage (agents.imitation) took the name on 2026-12-24
+    "generalist_3d_stage1": {**_BASE_3D, "warm_start": "pretrained:generalist_3d_base",
                       "total_steps": 3_000_000, "hyperparams": {**_BASE_3D["hyperparams"], "learning_rate": 1e-4},
                       "eval_every": 1_000_000, "checkpoint_every": 3_000_000,
                       "overrides": {**_REWARD, "w_error": 120, "alive_bonus": 1.0}},
@@ -109,6 +111,9 @@ if __doc__:  # the module table is made from RECIPES, the one record of them (py
 IMITATION_RECIPES: dict[str, dict[str, Any]] = {
     # generalist_2d_stage2 fitted to the shielded laws, five rounds of DAgger (guides/generalist.md, "Imitation")
     "generalist_2d": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
+                      "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3},
+    # generalist_3d_stage1 fitted to its own start on the spheres and the shielded gradient law on the curve
+    "generalist_3d": {"start": "pretrained:generalist_3d_stage1", "mixture": "generalist_3d_curve",
                       "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3},
 }
 

@@ -776,7 +776,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", default="paper_2d_swarm", choices=list_scenarios())
     p.add_argument("--algo", choices=ALGOS, default="ppo")
     p.add_argument("--recipe", default=None, metavar="NAME",
-                   help="a shipped model's whole recipe (agents.recipes), e.g. generalist_3d; only --seed, --out, "
+                   help="a shipped model's whole recipe (agents.recipes), e.g. generalist_3d_stage1; only --seed, --out, "
                         "--threads, --total-steps, --warm-start and --no-progress-bar may be given with it")
     p.add_argument("--total-steps", type=positive_int, default=None, help="agent-steps in all (default 20 M)")
     p.add_argument(

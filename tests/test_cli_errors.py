@@ -229,7 +229,7 @@ def test_learned_policy_checks_the_layout_against_the_model(tiny_run):
 
 @pytest.mark.parametrize("extra", [
     ["--recipe", "generalist_2d_base", "--warm-start", "pretrained:generalist_3d_base"],  # a recipe from a random draw
-    ["--recipe", "generalist_3d", "--warm-start", "ppo:/nonexistent/run@last"],
+    ["--recipe", "generalist_3d_stage1", "--warm-start", "ppo:/nonexistent/run@last"],
 ])
 def test_a_recipe_takes_another_warm_start_only_in_place_of_its_own(extra, capsys, workdir, monkeypatch):
     monkeypatch.setattr(train_mod, "train", _never)

@@ -74,7 +74,7 @@ def test_a_teachers_label_decodes_to_the_teachers_command(mixture, kwargs):
     env = WorldMixVecEnv(mixture, seed=4, env_kwargs=kwargs)
     env.reset()
     teachers: dict = {}
-    first = "pretrained:generalist_3d"  # the spheres' teacher in 3D (imitation.START)
+    first = "pretrained:generalist_3d_stage1"  # the spheres' teacher in 3D (imitation.START)
     for _ in range(3):
         labels = imitation.teacher_actions(env, teachers, first)
         start = 0

@@ -118,7 +118,7 @@ def test_changed_weights_and_bad_specs_are_refused(source, tmp_path):
                                warm_start=f"ppo:{source}@last")
 
 
-@pytest.mark.parametrize("name", ["generalist_2d_stage2", "generalist_3d"])
+@pytest.mark.parametrize("name", ["generalist_2d_stage2", "generalist_3d_stage1"])
 def test_a_recipes_warm_start_fits_its_network_and_starts_it(name):
     """The shipped base a recipe starts from loads into the network the recipe builds, every tensor."""
     from agents.recipes import recipe
@@ -197,9 +197,9 @@ def test_a_recipe_runs_from_the_warm_start_given_in_place_of_its_own():
     from agents.recipes import recipe
 
     parser = train_mod.build_parser()
-    own = train_mod.recipe_call(parser, parser.parse_args(["--recipe", "generalist_3d"]))
-    assert own == recipe("generalist_3d") and own["warm_start"] == "pretrained:generalist_3d_base"
-    other = train_mod.recipe_call(parser, parser.parse_args(["--recipe", "generalist_3d", "--warm-start",
+    own = train_mod.recipe_call(parser, parser.parse_args(["--recipe", "generalist_3d_stage1"]))
+    assert own == recipe("generalist_3d_stage1") and own["warm_start"] == "pretrained:generalist_3d_base"
+    other = train_mod.recipe_call(parser, parser.parse_args(["--recipe", "generalist_3d_stage1", "--warm-start",
                                                              "pretrained:generalist_3d", "--total-steps", "64"]))
     assert other == {**own, "warm_start": "pretrained:generalist_3d", "total_steps": 64}
 

@@ -165,8 +165,8 @@ def test_train_mix_list_prints_every_mixture_with_its_worlds(capsys):
 
 def test_every_shipped_mixture_draws_worlds_of_one_layout():
     for name, mix in world_mix.MIXTURES.items():
-        # a mixture without a recipe of its name is a pilot's, derived from generalist_2d or generalist_3d
-        pilot_of = "generalist_3d" if name.startswith("generalist_3d") else "generalist_2d_stage2"
+        # a mixture without a recipe of its name is a pilot's, derived from a 2D or a 3D recipe
+        pilot_of = "generalist_3d_stage1" if name.startswith("generalist_3d") else "generalist_2d_stage2"
         env_kwargs = dict(RECIPES[name if name in RECIPES else pilot_of]["env_kwargs"])
         layouts = set()
         for draw in mix.draws:
@@ -291,9 +291,9 @@ def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
 def test_a_pilot_is_its_recipe_with_its_changes_and_the_script_s_arguments():
     from agents.pilots import pilot_call
 
-    kwargs, seed, out = pilot_call("warm_x", "generalist_3d", ["2"], train_mix="generalist_3d_curve", w_error=240)
+    kwargs, seed, out = pilot_call("warm_x", "generalist_3d_stage1", ["2"], train_mix="generalist_3d_curve", w_error=240)
     assert (seed, out) == (2, "runs/warm_x/seed_2")
-    assert kwargs == {**recipe("generalist_3d"), "train_mix": "generalist_3d_curve", "w_error": 240}
+    assert kwargs == {**recipe("generalist_3d_stage1"), "train_mix": "generalist_3d_curve", "w_error": 240}
     assert kwargs["total_steps"] == 3_000_000  # the recipe's own, with no STEPS given
     kwargs, seed, out = pilot_call("warm_x", "generalist_2d_base", ["1", "500", "elsewhere"], total_steps=4_000_000)
     assert (kwargs["total_steps"], seed, out) == (500, 1, "elsewhere")  # STEPS over the changes' total_steps
@@ -457,7 +457,7 @@ def test_approach_splits_the_mean_error_by_phase_and_finds_agents_in_a_two_step_
 
 
 # the pilots whose seeds' records are not beside their script: the shipped recipes' own folders
-_PILOT_RECORDS = {"tune_gyre_spaced": "generalist_2d_stage2", "warm_collision": "generalist_2d_stage1", "warm_hold_3d": "generalist_3d"}
+_PILOT_RECORDS = {"tune_gyre_spaced": "generalist_2d_stage2", "warm_collision": "generalist_2d_stage1", "warm_hold_3d": "generalist_3d_stage1"}
 _COMPARE = Path(__file__).resolve().parents[1] / "docs" / "generalist" / "compare"
 
 

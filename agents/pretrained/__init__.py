@@ -50,9 +50,16 @@ CARDS: dict[str, dict[str, str]] = {
                                          "fields, gyres, split-merge, the ellipse; N = 10-100; the four faults), from "
                                          "scratch, no shield; swarm-env train --recipe generalist_2d_base",
                            "record": "docs/generalist/generalist_2d_base"},
-    "generalist_3d": {"trained_on": "generalist_3d_base trained on 3 M agent-steps with twice the pay for a tight hold "
-                                    "(w_error 120, alive_bonus 1.0); swarm-env train --recipe generalist_3d",
+    "generalist_3d": {"trained_on": "generalist_3d_stage1 fitted to teachers (DAgger, 5 rounds on the mixture "
+                                    "generalist_3d_curve): its own start on the spheres, the gradient law behind the "
+                                    "separation shield on the curve; no law and no shield inside; "
+                                    "python -m agents.imitation --recipe generalist_3d",
                       "record": "docs/generalist/generalist_3d"},
+    "generalist_3d_stage1": {"trained_on": "generalist_3d_base trained on 3 M agent-steps with twice the pay for a tight "
+                                           "hold (w_error 120, alive_bonus 1.0; shipped as generalist_3d until the "
+                                           "imitation stage took the name, 2026-12-24); swarm-env train --recipe "
+                                           "generalist_3d_stage1",
+                             "record": "docs/generalist/generalist_3d_stage1"},
     "generalist_3d_base": {"trained_on": "the paper's 3D worlds (mixture generalist_3d: the sphere, moving and deforming "
                                          "spheres, the curve) in the local_padded frame, from scratch; "
                                          "swarm-env train --recipe generalist_3d_base",
