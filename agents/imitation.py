@@ -21,8 +21,9 @@ validation seeds, never the benchmark's):
 | 3D: the sphere, moving and deforming sphere | :data:`START`, the fitted policy's own start, frozen | ``generalist_3d_stage1``: 0.12%, 0.12%, 0.18%; at most 0.2 collisions (``snake+shield``: 0.109% and 0.202% on the static and deforming spheres) |
 | 3D: the curve | ``gradient-tangent+shield`` | 0.072%, 0 (the snake 0.154%; ``generalist_3d_stage1`` 0.871%) |
 
-``docs/generalist/compare/imitation/teachers.py`` measures the 2D rows; the 3D rows came from the same
-evaluation (:func:`agents.world_mix.evaluate_mixture`'s worlds, 4 episodes) on the 3D validation worlds.
+``docs/generalist/compare/imitation/teachers.py`` measures the rows (``teachers.md``; with ``--3d``,
+``teachers_3d.md``: there the start is ahead of the snake behind the shield on the moving and deforming
+spheres, 0.12% and 0.18% against 0.15% and 0.20%, and 0.01 points behind on the static one).
 
 The faults are laid over the worlds as in training, and the teacher acts on the faulty
 observation the student gets.
