@@ -108,6 +108,12 @@ def teacher_spec(kind: str, n_agents: int, dim: int = 2) -> str:
 RECIPES: dict[str, dict[str, Any]] = IMITATION_RECIPES
 
 
+#: what ``config.json`` says about the keys outside its ``imitation`` record
+START_RUN_NOTE = ("the keys outside 'imitation' (but seed, train_mix and warm_start) are the start's training run's, "
+                  "its PPO settings, steps and versions among them, kept so that the policy loads and validates as "
+                  "that run's policy does")
+
+
 @dataclass
 class Demonstrations:
     """Observations ``(M, D)`` in the student's frame and the teacher's actions ``(M, dim)`` for
@@ -181,27 +187,31 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
 def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096, learning_rate: float = 3e-4,
         seed: int = 0) -> list[float]:
     """Fit ``policy``'s mean action to the teachers' (mean squared error, Adam) for ``epochs``
-    passes over ``demos`` in shuffled minibatches; returns each pass's mean loss. The critic and
-    ``log_std`` are not fitted (no loss reaches them)."""
+    passes over ``demos`` in shuffled minibatches; returns each pass's mean loss. ``log_std`` and
+    the critic's own layers get no loss, but the encoder is shared with the critic
+    (:class:`agents.encoders.SwarmPolicy`), so the critic's input moves with the fit: a PPO run
+    from the result starts with a critic that no longer fits its features."""
     import torch
 
-    policy.set_training_mode(True)
     optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     obs, target = torch.as_tensor(demos.obs), torch.as_tensor(demos.actions)
     generator = torch.Generator().manual_seed(seed)
     losses = []
-    for _ in range(epochs):
-        order, total = torch.randperm(len(obs), generator=generator), 0.0
-        for start in range(0, len(obs), batch_size):
-            batch = order[start:start + batch_size]
-            mean = policy.get_distribution(obs[batch]).distribution.mean
-            loss = torch.mean((mean - target[batch]) ** 2)
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
-            total += float(loss.detach()) * len(batch)
-        losses.append(total / len(obs))
-    policy.set_training_mode(False)
+    policy.set_training_mode(True)
+    try:
+        for _ in range(epochs):
+            order, total = torch.randperm(len(obs), generator=generator), 0.0
+            for start in range(0, len(obs), batch_size):
+                batch = order[start:start + batch_size]
+                mean = policy.get_distribution(obs[batch]).distribution.mean
+                loss = torch.mean((mean - target[batch]) ** 2)
+                optimiser.zero_grad()
+                loss.backward()
+                optimiser.step()
+                total += float(loss.detach()) * len(batch)
+            losses.append(total / len(obs))
+    finally:
+        policy.set_training_mode(False)
     return losses
 
 
@@ -216,10 +226,15 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     from agents.safe_policy import export_policy, load_network
     from agents.warm_start import checked_warm_start, policy_directory
     from agents.world_mix import WorldMixVecEnv, get_mixture
+    from swarm_env.checks import check_seed
     from swarm_env.scenarios import make_config
 
     for name, value in (("rounds", rounds), ("steps", steps), ("epochs", epochs)):
         check_count(name, value)
+    check_seed(seed, optional=False)
+    out = Path(out)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise ValueError(f"out {str(out)!r} exists and is not an empty directory: name a new run directory")
     set_threads(threads)
     record = checked_warm_start(start)
     directory = policy_directory(start)
@@ -246,13 +261,12 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         log.append({"round": r, "stepped_by": "teachers" if r == 0 else "student", "samples": len(data.obs),
                     "losses": [round(x, 6) for x in losses], "seconds": round(time.perf_counter() - started, 1)})
         print(json.dumps(log[-1]), flush=True)
-    out = Path(out)
     export_policy(policy, out / "last", None, "ppo")
     config.pop("finished", None)
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
         "epochs": epochs, "learning_rate": learning_rate, "kinds": dict(sorted(data.kinds.items())), "log": log,
-        "seconds": round(time.perf_counter() - started, 1)}}
+        "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
     return out
 

@@ -71,11 +71,13 @@ def test_a_teachers_label_decodes_to_the_teachers_command(mixture, kwargs):
     from agents.world_mix import WorldMixVecEnv
 
     power = kwargs.get("action_power", 1.0)
-    env = WorldMixVecEnv(mixture, seed=4, env_kwargs=kwargs)
+    # two-step episodes where a draw does not set its own: slots are redrawn, and their teachers remade
+    env = WorldMixVecEnv(mixture, seed=4, env_kwargs=kwargs, overrides={"max_cycles": 2})
     env.reset()
     teachers: dict = {}
     first = "pretrained:generalist_3d_stage1"  # the spheres' teacher in 3D (imitation.START)
-    for _ in range(3):
+    worlds_seen = set()
+    for _ in range(5):
         labels = imitation.teacher_actions(env, teachers, first)
         start = 0
         for m, w in enumerate(env.worlds):
@@ -90,7 +92,9 @@ def test_a_teachers_label_decodes_to_the_teachers_command(mixture, kwargs):
             assert alive.any()
             np.testing.assert_allclose(got[alive], want[alive], rtol=1e-4, atol=1e-4)
             start += n
+            worlds_seen.add(id(w))
         env.step(labels)
+    assert len(worlds_seen) > len(env.worlds)  # some slot was redrawn in the loop
 
 
 def test_the_start_as_teacher_needs_the_start_named():
@@ -128,12 +132,23 @@ def test_distil_writes_a_run_that_validates_and_warm_starts(tmp_path):
     assert [r["stepped_by"] for r in record["log"]] == ["teachers", "student"]
     assert record["log"][1]["samples"] > record["log"][0]["samples"] > 0
     assert config["warm_start"]["policy"] == "pretrained:generalist_2d_stage2"
-    assert checked_warm_start(f"ppo:{out}@last")["weights_sha256"] != config["warm_start"]["weights_sha256"]
+    assert checked_warm_start(f"ppo:{out}@last")  # its own weights and JSON, as a warm start reads them
+    assert _tensors_differ(out / "last", "pretrained:generalist_2d_stage2")  # the fit moved the start's weights
+    assert record["note"] == imitation.START_RUN_NOTE
     world = World(swarm_env.make_config("paper_2d_swarm"), 1)
     policy = load_policy(out, world.layout, which="last")
     assert policy.act_batch(_reset(world)).shape == (1, 25, 2)
     png = imitation.plot_losses([out], ["seed 0"], tmp_path / "losses.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _tensors_differ(directory, spec) -> bool:
+    from safetensors.torch import load_file
+
+    from agents.warm_start import policy_directory
+
+    ours, start = load_file(str(directory / "policy.safetensors")), load_file(str(policy_directory(spec) / "policy.safetensors"))
+    return set(ours) == set(start) and any(not (ours[k] == start[k]).all() for k in ours)
 
 
 def _reset(world):
@@ -147,12 +162,22 @@ def _reset(world):
     (["--learning-rate", "nan", "--rounds", "1"], "learning_rate must be a positive number, got nan"),
     (["--start", "pretrained:nope"], "unknown pretrained policy 'nope'"),
     (["--mixture", "generalist_3d"], "needs a 2D scenario"),
+    (["--seed", "-1"], "seed"),
 ])
 def test_the_command_refuses_bad_input_by_name_before_it_writes(argv, message, tmp_path, capsys):
     with pytest.raises(SystemExit):
         imitation.main(["--out", str(tmp_path / "bc"), *argv])
     assert message in capsys.readouterr().err
     assert not (tmp_path / "bc").exists()
+
+
+def test_the_command_refuses_a_run_directory_that_holds_something(tmp_path, capsys):
+    (tmp_path / "bc").mkdir()
+    (tmp_path / "bc" / "old.csv").write_text("steps\n")
+    with pytest.raises(SystemExit):
+        imitation.main(["--out", str(tmp_path / "bc"), "--rounds", "1", "--steps", "1"])
+    assert "exists and is not an empty directory" in capsys.readouterr().err
+    assert sorted(p.name for p in (tmp_path / "bc").iterdir()) == ["old.csv"]
 
 
 @pytest.mark.parametrize("name", sorted(imitation.RECIPES))
@@ -169,8 +194,7 @@ def test_a_shipped_imitation_model_is_its_recipe_and_acts_on_every_world_of_its_
     start = json.loads((pretrained.directory(spec["start"].partition(":")[2]) / "policy.json").read_text())
     # fitted from the shipped model its recipe names, bit for bit, into other weights
     assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["start"], start["weights_sha256"])
-    own = json.loads((pretrained.directory(name) / "policy.json").read_text())
-    assert own["weights_sha256"] != start["weights_sha256"]
+    assert _tensors_differ(pretrained.directory(name), spec["start"])
     mix = get_mixture(spec["mixture"])
     dim = swarm_env.make_config(mix.draws[0].scenario).dim
     assert record["teachers"] == {k: [list(t) for t in v] for k, v in imitation.TEACHERS[dim].items()}
