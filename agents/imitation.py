@@ -143,7 +143,7 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str |
     made anew when the slot's world is redrawn. ``start`` is the policy spec the teacher
     :data:`START` names."""
     from agents.backends import make_any_policy
-    from swarm_env.frames import encode_observation, encode_velocity
+    from swarm_env.frames import encode_velocity
 
     out = []
     for m, world_env in enumerate(env.worlds):
@@ -154,10 +154,9 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str |
                     raise ValueError(f"the teacher of {env.kinds_now[m]!r} is the start policy, and none was given")
                 spec = start
             teachers[m] = (world_env, make_any_policy(spec, world_env.world))
-        raw = world_env.sensed
-        velocity = teachers[m][1].act_batch(raw)
-        _, normal = encode_observation(raw, world_env.world.layout, world_env.frame, world_env.world.alive)
-        out.append(encode_velocity(velocity, normal, world_env.action_scale, world_env.action_power).reshape(-1, velocity.shape[-1]))
+        velocity = teachers[m][1].act_batch(world_env.sensed)
+        labels = encode_velocity(velocity, world_env.normal, world_env.action_scale, world_env.action_power)
+        out.append(labels.reshape(-1, velocity.shape[-1]))
     return np.concatenate(out)
 
 
@@ -224,10 +223,9 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     Writes the run directory ``out`` (module docstring) and returns it."""
     from agents.runs import check_count, set_threads, world_overrides
     from agents.safe_policy import export_policy, load_network
-    from agents.warm_start import checked_warm_start, policy_directory
-    from agents.world_mix import WorldMixVecEnv, get_mixture
+    from agents.warm_start import checked_warm_start, policy_directory, trained_config
+    from agents.world_mix import WorldMixVecEnv
     from swarm_env.checks import check_seed
-    from swarm_env.scenarios import make_config
 
     for name, value in (("rounds", rounds), ("steps", steps), ("epochs", epochs)):
         check_count(name, value)
@@ -237,17 +235,17 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         raise ValueError(f"out {str(out)!r} exists and is not an empty directory: name a new run directory")
     set_threads(threads)
     record = checked_warm_start(start)
-    directory = policy_directory(start)
-    config_path = next(p for p in (directory / "config.json", directory.parent / "config.json") if p.is_file())
-    config = json.loads(config_path.read_text())
-    policy, normalisation = load_network(directory)
+    config = trained_config(start)
+    if config is None:
+        raise ValueError(f"{start!r} has no config.json of the run that trained it: imitation reads its env settings there")
+    policy, normalisation = load_network(policy_directory(start))
     if normalisation is not None:
         raise ValueError(f"{start!r} normalises its observations; imitation fits a policy that reads them raw (deepsets)")
     if not (np.isfinite(learning_rate) and learning_rate > 0):
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
-    dim = make_config(get_mixture(mixture).draws[0].scenario).dim
     probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
+    dim = probe.worlds[0].config.dim
     if probe.observation_space.shape != policy.observation_space.shape:
         raise ValueError(f"the worlds of mixture {mixture!r} give observations of shape {probe.observation_space.shape}, "
                          f"the policy {start!r} reads {policy.observation_space.shape}: a {dim}D mixture for a policy of other worlds?")

@@ -87,15 +87,22 @@ def checked_warm_start(spec: str | None) -> dict[str, str] | None:
 MEANING_KEYS: dict[str, Any] = {"frame": None, "action_scale": None, "action_power": 1.0, "history": None}
 
 
-def _trained_env_kwargs(spec: str) -> dict[str, Any] | None:
-    """The ``env_kwargs`` of the run that trained ``spec``'s policy, or None without its config."""
+def trained_config(spec: str) -> dict[str, Any] | None:
+    """The ``config.json`` of the run that trained ``spec``'s policy (beside it, or above it for
+    ``DIR/last``), or None without one."""
     import json
 
     directory = policy_directory(spec)
     for path in (directory / "config.json", directory.parent / "config.json"):  # DIR/last: the run's is above
         if path.is_file():
-            return dict(json.loads(path.read_text()).get("env_kwargs") or {})
+            return json.loads(path.read_text())
     return None
+
+
+def _trained_env_kwargs(spec: str) -> dict[str, Any] | None:
+    """The ``env_kwargs`` of the run that trained ``spec``'s policy, or None without its config."""
+    config = trained_config(spec)
+    return None if config is None else dict(config.get("env_kwargs") or {})
 
 
 def warm_start(model: Any, venv: Any, record: dict[str, str], env_kwargs: dict[str, Any] | None = None) -> None:

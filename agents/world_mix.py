@@ -212,8 +212,8 @@ GENERALIST_2D_GYRE_WIDE_ROOM = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HALF,
                                                    {"separation_distance": 0.06}, "generalist_2d_gyre_wide_room")
 #: :data:`GENERALIST_2D_GYRE_WIDE_HALF` with three times the collision weight on the gyres
 #: (``w_collision`` 90 there, on the recipe's 30): started from the shipped model, the half wide term
-#: took ``gyre`` from 99.5% to 63.5% on one seed, at 45 collisions an episode. The second stage of
-#: the shipped ``generalist_2d`` trained on it (:mod:`agents.recipes`).
+#: took ``gyre`` from 99.5% to 63.5% on one seed, at 45 collisions an episode. The second stage
+#: ``generalist_2d_stage2`` trained on it (:mod:`agents.recipes`).
 GENERALIST_2D_GYRE_WIDE_SPACED = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HALF, ("gyre", "random_gyre"),
                                                      {"w_collision": 90}, "generalist_2d_gyre_wide_spaced")
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of

@@ -107,6 +107,8 @@ before the reset (each ``(k,)``, with ``env_index``); :meth:`metrics` is the wor
 ``sensed`` is the world observation ``(E, N, D)`` (:mod:`swarm_env.observations`, world axes)
 that the last returned observation encodes: what a scripted law or the shield reads for the same
 state (a teacher's, :mod:`agents.imitation`). After an autoreset it is the next episode's first.
+``normal`` is the frame that encoding used, which the next step decodes the actions in (None in
+the world frames; see :func:`swarm_env.frames.encode_observation`).
 
 ## Seeding
 The world has one generator for all envs. ``seed(s)`` stores ``s`` and the next ``reset()``
@@ -296,7 +298,7 @@ class BoundaryVecEnv(VecEnv):
         self.metadata = {"render_modes": ["rgb_array"]}
         self._pending_seed: int | None = None
         self._actions: np.ndarray | None = None
-        self._normal: np.ndarray | None = None
+        self.normal: np.ndarray | None = None
         self.env_index = np.repeat(np.arange(self.n_envs), self.n_agents)
         self.agent_index = np.tile(np.arange(self.n_agents), self.n_envs)
         self.episode_metrics: dict[str, np.ndarray] = {}
@@ -318,7 +320,7 @@ class BoundaryVecEnv(VecEnv):
     def _observe(self, restart: np.ndarray | None = None, push: bool = True) -> np.ndarray:
         raw = self.world.observe()
         self.sensed = raw.copy()  # the world observation the returned one encodes (the shield reads it)
-        obs, self._normal = encode_observation(raw, self.world.layout, self.frame, self.world.alive)
+        obs, self.normal = encode_observation(raw, self.world.layout, self.frame, self.world.alive)
         if self.history is not None:
             obs = np.concatenate([obs, self.history.block(obs, self.world.alive, restart, push)], axis=-1)
         if self.critic_state:
@@ -360,7 +362,7 @@ class BoundaryVecEnv(VecEnv):
             raise InvalidActionError(f"actions must have shape ({e * n}, {dim}) (slots, dim), got {actions.shape}")
         if actions.dtype.kind not in "fiu":
             raise InvalidActionError(f"actions must be real numbers (a float array), got dtype {actions.dtype}")
-        normal = self._normal
+        normal = self.normal
         velocity = decode_action(actions.reshape(e, n, dim), normal, self.action_scale, self.action_power)
         if not all_finite(velocity):  # NaN and inf are not clipped: name the first living slot
             bad = ~np.isfinite(actions).all(axis=-1) & self.world.alive.reshape(-1)

@@ -81,7 +81,7 @@ def test_saved_model_gives_the_same_actions(run_dir):
     # the world-level policy used by evaluation reproduces SB3's pipeline exactly
     policy = load_policy(run_dir, env.world.layout, which="last")
     velocity = policy.act_batch(env.world.observe())
-    expected = decode_action(actions.reshape(2, 10, 2), env._normal, env.action_scale)
+    expected = decode_action(actions.reshape(2, 10, 2), env.normal, env.action_scale)
     np.testing.assert_allclose(velocity, expected, rtol=1e-5, atol=1e-6)
     assert np.abs(velocity).max() > 0
 
@@ -105,9 +105,9 @@ def test_a_run_with_action_power_is_replayed_with_its_curve(tmp_path):
     obs = venv.reset()
     actions, _ = PPO.load(out / "model.zip", device="cpu").predict(obs, deterministic=True)
     velocity = load_policy(out, env.world.layout, which="last").act_batch(env.world.observe())
-    curved = decode_action(actions.reshape(2, 10, 2), env._normal, env.action_scale, 2.0)
+    curved = decode_action(actions.reshape(2, 10, 2), env.normal, env.action_scale, 2.0)
     np.testing.assert_allclose(velocity, curved, rtol=1e-5, atol=1e-6)
-    linear = decode_action(actions.reshape(2, 10, 2), env._normal, env.action_scale)
+    linear = decode_action(actions.reshape(2, 10, 2), env.normal, env.action_scale)
     assert np.abs(velocity - linear).max() > 1e-3
 
 

@@ -43,8 +43,9 @@ def test_sensed_is_the_world_observation_the_returned_one_encodes(frame):
     obs = env.reset()
     for _ in range(4):  # past an autoreset too: sensed is then the next episode's first
         assert env.sensed.shape == (2, 5, max(s.stop for s in env.world.layout.values()))
-        encoded, _ = encode_observation(env.sensed, env.world.layout, frame, env.world.alive)
+        encoded, normal = encode_observation(env.sensed, env.world.layout, frame, env.world.alive)
         np.testing.assert_array_equal(encoded.reshape(10, -1), obs)
+        assert (normal is None) == (env.normal is None) and (normal is None or np.array_equal(normal, env.normal))
         obs, _, _, _ = env.step(np.zeros((10, 2), dtype=np.float32))
 
 
@@ -169,6 +170,20 @@ def test_the_command_refuses_bad_input_by_name_before_it_writes(argv, message, t
         imitation.main(["--out", str(tmp_path / "bc"), *argv])
     assert message in capsys.readouterr().err
     assert not (tmp_path / "bc").exists()
+
+
+def test_the_command_refuses_a_start_without_its_runs_config(tmp_path, capsys):
+    import shutil
+
+    from agents.warm_start import policy_directory
+
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    for name in ("policy.json", "policy.safetensors"):
+        shutil.copyfile(policy_directory("pretrained:generalist_2d_stage2") / name, bare / name)
+    with pytest.raises(SystemExit):
+        imitation.main(["--out", str(tmp_path / "bc"), "--start", f"ppo:{bare}"])
+    assert "has no config.json of the run that trained it" in capsys.readouterr().err
 
 
 def test_the_command_refuses_a_run_directory_that_holds_something(tmp_path, capsys):

@@ -342,7 +342,7 @@ def test_the_local_padded_frame_is_the_agents_own_axes_and_actions_come_back_in_
         raw = env.world.observe().reshape(obs.shape[0], -1)
         wl, lay = env.world.layout, env.obs_layout
         g = raw[:, wl["grad_C"]] - raw[:, wl["grad_C0"]]
-        basis = env._normal.reshape(-1, 3, 3)
+        basis = env.normal.reshape(-1, 3, 3)
         np.testing.assert_allclose(basis @ basis.transpose(0, 2, 1), np.broadcast_to(np.eye(3), basis.shape), atol=1e-9)
         # the first axis is the gradient's: grad(C - C0) has components (|g|, 0, 0)
         local_g = obs[:, lay["grad_C"]] - obs[:, lay["grad_C0"]]
