@@ -117,15 +117,53 @@ START_RUN_NOTE = ("the keys outside 'imitation' (but seed, train_mix and warm_st
 @dataclass
 class Demonstrations:
     """Observations ``(M, D)`` in the student's frame and the teacher's actions ``(M, dim)`` for
-    them, with the agent-steps of each world kind (``label/fault``)."""
+    them, with the agent-steps of each world kind (``label/fault``). ``groups`` ``(M,)`` indexes
+    each sample's world group in ``group_names`` (:func:`group_name`: the world and its size, the
+    unit :func:`sample_weights` balances); ``None`` puts every sample in one group."""
 
     obs: np.ndarray
     actions: np.ndarray
     kinds: Counter
+    groups: np.ndarray | None = None
+    group_names: tuple[str, ...] = ()
 
     def __add__(self, other: Demonstrations) -> Demonstrations:
+        names = tuple(dict.fromkeys(self.group_names + other.group_names))
+        groups = None
+        if self.groups is not None and other.groups is not None:
+            remap = np.array([names.index(g) for g in other.group_names], dtype=np.int32)
+            groups = np.concatenate([self.groups, remap[other.groups] if len(remap) else other.groups])
         return Demonstrations(np.concatenate([self.obs, other.obs]), np.concatenate([self.actions, other.actions]),
-                              self.kinds + other.kinds)
+                              self.kinds + other.kinds, groups, names if groups is not None else ())
+
+
+def group_name(kind: str, n_agents: int) -> str:
+    """The group a sample of world ``kind`` (``label/fault``) with ``n_agents`` agents is balanced
+    in: its label (a ``<label>_long`` draw is its label's) and size, ``label@N``; the faults share
+    their world's group."""
+    return f"{kind.split('/')[0].removesuffix('_long')}@{n_agents}"
+
+
+def check_balance(balance: float) -> None:
+    """``ValueError`` unless ``balance`` is a number in ``[0, 1]`` (:func:`sample_weights`)."""
+    if not (isinstance(balance, int | float) and np.isfinite(balance) and 0.0 <= balance <= 1.0):
+        raise ValueError(f"balance must be a number in [0, 1] (0: as collected, 1: every world group alike), got {balance!r}")
+
+
+def sample_weights(demos: Demonstrations, balance: float) -> np.ndarray | None:
+    """Each sample's weight in the fit's loss, mean 1: a group of ``c`` samples weighs
+    ``c ** (1 - balance)`` in all, so ``balance`` 0 weighs every sample alike (``None``: the data
+    as collected, where a slot of 100 agents gives ten times the samples of a slot of 10) and 1
+    weighs every group alike. ``ValueError`` for a ``balance`` outside ``[0, 1]``, or above 0 for
+    data without groups."""
+    check_balance(balance)
+    if balance == 0.0:
+        return None
+    if demos.groups is None:
+        raise ValueError("balance above 0 needs each sample's world group (Demonstrations.groups), and these data have none")
+    counts = np.bincount(demos.groups, minlength=len(demos.group_names)).astype(np.float64)
+    weights = counts[demos.groups] ** -balance
+    return (weights / weights.mean()).astype(np.float32)
 
 
 def mean_action(policy: Any, obs: np.ndarray) -> np.ndarray:
@@ -170,30 +208,35 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
     env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
     obs = env.reset()
     teachers: dict[int, tuple[Any, Any]] = {}
-    xs, ys, kinds = [], [], Counter()
+    xs, ys, gs, kinds, names = [], [], [], Counter(), {}
     for _ in range(steps):
         labels = teacher_actions(env, teachers, start)
         alive = np.concatenate([w.slot_mask for w in env.worlds])
         xs.append(obs[alive].astype(np.float32))
         ys.append(labels[alive])
+        codes = [names.setdefault(group_name(env.kinds_now[m], w.n_agents), len(names)) for m, w in enumerate(env.worlds)]
+        gs.append(np.repeat(np.array(codes, dtype=np.int32), [w.slot_mask.size for w in env.worlds])[alive])
         for m, w in enumerate(env.worlds):
             kinds[env.kinds_now[m]] += int(w.slot_mask.sum())
         obs, _, _, _ = env.step(labels if student is None else mean_action(student, obs))
     env.close()
-    return Demonstrations(np.concatenate(xs), np.concatenate(ys), kinds)
+    return Demonstrations(np.concatenate(xs), np.concatenate(ys), kinds, np.concatenate(gs), tuple(names))
 
 
 def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096, learning_rate: float = 3e-4,
-        seed: int = 0) -> list[float]:
+        seed: int = 0, balance: float = 0.0) -> list[float]:
     """Fit ``policy``'s mean action to the teachers' (mean squared error, Adam) for ``epochs``
-    passes over ``demos`` in shuffled minibatches; returns each pass's mean loss. ``log_std`` and
+    passes over ``demos`` in shuffled minibatches, each sample weighted by :func:`sample_weights`
+    with ``balance``; returns each pass's mean (weighted) loss. ``log_std`` and
     the critic's own layers get no loss, but the encoder is shared with the critic
     (:class:`agents.encoders.SwarmPolicy`), so the critic's input moves with the fit: a PPO run
     from the result starts with a critic that no longer fits its features."""
     import torch
 
+    weights = sample_weights(demos, balance)
     optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     obs, target = torch.as_tensor(demos.obs), torch.as_tensor(demos.actions)
+    weight = None if weights is None else torch.as_tensor(weights)
     generator = torch.Generator().manual_seed(seed)
     losses = []
     policy.set_training_mode(True)
@@ -203,7 +246,8 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
             for start in range(0, len(obs), batch_size):
                 batch = order[start:start + batch_size]
                 mean = policy.get_distribution(obs[batch]).distribution.mean
-                loss = torch.mean((mean - target[batch]) ** 2)
+                squared = (mean - target[batch]) ** 2
+                loss = torch.mean(squared if weight is None else squared * weight[batch, None])
                 optimiser.zero_grad()
                 loss.backward()
                 optimiser.step()
@@ -215,12 +259,13 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
 
 
 def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
-           rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, seed: int = 0,
-           threads: int = 2) -> Path:
+           rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, balance: float = 0.0,
+           seed: int = 0, threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
-    step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far).
-    Writes the run directory ``out`` (module docstring) and returns it."""
+    step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far,
+    weighted by world group with ``balance``, :func:`sample_weights`). Writes the run directory
+    ``out`` (module docstring) and returns it."""
     from agents.runs import check_count, set_threads, world_overrides
     from agents.safe_policy import export_policy, load_network
     from agents.warm_start import checked_warm_start, policy_directory, trained_config
@@ -243,6 +288,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         raise ValueError(f"{start!r} normalises its observations; imitation fits a policy that reads them raw (deepsets)")
     if not (np.isfinite(learning_rate) and learning_rate > 0):
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
+    check_balance(balance)
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
     probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
     dim = probe.worlds[0].config.dim
@@ -255,7 +301,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy,
                         start=start)
         data = demos if data is None else data + demos
-        losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r)
+        losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r, balance=balance)
         log.append({"round": r, "stepped_by": "teachers" if r == 0 else "student", "samples": len(data.obs),
                     "losses": [round(x, 6) for x in losses], "seconds": round(time.perf_counter() - started, 1)})
         print(json.dumps(log[-1]), flush=True)
@@ -263,7 +309,8 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     config.pop("finished", None)
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
-        "epochs": epochs, "learning_rate": learning_rate, "kinds": dict(sorted(data.kinds.items())), "log": log,
+        "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "kinds": dict(sorted(data.kinds.items())),
+        "groups": dict(sorted(zip(data.group_names, np.bincount(data.groups).tolist(), strict=True))), "log": log,
         "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
     return out
@@ -297,7 +344,7 @@ def plot_losses(runs: Sequence[str | Path], labels: Sequence[str], out: str | Pa
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
-    --epochs K --learning-rate LR] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
+    --epochs K --learning-rate LR --balance B] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
@@ -308,10 +355,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=None, help="steps of the mixture's worlds a round (default 4000)")
     parser.add_argument("--epochs", type=int, default=None, help="passes over the data after each round (default 3)")
     parser.add_argument("--learning-rate", type=float, default=None, help="Adam's step size (default 1e-3)")
+    parser.add_argument("--balance", type=float, default=None,
+                        help="weigh the world groups in the loss: 0 as collected (default), 1 every group alike")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
-    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate")
+    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance")
              and v is not None}
     if args.recipe is not None and given:
         parser.error(f"--recipe {args.recipe} is the whole call; drop {', '.join('--' + k.replace('_', '-') for k in given)}")

@@ -122,6 +122,80 @@ def test_fit_moves_the_mean_action_to_the_teachers():
     assert losses[-1] < losses[0] and after < 0.5 * before
 
 
+def _grouped(counts: dict[str, int], dim: int = 3) -> imitation.Demonstrations:
+    names = tuple(counts)
+    groups = np.repeat(np.arange(len(names), dtype=np.int32), list(counts.values()))
+    n = len(groups)
+    return imitation.Demonstrations(np.zeros((n, dim), np.float32), np.zeros((n, 2), np.float32), imitation.Counter(),
+                                    groups, names)
+
+
+def test_balance_weighs_the_world_groups_from_as_collected_to_alike():
+    demos = _grouped({"swarm@100": 900, "swarm@10": 90, "ellipse@25": 10})
+    assert imitation.sample_weights(demos, 0.0) is None
+    for balance, expected in ((1.0, [1, 1, 1]), (0.5, [30, 90 ** 0.5, 10 ** 0.5])):
+        w = imitation.sample_weights(demos, balance)
+        assert w.mean() == pytest.approx(1.0)
+        totals = np.bincount(demos.groups, weights=w)
+        np.testing.assert_allclose(totals / totals.sum(), np.array(expected) / np.sum(expected), rtol=1e-5)
+
+
+@pytest.mark.parametrize("balance", [-0.1, 1.5, float("nan"), "1"])
+def test_balance_outside_zero_to_one_is_refused_by_name(balance):
+    with pytest.raises(ValueError, match=r"balance must be a number in \[0, 1\]"):
+        imitation.sample_weights(_grouped({"swarm@25": 4}), balance)
+
+
+def test_balance_needs_the_samples_groups():
+    demos = imitation.Demonstrations(np.zeros((4, 3)), np.zeros((4, 2)), imitation.Counter())
+    with pytest.raises(ValueError, match="needs each sample's world group"):
+        imitation.sample_weights(demos, 1.0)
+
+
+def test_adding_demonstrations_keeps_each_samples_group_across_their_name_lists():
+    a, b = _grouped({"swarm@10": 2, "gyre@25": 1}), _grouped({"gyre@25": 3, "ellipse@25": 1, "swarm@10": 2})
+    both = a + b
+    named = [both.group_names[g] for g in both.groups]
+    assert named == ["swarm@10"] * 2 + ["gyre@25"] + ["gyre@25"] * 3 + ["ellipse@25"] + ["swarm@10"] * 2
+
+
+def test_collect_groups_each_sample_by_its_world_and_size():
+    from agents.world_mix import get_mixture
+
+    demos = imitation.collect("generalist_2d_long100", {"frame": "gradient_log", "action_scale": 12.0,
+                              "action_power": 2.0, "history": 4}, {}, steps=3, seed=5)
+    assert len(demos.groups) == len(demos.obs)
+    by_label: dict[str, int] = {}
+    for kind, count in demos.kinds.items():  # counted apart, by the slots' world kinds
+        label = kind.split("/")[0].removesuffix("_long")
+        by_label[label] = by_label.get(label, 0) + count
+    grouped: dict[str, int] = {}
+    for name, count in zip(demos.group_names, np.bincount(demos.groups), strict=True):
+        label, _, n = name.partition("@")
+        assert int(n) in get_mixture("generalist_2d_long100").sizes
+        grouped[label] = grouped.get(label, 0) + int(count)
+    assert grouped == by_label
+
+
+def test_a_balanced_fit_weighs_a_small_group_as_much_as_a_large_one():
+    from agents.safe_policy import load_network
+    from agents.warm_start import policy_directory
+
+    # the same observations, two groups asking opposite actions: 900 samples ask +0.5, 100 ask -0.5
+    rng = np.random.default_rng(1)
+    base, _ = load_network(policy_directory("pretrained:generalist_2d_stage2"))
+    obs = np.repeat(rng.normal(size=(1, base.observation_space.shape[0])).astype(np.float32), 1000, axis=0)
+    demos = imitation.Demonstrations(obs, np.where(np.arange(1000)[:, None] < 900, 0.5, -0.5).astype(np.float32).repeat(2, 1),
+                                     imitation.Counter(), (np.arange(1000) >= 900).astype(np.int32), ("big@100", "small@10"))
+    means = {}
+    for balance in (0.0, 1.0):
+        policy, _ = load_network(policy_directory("pretrained:generalist_2d_stage2"))
+        imitation.fit(policy, demos, epochs=40, batch_size=250, learning_rate=3e-3, balance=balance)
+        means[balance] = imitation.mean_action(policy, obs[:1])[0]
+    np.testing.assert_allclose(means[0.0], 0.4, atol=0.05)  # the sample-weighted mean, 0.9 * 0.5 - 0.1 * 0.5
+    np.testing.assert_allclose(means[1.0], 0.0, atol=0.05)  # the groups' means, alike
+
+
 def test_distil_writes_a_run_that_validates_and_warm_starts(tmp_path):
     from agents.policies import load_policy
     from agents.warm_start import checked_warm_start
@@ -164,6 +238,7 @@ def _reset(world):
     (["--start", "pretrained:nope"], "unknown pretrained policy 'nope'"),
     (["--mixture", "generalist_3d"], "needs a 2D scenario"),
     (["--seed", "-1"], "seed"),
+    (["--balance", "2"], "balance must be a number in [0, 1]"),
 ])
 def test_the_command_refuses_bad_input_by_name_before_it_writes(argv, message, tmp_path, capsys):
     with pytest.raises(SystemExit):
@@ -206,6 +281,7 @@ def test_a_shipped_imitation_model_is_its_recipe_and_acts_on_every_world_of_its_
     assert config["train_mix"] == spec["mixture"]
     assert {k: record[k] for k in ("rounds", "steps", "epochs", "learning_rate")} == \
         {k: spec[k] for k in ("rounds", "steps", "epochs", "learning_rate")}
+    assert record.get("balance", 0.0) == spec.get("balance", 0.0)  # recorded since the balance was added
     start = json.loads((pretrained.directory(spec["start"].partition(":")[2]) / "policy.json").read_text())
     # fitted from the shipped model its recipe names, bit for bit, into other weights
     assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["start"], start["weights_sha256"])
