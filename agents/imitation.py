@@ -325,12 +325,13 @@ def plot_losses(runs: Sequence[str | Path], labels: Sequence[str], out: str | Pa
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    starts: set[float] = set()  # every run's, as runs may differ in rounds and passes
     for run, label in zip(runs, labels, strict=True):
         log = json.loads((Path(run) / "config.json").read_text())["imitation"]["log"]
         losses = [x for r in log for x in r["losses"]]
         ax.plot(np.arange(1, len(losses) + 1), losses, marker="o", markersize=3, label=label)
-        starts = np.cumsum([0] + [len(r["losses"]) for r in log[:-1]]) + 0.5
-    for x in starts[1:]:
+        starts |= set((np.cumsum([len(r["losses"]) for r in log[:-1]]) + 0.5).tolist())
+    for x in sorted(starts):
         ax.axvline(x, color="0.85", linewidth=0.8, zorder=0)
     ax.set_xlabel("pass over the data (grey lines: a new round's data, stepped by the student)")
     ax.set_ylabel("mean squared action error")
