@@ -175,12 +175,37 @@ def mean_action(policy: Any, obs: np.ndarray) -> np.ndarray:
     return np.clip(mean.numpy(), -1.0, 1.0)
 
 
-def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str | None = None) -> np.ndarray:
+def check_margins(margins: Mapping[str, float] | None) -> dict[str, float]:
+    """``margins`` (fault kind: shield margin, :func:`teacher_actions`) as a dict; ``ValueError``
+    naming a key that is not a fault kind of :mod:`agents.fault_mix`, or a margin below 1."""
+    from agents.fault_mix import FAULT_KINDS
+    from swarm_env.shield import check_margin
+
+    margins = dict(margins or {})
+    if unknown := sorted(k for k in margins if k not in FAULT_KINDS):
+        raise ValueError(f"margins name no fault kind {unknown}; the kinds are {list(FAULT_KINDS)}")
+    return {k: check_margin(v) for k, v in margins.items()}
+
+
+def make_teacher(spec: str, kind: str, world: Any, margins: Mapping[str, float] | None = None) -> Any:
+    """The teacher ``spec`` (:func:`teacher_spec`) for a world of kind ``label/fault``: a
+    ``<law>+shield`` keeps ``margins[fault]`` times ``min_distance`` (the shield's default, 2,
+    for a fault not named)."""
+    from agents.backends import SHIELD_SUFFIX, make_any_policy
+    from agents.shield import shielded
+
+    fault = kind.partition("/")[2]
+    if spec.endswith(SHIELD_SUFFIX) and fault in (margins or {}):
+        return shielded(make_any_policy(spec.removesuffix(SHIELD_SUFFIX), world), world, margins[fault])
+    return make_any_policy(spec, world)
+
+
+def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str | None = None,
+                    margins: Mapping[str, float] | None = None) -> np.ndarray:
     """Every slot's teacher action ``(slots, dim)`` for the worlds of ``env`` (a
     :class:`~agents.mix_env.MixVecEnv`) now; ``teachers`` keeps each world's teacher by slot,
     made anew when the slot's world is redrawn. ``start`` is the policy spec the teacher
-    :data:`START` names."""
-    from agents.backends import make_any_policy
+    :data:`START` names; ``margins`` the shield margins by fault kind (:func:`make_teacher`)."""
     from swarm_env.frames import encode_velocity
 
     out = []
@@ -191,7 +216,7 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str |
                 if start is None:
                     raise ValueError(f"the teacher of {env.kinds_now[m]!r} is the start policy, and none was given")
                 spec = start
-            teachers[m] = (world_env, make_any_policy(spec, world_env.world))
+            teachers[m] = (world_env, make_teacher(spec, env.kinds_now[m], world_env.world, margins))
         velocity = teachers[m][1].act_batch(world_env.sensed)
         labels = encode_velocity(velocity, world_env.normal, world_env.action_scale, world_env.action_power)
         out.append(labels.reshape(-1, velocity.shape[-1]))
@@ -199,10 +224,11 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str |
 
 
 def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str, Any], steps: int, seed: int,
-            student: Any = None, start: str | None = None) -> Demonstrations:
+            student: Any = None, start: str | None = None, margins: Mapping[str, float] | None = None) -> Demonstrations:
     """``steps`` steps of the mixture's worlds (seeded ``seed``), stepped by the teachers'
     actions, or by ``student``'s (a policy network) when given; every living agent's observation
-    with its teacher's action (``start``: the spec of the teacher :data:`START`)."""
+    with its teacher's action (``start``: the spec of the teacher :data:`START`; ``margins``:
+    the teachers' shield margins by fault kind, :func:`make_teacher`)."""
     from agents.world_mix import WorldMixVecEnv
 
     env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
@@ -210,7 +236,7 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
     teachers: dict[int, tuple[Any, Any]] = {}
     xs, ys, gs, kinds, names = [], [], [], Counter(), {}
     for _ in range(steps):
-        labels = teacher_actions(env, teachers, start)
+        labels = teacher_actions(env, teachers, start, margins)
         alive = np.concatenate([w.slot_mask for w in env.worlds])
         xs.append(obs[alive].astype(np.float32))
         ys.append(labels[alive])
@@ -260,11 +286,12 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
 
 def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
            rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, balance: float = 0.0,
-           seed: int = 0, threads: int = 2) -> Path:
+           margins: Mapping[str, float] | None = None, seed: int = 0, threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
     step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far,
-    weighted by world group with ``balance``, :func:`sample_weights`). Writes the run directory
+    weighted by world group with ``balance``, :func:`sample_weights`; the teachers behind the
+    shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`). Writes the run directory
     ``out`` (module docstring) and returns it."""
     from agents.runs import check_count, set_threads, world_overrides
     from agents.safe_policy import export_policy, load_network
@@ -289,6 +316,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     if not (np.isfinite(learning_rate) and learning_rate > 0):
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     check_balance(balance)
+    margins = check_margins(margins)
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
     probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
     dim = probe.worlds[0].config.dim
@@ -299,7 +327,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     started, data, log = time.perf_counter(), None, []
     for r in range(rounds):
         demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy,
-                        start=start)
+                        start=start, margins=margins)
         data = demos if data is None else data + demos
         losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r, balance=balance)
         log.append({"round": r, "stepped_by": "teachers" if r == 0 else "student", "samples": len(data.obs),
@@ -309,7 +337,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     config.pop("finished", None)
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
-        "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "kinds": dict(sorted(data.kinds.items())),
+        "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "kinds": dict(sorted(data.kinds.items())),
         "groups": dict(sorted(zip(data.group_names, np.bincount(data.groups).tolist(), strict=True))), "log": log,
         "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
@@ -345,7 +373,7 @@ def plot_losses(runs: Sequence[str | Path], labels: Sequence[str], out: str | Pa
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
-    --epochs K --learning-rate LR --balance B] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
+    --epochs K --learning-rate LR --balance B --margin FAULT=M...] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
@@ -358,11 +386,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--learning-rate", type=float, default=None, help="Adam's step size (default 1e-3)")
     parser.add_argument("--balance", type=float, default=None,
                         help="weigh the world groups in the loss: 0 as collected (default), 1 every group alike")
+    parser.add_argument("--margin", action="append", default=None, metavar="FAULT=M",
+                        help="the teachers' shield margin on worlds of a fault kind, e.g. lag=4 (repeatable; default 2)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
     given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance")
              and v is not None}
+    if args.margin is not None:
+        given["margins"] = {}
+        for item in args.margin:
+            fault, sep, value = item.partition("=")
+            try:
+                given["margins"][fault] = float(value) if sep else None
+            except ValueError:
+                given["margins"][fault] = None
+            if given["margins"][fault] is None:
+                parser.error(f"--margin {item!r}: expected FAULT=M, a fault kind and a number, e.g. lag=4")
     if args.recipe is not None and given:
         parser.error(f"--recipe {args.recipe} is the whole call; drop {', '.join('--' + k.replace('_', '-') for k in given)}")
     kwargs = dict(RECIPES[args.recipe]) if args.recipe is not None else given

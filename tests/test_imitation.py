@@ -98,6 +98,22 @@ def test_a_teachers_label_decodes_to_the_teachers_command(mixture, kwargs):
     assert len(worlds_seen) > len(env.worlds)  # some slot was redrawn in the loop
 
 
+def test_a_teacher_behind_the_shield_keeps_the_margin_of_its_worlds_fault():
+    from swarm_env.shield import shield_velocities
+    from swarm_env.world import World
+
+    # a crowded start (ring of radius 0.1 for 25 agents, 0.025 apart), where the shield acts
+    world = World(swarm_env.make_config("paper_2d_swarm_lag", start_radius=0.1), 1)
+    obs = _reset(world)
+    law = make_any_policy("snake", world).act_batch(obs)
+    c = world.config
+    for kind, keep in (("swarm/lag", 4.0), ("swarm/clean", 2.0)):
+        got = imitation.make_teacher("snake+shield", kind, world, {"lag": 4.0}).act_batch(obs)
+        np.testing.assert_allclose(got, shield_velocities(law, obs, world.layout, keep * c.min_distance, c.dt))
+    wide = imitation.make_teacher("snake+shield", "swarm/lag", world, {"lag": 4.0}).act_batch(obs)
+    assert not np.allclose(wide, imitation.make_teacher("snake+shield", "swarm/lag", world).act_batch(obs))
+
+
 def test_the_start_as_teacher_needs_the_start_named():
     from agents.world_mix import WorldMixVecEnv
 
@@ -239,6 +255,9 @@ def _reset(world):
     (["--mixture", "generalist_3d"], "needs a 2D scenario"),
     (["--seed", "-1"], "seed"),
     (["--balance", "2"], "balance must be a number in [0, 1]"),
+    (["--margin", "lgg=3"], "margins name no fault kind ['lgg']"),
+    (["--margin", "lag"], "expected FAULT=M"),
+    (["--margin", "lag=0.5"], "margin must be a number >= 1"),
 ])
 def test_the_command_refuses_bad_input_by_name_before_it_writes(argv, message, tmp_path, capsys):
     with pytest.raises(SystemExit):
@@ -282,6 +301,7 @@ def test_a_shipped_imitation_model_is_its_recipe_and_acts_on_every_world_of_its_
     assert {k: record[k] for k in ("rounds", "steps", "epochs", "learning_rate")} == \
         {k: spec[k] for k in ("rounds", "steps", "epochs", "learning_rate")}
     assert record.get("balance", 0.0) == spec.get("balance", 0.0)  # recorded since the balance was added
+    assert record.get("margins", {}) == spec.get("margins", {})
     start = json.loads((pretrained.directory(spec["start"].partition(":")[2]) / "policy.json").read_text())
     # fitted from the shipped model its recipe names, bit for bit, into other weights
     assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["start"], start["weights_sha256"])
