@@ -41,7 +41,8 @@ One round of :func:`distil`:
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
-config with an ``imitation`` record) and ``last/`` (weights plus JSON). So ``python -m
+config with an ``imitation`` record) and ``last/`` (weights plus JSON), with the policy after each
+earlier round in ``rounds/round_<r>/`` (so one run of seven rounds also measures five). So ``python -m
 agents.recipes --runs DIR`` validates it, and ``swarm-env train --warm-start ppo:DIR@last`` trains
 on from it.
 """
@@ -333,6 +334,8 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         log.append({"round": r, "stepped_by": "teachers" if r == 0 else "student", "samples": len(data.obs),
                     "losses": [round(x, 6) for x in losses], "seconds": round(time.perf_counter() - started, 1)})
         print(json.dumps(log[-1]), flush=True)
+        if r < rounds - 1:
+            export_policy(policy, out / "rounds" / f"round_{r}", None, "ppo")
     export_policy(policy, out / "last", None, "ppo")
     config.pop("finished", None)
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {

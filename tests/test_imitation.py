@@ -225,6 +225,9 @@ def test_distil_writes_a_run_that_validates_and_warm_starts(tmp_path):
     assert config["warm_start"]["policy"] == "pretrained:generalist_2d_stage2"
     assert checked_warm_start(f"ppo:{out}@last")  # its own weights and JSON, as a warm start reads them
     assert _tensors_differ(out / "last", "pretrained:generalist_2d_stage2")  # the fit moved the start's weights
+    assert sorted(p.name for p in (out / "rounds").iterdir()) == ["round_0"]  # the rounds before the last
+    assert _tensors_differ(out / "rounds" / "round_0", "pretrained:generalist_2d_stage2")
+    assert _tensors_differ(out / "rounds" / "round_0", f"ppo:{out}@last")  # round 1's fit moved them again
     assert record["note"] == imitation.START_RUN_NOTE
     world = World(swarm_env.make_config("paper_2d_swarm"), 1)
     policy = load_policy(out, world.layout, which="last")
