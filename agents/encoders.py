@@ -63,6 +63,10 @@ def _pool(phi: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     return torch.cat([mean, big], dim=-1)
 
 
+#: The width of ``phi`` (the entity encoder) unless a run sets ``hidden``.
+HIDDEN = 32
+
+
 class SwarmFeatures(BaseFeaturesExtractor):
     """The actor's features (``encoder``) followed by the critic's extra ones (``critic``), see
     the module tables; ``actor_dim`` says where the first part ends.
@@ -71,7 +75,7 @@ class SwarmFeatures(BaseFeaturesExtractor):
     ``obs_layout``, stored in its ``config.json``)."""
 
     def __init__(self, observation_space: gymnasium.spaces.Box, layout: Mapping[str, tuple[int, int]],
-                 encoder: str = "deepsets", critic: str = "local", hidden: int = 32) -> None:
+                 encoder: str = "deepsets", critic: str = "local", hidden: int = HIDDEN) -> None:
         if encoder not in ENCODERS:
             raise ValueError(f"encoder must be one of {ENCODERS}, got {encoder!r}")
         if critic not in CRITICS:
@@ -81,7 +85,7 @@ class SwarmFeatures(BaseFeaturesExtractor):
             raise ValueError("critic='central' needs the observation block 'critic_state' (BoundaryVecEnv(critic_state=True))")
         own = [k for k in lay if k not in _NEIGHBOUR_BLOCKS and k != "critic_state"]
         self._own = torch.tensor([i for k in own for i in range(lay[k].start, lay[k].stop)], dtype=torch.long)
-        self.encoder, self.critic = encoder, critic
+        self.encoder, self.critic, self.hidden = encoder, critic, int(hidden)
         self.dim = lay["grad_C"].stop - lay["grad_C"].start
         if encoder == "mlp":
             flat = [i for k in lay if k != "critic_state" for i in range(lay[k].start, lay[k].stop)]

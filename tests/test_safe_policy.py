@@ -153,3 +153,34 @@ def test_convert_policy_refuses_a_directory_without_sb3_files(tmp_path, shipped,
         main(["convert-policy", str(shipped)])
     assert exc.value.code == 2
     assert "no model.zip or best_model.zip" in capsys.readouterr().err
+
+
+def test_a_wider_swarm_encoder_exports_and_loads_with_its_width(tmp_path):
+    """``hidden`` (the entity encoder's width) is part of the network: a policy built wider than the
+    default exports a ``policy.json`` that rebuilds it, and the loaded network acts as it did."""
+    import json
+
+    import torch
+
+    from agents import pretrained
+    from agents.safe_policy import _classes, _space, export_policy, load_network
+
+    meta = json.loads((pretrained.directory("generalist_2d_stage2") / "policy.json").read_text())
+    kwargs = dict(meta["policy_kwargs"])
+    kwargs["features_extractor_kwargs"] = {**kwargs["features_extractor_kwargs"], "hidden": 48}
+    policies, extractors = _classes()
+    kwargs["features_extractor_class"] = extractors[kwargs["features_extractor_class"]]
+    torch.manual_seed(0)
+    wide = policies[meta["policy_class"]](_space(meta["observation_space"], "o"), _space(meta["action_space"], "a"),
+                                          lambda _: 0.0, **kwargs)
+    export_policy(wide, tmp_path / "wide", None, "ppo")
+    written = json.loads((tmp_path / "wide" / "policy.json").read_text())
+    assert written["policy_kwargs"]["features_extractor_kwargs"]["hidden"] == 48
+    loaded, _ = load_network(tmp_path / "wide")
+    obs = torch.as_tensor(np.random.default_rng(0).normal(size=(16, wide.observation_space.shape[0])), dtype=torch.float32)
+    wide.set_training_mode(False)
+    with torch.no_grad():
+        np.testing.assert_array_equal(loaded.get_distribution(obs).distribution.mean.numpy(),
+                                      wide.get_distribution(obs).distribution.mean.numpy())
+    # the default width is not written, so the shipped exports read as they did
+    assert "hidden" not in meta["policy_kwargs"]["features_extractor_kwargs"]
