@@ -16,6 +16,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | --- | --- | --- | --- |
 | ``generalist_2d`` | 10, 25, 25, 25, 50, 100 | see :data:`GENERALIST_2D` | clean (x2), noisy, failures, lossy, lag |
 | ``generalist_2d_long100`` | as ``generalist_2d`` | as ``generalist_2d``, the N = 100 slot's paper worlds on 1000-step episodes (:func:`long_episodes`) | as ``generalist_2d`` |
+| ``generalist_2d_wide`` | 10, 10, 25 (x6), 50, 100 | as ``generalist_2d_long100`` | as ``generalist_2d`` |
 | ``generalist_2d_gyre_room`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``separation_distance = 0.06`` (:func:`with_draw_overrides`) | as ``generalist_2d`` |
 | ``generalist_2d_gyre_heavy`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres at weight 6 instead of 1.5 | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide`` | as ``generalist_2d`` | as ``generalist_2d_long100``, the two gyres with ``error_scale = 0.1``, ``w_error = 10``, ``alive_bonus = 3`` | as ``generalist_2d`` |
@@ -167,6 +168,13 @@ def long_episodes(mix: Mixture, size: int, max_cycles: int, name: str) -> Mixtur
 GENERALIST_2D_LONG100 = long_episodes(GENERALIST_2D, 100, 1000, "generalist_2d_long100")
 
 
+#: :data:`GENERALIST_2D_LONG100` with twice the slots of 10 and of 25 agents (10, 10, 25 x 6, 50,
+#: 100): the data of :mod:`agents.imitation`, where a round of 4,000 steps on the six slots of
+#: :data:`GENERALIST_2D` holds a handful of episodes of each world the slots of 25 draw (the
+#: ellipse's 1% of the samples came from about four).
+GENERALIST_2D_WIDE = replace(GENERALIST_2D_LONG100, name="generalist_2d_wide", sizes=(10, 10, 25, 25, 25, 25, 25, 25, 50, 100))
+
+
 def with_draw_overrides(mix: Mixture, labels: Sequence[str], overrides: Mapping[str, Any], name: str) -> Mixture:
     """``mix`` renamed ``name``, with ``overrides`` written over those of its draws labelled
     ``labels`` (reward terms included: a draw's overrides reach its env as the run's do). Labels
@@ -229,7 +237,7 @@ GENERALIST_3D_CURVE_SPHERES = replace(GENERALIST_3D_CURVE, name="generalist_3d_c
 #: not shipped.
 GENERALIST_3D_CURVE_PAID = with_draw_overrides(GENERALIST_3D_CURVE, ("curve",), {"w_error": 240, "alive_bonus": 2.0},
                                                "generalist_3d_curve_paid")
-MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100,
+MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100, GENERALIST_2D_WIDE,
                                                    GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_2D_GYRE_WIDE,
                                                    GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_2D_GYRE_WIDE_ROOM,
                                                    GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_3D_CURVE, GENERALIST_3D_CURVE_SPHERES,
