@@ -40,6 +40,15 @@ One round of :func:`distil`:
 2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
+Two options change the data's weight and labels; the shipped recipes use neither, as neither
+moved a run outside the shipped recipe's spread over seeds
+(``docs/generalist/compare/imitation/variants/``):
+
+| option | what it does |
+| --- | --- |
+| ``balance`` (``--balance B``) | weighs each sample in the loss so that a world group (:func:`group_name`: the world and its size) of ``c`` samples weighs ``c ** (1 - B)`` in all (:func:`sample_weights`): 0 as collected, 1 every group alike |
+| ``margins`` (``--margin lag=4``) | the shield margin of the teachers behind the shield on worlds of a fault kind (:func:`make_teacher`; 2 otherwise): under actuation lag the shielded snake keeps its agents apart at 4 (``margins.md`` there) |
+
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
 config with an ``imitation`` record) and ``last/`` (weights plus JSON), with the policy after each
 earlier round in ``rounds/round_<r>/`` (so one run of seven rounds also measures five). So ``python -m
