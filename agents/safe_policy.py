@@ -89,6 +89,24 @@ def file_sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def _sort_aliases(path: Path) -> None:
+    """Rewrite the safetensors header of ``path`` with its ``__metadata__`` (the aliases of shared
+    tensors that ``save_model`` left out) in sorted order. ``save_model`` writes them in an order
+    that changes from run to run, so the same tensors gave files of different SHA-256; sorted,
+    the same network is the same file. The header keeps its length (padded with spaces, as the
+    format pads it), so the tensor data and its offsets are untouched."""
+    raw = path.read_bytes()
+    size = int.from_bytes(raw[:8], "little")
+    header = json.loads(raw[8:8 + size])
+    if "__metadata__" not in header:
+        return
+    header["__metadata__"] = dict(sorted(header["__metadata__"].items()))
+    text = json.dumps(header, separators=(",", ":")).encode()
+    if len(text) > size:  # never longer than the same entries in another order; kept as written if so
+        return
+    path.write_bytes(raw[:8] + text.ljust(size, b" ") + raw[8 + size:])
+
+
 def export_policy(policy: Any, out: str | Path, normalisation: Mapping[str, Any] | None, algo: str = "ppo") -> Path:
     """Write ``policy`` (an SB3 PPO or SAC policy) as ``policy.json`` + ``policy.safetensors``
     into ``out``; ``normalisation`` is ``{"obs_mean", "obs_var", "clip_obs", "epsilon"}`` or None."""
@@ -101,6 +119,7 @@ def export_policy(policy: Any, out: str | Path, normalisation: Mapping[str, Any]
         raise TypeError(f"export_policy exports {', '.join(names.values())}, got {type(policy).__name__}")
     kwargs = network_kwargs(policy)
     save_model(policy, str(out / WEIGHTS_FILE))  # shared tensors (the extractor's aliases) once
+    _sort_aliases(out / WEIGHTS_FILE)
     norm = None
     if normalisation is not None:
         norm = {"obs_mean": np.asarray(normalisation["obs_mean"], dtype=np.float64).tolist(),

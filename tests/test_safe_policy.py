@@ -184,3 +184,22 @@ def test_a_wider_swarm_encoder_exports_and_loads_with_its_width(tmp_path):
                                       wide.get_distribution(obs).distribution.mean.numpy())
     # the default width is not written, so the shipped exports read as they did
     assert "hidden" not in meta["policy_kwargs"]["features_extractor_kwargs"]
+
+
+def test_the_same_network_exports_to_the_same_file(tmp_path):
+    """``save_model`` lists the aliases of shared tensors in an order that changes from run to run;
+    the export sorts them, so two exports of one network are one file (same SHA-256), which loads."""
+    import subprocess
+    import sys
+
+    from agents.safe_policy import file_sha256, load_network
+
+    script = ("import sys; from agents.safe_policy import load_network, export_policy; "
+              "from agents.warm_start import policy_directory; "
+              "p, _ = load_network(policy_directory('pretrained:generalist_2d_stage2')); "
+              "export_policy(p, sys.argv[1], None, 'ppo')")
+    for name in ("a", "b", "c"):  # separate interpreters: the order changed between processes
+        subprocess.run([sys.executable, "-c", script, str(tmp_path / name)], check=True)
+    shas = {file_sha256(tmp_path / name / "policy.safetensors") for name in ("a", "b", "c")}
+    assert len(shas) == 1
+    load_network(tmp_path / "a")
