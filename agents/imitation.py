@@ -156,7 +156,7 @@ def group_name(kind: str, n_agents: int) -> str:
 
 def check_balance(balance: float) -> None:
     """``ValueError`` unless ``balance`` is a number in ``[0, 1]`` (:func:`sample_weights`)."""
-    if not (isinstance(balance, int | float) and np.isfinite(balance) and 0.0 <= balance <= 1.0):
+    if isinstance(balance, bool) or not (isinstance(balance, int | float) and np.isfinite(balance) and 0.0 <= balance <= 1.0):
         raise ValueError(f"balance must be a number in [0, 1] (0: as collected, 1: every world group alike), got {balance!r}")
 
 

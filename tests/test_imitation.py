@@ -156,7 +156,7 @@ def test_balance_weighs_the_world_groups_from_as_collected_to_alike():
         np.testing.assert_allclose(totals / totals.sum(), np.array(expected) / np.sum(expected), rtol=1e-5)
 
 
-@pytest.mark.parametrize("balance", [-0.1, 1.5, float("nan"), "1"])
+@pytest.mark.parametrize("balance", [-0.1, 1.5, float("nan"), "1", True])
 def test_balance_outside_zero_to_one_is_refused_by_name(balance):
     with pytest.raises(ValueError, match=r"balance must be a number in \[0, 1\]"):
         imitation.sample_weights(_grouped({"swarm@25": 4}), balance)
