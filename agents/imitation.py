@@ -416,7 +416,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if given["margins"][fault] is None:
                 parser.error(f"--margin {item!r}: expected FAULT=M, a fault kind and a number, e.g. lag=4")
     if args.recipe is not None and given:
-        parser.error(f"--recipe {args.recipe} is the whole call; drop {', '.join('--' + k.replace('_', '-') for k in given)}")
+        parser.error(f"--recipe {args.recipe} is the whole call; drop {', '.join('--' + k.removesuffix('s' if k == 'margins' else '').replace('_', '-') for k in given)}")
     kwargs = dict(RECIPES[args.recipe]) if args.recipe is not None else given
     try:
         out = distil(args.out, **kwargs, seed=args.seed, threads=args.threads)

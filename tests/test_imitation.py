@@ -252,6 +252,7 @@ def _reset(world):
 
 @pytest.mark.parametrize("argv, message", [
     (["--recipe", "generalist_2d", "--rounds", "2"], "is the whole call; drop --rounds"),
+    (["--recipe", "generalist_2d", "--margin", "lag=4"], "is the whole call; drop --margin\n"),
     (["--rounds", "0"], "rounds must be a positive"),
     (["--learning-rate", "nan", "--rounds", "1"], "learning_rate must be a positive number, got nan"),
     (["--start", "pretrained:nope"], "unknown pretrained policy 'nope'"),
