@@ -142,7 +142,7 @@ class Demonstrations:
         groups = None
         if self.groups is not None and other.groups is not None:
             remap = np.array([names.index(g) for g in other.group_names], dtype=np.int32)
-            groups = np.concatenate([self.groups, remap[other.groups] if len(remap) else other.groups])
+            groups = np.concatenate([self.groups, remap[other.groups]])
         return Demonstrations(np.concatenate([self.obs, other.obs]), np.concatenate([self.actions, other.actions]),
                               self.kinds + other.kinds, groups, names if groups is not None else ())
 
@@ -250,10 +250,11 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
         alive = np.concatenate([w.slot_mask for w in env.worlds])
         xs.append(obs[alive].astype(np.float32))
         ys.append(labels[alive])
-        codes = [names.setdefault(group_name(env.kinds_now[m], w.n_agents), len(names)) for m, w in enumerate(env.worlds)]
+        codes = []
+        for kind, w in zip(env.kinds_now, env.worlds, strict=True):
+            kinds[kind] += int(w.slot_mask.sum())
+            codes.append(names.setdefault(group_name(kind, w.n_agents), len(names)))
         gs.append(np.repeat(np.array(codes, dtype=np.int32), [w.slot_mask.size for w in env.worlds])[alive])
-        for m, w in enumerate(env.worlds):
-            kinds[env.kinds_now[m]] += int(w.slot_mask.sum())
         obs, _, _, _ = env.step(labels if student is None else mean_action(student, obs))
     env.close()
     return Demonstrations(np.concatenate(xs), np.concatenate(ys), kinds, np.concatenate(gs), tuple(names))
@@ -383,6 +384,18 @@ def plot_losses(runs: Sequence[str | Path], labels: Sequence[str], out: str | Pa
     return Path(out)
 
 
+def _margin_item(text: str) -> tuple[str, float]:
+    """One ``--margin FAULT=M`` as ``(fault, margin)`` (the fault kind and margin are checked by
+    :func:`check_margins`)."""
+    fault, sep, value = text.partition("=")
+    try:
+        if sep:
+            return fault, float(value)
+    except ValueError:
+        pass
+    raise argparse.ArgumentTypeError(f"{text!r}: expected FAULT=M, a fault kind and a number, e.g. lag=4")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
     --epochs K --learning-rate LR --balance B --margin FAULT=M...] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
@@ -398,7 +411,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--learning-rate", type=float, default=None, help="Adam's step size (default 1e-3)")
     parser.add_argument("--balance", type=float, default=None,
                         help="weigh the world groups in the loss: 0 as collected (default), 1 every group alike")
-    parser.add_argument("--margin", action="append", default=None, metavar="FAULT=M",
+    parser.add_argument("--margin", action="append", default=None, metavar="FAULT=M", type=_margin_item,
                         help="the teachers' shield margin on worlds of a fault kind, e.g. lag=4 (repeatable; default 2)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
@@ -406,15 +419,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance")
              and v is not None}
     if args.margin is not None:
-        given["margins"] = {}
-        for item in args.margin:
-            fault, sep, value = item.partition("=")
-            try:
-                given["margins"][fault] = float(value) if sep else None
-            except ValueError:
-                given["margins"][fault] = None
-            if given["margins"][fault] is None:
-                parser.error(f"--margin {item!r}: expected FAULT=M, a fault kind and a number, e.g. lag=4")
+        given["margins"] = dict(args.margin)
     if args.recipe is not None and given:
         parser.error(f"--recipe {args.recipe} is the whole call; drop {', '.join('--' + k.removesuffix('s' if k == 'margins' else '').replace('_', '-') for k in given)}")
     kwargs = dict(RECIPES[args.recipe]) if args.recipe is not None else given
