@@ -15,6 +15,14 @@ all entities, so the features do not depend on the order of the slots or on how 
 the same network runs with any swarm size and any ``proximity_k``. (Only the layout of the
 training run fixes the number of slots the input holds.)
 
+With ``link_order=True`` the kind is one-hot over the link slots and proximity instead
+(``dim + 3 + L`` numbers for ``L`` link slots, nine in 2D on the ring): a link says which slot it
+fills, ``i-2, i-1, i+1, i+2`` on the ring (:mod:`swarm_env.parts.topology`). The ring's internal
+force of eq. (12) weighs its links by their place on the ring (``+9`` on ``i +- 1`` and ``-1`` on
+``i +- 2`` at the tuned constants), which a set of unlabelled links cannot say exactly. The
+proximity slots stay a set. :func:`with_link_order` turns a trained network into one with the
+option that acts exactly as it did, to fit on from.
+
 | ``critic`` | the value network's features |
 | --- | --- |
 | ``"local"`` | the actor's (IPPO: each agent's value from its own observation) |
@@ -75,9 +83,14 @@ class SwarmFeatures(BaseFeaturesExtractor):
     ``obs_layout``, stored in its ``config.json``)."""
 
     def __init__(self, observation_space: gymnasium.spaces.Box, layout: Mapping[str, tuple[int, int]],
-                 encoder: str = "deepsets", critic: str = "local", hidden: int = HIDDEN) -> None:
+                 encoder: str = "deepsets", critic: str = "local", hidden: int = HIDDEN, link_order: bool = False) -> None:
         if encoder not in ENCODERS:
             raise ValueError(f"encoder must be one of {ENCODERS}, got {encoder!r}")
+        if not isinstance(link_order, bool):
+            raise ValueError(f"link_order must be True or False, got {link_order!r}")
+        if link_order and (encoder == "mlp" or "link_rel" not in layout):
+            raise ValueError(f"link_order labels the link entities of the 'deepsets' and 'attention' encoders; "
+                             f"encoder {encoder!r} with blocks {sorted(layout)} has none")
         if critic not in CRITICS:
             raise ValueError(f"critic must be one of {CRITICS}, got {critic!r}")
         lay = {k: slice(int(a), int(b)) for k, (a, b) in layout.items()}
@@ -85,8 +98,11 @@ class SwarmFeatures(BaseFeaturesExtractor):
             raise ValueError("critic='central' needs the observation block 'critic_state' (BoundaryVecEnv(critic_state=True))")
         own = [k for k in lay if k not in _NEIGHBOUR_BLOCKS and k != "critic_state"]
         self._own = torch.tensor([i for k in own for i in range(lay[k].start, lay[k].stop)], dtype=torch.long)
-        self.encoder, self.critic, self.hidden = encoder, critic, int(hidden)
+        self.encoder, self.critic, self.hidden, self.link_order = encoder, critic, int(hidden), link_order
         self.dim = lay["grad_C"].stop - lay["grad_C"].start
+        links = lay.get("link_rel")
+        #: the one-hot's width: link and proximity, or each link slot and proximity (``link_order``)
+        self.kinds = (links.stop - links.start) // self.dim + 1 if link_order else 2
         if encoder == "mlp":
             flat = [i for k in lay if k != "critic_state" for i in range(lay[k].start, lay[k].stop)]
             self._flat = torch.tensor(sorted(flat), dtype=torch.long)
@@ -102,14 +118,14 @@ class SwarmFeatures(BaseFeaturesExtractor):
         self.actor_dim = actor_dim
         self._lay = lay
         if encoder != "mlp":
-            size = self.dim + 4
+            size = self.dim + 2 + self.kinds
             self.phi = nn.Sequential(nn.Linear(size, hidden), nn.Tanh(), nn.Linear(hidden, hidden), nn.Tanh())
         if encoder == "attention":
             self.query = nn.Linear(len(self._own), hidden)
             self.key = nn.Linear(hidden, hidden, bias=False)
 
     def _entities(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """``(B, L + k, dim + 4)`` entities and ``(B, L + k)`` masks of the link and proximity blocks."""
+        """``(B, L + k, dim + 2 + kinds)`` entities and ``(B, L + k)`` masks of the link and proximity blocks."""
         parts, masks = [], []
         b = obs.shape[0]
         for rel, mask, kind in (("link_rel", "link_mask", 0), ("proximity_rel", "proximity_mask", 1)):
@@ -123,8 +139,11 @@ class SwarmFeatures(BaseFeaturesExtractor):
                 c = (obs[:, self._lay["link_C"]] - obs[:, self._lay["C"]]) * m
             else:
                 c = torch.zeros_like(m)
-            onehot = torch.zeros(b, r.shape[1], 2, dtype=obs.dtype, device=obs.device)
-            onehot[..., kind] = 1.0
+            onehot = torch.zeros(b, r.shape[1], self.kinds, dtype=obs.dtype, device=obs.device)
+            if kind == 0 and self.link_order:
+                onehot[..., : r.shape[1]] = torch.eye(r.shape[1], dtype=obs.dtype, device=obs.device)
+            else:
+                onehot[..., kind if kind == 0 else self.kinds - 1] = 1.0
             parts.append(torch.cat([r, r.norm(dim=-1, keepdim=True), c.unsqueeze(-1), onehot], dim=-1))
             masks.append(m)
         return torch.cat(parts, dim=1), torch.cat(masks, dim=1)
@@ -192,3 +211,31 @@ class SwarmPolicy(ActorCriticPolicy):
         pi, vf = (arch.get("pi", []), arch.get("vf", [])) if isinstance(arch, dict) else (list(arch), list(arch))
         self.mlp_extractor = _SplitExtractor(self.features_dim, self.features_extractor.actor_dim, pi, vf,
                                              self.activation_fn)
+
+
+def with_link_order(policy: ActorCriticPolicy) -> ActorCriticPolicy:
+    """A copy of ``policy`` (a :class:`SwarmPolicy` on the ``"deepsets"`` or ``"attention"``
+    encoder, without ``link_order``) whose encoder has ``link_order=True``, and that acts exactly
+    as ``policy`` does: the first layer of ``phi`` reads each link slot's column with the weights
+    the one "link" column had, so the one-hot over the slots sums back to it. ``ValueError`` for
+    a policy that has the option already or no such encoder."""
+    from agents.safe_policy import network_kwargs
+
+    fx = policy.features_extractor
+    if not isinstance(fx, SwarmFeatures) or fx.encoder == "mlp" or fx.link_order or fx.kinds != 2:
+        raise ValueError(f"with_link_order takes a SwarmPolicy on the 'deepsets' or 'attention' encoder without link_order, "
+                         f"got {type(policy).__name__} with {type(fx).__name__}"
+                         + (f" (encoder {fx.encoder!r}, link_order {fx.link_order})" if isinstance(fx, SwarmFeatures) else ""))
+    kwargs = network_kwargs(policy)
+    kwargs["features_extractor_class"] = SwarmFeatures
+    kwargs["features_extractor_kwargs"] = dict(kwargs["features_extractor_kwargs"], link_order=True)
+    new = type(policy)(policy.observation_space, policy.action_space, lambda _: 0.0, **kwargs)
+    state = policy.state_dict()
+    dim = fx.dim
+    for key, value in state.items():
+        if key.endswith("phi.0.weight"):  # columns: rel (dim), distance, dC, link, proximity
+            links = new.features_extractor.kinds - 1
+            state[key] = torch.cat([value[:, : dim + 2], value[:, dim + 2 : dim + 3].expand(-1, links), value[:, dim + 3 :]], dim=1)
+    new.load_state_dict(state, strict=True)
+    new.set_training_mode(False)
+    return new

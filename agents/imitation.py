@@ -40,13 +40,14 @@ One round of :func:`distil`:
 2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
-Two options change the data's weight and labels; the shipped recipes use neither, as neither
+Three options change the data's weight, its labels and the network; the shipped recipes use none, as none
 moved a run outside the shipped recipe's spread over seeds
 (``docs/generalist/compare/imitation/variants/``):
 
 | option | what it does |
 | --- | --- |
 | ``balance`` (``--balance B``) | weighs each sample in the loss so that a world group (:func:`group_name`: the world and its size) of ``c`` samples weighs ``c ** (1 - B)`` in all (:func:`sample_weights`): 0 as collected, 1 every group alike |
+| ``link_order`` (``--link-order``) | fits the start's network with its link slots labelled (:func:`agents.encoders.with_link_order`): the ring snake weighs a link by its place on the ring |
 | ``margins`` (``--margin lag=4``) | the shield margin of the teachers behind the shield on worlds of a fault kind (:func:`make_teacher`; 2 otherwise): under actuation lag the shielded snake keeps its agents apart at 4 (``margins.md`` there) |
 
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
@@ -297,13 +298,16 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
 
 def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
            rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, balance: float = 0.0,
-           margins: Mapping[str, float] | None = None, seed: int = 0, threads: int = 2) -> Path:
+           margins: Mapping[str, float] | None = None, link_order: bool = False, seed: int = 0, threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
     step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far,
     weighted by world group with ``balance``, :func:`sample_weights`; the teachers behind the
-    shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`). Writes the run directory
+    shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`). With
+    ``link_order`` the fit starts from the start's network with its link slots labelled
+    (:func:`agents.encoders.with_link_order`, acting as the start at first). Writes the run directory
     ``out`` (module docstring) and returns it."""
+    from agents.encoders import with_link_order
     from agents.runs import check_count, set_threads, world_overrides
     from agents.safe_policy import export_policy, load_network
     from agents.warm_start import checked_warm_start, policy_directory, trained_config
@@ -324,6 +328,10 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     policy, normalisation = load_network(policy_directory(start))
     if normalisation is not None:
         raise ValueError(f"{start!r} normalises its observations; imitation fits a policy that reads them raw (deepsets)")
+    if not isinstance(link_order, bool):
+        raise ValueError(f"link_order must be True or False, got {link_order!r}")
+    if link_order and not policy.features_extractor.link_order:
+        policy = with_link_order(policy)
     if not (np.isfinite(learning_rate) and learning_rate > 0):
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     check_balance(balance)
@@ -350,7 +358,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     config.pop("finished", None)
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
-        "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "kinds": dict(sorted(data.kinds.items())),
+        "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "link_order": link_order, "kinds": dict(sorted(data.kinds.items())),
         "groups": dict(sorted(zip(data.group_names, np.bincount(data.groups).tolist(), strict=True))), "log": log,
         "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
@@ -398,7 +406,7 @@ def _margin_item(text: str) -> tuple[str, float]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
-    --epochs K --learning-rate LR --balance B --margin FAULT=M...] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
+    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
@@ -413,10 +421,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="weigh the world groups in the loss: 0 as collected (default), 1 every group alike")
     parser.add_argument("--margin", action="append", default=None, metavar="FAULT=M", type=_margin_item,
                         help="the teachers' shield margin on worlds of a fault kind, e.g. lag=4 (repeatable; default 2)")
+    parser.add_argument("--link-order", action="store_true", default=None,
+                        help="label the start's link slots in its encoder before the fit (agents.encoders.with_link_order)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
-    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance")
+    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order")
              and v is not None}
     if args.margin is not None:
         given["margins"] = dict(args.margin)

@@ -158,6 +158,8 @@ def network_kwargs(policy: Any) -> dict[str, Any]:
                                                "encoder": fx.encoder, "critic": fx.critic}
         if fx.hidden != HIDDEN:  # written only when it is not the default, so the exports before it read the same
             kwargs["features_extractor_kwargs"]["hidden"] = fx.hidden
+        if fx.link_order:  # the same
+            kwargs["features_extractor_kwargs"]["link_order"] = True
     return kwargs
 
 

@@ -65,6 +65,79 @@ def test_set_encoders_ignore_the_order_and_the_dead_slots_of_the_neighbours(enco
         assert torch.isfinite(f).all() and (f[:, -64:] == 0).all()
 
 
+def _swap_links(obs: np.ndarray, layout: dict, a: int, b: int) -> np.ndarray:
+    """``obs`` with the link slots ``a`` and ``b`` swapped (relative position, ``link_dC``, mask)."""
+    out = obs.copy()
+    rel = obs[:, layout["link_rel"]].reshape(len(obs), -1, 2).copy()
+    rel[:, [a, b]] = rel[:, [b, a]]
+    out[:, layout["link_rel"]] = rel.reshape(len(obs), -1)
+    for block in ("link_dC", "link_mask"):
+        values = obs[:, layout[block]].copy()
+        values[:, [a, b]] = values[:, [b, a]]
+        out[:, layout[block]] = values
+    return out
+
+
+def test_link_order_tells_the_ring_slots_apart_and_keeps_the_proximity_slots_a_set():
+    """With ``link_order`` an entity says which ring slot (``i-2, i-1, i+1, i+2``) it fills: swapping
+    the links ``i-2`` and ``i-1`` changes the features, where the plain encoder reads the links as a
+    set; the proximity slots stay a set either way."""
+    env = _env()
+    obs = env.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(3):  # off the start's symmetric ring, so the two links differ
+        obs, *_ = env.step(rng.uniform(-0.5, 0.5, size=(len(obs), 2)))
+    lay = env.obs_layout
+    swapped = _swap_links(obs, lay, 0, 1)
+    assert not np.array_equal(swapped, obs)
+    plain = _features("deepsets", env)
+    torch.manual_seed(0)
+    ordered = SwarmFeatures(env.observation_space, {k: (s.start, s.stop) for k, s in lay.items()}, link_order=True)
+    assert ordered.phi[0].in_features == 2 + 2 + 5  # rel, distance, dC, the four slots and proximity
+    with torch.no_grad():
+        torch.testing.assert_close(plain(torch.as_tensor(obs)), plain(torch.as_tensor(swapped)), rtol=1e-5, atol=1e-6)
+        assert not torch.allclose(ordered(torch.as_tensor(obs)), ordered(torch.as_tensor(swapped)))
+        shuffled = _permute_proximity(obs, lay, [2, 0, 3, 1])
+        torch.testing.assert_close(ordered(torch.as_tensor(obs)), ordered(torch.as_tensor(shuffled)), rtol=1e-5, atol=1e-6)
+
+
+def test_with_link_order_starts_as_the_network_it_copies_and_loads_back(tmp_path):
+    """``with_link_order`` gives the shipped generalist's network with labelled link slots, acting
+    bit for bit as the original on the mixture's states; its export records the option and loads
+    back to the same actions. It refuses a network that has the option already, and the option
+    is refused on the flat MLP, which has no link entities."""
+    import json
+
+    from agents.encoders import with_link_order
+    from agents.imitation import mean_action
+    from agents.runs import world_overrides
+    from agents.safe_policy import export_policy, load_network
+    from agents.warm_start import policy_directory, trained_config
+    from agents.world_mix import WorldMixVecEnv
+
+    spec = "pretrained:generalist_2d"
+    shipped, _ = load_network(policy_directory(spec))
+    config = trained_config(spec)
+    env = WorldMixVecEnv("generalist_2d_long100", seed=3, env_kwargs=config["env_kwargs"], overrides=world_overrides(config))
+    obs = env.reset()
+    for _ in range(5):
+        obs, *_ = env.step(mean_action(shipped, obs))
+    ordered = with_link_order(shipped)
+    assert ordered.features_extractor.link_order and not shipped.features_extractor.link_order
+    np.testing.assert_array_equal(mean_action(ordered, obs), mean_action(shipped, obs))
+    export_policy(ordered, tmp_path / "ordered", None, "ppo")
+    meta = json.loads((tmp_path / "ordered" / "policy.json").read_text())
+    assert meta["policy_kwargs"]["features_extractor_kwargs"]["link_order"] is True
+    loaded, _ = load_network(tmp_path / "ordered")
+    assert loaded.features_extractor.link_order
+    np.testing.assert_array_equal(mean_action(loaded, obs), mean_action(ordered, obs))
+    with pytest.raises(ValueError, match="without link_order"):
+        with_link_order(ordered)
+    layout = {k: (s.start, s.stop) for k, s in _env().obs_layout.items()}
+    with pytest.raises(ValueError, match="link_order labels the link entities"):
+        SwarmFeatures(_env().observation_space, layout, encoder="mlp", link_order=True)
+
+
 def test_the_set_encoders_run_in_3d_in_the_world_frame_with_the_links_c_made_relative():
     env = BoundaryVecEnv("paper_3d_surface", num_envs=1, frame="world", start_jitter=0.05)
     obs = env.reset()
