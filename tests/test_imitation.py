@@ -236,6 +236,20 @@ def test_distil_writes_a_run_that_validates_and_warm_starts(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_link_order_fits_the_starts_network_with_its_link_slots_labelled(tmp_path):
+    """``--link-order`` fits :func:`agents.encoders.with_link_order`'s copy of the start: the run's
+    network reads a one-hot over the four ring slots, its config says so, and it loads and acts."""
+    from agents.safe_policy import load_network
+
+    assert imitation.main(["--out", str(tmp_path / "bc"), "--rounds", "1", "--steps", "3", "--epochs", "1",
+                           "--link-order", "--threads", "1"]) == 0
+    config = json.loads((tmp_path / "bc" / "config.json").read_text())
+    assert config["imitation"]["link_order"] is True
+    policy, _ = load_network(tmp_path / "bc" / "last")
+    fx = policy.features_extractor
+    assert fx.link_order and fx.phi[0].in_features == 2 + 2 + 4 + 1
+
+
 def _tensors_differ(directory, spec) -> bool:
     from safetensors.torch import load_file
 
@@ -253,6 +267,7 @@ def _reset(world):
 @pytest.mark.parametrize("argv, message", [
     (["--recipe", "generalist_2d", "--rounds", "2"], "is the whole call; drop --rounds"),
     (["--recipe", "generalist_2d", "--margin", "lag=4"], "is the whole call; drop --margin\n"),
+    (["--recipe", "generalist_2d", "--link-order"], "is the whole call; drop --link-order\n"),
     (["--rounds", "0"], "rounds must be a positive"),
     (["--learning-rate", "nan", "--rounds", "1"], "learning_rate must be a positive number, got nan"),
     (["--start", "pretrained:nope"], "unknown pretrained policy 'nope'"),

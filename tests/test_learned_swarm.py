@@ -102,7 +102,7 @@ def test_link_order_tells_the_ring_slots_apart_and_keeps_the_proximity_slots_a_s
 
 
 def test_with_link_order_starts_as_the_network_it_copies_and_loads_back(tmp_path):
-    """``with_link_order`` gives the shipped generalist's network with labelled link slots, acting
+    """``with_link_order`` gives the shipped stage-2 generalist's network with labelled link slots, acting
     bit for bit as the original on the mixture's states; its export records the option and loads
     back to the same actions. It refuses a network that has the option already, and the option
     is refused on the flat MLP, which has no link entities."""
@@ -115,7 +115,7 @@ def test_with_link_order_starts_as_the_network_it_copies_and_loads_back(tmp_path
     from agents.warm_start import policy_directory, trained_config
     from agents.world_mix import WorldMixVecEnv
 
-    spec = "pretrained:generalist_2d"
+    spec = "pretrained:generalist_2d_stage2"  # the imitation stage's start, without the option
     shipped, _ = load_network(policy_directory(spec))
     config = trained_config(spec)
     env = WorldMixVecEnv("generalist_2d_long100", seed=3, env_kwargs=config["env_kwargs"], overrides=world_overrides(config))

@@ -32,7 +32,7 @@ CARDS: dict[str, dict[str, str]] = {
                                 "record": "docs/beyond/rl/ppo_random_gyre_2d"},
     "deepsets_split_merge_2d": {"trained_on": "split_merge_2d: a boundary that splits and merges",
                                 "record": "docs/beyond/rl/ppo_split_merge_2d"},
-    "generalist_2d": {"trained_on": "generalist_2d_stage2 fitted to scripted teachers behind the separation shield "
+    "generalist_2d": {"trained_on": "generalist_2d_stage2, its encoder's link slots labelled (link_order), fitted to scripted teachers behind the separation shield "
                                     "(DAgger, 5 rounds on the mixture generalist_2d_long100: the snake at N <= 50 on the "
                                     "paper's and moving fields, the gradient law elsewhere); no law and no shield inside; "
                                     "python -m agents.imitation --recipe generalist_2d",

@@ -1,6 +1,7 @@
 """Do labelled link slots let the network fit the snake on its own states? ``python fit.py
 [STEPS]`` from a clone collects ``STEPS`` (default 1,000) steps of the imitation mixture
-``generalist_2d_long100`` stepped by ``pretrained:generalist_2d`` (seed 777), every living agent's
+``generalist_2d_long100`` stepped by the imitation model shipped before ``link_order`` (seed 2 of
+``../unordered/``, ``pretrained:generalist_2d`` when this ran) (seed 777), every living agent's
 state labelled by its teacher, and 300 more steps the same way for a held-out set (seed 778).
 Then it fits two copies of the shipped network to the first set for 15 passes (Adam at 1e-3, as
 ``agents.imitation``): the network as shipped, and the same network with ``link_order``
@@ -20,7 +21,7 @@ from agents.warm_start import policy_directory, trained_config
 
 set_threads(2)
 steps = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
-spec = "pretrained:generalist_2d"
+spec = "ppo:docs/generalist/compare/imitation/unordered/seed_2@last"
 config = trained_config(spec)
 env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
 student, _ = load_network(policy_directory(spec))
