@@ -18,8 +18,9 @@ training run fixes the number of slots the input holds.)
 With ``link_order=True`` the kind is one-hot over the link slots and proximity instead
 (``dim + 3 + L`` numbers for ``L`` link slots, nine in 2D on the ring): a link says which slot it
 fills, ``i-2, i-1, i+1, i+2`` on the ring (:mod:`swarm_env.parts.topology`). The ring's internal
-force of eq. (12) weighs its links by their place on the ring (``+9`` on ``i +- 1`` and ``-1`` on
-``i +- 2`` at the tuned constants), which a set of unlabelled links cannot say exactly. The
+force of eq. (12) weighs its links by their place on the ring (``+5`` on ``i +- 1`` and ``-1`` on
+``i +- 2`` at the paper's ``alpha``, ``beta`` and ``h = 0.1``), which a set of unlabelled links
+cannot say exactly. The
 proximity slots stay a set. :func:`with_link_order` turns a trained network into one with the
 option that acts exactly as it did, to fit on from.
 

@@ -40,9 +40,10 @@ One round of :func:`distil`:
 2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
-Three options change the data's weight, its labels and the network; the shipped recipes use none, as none
-moved a run outside the shipped recipe's spread over seeds
-(``docs/generalist/compare/imitation/variants/``):
+Three options change the data's weight, its labels and the network. The 2D recipe uses
+``link_order``, the one that moved every seed outside the spread of the recipe without it
+(``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"); the other
+two did not (``docs/generalist/compare/imitation/variants/``):
 
 | option | what it does |
 | --- | --- |
