@@ -6,7 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-runs = [item.partition("=") for item in sys.argv[1:]]
+runs = [item.rpartition("=") for item in sys.argv[1:]]  # a label may hold "=", a path does not
 rows = {label: json.loads((Path(run) / "pick_validation.json").read_text())["row"] for label, _, run in runs}
 worlds = [w[0] for w in json.loads((Path(runs[0][2]) / "pick_validation.json").read_text())["protocol"]["worlds"]]
 print("| world | " + " | ".join(label for label, _, _ in runs) + " |")
