@@ -214,23 +214,24 @@ class SwarmPolicy(ActorCriticPolicy):
                                              self.activation_fn)
 
 
-def with_link_order(policy: ActorCriticPolicy) -> ActorCriticPolicy:
+def with_link_order(policy: SwarmPolicy) -> SwarmPolicy:
     """A copy of ``policy`` (a :class:`SwarmPolicy` on the ``"deepsets"`` or ``"attention"``
     encoder, without ``link_order``) whose encoder has ``link_order=True``, and that acts exactly
     as ``policy`` does: the first layer of ``phi`` reads each link slot's column with the weights
-    the one "link" column had, so the one-hot over the slots sums back to it. ``ValueError`` for
-    a policy that has the option already or no such encoder."""
-    from agents.safe_policy import network_kwargs
-
+    the one "link" column had, so the one-hot over the slots sums back to it. The copy is built
+    from what ``policy.json`` records of a network (``agents.safe_policy.network_kwargs``), so it
+    exports and loads as any other. ``ValueError`` for a policy that has the option already or no
+    such encoder."""
     fx = policy.features_extractor
-    if not isinstance(fx, SwarmFeatures) or fx.encoder == "mlp" or fx.link_order or fx.kinds != 2:
+    if type(policy) is not SwarmPolicy or not isinstance(fx, SwarmFeatures) or fx.encoder == "mlp" or fx.link_order:
         raise ValueError(f"with_link_order takes a SwarmPolicy on the 'deepsets' or 'attention' encoder without link_order, "
                          f"got {type(policy).__name__} with {type(fx).__name__}"
                          + (f" (encoder {fx.encoder!r}, link_order {fx.link_order})" if isinstance(fx, SwarmFeatures) else ""))
-    kwargs = network_kwargs(policy)
-    kwargs["features_extractor_class"] = SwarmFeatures
-    kwargs["features_extractor_kwargs"] = dict(kwargs["features_extractor_kwargs"], link_order=True)
-    new = type(policy)(policy.observation_space, policy.action_space, lambda _: 0.0, **kwargs)
+    layout = {k: (s.start, s.stop) for k, s in fx._lay.items()}
+    kwargs = {"net_arch": policy.net_arch, "log_std_init": float(policy.log_std_init), "features_extractor_class": SwarmFeatures,
+              "features_extractor_kwargs": {"layout": layout, "encoder": fx.encoder, "critic": fx.critic, "hidden": fx.hidden,
+                                            "link_order": True}}
+    new = SwarmPolicy(policy.observation_space, policy.action_space, lambda _: 0.0, **kwargs)
     state = policy.state_dict()
     dim = fx.dim
     for key, value in state.items():
