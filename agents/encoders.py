@@ -20,9 +20,8 @@ With ``link_order=True`` the kind is one-hot over the link slots and proximity i
 fills, ``i-2, i-1, i+1, i+2`` on the ring (:mod:`swarm_env.parts.topology`). The ring's internal
 force of eq. (12) weighs its links by their place on the ring (``+5`` on ``i +- 1`` and ``-1`` on
 ``i +- 2`` at the paper's ``alpha``, ``beta`` and ``h = 0.1``), which a set of unlabelled links
-cannot say exactly. The
-proximity slots stay a set. :func:`with_link_order` turns a trained network into one with the
-option that acts exactly as it did, to fit on from.
+cannot say exactly. The proximity slots stay a set. :func:`with_link_order` turns a trained
+network into one with the option that acts exactly as it did, to fit on from.
 
 | ``critic`` | the value network's features |
 | --- | --- |

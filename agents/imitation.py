@@ -331,8 +331,8 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         raise ValueError(f"{start!r} normalises its observations; imitation fits a policy that reads them raw (deepsets)")
     if not isinstance(link_order, bool):
         raise ValueError(f"link_order must be True or False, got {link_order!r}")
-    if link_order and not policy.features_extractor.link_order:
-        policy = with_link_order(policy)
+    if link_order and not getattr(policy.features_extractor, "link_order", False):
+        policy = with_link_order(policy)  # a ValueError naming the network it cannot label
     if not (np.isfinite(learning_rate) and learning_rate > 0):
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     check_balance(balance)
