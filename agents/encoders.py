@@ -124,6 +124,17 @@ class SwarmFeatures(BaseFeaturesExtractor):
             self.query = nn.Linear(len(self._own), hidden)
             self.key = nn.Linear(hidden, hidden, bias=False)
 
+    def init_kwargs(self) -> dict[str, object]:
+        """The keyword arguments that rebuild this encoder, as JSON (``policy.json`` records them,
+        :func:`agents.safe_policy.network_kwargs`): ``hidden`` and ``link_order`` only when they are
+        not the defaults, so the exports made before either existed read the same."""
+        kwargs = {"layout": {k: [s.start, s.stop] for k, s in self._lay.items()}, "encoder": self.encoder, "critic": self.critic}
+        if self.hidden != HIDDEN:
+            kwargs["hidden"] = self.hidden
+        if self.link_order:
+            kwargs["link_order"] = True
+        return kwargs
+
     def _entities(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """``(B, L + k, dim + 2 + kinds)`` entities and ``(B, L + k)`` masks of the link and proximity blocks."""
         parts, masks = [], []
@@ -218,7 +229,7 @@ def with_link_order(policy: SwarmPolicy) -> SwarmPolicy:
     encoder, without ``link_order``) whose encoder has ``link_order=True``, and that acts exactly
     as ``policy`` does: the first layer of ``phi`` reads each link slot's column with the weights
     the one "link" column had, so the one-hot over the slots sums back to it. The copy is built
-    from what ``policy.json`` records of a network (``agents.safe_policy.network_kwargs``), so it
+    from what ``policy.json`` records of a network (:meth:`SwarmFeatures.init_kwargs`), so it
     exports and loads as any other. ``ValueError`` for a policy that has the option already or no
     such encoder."""
     fx = policy.features_extractor
@@ -226,10 +237,8 @@ def with_link_order(policy: SwarmPolicy) -> SwarmPolicy:
         raise ValueError(f"with_link_order takes a SwarmPolicy on the 'deepsets' or 'attention' encoder without link_order, "
                          f"got {type(policy).__name__} with {type(fx).__name__}"
                          + (f" (encoder {fx.encoder!r}, link_order {fx.link_order})" if isinstance(fx, SwarmFeatures) else ""))
-    layout = {k: (s.start, s.stop) for k, s in fx._lay.items()}
     kwargs = {"net_arch": policy.net_arch, "log_std_init": float(policy.log_std_init), "features_extractor_class": SwarmFeatures,
-              "features_extractor_kwargs": {"layout": layout, "encoder": fx.encoder, "critic": fx.critic, "hidden": fx.hidden,
-                                            "link_order": True}}
+              "features_extractor_kwargs": fx.init_kwargs() | {"link_order": True}}
     new = SwarmPolicy(policy.observation_space, policy.action_space, lambda _: 0.0, **kwargs)
     state = policy.state_dict()
     dim = fx.dim

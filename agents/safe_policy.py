@@ -143,7 +143,7 @@ def export_policy(policy: Any, out: str | Path, normalisation: Mapping[str, Any]
 def network_kwargs(policy: Any) -> dict[str, Any]:
     """The keyword arguments that rebuild ``policy``'s network (``policy.json``'s ``policy_kwargs``,
     as JSON): ``net_arch``, the LSTM's sizes, ``log_std_init``, and the swarm encoder with its layout."""
-    from agents.encoders import HIDDEN, SwarmFeatures
+    from agents.encoders import SwarmFeatures
 
     kwargs: dict[str, Any] = {"net_arch": policy.net_arch}
     if type(policy).__name__ == RECURRENT_POLICY:
@@ -154,12 +154,7 @@ def network_kwargs(policy: Any) -> dict[str, Any]:
     if isinstance(policy.features_extractor, SwarmFeatures):
         fx = policy.features_extractor
         kwargs["features_extractor_class"] = "SwarmFeatures"
-        kwargs["features_extractor_kwargs"] = {"layout": {k: [s.start, s.stop] for k, s in fx._lay.items()},
-                                               "encoder": fx.encoder, "critic": fx.critic}
-        if fx.hidden != HIDDEN:  # written only when it is not the default, so the exports before it read the same
-            kwargs["features_extractor_kwargs"]["hidden"] = fx.hidden
-        if fx.link_order:  # the same
-            kwargs["features_extractor_kwargs"]["link_order"] = True
+        kwargs["features_extractor_kwargs"] = fx.init_kwargs()
     return kwargs
 
 
