@@ -170,6 +170,27 @@ def has_safe_policy(directory: str | Path) -> bool:
     return (Path(directory) / POLICY_FILE).is_file()
 
 
+def build_network(meta: Mapping[str, Any], source: str | Path = POLICY_FILE) -> Any:
+    """The SB3 policy network a ``policy.json`` (``meta``, read from ``source``) describes, with
+    freshly initialised weights: only the classes :func:`_classes` names are built, and
+    ``UnsafePolicyError`` names any other. :func:`load_network` loads the weights into it."""
+    policies, extractors = _classes()
+    if meta.get("policy_class") == RECURRENT_POLICY and RECURRENT_POLICY not in policies:
+        raise UnsafePolicyError(f"{source} is a recurrent policy, which needs sb3-contrib: pip install 'swarm-env[recurrent]'")
+    if meta.get("policy_class") not in policies:
+        raise UnsafePolicyError(f"{source}: policy_class must be one of {sorted(policies)}, got {meta.get('policy_class')!r}")
+    kwargs = dict(meta["policy_kwargs"])
+    if "features_extractor_class" in kwargs:
+        name = kwargs["features_extractor_class"]
+        if name not in extractors:
+            raise UnsafePolicyError(f"{source}: features_extractor_class must be one of {sorted(extractors)}, got {name!r}")
+        kwargs["features_extractor_class"] = extractors[name]
+    return policies[meta["policy_class"]](
+        _space(meta["observation_space"], "observation_space"), _space(meta["action_space"], "action_space"),
+        lambda _: 0.0, **kwargs,
+    )
+
+
 def load_network(directory: str | Path) -> tuple[Any, dict[str, Any] | None]:
     """The SB3 policy network of a policy directory and its normalisation statistics (or None),
     from ``policy.json`` and ``policy.safetensors`` only. ``UnsafePolicyError`` names what is
@@ -200,21 +221,7 @@ def load_network(directory: str | Path) -> tuple[Any, dict[str, Any] | None]:
         raise UnsafePolicyError(f"{weights} is missing")
     if file_sha256(weights) != meta.get("weights_sha256"):
         raise UnsafePolicyError(f"{weights} does not match the SHA-256 in {meta_path}: the weights were changed or replaced")
-    policies, extractors = _classes()
-    if meta.get("policy_class") == RECURRENT_POLICY and RECURRENT_POLICY not in policies:
-        raise UnsafePolicyError(f"{meta_path} is a recurrent policy, which needs sb3-contrib: pip install 'swarm-env[recurrent]'")
-    if meta.get("policy_class") not in policies:
-        raise UnsafePolicyError(f"{meta_path}: policy_class must be one of {sorted(policies)}, got {meta.get('policy_class')!r}")
-    kwargs = dict(meta["policy_kwargs"])
-    if "features_extractor_class" in kwargs:
-        name = kwargs["features_extractor_class"]
-        if name not in extractors:
-            raise UnsafePolicyError(f"{meta_path}: features_extractor_class must be one of {sorted(extractors)}, got {name!r}")
-        kwargs["features_extractor_class"] = extractors[name]
-    policy = policies[meta["policy_class"]](
-        _space(meta["observation_space"], "observation_space"), _space(meta["action_space"], "action_space"),
-        lambda _: 0.0, **kwargs,
-    )
+    policy = build_network(meta, meta_path)
     try:
         load_model(policy, str(weights), strict=True)
     except (SafetensorError, OSError) as exc:

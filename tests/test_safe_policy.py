@@ -163,16 +163,13 @@ def test_a_wider_swarm_encoder_exports_and_loads_with_its_width(tmp_path):
     import torch
 
     from agents import pretrained
-    from agents.safe_policy import _classes, _space, export_policy, load_network
+    from agents.safe_policy import build_network, export_policy, load_network
 
     meta = json.loads((pretrained.directory("generalist_2d_stage2") / "policy.json").read_text())
     kwargs = dict(meta["policy_kwargs"])
     kwargs["features_extractor_kwargs"] = {**kwargs["features_extractor_kwargs"], "hidden": 48}
-    policies, extractors = _classes()
-    kwargs["features_extractor_class"] = extractors[kwargs["features_extractor_class"]]
     torch.manual_seed(0)
-    wide = policies[meta["policy_class"]](_space(meta["observation_space"], "o"), _space(meta["action_space"], "a"),
-                                          lambda _: 0.0, **kwargs)
+    wide = build_network(meta | {"policy_kwargs": kwargs})
     export_policy(wide, tmp_path / "wide", None, "ppo")
     written = json.loads((tmp_path / "wide" / "policy.json").read_text())
     assert written["policy_kwargs"]["features_extractor_kwargs"]["hidden"] == 48

@@ -14,7 +14,7 @@ from pathlib import Path
 import torch
 
 from agents import pretrained
-from agents.safe_policy import _classes, _space, export_policy
+from agents.safe_policy import build_network, export_policy
 
 out, seed = Path(sys.argv[1]), int(sys.argv[2])
 hidden, pi = (int(sys.argv[3]) if len(sys.argv) > 3 else 64), (int(sys.argv[4]) if len(sys.argv) > 4 else 256)
@@ -23,11 +23,8 @@ meta = json.loads((src / "policy.json").read_text())
 kwargs = dict(meta["policy_kwargs"])
 kwargs["net_arch"] = {"pi": [pi, pi], "vf": list(kwargs["net_arch"]["vf"])}
 kwargs["features_extractor_kwargs"] = {**kwargs["features_extractor_kwargs"], "hidden": hidden}
-policies, extractors = _classes()
-kwargs["features_extractor_class"] = extractors[kwargs["features_extractor_class"]]
 torch.manual_seed(seed)
-policy = policies[meta["policy_class"]](_space(meta["observation_space"], "observation_space"),
-                                        _space(meta["action_space"], "action_space"), lambda _: 0.0, **kwargs)
+policy = build_network(meta | {"policy_kwargs": kwargs})
 out.mkdir(parents=True, exist_ok=True)
 shutil.copyfile(src / "config.json", out / "config.json")
 export_policy(policy, out / "last", None, "ppo")
