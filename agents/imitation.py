@@ -40,15 +40,16 @@ One round of :func:`distil`:
 2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
-Three options change the data's weight, its labels and the network. The 2D recipe uses
+Four options change the data's weight, its labels and the network. The 2D recipe uses
 ``link_order``, the one that moved every seed outside the spread of the recipe without it
-(``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"); the other
-two did not (``docs/generalist/compare/imitation/variants/``):
+(``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"); ``balance``
+and ``margins`` did not (``docs/generalist/compare/imitation/variants/``):
 
 | option | what it does |
 | --- | --- |
 | ``balance`` (``--balance B``) | weighs each sample in the loss so that a world group (:func:`group_name`: the world and its size) of ``c`` samples weighs ``c ** (1 - B)`` in all (:func:`sample_weights`): 0 as collected, 1 every group alike |
 | ``link_order`` (``--link-order``) | fits the start's network with its link slots labelled (:func:`agents.encoders.with_link_order`): the ring snake weighs a link by its place on the ring |
+| ``near_weight`` (``--near-weight W``) | weighs each sample whose agent has a living neighbour within :data:`NEAR_KEEP` ``min_distance`` (the shield's keep) ``W`` times its group's others (:func:`near_flags`, :func:`sample_weights`): the states where the shielded teachers turn away |
 | ``margins`` (``--margin lag=4``) | the shield margin of the teachers behind the shield on worlds of a fault kind (:func:`make_teacher`; 2 otherwise): under actuation lag the shielded snake keeps its agents apart at 4 (``margins.md`` there) |
 
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
@@ -131,13 +132,16 @@ class Demonstrations:
     """Observations ``(M, D)`` in the student's frame and the teacher's actions ``(M, dim)`` for
     them, with the agent-steps of each world kind (``label/fault``). ``groups`` ``(M,)`` indexes
     each sample's world group in ``group_names`` (:func:`group_name`: the world and its size, the
-    unit :func:`sample_weights` balances); ``None`` puts every sample in one group."""
+    unit :func:`sample_weights` balances); ``None`` puts every sample in one group. ``near``
+    ``(M,)`` is True where the sample's agent had a living neighbour within :data:`NEAR_KEEP`
+    ``min_distance`` (:func:`near_flags`; ``None``: not recorded)."""
 
     obs: np.ndarray
     actions: np.ndarray
     kinds: Counter
     groups: np.ndarray | None = None
     group_names: tuple[str, ...] = ()
+    near: np.ndarray | None = None
 
     def __add__(self, other: Demonstrations) -> Demonstrations:
         names = tuple(dict.fromkeys(self.group_names + other.group_names))
@@ -145,8 +149,11 @@ class Demonstrations:
         if self.groups is not None and other.groups is not None:
             remap = np.array([names.index(g) for g in other.group_names], dtype=np.int32)
             groups = np.concatenate([self.groups, remap[other.groups]])
+        near = None
+        if self.near is not None and other.near is not None:
+            near = np.concatenate([self.near, other.near])
         return Demonstrations(np.concatenate([self.obs, other.obs]), np.concatenate([self.actions, other.actions]),
-                              self.kinds + other.kinds, groups, names if groups is not None else ())
+                              self.kinds + other.kinds, groups, names if groups is not None else (), near)
 
 
 def group_name(kind: str, n_agents: int) -> str:
@@ -162,19 +169,50 @@ def check_balance(balance: float) -> None:
         raise ValueError(f"balance must be a number in [0, 1] (0: as collected, 1: every world group alike), got {balance!r}")
 
 
-def sample_weights(demos: Demonstrations, balance: float) -> np.ndarray | None:
+#: A sample is near (:func:`near_flags`) when its agent's nearest living neighbour is within this
+#: many ``min_distance``: the separation shield's default keep (:func:`agents.shield.shielded`),
+#: the distance inside which the shielded teachers turn their commands away from a neighbour.
+NEAR_KEEP = 2.0
+
+
+def near_flags(world: Any) -> np.ndarray:
+    """``(E * N,)`` True for each slot of the batched ``world`` (a :class:`swarm_env.world.World`)
+    whose agent is alive and has a living neighbour closer than :data:`NEAR_KEEP` times
+    ``min_distance`` (:func:`swarm_env.kernels.nearest_k`, the search the env's own collisions use)."""
+    from swarm_env.kernels import nearest_k
+
+    _, distance, _ = nearest_k(world.positions, world.alive, 1, np.inf)
+    return ((distance[..., 0] < NEAR_KEEP * world.config.min_distance) & world.alive).reshape(-1)
+
+
+def check_near_weight(near_weight: float) -> None:
+    """``ValueError`` unless ``near_weight`` is a finite number of at least 1 (:func:`sample_weights`)."""
+    if isinstance(near_weight, bool) or not (isinstance(near_weight, int | float) and np.isfinite(near_weight) and near_weight >= 1.0):
+        raise ValueError(f"near_weight must be a finite number >= 1 (1: near samples weigh as the rest), got {near_weight!r}")
+
+
+def sample_weights(demos: Demonstrations, balance: float, near_weight: float = 1.0) -> np.ndarray | None:
     """Each sample's weight in the fit's loss, mean 1: a group of ``c`` samples weighs
-    ``c ** (1 - balance)`` in all, so ``balance`` 0 weighs every sample alike (``None``: the data
-    as collected, where a slot of 100 agents gives ten times the samples of a slot of 10) and 1
-    weighs every group alike. ``ValueError`` for a ``balance`` outside ``[0, 1]``, or above 0 for
-    data without groups."""
+    ``c ** (1 - balance)`` in all, so ``balance`` 0 weighs every sample alike and 1 every group
+    alike; then a near sample (``demos.near``) weighs ``near_weight`` times its group's others.
+    ``None`` for ``balance`` 0 and ``near_weight`` 1: the data as collected, where a slot of 100
+    agents gives ten times the samples of a slot of 10. ``ValueError`` for a ``balance`` outside
+    ``[0, 1]``, a ``near_weight`` below 1, or either one asked of data without the groups or near
+    flags it needs."""
     check_balance(balance)
-    if balance == 0.0:
+    check_near_weight(near_weight)
+    if balance == 0.0 and near_weight == 1.0:
         return None
-    if demos.groups is None:
-        raise ValueError("balance above 0 needs each sample's world group (Demonstrations.groups), and these data have none")
-    counts = np.bincount(demos.groups, minlength=len(demos.group_names)).astype(np.float64)
-    weights = counts[demos.groups] ** -balance
+    weights = np.ones(len(demos.obs))
+    if balance > 0.0:
+        if demos.groups is None:
+            raise ValueError("balance above 0 needs each sample's world group (Demonstrations.groups), and these data have none")
+        counts = np.bincount(demos.groups, minlength=len(demos.group_names)).astype(np.float64)
+        weights = counts[demos.groups] ** -balance
+    if near_weight > 1.0:
+        if demos.near is None:
+            raise ValueError("near_weight above 1 needs each sample's near flag (Demonstrations.near), and these data have none")
+        weights = np.where(demos.near, near_weight * weights, weights)
     return (weights / weights.mean()).astype(np.float32)
 
 
@@ -246,12 +284,13 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
     env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
     obs = env.reset()
     teachers: dict[int, tuple[Any, Any]] = {}
-    xs, ys, gs, kinds, names = [], [], [], Counter(), {}
+    xs, ys, gs, near, kinds, names = [], [], [], [], Counter(), {}
     for _ in range(steps):
         labels = teacher_actions(env, teachers, start, margins)
         alive = np.concatenate([w.slot_mask for w in env.worlds])
         xs.append(obs[alive].astype(np.float32))
         ys.append(labels[alive])
+        near.append(np.concatenate([near_flags(w.world) for w in env.worlds])[alive])
         codes = []
         for kind, w in zip(env.kinds_now, env.worlds, strict=True):
             kinds[kind] += int(w.slot_mask.sum())
@@ -259,20 +298,20 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
         gs.append(np.repeat(np.array(codes, dtype=np.int32), [w.slot_mask.size for w in env.worlds])[alive])
         obs, _, _, _ = env.step(labels if student is None else mean_action(student, obs))
     env.close()
-    return Demonstrations(np.concatenate(xs), np.concatenate(ys), kinds, np.concatenate(gs), tuple(names))
+    return Demonstrations(np.concatenate(xs), np.concatenate(ys), kinds, np.concatenate(gs), tuple(names), np.concatenate(near))
 
 
 def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096, learning_rate: float = 3e-4,
-        seed: int = 0, balance: float = 0.0) -> list[float]:
+        seed: int = 0, balance: float = 0.0, near_weight: float = 1.0) -> list[float]:
     """Fit ``policy``'s mean action to the teachers' (mean squared error, Adam) for ``epochs``
     passes over ``demos`` in shuffled minibatches, each sample weighted by :func:`sample_weights`
-    with ``balance``; returns each pass's mean (weighted) loss. ``log_std`` and
+    with ``balance`` and ``near_weight``; returns each pass's mean (weighted) loss. ``log_std`` and
     the critic's own layers get no loss, but the encoder is shared with the critic
     (:class:`agents.encoders.SwarmPolicy`), so the critic's input moves with the fit: a PPO run
     from the result starts with a critic that no longer fits its features."""
     import torch
 
-    weights = sample_weights(demos, balance)
+    weights = sample_weights(demos, balance, near_weight)
     optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     obs, target = torch.as_tensor(demos.obs), torch.as_tensor(demos.actions)
     weight = None if weights is None else torch.as_tensor(weights)
@@ -299,11 +338,13 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
 
 def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
            rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, balance: float = 0.0,
-           margins: Mapping[str, float] | None = None, link_order: bool = False, seed: int = 0, threads: int = 2) -> Path:
+           margins: Mapping[str, float] | None = None, link_order: bool = False, near_weight: float = 1.0, seed: int = 0,
+           threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
     step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far,
-    weighted by world group with ``balance``, :func:`sample_weights`; the teachers behind the
+    weighted by world group with ``balance`` and near a neighbour by ``near_weight``,
+    :func:`sample_weights`; the teachers behind the
     shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`). With
     ``link_order`` the fit starts from the start's network with its link slots labelled
     (:func:`agents.encoders.with_link_order`, acting as the start at first). Writes the run directory
@@ -336,6 +377,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     if not (np.isfinite(learning_rate) and learning_rate > 0):
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     check_balance(balance)
+    check_near_weight(near_weight)
     margins = check_margins(margins)
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
     probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
@@ -349,7 +391,8 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy,
                         start=start, margins=margins)
         data = demos if data is None else data + demos
-        losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r, balance=balance)
+        losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r, balance=balance,
+                     near_weight=near_weight)
         log.append({"round": r, "stepped_by": "teachers" if r == 0 else "student", "samples": len(data.obs),
                     "losses": [round(x, 6) for x in losses], "seconds": round(time.perf_counter() - started, 1)})
         print(json.dumps(log[-1]), flush=True)
@@ -359,7 +402,8 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     config.pop("finished", None)
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
-        "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "link_order": link_order, "kinds": dict(sorted(data.kinds.items())),
+        "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "link_order": link_order,
+        "near_weight": near_weight, "near": round(float(data.near.mean()), 6), "kinds": dict(sorted(data.kinds.items())),
         "groups": dict(sorted(zip(data.group_names, np.bincount(data.groups).tolist(), strict=True))), "log": log,
         "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
@@ -407,7 +451,7 @@ def _margin_item(text: str) -> tuple[str, float]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
-    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
+    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order --near-weight W] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
@@ -424,10 +468,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="the teachers' shield margin on worlds of a fault kind, e.g. lag=4 (repeatable; default 2)")
     parser.add_argument("--link-order", action="store_true", default=None,
                         help="label the start's link slots in its encoder before the fit (agents.encoders.with_link_order)")
+    parser.add_argument("--near-weight", type=float, default=None,
+                        help=f"weigh each sample whose agent is within {NEAR_KEEP:g} min_distance of a neighbour W times (default 1)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
-    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order")
+    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order", "near_weight")
              and v is not None}
     if args.margin is not None:
         given["margins"] = dict(args.margin)

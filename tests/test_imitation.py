@@ -168,6 +168,55 @@ def test_balance_needs_the_samples_groups():
         imitation.sample_weights(demos, 1.0)
 
 
+def test_near_weight_weighs_the_samples_near_a_neighbour_within_their_groups():
+    demos = _grouped({"swarm@100": 900, "swarm@10": 100})
+    demos.near = np.zeros(1000, bool)
+    demos.near[[0, 1, 900]] = True  # two near samples of the large group, one of the small
+    w = imitation.sample_weights(demos, 0.0, near_weight=4.0)
+    assert w.mean() == pytest.approx(1.0)
+    assert w[0] == pytest.approx(4 * w[2]) and w[900] == pytest.approx(4 * w[901]) and w[2] == pytest.approx(w[901])
+    both = imitation.sample_weights(demos, 1.0, near_weight=4.0)  # with balance: four times the group's others
+    assert both[900] == pytest.approx(4 * both[901]) and both[0] == pytest.approx(4 * both[2])
+    np.testing.assert_allclose(both[901] / both[2], 9.0, rtol=1e-5)  # the groups still weigh alike but for the near ones
+    assert imitation.sample_weights(demos, 0.0, near_weight=1.0) is None
+
+
+@pytest.mark.parametrize("near_weight", [0.5, float("inf"), float("nan"), "4", True])
+def test_a_near_weight_below_one_or_not_a_number_is_refused_by_name(near_weight):
+    demos = _grouped({"swarm@25": 4})
+    demos.near = np.ones(4, bool)
+    with pytest.raises(ValueError, match=r"near_weight must be a finite number >= 1"):
+        imitation.sample_weights(demos, 0.0, near_weight)
+
+
+def test_near_weight_needs_the_samples_near_flags():
+    with pytest.raises(ValueError, match="needs each sample's near flag"):
+        imitation.sample_weights(_grouped({"swarm@25": 4}), 0.0, 2.0)
+
+
+def test_near_flags_mark_the_living_agents_within_twice_min_distance_of_another():
+    from swarm_env.world import World
+
+    world = World(swarm_env.make_config("paper_2d_swarm", n_agents=5), 2)
+    world.reset(seed=0)
+    d = world.config.min_distance
+    world.positions[:] = 0.0
+    world.positions[0, :, 0] = [0.0, 1.9 * d, 10 * d, 12.5 * d, 30 * d]  # pairs 0-1 at 1.9 d (near), 2-3 at 2.5 d (not)
+    world.positions[1, :, 0] = [0.0, 1.0 * d, 1.5 * d, 20 * d, 40 * d]
+    world.alive[1, 1] = False  # a dead agent is no neighbour and no sample: agent 0 of env 1 is 1.5 d from agent 2
+    got = imitation.near_flags(world).reshape(2, 5)
+    np.testing.assert_array_equal(got, [[True, True, False, False, False], [True, False, True, False, False]])
+
+
+def test_collect_flags_the_samples_near_a_neighbour_and_adding_keeps_them():
+    kwargs = {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4}
+    a = imitation.collect("generalist_2d_long100", kwargs, {}, steps=2, seed=5)
+    b = imitation.collect("generalist_2d_long100", kwargs, {}, steps=1, seed=6)
+    assert a.near.shape == (len(a.obs),) and a.near.dtype == bool and 0 < a.near.sum() < len(a.obs)
+    both = a + b
+    np.testing.assert_array_equal(both.near, np.concatenate([a.near, b.near]))
+
+
 def test_adding_demonstrations_keeps_each_samples_group_across_their_name_lists():
     a, b = _grouped({"swarm@10": 2, "gyre@25": 1}), _grouped({"gyre@25": 3, "ellipse@25": 1, "swarm@10": 2})
     both = a + b
@@ -274,6 +323,8 @@ def _reset(world):
     (["--mixture", "generalist_3d"], "needs a 2D scenario"),
     (["--seed", "-1"], "seed"),
     (["--balance", "2"], "balance must be a number in [0, 1]"),
+    (["--near-weight", "0.5"], "near_weight must be a finite number >= 1"),
+    (["--recipe", "generalist_2d", "--near-weight", "4"], "is the whole call; drop --near-weight\n"),
     (["--margin", "lgg=3"], "margins name no fault kind ['lgg']"),
     (["--margin", "lag"], "expected FAULT=M"),
     (["--margin", "lag=0.5"], "margin must be a number >= 1"),
