@@ -40,7 +40,7 @@ One round of :func:`distil`:
 2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
-Four options change the data's weight, its labels and the network. The 2D recipe uses
+Five options change the data's weight, its labels and the network. The 2D recipe uses
 ``link_order``, the one that moved every seed outside the spread of the recipe without it
 (``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"); ``balance``
 and ``margins`` did not (``docs/generalist/compare/imitation/variants/``):
@@ -50,6 +50,7 @@ and ``margins`` did not (``docs/generalist/compare/imitation/variants/``):
 | ``balance`` (``--balance B``) | weighs each sample in the loss so that a world group (:func:`group_name`: the world and its size) of ``c`` samples weighs ``c ** (1 - B)`` in all (:func:`sample_weights`): 0 as collected, 1 every group alike |
 | ``link_order`` (``--link-order``) | fits the start's network with its link slots labelled (:func:`agents.encoders.with_link_order`): the ring snake weighs a link by its place on the ring |
 | ``near_weight`` (``--near-weight W``) | weighs each sample whose agent has a living neighbour within :data:`NEAR_KEEP` ``min_distance`` (the shield's keep) ``W`` times its group's others (:func:`near_flags`, :func:`sample_weights`): the states where the shielded teachers turn away |
+| ``approach`` (``--approach K``) | on the worlds the snake teaches, the start behind the shield teaches the first ``K`` steps of each episode instead (:func:`teacher_actions`): the reinforcement-learned start approaches from the ring faster than the snake |
 | ``margins`` (``--margin lag=4``) | the shield margin of the teachers behind the shield on worlds of a fault kind (:func:`make_teacher`; 2 otherwise): under actuation lag the shielded snake keeps its agents apart at 4 (``margins.md`` there) |
 
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
@@ -250,12 +251,27 @@ def make_teacher(spec: str, kind: str, world: Any, margins: Mapping[str, float] 
     return make_any_policy(spec, world)
 
 
-def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str | None = None,
-                    margins: Mapping[str, float] | None = None) -> np.ndarray:
+#: The teacher whose approach ``approach`` (:func:`teacher_actions`) hands to the start behind the
+#: shield: the snake approaches from the ring more slowly than the reinforcement-learned start.
+APPROACH_OF = "snake+shield"
+
+
+def check_approach(approach: int) -> None:
+    """``ValueError`` unless ``approach`` is an int of at least 0 (steps; :func:`teacher_actions`)."""
+    if isinstance(approach, bool) or not isinstance(approach, int | np.integer) or approach < 0:
+        raise ValueError(f"approach must be an int >= 0 (the steps of an episode the start teaches; 0: none), got {approach!r}")
+
+
+def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str | None = None,
+                    margins: Mapping[str, float] | None = None, approach: int = 0) -> np.ndarray:
     """Every slot's teacher action ``(slots, dim)`` for the worlds of ``env`` (a
     :class:`~agents.mix_env.MixVecEnv`) now; ``teachers`` keeps each world's teacher by slot,
     made anew when the slot's world is redrawn. ``start`` is the policy spec the teacher
-    :data:`START` names; ``margins`` the shield margins by fault kind (:func:`make_teacher`)."""
+    :data:`START` names; ``margins`` the shield margins by fault kind (:func:`make_teacher`).
+    On a world whose teacher is :data:`APPROACH_OF`, the first ``approach`` steps of its episode
+    are taught by ``start`` behind the shield instead (the approach from the ring; both teachers
+    see those steps, so a teacher with a memory has the episode's past when it takes over)."""
+    from agents.backends import SHIELD_SUFFIX
     from swarm_env.frames import encode_velocity
 
     out = []
@@ -266,27 +282,36 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, Any]], start: str |
                 if start is None:
                     raise ValueError(f"the teacher of {env.kinds_now[m]!r} is the start policy, and none was given")
                 spec = start
-            teachers[m] = (world_env, make_teacher(spec, env.kinds_now[m], world_env.world, margins))
+            first = None
+            if approach and spec == APPROACH_OF:
+                if start is None:
+                    raise ValueError("approach needs the start policy, and none was given")
+                first = make_teacher(start + SHIELD_SUFFIX, env.kinds_now[m], world_env.world, margins)
+            teachers[m] = (world_env, make_teacher(spec, env.kinds_now[m], world_env.world, margins), first)
         velocity = teachers[m][1].act_batch(world_env.sensed)
+        if teachers[m][2] is not None and world_env.world.steps[0] < approach:
+            velocity = teachers[m][2].act_batch(world_env.sensed)
         labels = encode_velocity(velocity, world_env.normal, world_env.action_scale, world_env.action_power)
         out.append(labels.reshape(-1, velocity.shape[-1]))
     return np.concatenate(out)
 
 
 def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str, Any], steps: int, seed: int,
-            student: Any = None, start: str | None = None, margins: Mapping[str, float] | None = None) -> Demonstrations:
+            student: Any = None, start: str | None = None, margins: Mapping[str, float] | None = None,
+            approach: int = 0) -> Demonstrations:
     """``steps`` steps of the mixture's worlds (seeded ``seed``), stepped by the teachers'
     actions, or by ``student``'s (a policy network) when given; every living agent's observation
     with its teacher's action (``start``: the spec of the teacher :data:`START`; ``margins``:
-    the teachers' shield margins by fault kind, :func:`make_teacher`)."""
+    the teachers' shield margins by fault kind, :func:`make_teacher`; ``approach``: the steps
+    the start teaches on the snake's worlds, :func:`teacher_actions`)."""
     from agents.world_mix import WorldMixVecEnv
 
     env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
     obs = env.reset()
-    teachers: dict[int, tuple[Any, Any]] = {}
+    teachers: dict[int, tuple[Any, ...]] = {}
     xs, ys, gs, near, kinds, names = [], [], [], [], Counter(), {}
     for _ in range(steps):
-        labels = teacher_actions(env, teachers, start, margins)
+        labels = teacher_actions(env, teachers, start, margins, approach)
         alive = np.concatenate([w.slot_mask for w in env.worlds])
         xs.append(obs[alive].astype(np.float32))
         ys.append(labels[alive])
@@ -338,14 +363,16 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
 
 def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
            rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, balance: float = 0.0,
-           margins: Mapping[str, float] | None = None, link_order: bool = False, near_weight: float = 1.0, seed: int = 0,
-           threads: int = 2) -> Path:
+           margins: Mapping[str, float] | None = None, link_order: bool = False, near_weight: float = 1.0, approach: int = 0,
+           seed: int = 0, threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
     step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far,
     weighted by world group with ``balance`` and near a neighbour by ``near_weight``,
     :func:`sample_weights`; the teachers behind the
-    shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`). With
+    shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`; the start
+    behind the shield teaches the first ``approach`` steps of the snake's worlds,
+    :func:`teacher_actions`). With
     ``link_order`` the fit starts from the start's network with its link slots labelled
     (:func:`agents.encoders.with_link_order`, acting as the start at first). Writes the run directory
     ``out`` (module docstring) and returns it."""
@@ -378,6 +405,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
         raise ValueError(f"learning_rate must be a positive number, got {learning_rate!r}")
     check_balance(balance)
     check_near_weight(near_weight)
+    check_approach(approach)
     margins = check_margins(margins)
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
     probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
@@ -389,7 +417,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     started, data, log = time.perf_counter(), None, []
     for r in range(rounds):
         demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy,
-                        start=start, margins=margins)
+                        start=start, margins=margins, approach=approach)
         data = demos if data is None else data + demos
         losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r, balance=balance,
                      near_weight=near_weight)
@@ -403,7 +431,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
         "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "link_order": link_order,
-        "near_weight": near_weight, "near": round(float(data.near.mean()), 6), "kinds": dict(sorted(data.kinds.items())),
+        "near_weight": near_weight, "approach": approach, "near": round(float(data.near.mean()), 6), "kinds": dict(sorted(data.kinds.items())),
         "groups": dict(sorted(zip(data.group_names, np.bincount(data.groups).tolist(), strict=True))), "log": log,
         "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
@@ -451,7 +479,7 @@ def _margin_item(text: str) -> tuple[str, float]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
-    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order --near-weight W] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
+    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order --near-weight W --approach K] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
@@ -470,10 +498,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="label the start's link slots in its encoder before the fit (agents.encoders.with_link_order)")
     parser.add_argument("--near-weight", type=float, default=None,
                         help=f"weigh each sample whose agent is within {NEAR_KEEP:g} min_distance of a neighbour W times (default 1)")
+    parser.add_argument("--approach", type=int, default=None, metavar="K",
+                        help=f"the start behind the shield teaches the first K steps of each episode of the worlds {APPROACH_OF} teaches (default 0)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
-    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order", "near_weight")
+    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order", "near_weight", "approach")
              and v is not None}
     if args.margin is not None:
         given["margins"] = dict(args.margin)

@@ -123,6 +123,39 @@ def test_the_start_as_teacher_needs_the_start_named():
         imitation.teacher_actions(env, {})
 
 
+def test_approach_hands_the_first_steps_of_the_snakes_worlds_to_the_start_behind_the_shield():
+    from agents.world_mix import WorldMixVecEnv
+
+    start = "pretrained:generalist_2d_stage2"
+    env = WorldMixVecEnv("generalist_2d_long100", seed=3, env_kwargs={"frame": "gradient_log", "action_scale": 12.0,
+                                                                       "action_power": 2.0, "history": 4})
+    env.reset()
+    bounds = np.concatenate([[0], np.cumsum([w.slot_mask.size for w in env.worlds])])
+    snake = np.zeros(bounds[-1], bool)
+    for m, w in enumerate(env.worlds):
+        snake[bounds[m]:bounds[m + 1]] = imitation.teacher_spec(env.kinds_now[m], w.n_agents) == "snake+shield"
+    assert 0 < snake.sum() < snake.size  # the mixture's slots hold worlds of both teachers
+    with_approach, without = {}, {}
+    for step in range(5):
+        got = imitation.teacher_actions(env, with_approach, start, approach=3)
+        plain = imitation.teacher_actions(env, without, start)
+        np.testing.assert_array_equal(got[~snake], plain[~snake])  # the gradient law's worlds: as without
+        if step < 3:
+            assert not np.allclose(got[snake], plain[snake])
+            if step == 0:  # the start behind the shield, fresh, on a snake world's first step
+                m = next(m for m in range(len(env.worlds)) if snake[bounds[m]])
+                w = env.worlds[m]
+                first = imitation.make_teacher(start + "+shield", env.kinds_now[m], w.world)
+                ours = encode_velocity(first.act_batch(w.sensed), w.normal, 12.0, 2.0)
+                np.testing.assert_array_equal(got[bounds[m]:bounds[m + 1]], ours.reshape(-1, 2))
+        else:
+            np.testing.assert_array_equal(got, plain)  # the snake takes over
+        env.step(plain)
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match="approach must be an int >= 0"):
+            imitation.check_approach(bad)
+
+
 def test_fit_moves_the_mean_action_to_the_teachers():
     from agents.safe_policy import load_network
     from agents.warm_start import policy_directory
@@ -324,6 +357,7 @@ def _reset(world):
     (["--seed", "-1"], "seed"),
     (["--balance", "2"], "balance must be a number in [0, 1]"),
     (["--near-weight", "0.5"], "near_weight must be a finite number >= 1"),
+    (["--approach", "-2"], "approach must be an int >= 0"),
     (["--recipe", "generalist_2d", "--near-weight", "4"], "is the whole call; drop --near-weight\n"),
     (["--margin", "lgg=3"], "margins name no fault kind ['lgg']"),
     (["--margin", "lag"], "expected FAULT=M"),
