@@ -254,6 +254,10 @@ def make_teacher(spec: str, kind: str, world: Any, margins: Mapping[str, float] 
 #: The teacher whose approach ``approach`` (:func:`teacher_actions`) hands to the start behind the
 #: shield: the snake approaches from the ring more slowly than the reinforcement-learned start.
 APPROACH_OF = "snake+shield"
+#: The fault kinds whose worlds keep the snake's approach: under actuation lag the start behind the
+#: shield collides in the approach (2.75 an episode over the first 15 steps on the validation
+#: ``fault_lag``, against the snake's 0.75; ``docs/generalist/compare/imitation/approach/``).
+APPROACH_KEEPS = ("lag",)
 
 
 def check_approach(approach: int) -> None:
@@ -268,8 +272,9 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str |
     :class:`~agents.mix_env.MixVecEnv`) now; ``teachers`` keeps each world's teacher by slot,
     made anew when the slot's world is redrawn. ``start`` is the policy spec the teacher
     :data:`START` names; ``margins`` the shield margins by fault kind (:func:`make_teacher`).
-    On a world whose teacher is :data:`APPROACH_OF`, the first ``approach`` steps of its episode
-    are taught by ``start`` behind the shield instead (the approach from the ring; both teachers
+    On a world whose teacher is :data:`APPROACH_OF` and whose fault is not in
+    :data:`APPROACH_KEEPS`, the first ``approach`` steps of its episode are taught by ``start``
+    behind the shield instead (the approach from the ring; both teachers
     see those steps, so a teacher with a memory has the episode's past when it takes over)."""
     from agents.backends import SHIELD_SUFFIX
     from swarm_env.frames import encode_velocity
@@ -283,7 +288,7 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str |
                     raise ValueError(f"the teacher of {env.kinds_now[m]!r} is the start policy, and none was given")
                 spec = start
             first = None
-            if approach and spec == APPROACH_OF:
+            if approach and spec == APPROACH_OF and env.kinds_now[m].partition("/")[2] not in APPROACH_KEEPS:
                 if start is None:
                     raise ValueError("approach needs the start policy, and none was given")
                 first = make_teacher(start + SHIELD_SUFFIX, env.kinds_now[m], world_env.world, margins)

@@ -127,13 +127,15 @@ def test_approach_hands_the_first_steps_of_the_snakes_worlds_to_the_start_behind
     from agents.world_mix import WorldMixVecEnv
 
     start = "pretrained:generalist_2d_stage2"
-    env = WorldMixVecEnv("generalist_2d_long100", seed=3, env_kwargs={"frame": "gradient_log", "action_scale": 12.0,
+    env = WorldMixVecEnv("generalist_2d_long100", seed=6, env_kwargs={"frame": "gradient_log", "action_scale": 12.0,
                                                                        "action_power": 2.0, "history": 4})
     env.reset()
     bounds = np.concatenate([[0], np.cumsum([w.slot_mask.size for w in env.worlds])])
     snake = np.zeros(bounds[-1], bool)
     for m, w in enumerate(env.worlds):
-        snake[bounds[m]:bounds[m + 1]] = imitation.teacher_spec(env.kinds_now[m], w.n_agents) == "snake+shield"
+        snake[bounds[m]:bounds[m + 1]] = (imitation.teacher_spec(env.kinds_now[m], w.n_agents) == "snake+shield"
+                                          and not env.kinds_now[m].endswith("/lag"))  # under lag the snake keeps its approach
+    assert "swarm/lag" in env.kinds_now  # a world of the snake's under lag, which keeps the snake's approach
     assert 0 < snake.sum() < snake.size  # the mixture's slots hold worlds of both teachers
     with_approach, without = {}, {}
     for step in range(5):
