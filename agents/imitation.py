@@ -255,8 +255,9 @@ def make_teacher(spec: str, kind: str, world: Any, margins: Mapping[str, float] 
 #: shield: the snake approaches from the ring more slowly than the reinforcement-learned start.
 APPROACH_OF = "snake+shield"
 #: The fault kinds whose worlds keep the snake's approach: under actuation lag the start behind the
-#: shield collides in the approach (2.75 an episode over the first 15 steps on the validation
-#: ``fault_lag``, against the snake's 0.75; ``docs/generalist/compare/imitation/approach/``).
+#: shield collides in the approach (with it teaching the first 15 steps, the validation
+#: ``fault_lag`` collides 2.75 times an episode, against the snake's 0.75 alone;
+#: ``docs/generalist/compare/imitation/approach/ceiling.md``).
 APPROACH_KEEPS = ("lag",)
 
 
