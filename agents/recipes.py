@@ -109,10 +109,12 @@ if __doc__:  # the module table is made from RECIPES, the one record of them (py
 #: The shipped models made by imitation rather than trained: keyword arguments of
 #: :func:`agents.imitation.distil` (``python -m agents.imitation --recipe NAME``).
 IMITATION_RECIPES: dict[str, dict[str, Any]] = {
-    # generalist_2d_stage2, its link slots labelled, fitted to the shielded laws, five rounds of DAgger
-    # (guides/generalist.md, "Imitation" and "Labelled links")
+    # generalist_2d_stage2, its link slots labelled, fitted to the shielded laws, five rounds of DAgger, the
+    # samples near a neighbour weighed 4 times and the snake's first 15 steps taught by the start behind the
+    # shield (guides/generalist.md, "Imitation", "Labelled links" and "Near a neighbour")
     "generalist_2d": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
-                      "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3, "link_order": True},
+                      "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3, "link_order": True,
+                      "near_weight": 4.0, "approach": 15},
     # generalist_3d_stage1 fitted to its own start on the spheres and the shielded gradient law on the curve
     "generalist_3d": {"start": "pretrained:generalist_3d_stage1", "mixture": "generalist_3d_curve",
                       "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3},

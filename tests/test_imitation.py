@@ -408,6 +408,8 @@ def test_a_shipped_imitation_model_is_its_recipe_and_acts_on_every_world_of_its_
         {k: spec[k] for k in ("rounds", "steps", "epochs", "learning_rate")}
     assert record.get("balance", 0.0) == spec.get("balance", 0.0)  # recorded since the balance was added
     assert record.get("margins", {}) == spec.get("margins", {})
+    assert record.get("near_weight", 1.0) == spec.get("near_weight", 1.0)  # recorded since the near weight was added
+    assert record.get("approach", 0) == spec.get("approach", 0)
     start = json.loads((pretrained.directory(spec["start"].partition(":")[2]) / "policy.json").read_text())
     # fitted from the shipped model its recipe names, bit for bit, into other weights
     assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["start"], start["weights_sha256"])
