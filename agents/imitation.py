@@ -42,15 +42,17 @@ One round of :func:`distil`:
 
 Five options change the data's weight, its labels and the network. The 2D recipe uses
 ``link_order``, the one that moved every seed outside the spread of the recipe without it
-(``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"); ``balance``
-and ``margins`` did not (``docs/generalist/compare/imitation/variants/``):
+(``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"), and
+``near_weight`` 4 with ``approach`` 15, which together moved every seed's log-error score above
+every run without them (``docs/generalist/compare/imitation/near_weight/``, and the guide's "Near
+a neighbour"); ``balance`` and ``margins`` did not help (``docs/generalist/compare/imitation/variants/``):
 
 | option | what it does |
 | --- | --- |
 | ``balance`` (``--balance B``) | weighs each sample in the loss so that a world group (:func:`group_name`: the world and its size) of ``c`` samples weighs ``c ** (1 - B)`` in all (:func:`sample_weights`): 0 as collected, 1 every group alike |
 | ``link_order`` (``--link-order``) | fits the start's network with its link slots labelled (:func:`agents.encoders.with_link_order`): the ring snake weighs a link by its place on the ring |
-| ``near_weight`` (``--near-weight W``) | weighs each sample whose agent has a living neighbour within :data:`NEAR_KEEP` ``min_distance`` (the shield's keep) ``W`` times its group's others (:func:`near_flags`, :func:`sample_weights`): the states where the shielded teachers turn away |
-| ``approach`` (``--approach K``) | on the worlds the snake teaches, the start behind the shield teaches the first ``K`` steps of each episode instead (:func:`teacher_actions`): the reinforcement-learned start approaches from the ring faster than the snake |
+| ``near_weight`` (``--near-weight W``) | weighs each sample whose agent has a living neighbour closer than :data:`NEAR_KEEP` ``min_distance`` (the shield's default keep) ``W`` times its group's others (:func:`near_flags`, :func:`sample_weights`): the states where the shielded teachers turn away |
+| ``approach`` (``--approach K``) | on the worlds the snake teaches, but those under a fault of :data:`APPROACH_KEEPS` (lag), the start behind the shield teaches the first ``K`` steps of each episode instead (:func:`teacher_actions`): the reinforcement-learned start approaches from the ring faster than the snake |
 | ``margins`` (``--margin lag=4``) | the shield margin of the teachers behind the shield on worlds of a fault kind (:func:`make_teacher`; 2 otherwise): under actuation lag the shielded snake keeps its agents apart at 4 (``margins.md`` there) |
 
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
@@ -170,26 +172,34 @@ def check_balance(balance: float) -> None:
         raise ValueError(f"balance must be a number in [0, 1] (0: as collected, 1: every world group alike), got {balance!r}")
 
 
-#: A sample is near (:func:`near_flags`) when its agent's nearest living neighbour is within this
-#: many ``min_distance``: the separation shield's default keep (:func:`agents.shield.shielded`),
-#: the distance inside which the shielded teachers turn their commands away from a neighbour.
+#: A sample is near (:func:`near_flags`) when its agent's nearest living neighbour is closer than
+#: this many ``min_distance``: the separation shield's default keep (:func:`agents.shield.shielded`),
+#: the distance inside which the shielded teachers turn their commands away from a neighbour (the
+#: same 2 under ``margins``, which widen the keep of some teachers only).
 NEAR_KEEP = 2.0
+#: The largest ``near_weight``: far beyond any useful weight, and far below where the float32
+#: weights would lose the far samples.
+NEAR_WEIGHT_MAX = 1e6
 
 
 def near_flags(world: Any) -> np.ndarray:
     """``(E * N,)`` True for each slot of the batched ``world`` (a :class:`swarm_env.world.World`)
     whose agent is alive and has a living neighbour closer than :data:`NEAR_KEEP` times
-    ``min_distance`` (:func:`swarm_env.kernels.nearest_k`, the search the env's own collisions use)."""
+    ``min_distance`` (:func:`swarm_env.kernels.nearest_k`, the env's neighbour search, within that
+    radius: none there reads ``inf``)."""
     from swarm_env.kernels import nearest_k
 
-    _, distance, _ = nearest_k(world.positions, world.alive, 1, np.inf)
-    return ((distance[..., 0] < NEAR_KEEP * world.config.min_distance) & world.alive).reshape(-1)
+    keep = NEAR_KEEP * world.config.min_distance
+    _, distance, _ = nearest_k(world.positions, world.alive, 1, keep)
+    return ((distance[..., 0] < keep) & world.alive).reshape(-1)
 
 
 def check_near_weight(near_weight: float) -> None:
-    """``ValueError`` unless ``near_weight`` is a finite number of at least 1 (:func:`sample_weights`)."""
-    if isinstance(near_weight, bool) or not (isinstance(near_weight, int | float) and np.isfinite(near_weight) and near_weight >= 1.0):
-        raise ValueError(f"near_weight must be a finite number >= 1 (1: near samples weigh as the rest), got {near_weight!r}")
+    """``ValueError`` unless ``near_weight`` is a real number in ``[1, NEAR_WEIGHT_MAX]`` (:func:`sample_weights`)."""
+    if isinstance(near_weight, bool) or not (isinstance(near_weight, int | float | np.integer | np.floating)
+                                             and np.isfinite(near_weight) and 1.0 <= near_weight <= NEAR_WEIGHT_MAX):
+        raise ValueError(f"near_weight must be a finite number in [1, {NEAR_WEIGHT_MAX:g}] (1: near samples weigh as the rest), "
+                         f"got {near_weight!r}")
 
 
 def sample_weights(demos: Demonstrations, balance: float, near_weight: float = 1.0) -> np.ndarray | None:
@@ -213,6 +223,8 @@ def sample_weights(demos: Demonstrations, balance: float, near_weight: float = 1
     if near_weight > 1.0:
         if demos.near is None:
             raise ValueError("near_weight above 1 needs each sample's near flag (Demonstrations.near), and these data have none")
+        if np.shape(demos.near) != (len(demos.obs),):
+            raise ValueError(f"Demonstrations.near must hold one flag per sample, shape ({len(demos.obs)},), got {np.shape(demos.near)}")
         weights = np.where(demos.near, near_weight * weights, weights)
     return (weights / weights.mean()).astype(np.float32)
 
@@ -309,7 +321,8 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
     actions, or by ``student``'s (a policy network) when given; every living agent's observation
     with its teacher's action (``start``: the spec of the teacher :data:`START`; ``margins``:
     the teachers' shield margins by fault kind, :func:`make_teacher`; ``approach``: the steps
-    the start teaches on the snake's worlds, :func:`teacher_actions`)."""
+    the start teaches on the snake's worlds, :func:`teacher_actions`), its world group and its
+    near flag (:func:`near_flags`)."""
     from agents.world_mix import WorldMixVecEnv
 
     env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
@@ -412,6 +425,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     check_balance(balance)
     check_near_weight(near_weight)
     check_approach(approach)
+    approach, near_weight = int(approach), float(near_weight)  # plain numbers for config.json
     margins = check_margins(margins)
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
     probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
@@ -505,7 +519,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--near-weight", type=float, default=None,
                         help=f"weigh each sample whose agent is within {NEAR_KEEP:g} min_distance of a neighbour W times (default 1)")
     parser.add_argument("--approach", type=int, default=None, metavar="K",
-                        help=f"the start behind the shield teaches the first K steps of each episode of the worlds {APPROACH_OF} teaches (default 0)")
+                        help=f"the start behind the shield teaches the first K steps of each episode of the worlds {APPROACH_OF} teaches, "
+                             f"but those under {', '.join(APPROACH_KEEPS)} (default 0)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)

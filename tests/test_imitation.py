@@ -127,32 +127,37 @@ def test_approach_hands_the_first_steps_of_the_snakes_worlds_to_the_start_behind
     from agents.world_mix import WorldMixVecEnv
 
     start = "pretrained:generalist_2d_stage2"
-    env = WorldMixVecEnv("generalist_2d_long100", seed=6, env_kwargs={"frame": "gradient_log", "action_scale": 12.0,
-                                                                       "action_power": 2.0, "history": 4})
+    # 4-step episodes (but the N = 100 slot's long draws, which the gradient law teaches): the
+    # approach must start again with each new episode
+    env = WorldMixVecEnv("generalist_2d_long100", seed=6, overrides={"max_cycles": 4},
+                         env_kwargs={"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4})
     env.reset()
-    bounds = np.concatenate([[0], np.cumsum([w.slot_mask.size for w in env.worlds])])
-    snake = np.zeros(bounds[-1], bool)
-    for m, w in enumerate(env.worlds):
-        snake[bounds[m]:bounds[m + 1]] = (imitation.teacher_spec(env.kinds_now[m], w.n_agents) == "snake+shield"
-                                          and not env.kinds_now[m].endswith("/lag"))  # under lag the snake keeps its approach
-    assert "swarm/lag" in env.kinds_now  # a world of the snake's under lag, which keeps the snake's approach
-    assert 0 < snake.sum() < snake.size  # the mixture's slots hold worlds of both teachers
-    with_approach, without = {}, {}
-    for step in range(5):
+    lag = env.kinds_now.index("swarm/lag")
+    assert imitation.teacher_spec("swarm/lag", env.worlds[lag].n_agents) == "snake+shield"  # the snake's, under lag
+    with pytest.raises(ValueError, match="approach needs the start policy"):
+        imitation.teacher_actions(env, {}, None, approach=3)
+    with_approach, without, restarted = {}, {}, False
+    for step in range(7):
+        bounds = np.concatenate([[0], np.cumsum([w.slot_mask.size for w in env.worlds])])
+        taught = np.zeros(bounds[-1], bool)  # the slots the start teaches now
+        for m, w in enumerate(env.worlds):
+            snake = imitation.teacher_spec(env.kinds_now[m], w.n_agents) == "snake+shield"
+            taught[bounds[m]:bounds[m + 1]] = snake and not env.kinds_now[m].endswith("/lag") and w.world.steps[0] < 3
+            restarted |= bool(step >= 4 and snake and w.world.steps[0] == 0)
         got = imitation.teacher_actions(env, with_approach, start, approach=3)
         plain = imitation.teacher_actions(env, without, start)
-        np.testing.assert_array_equal(got[~snake], plain[~snake])  # the gradient law's worlds: as without
-        if step < 3:
-            assert not np.allclose(got[snake], plain[snake])
-            if step == 0:  # the start behind the shield, fresh, on a snake world's first step
-                m = next(m for m in range(len(env.worlds)) if snake[bounds[m]])
-                w = env.worlds[m]
-                first = imitation.make_teacher(start + "+shield", env.kinds_now[m], w.world)
-                ours = encode_velocity(first.act_batch(w.sensed), w.normal, 12.0, 2.0)
-                np.testing.assert_array_equal(got[bounds[m]:bounds[m + 1]], ours.reshape(-1, 2))
-        else:
-            np.testing.assert_array_equal(got, plain)  # the snake takes over
+        np.testing.assert_array_equal(got[~taught], plain[~taught])  # the gradient law, lag, and the snake after step 3
+        assert taught.any() == (step % 4 < 3)
+        if taught.any():
+            assert not np.allclose(got[taught], plain[taught])
+        if step == 0:  # the start behind the shield, fresh, on a snake world's first step
+            m = next(m for m in range(len(env.worlds)) if taught[bounds[m]])
+            w = env.worlds[m]
+            first = imitation.make_teacher(start + "+shield", env.kinds_now[m], w.world)
+            ours = encode_velocity(first.act_batch(w.sensed), w.normal, 12.0, 2.0)
+            np.testing.assert_array_equal(got[bounds[m]:bounds[m + 1]], ours.reshape(-1, 2))
         env.step(plain)
+    assert restarted  # a snake world began a new episode inside the loop
     for bad in (-1, 2.5, True):
         with pytest.raises(ValueError, match="approach must be an int >= 0"):
             imitation.check_approach(bad)
@@ -216,12 +221,19 @@ def test_near_weight_weighs_the_samples_near_a_neighbour_within_their_groups():
     assert imitation.sample_weights(demos, 0.0, near_weight=1.0) is None
 
 
-@pytest.mark.parametrize("near_weight", [0.5, float("inf"), float("nan"), "4", True])
-def test_a_near_weight_below_one_or_not_a_number_is_refused_by_name(near_weight):
+@pytest.mark.parametrize("near_weight", [0.5, float("inf"), float("nan"), 1e308, "4", True])
+def test_a_near_weight_outside_its_range_or_not_a_number_is_refused_by_name(near_weight):
     demos = _grouped({"swarm@25": 4})
     demos.near = np.ones(4, bool)
-    with pytest.raises(ValueError, match=r"near_weight must be a finite number >= 1"):
+    with pytest.raises(ValueError, match=r"near_weight must be a finite number in \[1, 1e\+06\]"):
         imitation.sample_weights(demos, 0.0, near_weight)
+
+
+def test_near_flags_of_another_length_than_the_samples_are_refused_by_name():
+    demos = _grouped({"swarm@25": 4})
+    demos.near = np.ones(3, bool)
+    with pytest.raises(ValueError, match=r"one flag per sample, shape \(4,\), got \(3,\)"):
+        imitation.sample_weights(demos, 0.0, 2.0)
 
 
 def test_near_weight_needs_the_samples_near_flags():
@@ -236,18 +248,24 @@ def test_near_flags_mark_the_living_agents_within_twice_min_distance_of_another(
     world.reset(seed=0)
     d = world.config.min_distance
     world.positions[:] = 0.0
-    world.positions[0, :, 0] = [0.0, 1.9 * d, 10 * d, 12.5 * d, 30 * d]  # pairs 0-1 at 1.9 d (near), 2-3 at 2.5 d (not)
-    world.positions[1, :, 0] = [0.0, 1.0 * d, 1.5 * d, 20 * d, 40 * d]
-    world.alive[1, 1] = False  # a dead agent is no neighbour and no sample: agent 0 of env 1 is 1.5 d from agent 2
+    world.positions[0, :, 0] = [0.0, 1.99 * d, 10 * d, 12.01 * d, 30 * d]  # pairs 0-1 at 1.99 d (near), 2-3 at 2.01 d (not)
+    world.positions[1, :, 0] = [0.0, 1.0 * d, 2.5 * d, 20 * d, 21.5 * d]
+    world.alive[1, 1] = False  # a dead agent, 1 d from agent 0 and 1.5 d from agent 2, is no neighbour and no sample
     got = imitation.near_flags(world).reshape(2, 5)
-    np.testing.assert_array_equal(got, [[True, True, False, False, False], [True, False, True, False, False]])
+    np.testing.assert_array_equal(got, [[True, True, False, False, False], [False, False, False, True, True]])
 
 
 def test_collect_flags_the_samples_near_a_neighbour_and_adding_keeps_them():
+    from agents.world_mix import WorldMixVecEnv
+
     kwargs = {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4}
     a = imitation.collect("generalist_2d_long100", kwargs, {}, steps=2, seed=5)
     b = imitation.collect("generalist_2d_long100", kwargs, {}, steps=1, seed=6)
     assert a.near.shape == (len(a.obs),) and a.near.dtype == bool and 0 < a.near.sum() < len(a.obs)
+    env = WorldMixVecEnv("generalist_2d_long100", seed=5, env_kwargs=kwargs)  # collect's worlds, at its first step
+    env.reset()
+    first = np.concatenate([imitation.near_flags(w.world)[w.slot_mask] for w in env.worlds])
+    np.testing.assert_array_equal(a.near[:len(first)], first)  # each sample's flag is its own agent's
     both = a + b
     np.testing.assert_array_equal(both.near, np.concatenate([a.near, b.near]))
 
@@ -358,7 +376,8 @@ def _reset(world):
     (["--mixture", "generalist_3d"], "needs a 2D scenario"),
     (["--seed", "-1"], "seed"),
     (["--balance", "2"], "balance must be a number in [0, 1]"),
-    (["--near-weight", "0.5"], "near_weight must be a finite number >= 1"),
+    (["--near-weight", "0.5"], "near_weight must be a finite number in [1, 1e+06]"),
+    (["--recipe", "generalist_2d", "--approach", "5"], "is the whole call; drop --approach\n"),
     (["--approach", "-2"], "approach must be an int >= 0"),
     (["--recipe", "generalist_2d", "--near-weight", "4"], "is the whole call; drop --near-weight\n"),
     (["--margin", "lgg=3"], "margins name no fault kind ['lgg']"),

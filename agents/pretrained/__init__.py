@@ -34,7 +34,7 @@ CARDS: dict[str, dict[str, str]] = {
                                 "record": "docs/beyond/rl/ppo_split_merge_2d"},
     "generalist_2d": {"trained_on": "generalist_2d_stage2, its encoder's link slots labelled (link_order), fitted to scripted teachers behind the separation shield "
                                     "(DAgger, 5 rounds on the mixture generalist_2d_long100: the snake at N <= 50 on the "
-                                    "paper's and moving fields, its first 15 steps taught by generalist_2d_stage2 behind the shield, "
+                                    "paper's and moving fields, its first 15 steps taught by generalist_2d_stage2 behind the shield but under lag, "
                                     "the gradient law elsewhere; the samples within 2 min_distance of a neighbour weighed 4 times); "
                                     "no law and no shield inside; "
                                     "python -m agents.imitation --recipe generalist_2d",
