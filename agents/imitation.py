@@ -40,7 +40,7 @@ One round of :func:`distil`:
 2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
-Five options change the data's weight, its labels and the network. The 2D recipe uses
+Six options change the data, its weight, its labels and the network. The 2D recipe uses
 ``link_order``, the one that moved every seed outside the spread of the recipe without it
 (``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"), and
 ``near_weight`` 4 with ``approach`` 15, which together moved every seed's log-error score above
@@ -53,6 +53,7 @@ a neighbour"); ``balance`` and ``margins`` did not help (``docs/generalist/compa
 | ``link_order`` (``--link-order``) | fits the start's network with its link slots labelled (:func:`agents.encoders.with_link_order`): the ring snake weighs a link by its place on the ring |
 | ``near_weight`` (``--near-weight W``) | weighs each sample whose agent has a living neighbour closer than :data:`NEAR_KEEP` ``min_distance`` (the shield's default keep) ``W`` times its group's others (:func:`near_flags`, :func:`sample_weights`): the states where the shielded teachers turn away |
 | ``approach`` (``--approach K``) | on the worlds the snake teaches, but those under a fault of :data:`APPROACH_KEEPS` (lag), the start behind the shield teaches the first ``K`` steps of each episode instead (:func:`teacher_actions`): the reinforcement-learned start approaches from the ring faster than the snake |
+| ``action_noise`` (``--action-noise S``) | steps the worlds with Gaussian noise of standard deviation ``S`` added to each action component (the teachers' in round 0, the student's after; clipped to ``[-1, 1]``), the labels staying the teachers' for the states reached (DART, Laskey et al. 2017): the data then cover the drift away from the path and its recovery (:func:`collect`) |
 | ``margins`` (``--margin lag=4``) | the shield margin of the teachers behind the shield on worlds of a fault kind (:func:`make_teacher`; 2 otherwise): under actuation lag the shielded snake keeps its agents apart at 4 (``margins.md`` there) |
 
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
@@ -279,6 +280,18 @@ def check_approach(approach: int) -> None:
         raise ValueError(f"approach must be an int >= 0 (the steps of an episode the start teaches; 0: none), got {approach!r}")
 
 
+#: The largest ``action_noise``: a standard deviation of the whole action range.
+ACTION_NOISE_MAX = 1.0
+
+
+def check_action_noise(action_noise: float) -> None:
+    """``ValueError`` unless ``action_noise`` is a real number in ``[0, ACTION_NOISE_MAX]`` (:func:`collect`)."""
+    if isinstance(action_noise, bool) or not (isinstance(action_noise, int | float | np.integer | np.floating)
+                                              and np.isfinite(action_noise) and 0.0 <= action_noise <= ACTION_NOISE_MAX):
+        raise ValueError(f"action_noise must be a finite number in [0, {ACTION_NOISE_MAX:g}] (the standard deviation of the "
+                         f"noise on each action component; 0: none), got {action_noise!r}")
+
+
 def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str | None = None,
                     margins: Mapping[str, float] | None = None, approach: int = 0) -> np.ndarray:
     """Every slot's teacher action ``(slots, dim)`` for the worlds of ``env`` (a
@@ -316,17 +329,21 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str |
 
 def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str, Any], steps: int, seed: int,
             student: Any = None, start: str | None = None, margins: Mapping[str, float] | None = None,
-            approach: int = 0) -> Demonstrations:
+            approach: int = 0, action_noise: float = 0.0) -> Demonstrations:
     """``steps`` steps of the mixture's worlds (seeded ``seed``), stepped by the teachers'
-    actions, or by ``student``'s (a policy network) when given; every living agent's observation
+    actions, or by ``student``'s (a policy network) when given, each component plus Gaussian noise
+    of standard deviation ``action_noise`` (seeded from ``seed``; clipped to ``[-1, 1]``, the
+    action space); every living agent's observation
     with its teacher's action (``start``: the spec of the teacher :data:`START`; ``margins``:
     the teachers' shield margins by fault kind, :func:`make_teacher`; ``approach``: the steps
     the start teaches on the snake's worlds, :func:`teacher_actions`), its world group and its
     near flag (:func:`near_flags`)."""
     from agents.world_mix import WorldMixVecEnv
 
+    check_action_noise(action_noise)
     env = WorldMixVecEnv(mixture, seed=seed, env_kwargs=env_kwargs, overrides=overrides)
     obs = env.reset()
+    noise = np.random.default_rng([seed, 1]) if action_noise else None
     teachers: dict[int, tuple[Any, ...]] = {}
     xs, ys, gs, near, kinds, names = [], [], [], [], Counter(), {}
     for _ in range(steps):
@@ -340,7 +357,10 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
             kinds[kind] += int(w.slot_mask.sum())
             codes.append(names.setdefault(group_name(kind, w.n_agents), len(names)))
         gs.append(np.repeat(np.array(codes, dtype=np.int32), [w.slot_mask.size for w in env.worlds])[alive])
-        obs, _, _, _ = env.step(labels if student is None else mean_action(student, obs))
+        act = labels if student is None else mean_action(student, obs)
+        if noise is not None:
+            act = np.clip(act + noise.normal(0.0, action_noise, act.shape), -1.0, 1.0).astype(np.float32)
+        obs, _, _, _ = env.step(act)
     env.close()
     return Demonstrations(np.concatenate(xs), np.concatenate(ys), kinds, np.concatenate(gs), tuple(names), np.concatenate(near))
 
@@ -383,7 +403,7 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
 def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
            rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, balance: float = 0.0,
            margins: Mapping[str, float] | None = None, link_order: bool = False, near_weight: float = 1.0, approach: int = 0,
-           seed: int = 0, threads: int = 2) -> Path:
+           action_noise: float = 0.0, seed: int = 0, threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
     step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far,
@@ -391,7 +411,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     :func:`sample_weights`; the teachers behind the
     shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`; the start
     behind the shield teaches the first ``approach`` steps of the snake's worlds,
-    :func:`teacher_actions`). With
+    :func:`teacher_actions`; the worlds are stepped with ``action_noise``, :func:`collect`). With
     ``link_order`` the fit starts from the start's network with its link slots labelled
     (:func:`agents.encoders.with_link_order`, acting as the start at first). Writes the run directory
     ``out`` (module docstring) and returns it."""
@@ -425,7 +445,8 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     check_balance(balance)
     check_near_weight(near_weight)
     check_approach(approach)
-    approach, near_weight = int(approach), float(near_weight)  # plain numbers for config.json
+    check_action_noise(action_noise)
+    approach, near_weight, action_noise = int(approach), float(near_weight), float(action_noise)  # plain numbers for config.json
     margins = check_margins(margins)
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
     probe = WorldMixVecEnv(mixture, seed=0, env_kwargs=env_kwargs, overrides=overrides)
@@ -437,7 +458,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     started, data, log = time.perf_counter(), None, []
     for r in range(rounds):
         demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy,
-                        start=start, margins=margins, approach=approach)
+                        start=start, margins=margins, approach=approach, action_noise=action_noise)
         data = demos if data is None else data + demos
         losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r, balance=balance,
                      near_weight=near_weight)
@@ -451,7 +472,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
         "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "link_order": link_order,
-        "near_weight": near_weight, "approach": approach, "near": round(float(data.near.mean()), 6), "kinds": dict(sorted(data.kinds.items())),
+        "near_weight": near_weight, "approach": approach, "action_noise": action_noise, "near": round(float(data.near.mean()), 6), "kinds": dict(sorted(data.kinds.items())),
         "groups": dict(sorted(zip(data.group_names, np.bincount(data.groups).tolist(), strict=True))), "log": log,
         "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
@@ -499,7 +520,7 @@ def _margin_item(text: str) -> tuple[str, float]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
-    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order --near-weight W --approach K] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
+    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order --near-weight W --approach K --action-noise S] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
@@ -521,10 +542,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--approach", type=int, default=None, metavar="K",
                         help=f"the start behind the shield teaches the first K steps of each episode of the worlds {APPROACH_OF} teaches, "
                              f"but those under {', '.join(APPROACH_KEEPS)} (default 0)")
+    parser.add_argument("--action-noise", type=float, default=None, metavar="S",
+                        help="step the worlds with Gaussian noise of standard deviation S on each action component; "
+                             "the labels stay the teachers' (default 0)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
-    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order", "near_weight", "approach")
+    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order", "near_weight", "approach", "action_noise")
              and v is not None}
     if args.margin is not None:
         given["margins"] = dict(args.margin)

@@ -270,6 +270,39 @@ def test_collect_flags_the_samples_near_a_neighbour_and_adding_keeps_them():
     np.testing.assert_array_equal(both.near, np.concatenate([a.near, b.near]))
 
 
+def test_action_noise_steps_the_worlds_off_the_teachers_path_and_labels_the_states_reached():
+    from agents.world_mix import WorldMixVecEnv
+
+    kwargs = {"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4}
+    clean = imitation.collect("generalist_2d_long100", kwargs, {}, steps=3, seed=5)
+    noisy = imitation.collect("generalist_2d_long100", kwargs, {}, steps=3, seed=5, action_noise=0.2)
+    again = imitation.collect("generalist_2d_long100", kwargs, {}, steps=3, seed=5, action_noise=0.2)
+    np.testing.assert_array_equal(noisy.obs, again.obs)  # seeded
+    np.testing.assert_array_equal(noisy.actions, again.actions)
+    env = WorldMixVecEnv("generalist_2d_long100", seed=5, env_kwargs=kwargs)
+    env.reset()
+    first = sum(int(w.slot_mask.sum()) for w in env.worlds)
+    # the first step is the same state, so the same observations and labels
+    np.testing.assert_array_equal(noisy.obs[:first], clean.obs[:first])
+    np.testing.assert_array_equal(noisy.actions[:first], clean.actions[:first])
+    # then the worlds were stepped by other actions than the labels of the first step
+    assert not np.array_equal(noisy.obs[first:2 * first], clean.obs[first:2 * first])
+    # and the labels of the second step are the teachers' for the state the noise reached
+    teachers: dict[int, tuple] = {}
+    rng = np.random.default_rng([5, 1])
+    labels = imitation.teacher_actions(env, teachers)
+    env.step(np.clip(labels + rng.normal(0.0, 0.2, labels.shape), -1.0, 1.0).astype(np.float32))
+    alive = np.concatenate([w.slot_mask for w in env.worlds])
+    np.testing.assert_array_equal(noisy.actions[first:2 * first], imitation.teacher_actions(env, teachers)[alive])
+    assert np.abs(noisy.actions).max() <= 1.0
+
+
+@pytest.mark.parametrize("action_noise", [-0.1, 1.5, float("nan"), True, "0.1"])
+def test_an_action_noise_outside_its_range_or_not_a_number_is_refused_by_name(action_noise):
+    with pytest.raises(ValueError, match="action_noise must be a finite number in \\[0, 1\\]"):
+        imitation.collect("generalist_2d_long100", {"frame": "gradient_log"}, {}, steps=1, seed=0, action_noise=action_noise)
+
+
 def test_adding_demonstrations_keeps_each_samples_group_across_their_name_lists():
     a, b = _grouped({"swarm@10": 2, "gyre@25": 1}), _grouped({"gyre@25": 3, "ellipse@25": 1, "swarm@10": 2})
     both = a + b
@@ -379,6 +412,8 @@ def _reset(world):
     (["--near-weight", "0.5"], "near_weight must be a finite number in [1, 1e+06]"),
     (["--recipe", "generalist_2d", "--approach", "5"], "is the whole call; drop --approach\n"),
     (["--approach", "-2"], "approach must be an int >= 0"),
+    (["--action-noise", "2"], "action_noise must be a finite number in [0, 1]"),
+    (["--recipe", "generalist_2d", "--action-noise", "0.1"], "is the whole call; drop --action-noise\n"),
     (["--recipe", "generalist_2d", "--near-weight", "4"], "is the whole call; drop --near-weight\n"),
     (["--margin", "lgg=3"], "margins name no fault kind ['lgg']"),
     (["--margin", "lag"], "expected FAULT=M"),
