@@ -274,6 +274,33 @@ APPROACH_OF = "snake+shield"
 APPROACH_KEEPS = ("lag",)
 
 
+class Handover:
+    """A policy made of two: ``first`` acts for the first ``steps`` steps of each episode of
+    ``world`` (a :class:`swarm_env.world.World`, by its step counter, so the handover comes again
+    after each reset), ``then`` after. ``then`` acts on every step and ``first`` on the steps it
+    commands, so a ``then`` with a memory has the episode's past when it takes over. The teacher
+    that ``approach`` fits (:func:`teacher_actions`);
+    ``docs/generalist/compare/imitation/approach/ceiling.py`` measures it as a policy."""
+
+    def __init__(self, first: Any, then: Any, world: Any, steps: int) -> None:
+        check_approach(steps)
+        self.first, self.then, self.world, self.steps = first, then, world, int(steps)
+
+    def reset(self) -> None:
+        for policy in (self.first, self.then):
+            if hasattr(policy, "reset"):
+                policy.reset()
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        """``then``'s velocities ``(E, N, dim)`` for ``obs``, but ``first``'s in the envs still
+        in their first ``steps`` steps."""
+        velocity = self.then.act_batch(obs)
+        early = self.world.steps < self.steps
+        if early.any():
+            velocity = np.where(early[:, None, None], self.first.act_batch(obs), velocity)
+        return velocity
+
+
 def check_approach(approach: int) -> None:
     """``ValueError`` unless ``approach`` is an int of at least 0 (steps; :func:`teacher_actions`)."""
     if isinstance(approach, bool) or not isinstance(approach, int | np.integer) or approach < 0:
@@ -300,28 +327,26 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str |
     :data:`START` names; ``margins`` the shield margins by fault kind (:func:`make_teacher`).
     On a world whose teacher is :data:`APPROACH_OF` and whose fault is not in
     :data:`APPROACH_KEEPS`, the first ``approach`` steps of its episode are taught by ``start``
-    behind the shield instead (the approach from the ring; both teachers
-    see those steps, so a teacher with a memory has the episode's past when it takes over)."""
+    behind the shield instead (the approach from the ring; a :class:`Handover`)."""
     from agents.backends import SHIELD_SUFFIX
     from swarm_env.frames import encode_velocity
 
     out = []
     for m, world_env in enumerate(env.worlds):
         if m not in teachers or teachers[m][0] is not world_env:
-            spec = teacher_spec(env.kinds_now[m], world_env.n_agents, world_env.config.dim)
+            kind, world = env.kinds_now[m], world_env.world
+            spec = teacher_spec(kind, world_env.n_agents, world_env.config.dim)
             if spec == START:
                 if start is None:
-                    raise ValueError(f"the teacher of {env.kinds_now[m]!r} is the start policy, and none was given")
+                    raise ValueError(f"the teacher of {kind!r} is the start policy, and none was given")
                 spec = start
-            first = None
-            if approach and spec == APPROACH_OF and env.kinds_now[m].partition("/")[2] not in APPROACH_KEEPS:
+            teacher = make_teacher(spec, kind, world, margins)
+            if approach and spec == APPROACH_OF and kind.partition("/")[2] not in APPROACH_KEEPS:
                 if start is None:
                     raise ValueError("approach needs the start policy, and none was given")
-                first = make_teacher(start + SHIELD_SUFFIX, env.kinds_now[m], world_env.world, margins)
-            teachers[m] = (world_env, make_teacher(spec, env.kinds_now[m], world_env.world, margins), first)
+                teacher = Handover(make_teacher(start + SHIELD_SUFFIX, kind, world, margins), teacher, world, approach)
+            teachers[m] = (world_env, teacher)
         velocity = teachers[m][1].act_batch(world_env.sensed)
-        if teachers[m][2] is not None and world_env.world.steps[0] < approach:
-            velocity = teachers[m][2].act_batch(world_env.sensed)
         labels = encode_velocity(velocity, world_env.normal, world_env.action_scale, world_env.action_power)
         out.append(labels.reshape(-1, velocity.shape[-1]))
     return np.concatenate(out)

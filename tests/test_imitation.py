@@ -163,6 +163,28 @@ def test_approach_hands_the_first_steps_of_the_snakes_worlds_to_the_start_behind
             imitation.check_approach(bad)
 
 
+def test_a_handover_acts_as_first_in_the_envs_still_in_their_first_steps_and_as_then_after():
+    class Constant:
+        def __init__(self, value):
+            self.value, self.calls = value, 0
+
+        def act_batch(self, obs):
+            self.calls += 1
+            return np.full((obs.shape[0], obs.shape[1], 2), self.value)
+
+    world = swarm_env.World(swarm_env.make_config("paper_2d_swarm", n_agents=4), num_envs=3)
+    first, then = Constant(1.0), Constant(2.0)
+    policy = imitation.Handover(first, then, world, 3)
+    world.steps[:] = [0, 2, 5]
+    got = policy.act_batch(np.zeros((3, 4, 7)))
+    np.testing.assert_array_equal(got[:, :, 0], [[1.0] * 4, [1.0] * 4, [2.0] * 4])
+    world.steps[:] = 3  # every env past the handover: first is no longer asked
+    np.testing.assert_array_equal(policy.act_batch(np.zeros((3, 4, 7))), 2.0)
+    assert (first.calls, then.calls) == (1, 2)
+    with pytest.raises(ValueError, match="approach must be an int >= 0"):
+        imitation.Handover(first, then, world, -1)
+
+
 def test_fit_moves_the_mean_action_to_the_teachers():
     from agents.safe_policy import load_network
     from agents.warm_start import policy_directory

@@ -1,6 +1,6 @@
 """The teacher that ``python -m agents.imitation --approach K`` fits, measured as a policy: policy
-A for the first K steps of each episode, policy B after (both see every step, so a policy with a
-memory has the episode's past when it takes over). Each validation world of the 2D generalist
+A for the first K steps of each episode, policy B after (:class:`agents.imitation.Handover`, the
+teacher's own class). Each validation world of the 2D generalist
 (8 episodes, the runs' validation seeds, never the benchmark's) gives the swarm mean error and the
 collisions an episode from step 5, for each K (0: B alone).
 
@@ -11,29 +11,11 @@ import sys
 
 from agents import pretrained
 from agents.backends import make_any_policy
+from agents.imitation import Handover
 from agents.metrics import rollout, summarise
 from agents.runs import RunConfig, run_config
 from agents.world_mix import get_mixture
 from swarm_env.world import World
-
-
-class Switch:
-    """``first`` for the first ``k`` steps of an episode, ``then`` after."""
-
-    def __init__(self, first, then, k):
-        self.first, self.then, self.k, self.t = first, then, k, 0
-
-    def reset(self):
-        self.t = 0
-        for p in (self.first, self.then):
-            if hasattr(p, "reset"):
-                p.reset()
-
-    def act_batch(self, obs):
-        a, b = self.first.act_batch(obs), self.then.act_batch(obs)
-        self.t += 1
-        return a if self.t <= self.k else b
-
 
 run = RunConfig.of({**run_config(pretrained.directory("generalist_2d")), "eval_episodes": 8})
 worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
@@ -44,8 +26,8 @@ for label in sys.argv[1].split(","):
     world_config = run.held_out_world(*worlds[label])
     cells = []
     for k in ks:
-        world = World(world_config, 1)
-        policy = make_any_policy(then, world) if k == 0 else Switch(make_any_policy(first, world), make_any_policy(then, world), k)
-        s = summarise(rollout(world_config, policy, run.eval_episodes, run.eval_seed))
+        world = World(world_config, run.eval_episodes)
+        policy = make_any_policy(then, world) if k == 0 else Handover(make_any_policy(first, world), make_any_policy(then, world), world, k)
+        s = summarise(rollout(world_config, policy, run.eval_episodes, run.eval_seed, world=world))
         cells.append(f"{100 * s['mean_error']:.3f}%, {s['collisions_after_5']:.2f}")
     print(f"| `{label}` | " + " | ".join(cells) + " |", flush=True)
