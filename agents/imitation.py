@@ -40,7 +40,7 @@ One round of :func:`distil`:
 2. :func:`fit`: minimise the mean squared error between the policy's mean action and the
    teacher's, over everything collected so far, for ``epochs`` passes (Adam, minibatches).
 
-Seven options change the data, its weight, its labels and the network. The 2D recipe uses
+Six options change the data, its weight, its labels and the network. The 2D recipe uses
 ``link_order``, the one that moved every seed outside the spread of the recipe without it
 (``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"), and
 ``near_weight`` 4 with ``approach`` 15, which together moved every seed's log-error score above
@@ -54,7 +54,6 @@ a neighbour"); ``balance`` and ``margins`` did not help (``docs/generalist/compa
 | ``near_weight`` (``--near-weight W``) | weighs each sample whose agent has a living neighbour closer than :data:`NEAR_KEEP` ``min_distance`` (the shield's default keep) ``W`` times its group's others (:func:`near_flags`, :func:`sample_weights`): the states where the shielded teachers turn away |
 | ``approach`` (``--approach K``) | on the worlds the snake teaches, but those under a fault of :data:`APPROACH_KEEPS` (lag), the start behind the shield teaches the first ``K`` steps of each episode instead (:func:`teacher_actions`): the reinforcement-learned start approaches from the ring faster than the snake |
 | ``action_noise`` (``--action-noise S``) | steps the worlds with Gaussian noise of standard deviation ``S`` added to each action component (the teachers' in round 0, the student's after; clipped to ``[-1, 1]``), the labels staying the teachers' for the states reached (DART, Laskey et al. 2017): the data then cover the drift away from the path and its recovery (:func:`collect`) |
-| ``approach_far`` (``--approach-far E``) | on the same worlds as ``approach``, the start behind the shield also teaches each agent whose relative error (its distance to the boundary over the boundary's size) is above ``E``, at any step (:class:`Handover`): a handover the student can tell from its own sensing, where a step count is not in its observation |
 | ``margins`` (``--margin lag=4``) | the shield margin of the teachers behind the shield on worlds of a fault kind (:func:`make_teacher`; 2 otherwise): under actuation lag the shielded snake keeps its agents apart at 4 (``margins.md`` there) |
 
 The result is a run directory as :mod:`agents.train` writes one: ``config.json`` (the start's
@@ -276,55 +275,30 @@ APPROACH_KEEPS = ("lag",)
 
 
 class Handover:
-    """A policy made of two: ``first`` commands an agent while its env of ``world`` (a
-    :class:`swarm_env.world.World`) is in the first ``steps`` steps of its episode (by the world's
-    step counter, so the handover comes again after each reset), or, with ``far``, while the
-    agent's relative error (``world.sensing``: its distance to the boundary over the boundary's
-    size) is above ``far``; ``then`` commands the rest. ``then`` acts on every step and ``first``
-    on the steps it commands, so a ``then`` with a memory has the episode's past when it takes
-    over. The teacher that ``approach`` and ``approach_far`` fit (:func:`teacher_actions`);
+    """A policy made of two: ``first`` acts for the first ``steps`` steps of each episode of
+    ``world`` (a :class:`swarm_env.world.World`, by its step counter, so the handover comes again
+    after each reset), ``then`` after. ``then`` acts on every step and ``first`` on the steps it
+    commands, so a ``then`` with a memory has the episode's past when it takes over. The teacher
+    that ``approach`` fits (:func:`teacher_actions`);
     ``docs/generalist/compare/imitation/approach/ceiling.py`` measures it as a policy."""
 
-    def __init__(self, first: Any, then: Any, world: Any, steps: int = 0, far: float | None = None) -> None:
+    def __init__(self, first: Any, then: Any, world: Any, steps: int) -> None:
         check_approach(steps)
-        if far is not None:
-            check_approach_far(far)
-        self.first, self.then, self.world, self.steps, self.far = first, then, world, int(steps), far
+        self.first, self.then, self.world, self.steps = first, then, world, int(steps)
 
     def reset(self) -> None:
         for policy in (self.first, self.then):
             if hasattr(policy, "reset"):
                 policy.reset()
 
-    def commanded(self) -> np.ndarray:
-        """``(E, N)`` True for the agents ``first`` commands now."""
-        early = np.broadcast_to((self.world.steps < self.steps)[:, None], self.world.alive.shape)
-        if self.far is None:
-            return early
-        return early | (self.world.sensing.relative_error > self.far)
-
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
-        """``then``'s velocities ``(E, N, dim)`` for ``obs``, but ``first``'s for the agents it
-        commands (:meth:`commanded`)."""
+        """``then``'s velocities ``(E, N, dim)`` for ``obs``, but ``first``'s in the envs still
+        in their first ``steps`` steps."""
         velocity = self.then.act_batch(obs)
-        first = self.commanded()
-        if first.any():
-            velocity = np.where(first[..., None], self.first.act_batch(obs), velocity)
+        early = self.world.steps < self.steps
+        if early.any():
+            velocity = np.where(early[:, None, None], self.first.act_batch(obs), velocity)
         return velocity
-
-
-#: The largest ``approach_far``: an agent is farther than this from the boundary only far outside
-#: the field's scale.
-APPROACH_FAR_MAX = 10.0
-
-
-def check_approach_far(far: float) -> None:
-    """``ValueError`` unless ``far`` is a real number in ``(0, APPROACH_FAR_MAX]`` (a relative
-    error; :class:`Handover`)."""
-    if isinstance(far, bool) or not (isinstance(far, int | float | np.integer | np.floating) and np.isfinite(far)
-                                     and 0.0 < far <= APPROACH_FAR_MAX):
-        raise ValueError(f"approach_far must be a relative error in (0, {APPROACH_FAR_MAX:g}] (the start teaches the agents "
-                         f"farther than it from the boundary), got {far!r}")
 
 
 def check_approach(approach: int) -> None:
@@ -346,16 +320,14 @@ def check_action_noise(action_noise: float) -> None:
 
 
 def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str | None = None,
-                    margins: Mapping[str, float] | None = None, approach: int = 0,
-                    approach_far: float | None = None) -> np.ndarray:
+                    margins: Mapping[str, float] | None = None, approach: int = 0) -> np.ndarray:
     """Every slot's teacher action ``(slots, dim)`` for the worlds of ``env`` (a
     :class:`~agents.mix_env.MixVecEnv`) now; ``teachers`` keeps each world's teacher by slot,
     made anew when the slot's world is redrawn. ``start`` is the policy spec the teacher
     :data:`START` names; ``margins`` the shield margins by fault kind (:func:`make_teacher`).
     On a world whose teacher is :data:`APPROACH_OF` and whose fault is not in
-    :data:`APPROACH_KEEPS`, the first ``approach`` steps of its episode, and with ``approach_far``
-    the agents whose relative error is above it, are taught by ``start`` behind the shield instead
-    (the approach from the ring; a :class:`Handover`)."""
+    :data:`APPROACH_KEEPS`, the first ``approach`` steps of its episode are taught by ``start``
+    behind the shield instead (the approach from the ring; a :class:`Handover`)."""
     from agents.backends import SHIELD_SUFFIX
     from swarm_env.frames import encode_velocity
 
@@ -369,10 +341,10 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str |
                     raise ValueError(f"the teacher of {kind!r} is the start policy, and none was given")
                 spec = start
             teacher = make_teacher(spec, kind, world, margins)
-            if (approach or approach_far is not None) and spec == APPROACH_OF and kind.partition("/")[2] not in APPROACH_KEEPS:
+            if approach and spec == APPROACH_OF and kind.partition("/")[2] not in APPROACH_KEEPS:
                 if start is None:
                     raise ValueError("approach needs the start policy, and none was given")
-                teacher = Handover(make_teacher(start + SHIELD_SUFFIX, kind, world, margins), teacher, world, approach, approach_far)
+                teacher = Handover(make_teacher(start + SHIELD_SUFFIX, kind, world, margins), teacher, world, approach)
             teachers[m] = (world_env, teacher)
         velocity = teachers[m][1].act_batch(world_env.sensed)
         labels = encode_velocity(velocity, world_env.normal, world_env.action_scale, world_env.action_power)
@@ -382,15 +354,14 @@ def teacher_actions(env: Any, teachers: dict[int, tuple[Any, ...]], start: str |
 
 def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str, Any], steps: int, seed: int,
             student: Any = None, start: str | None = None, margins: Mapping[str, float] | None = None,
-            approach: int = 0, action_noise: float = 0.0, approach_far: float | None = None) -> Demonstrations:
+            approach: int = 0, action_noise: float = 0.0) -> Demonstrations:
     """``steps`` steps of the mixture's worlds (seeded ``seed``), stepped by the teachers'
     actions, or by ``student``'s (a policy network) when given, each component plus Gaussian noise
     of standard deviation ``action_noise`` (seeded from ``seed``; clipped to ``[-1, 1]``, the
     action space); every living agent's observation
     with its teacher's action (``start``: the spec of the teacher :data:`START`; ``margins``:
-    the teachers' shield margins by fault kind, :func:`make_teacher`; ``approach``: and
-    ``approach_far``: the steps and the agents the start teaches on the snake's worlds,
-    :func:`teacher_actions`), its world group and its
+    the teachers' shield margins by fault kind, :func:`make_teacher`; ``approach``: the steps
+    the start teaches on the snake's worlds, :func:`teacher_actions`), its world group and its
     near flag (:func:`near_flags`)."""
     from agents.world_mix import WorldMixVecEnv
 
@@ -401,7 +372,7 @@ def collect(mixture: str, env_kwargs: Mapping[str, Any], overrides: Mapping[str,
     teachers: dict[int, tuple[Any, ...]] = {}
     xs, ys, gs, near, kinds, names = [], [], [], [], Counter(), {}
     for _ in range(steps):
-        labels = teacher_actions(env, teachers, start, margins, approach, approach_far)
+        labels = teacher_actions(env, teachers, start, margins, approach)
         alive = np.concatenate([w.slot_mask for w in env.worlds])
         xs.append(obs[alive].astype(np.float32))
         ys.append(labels[alive])
@@ -457,15 +428,14 @@ def fit(policy: Any, demos: Demonstrations, epochs: int, batch_size: int = 4096,
 def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, mixture: str = "generalist_2d_long100",
            rounds: int = 5, steps: int = 4000, epochs: int = 3, learning_rate: float = 1e-3, balance: float = 0.0,
            margins: Mapping[str, float] | None = None, link_order: bool = False, near_weight: float = 1.0, approach: int = 0,
-           action_noise: float = 0.0, approach_far: float | None = None, seed: int = 0, threads: int = 2) -> Path:
+           action_noise: float = 0.0, seed: int = 0, threads: int = 2) -> Path:
     """DAgger from the policy ``start`` (a warm-start spec, :mod:`agents.warm_start`) on
     ``mixture``'s worlds: ``rounds`` rounds of :func:`collect` (``steps`` steps each; the teachers
     step round 0, the student the rest) and :func:`fit` (``epochs`` passes over all data so far,
     weighted by world group with ``balance`` and near a neighbour by ``near_weight``,
     :func:`sample_weights`; the teachers behind the
     shield keep ``margins[fault]`` on a world of that fault kind, :func:`make_teacher`; the start
-    behind the shield teaches the first ``approach`` steps of the snake's worlds, and the agents
-    farther than ``approach_far`` from the boundary,
+    behind the shield teaches the first ``approach`` steps of the snake's worlds,
     :func:`teacher_actions`; the worlds are stepped with ``action_noise``, :func:`collect`). With
     ``link_order`` the fit starts from the start's network with its link slots labelled
     (:func:`agents.encoders.with_link_order`, acting as the start at first). Writes the run directory
@@ -501,9 +471,6 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     check_near_weight(near_weight)
     check_approach(approach)
     check_action_noise(action_noise)
-    if approach_far is not None:
-        check_approach_far(approach_far)
-        approach_far = float(approach_far)
     approach, near_weight, action_noise = int(approach), float(near_weight), float(action_noise)  # plain numbers for config.json
     margins = check_margins(margins)
     env_kwargs, overrides = config["env_kwargs"], world_overrides(config)
@@ -516,8 +483,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     started, data, log = time.perf_counter(), None, []
     for r in range(rounds):
         demos = collect(mixture, env_kwargs, overrides, steps, seed=seed * 1000 + r, student=None if r == 0 else policy,
-                        start=start, margins=margins, approach=approach, action_noise=action_noise,
-                        approach_far=approach_far)
+                        start=start, margins=margins, approach=approach, action_noise=action_noise)
         data = demos if data is None else data + demos
         losses = fit(policy, data, epochs, learning_rate=learning_rate, seed=seed * 1000 + r, balance=balance,
                      near_weight=near_weight)
@@ -531,7 +497,7 @@ def distil(out: str | Path, start: str = "pretrained:generalist_2d_stage2", *, m
     config |= {"seed": seed, "train_mix": mixture, "warm_start": record, "imitation": {
         "teachers": {k: [list(t) for t in v] for k, v in TEACHERS[dim].items()}, "rounds": rounds, "steps": steps,
         "epochs": epochs, "learning_rate": learning_rate, "balance": balance, "margins": margins, "link_order": link_order,
-        "near_weight": near_weight, "approach": approach, "approach_far": approach_far, "action_noise": action_noise, "near": round(float(data.near.mean()), 6), "kinds": dict(sorted(data.kinds.items())),
+        "near_weight": near_weight, "approach": approach, "action_noise": action_noise, "near": round(float(data.near.mean()), 6), "kinds": dict(sorted(data.kinds.items())),
         "groups": dict(sorted(zip(data.group_names, np.bincount(data.groups).tolist(), strict=True))), "log": log,
         "seconds": round(time.perf_counter() - started, 1), "threads": threads, "note": START_RUN_NOTE}}
     (out / "config.json").write_text(json.dumps(config, indent=2))
@@ -579,7 +545,7 @@ def _margin_item(text: str) -> tuple[str, float]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m agents.imitation --out DIR [--recipe NAME | --start SPEC --mixture NAME --rounds R --steps S
-    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order --near-weight W --approach K --approach-far E --action-noise S] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
+    --epochs K --learning-rate LR --balance B --margin FAULT=M... --link-order --near-weight W --approach K --action-noise S] [--seed S] [--threads T]``: :func:`distil` into ``DIR``."""
     parser = argparse.ArgumentParser(prog="python -m agents.imitation", description=__doc__.split("\n\n")[0] if __doc__ else None)
     parser.add_argument("--out", required=True, help="the run directory to write")
     parser.add_argument("--recipe", default=None, choices=sorted(RECIPES),
@@ -601,16 +567,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--approach", type=int, default=None, metavar="K",
                         help=f"the start behind the shield teaches the first K steps of each episode of the worlds {APPROACH_OF} teaches, "
                              f"but those under {', '.join(APPROACH_KEEPS)} (default 0)")
-    parser.add_argument("--approach-far", type=float, default=None, metavar="E",
-                        help="the start behind the shield also teaches, on the same worlds as --approach, each agent whose relative "
-                             "error is above E (default: none)")
     parser.add_argument("--action-noise", type=float, default=None, metavar="S",
                         help="step the worlds with Gaussian noise of standard deviation S on each action component; "
                              "the labels stay the teachers' (default 0)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
-    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order", "near_weight", "approach", "action_noise", "approach_far")
+    given = {k: v for k, v in vars(args).items() if k in ("start", "mixture", "rounds", "steps", "epochs", "learning_rate", "balance", "link_order", "near_weight", "approach", "action_noise")
              and v is not None}
     if args.margin is not None:
         given["margins"] = dict(args.margin)

@@ -185,49 +185,6 @@ def test_a_handover_acts_as_first_in_the_envs_still_in_their_first_steps_and_as_
         imitation.Handover(first, then, world, -1)
 
 
-def test_a_handover_by_distance_gives_first_the_agents_farther_than_it_from_the_boundary():
-    class Constant:
-        def __init__(self, value):
-            self.value = value
-
-        def act_batch(self, obs):
-            return np.full((obs.shape[0], obs.shape[1], 2), self.value)
-
-    world = swarm_env.World(swarm_env.make_config("paper_2d_swarm", n_agents=6), num_envs=2)
-    world.reset(seed=3, positions=np.random.default_rng(3).uniform(-2.5, 2.5, (2, 6, 2)))
-    world.steps[:] = 50  # past any step handover
-    error = world.sensing.relative_error
-    far = float(np.median(error))
-    got = imitation.Handover(Constant(1.0), Constant(2.0), world, 0, far).act_batch(np.zeros((2, 6, 7)))
-    np.testing.assert_array_equal(got[..., 0], np.where(error > far, 1.0, 2.0))
-    assert (error > far).any() and (error <= far).any()
-    world.steps[:] = [0, 50]  # the step handover too: env 0 is all first's
-    got = imitation.Handover(Constant(1.0), Constant(2.0), world, 3, far).act_batch(np.zeros((2, 6, 7)))
-    np.testing.assert_array_equal(got[..., 0], [[1.0] * 6, np.where(error[1] > far, 1.0, 2.0)])
-    for bad in (0.0, -0.1, float("inf"), True, 11.0):
-        with pytest.raises(ValueError, match="approach_far must be a relative error in \\(0, 10\\]"):
-            imitation.Handover(Constant(1.0), Constant(2.0), world, 0, bad)
-
-
-def test_approach_far_relabels_only_the_far_agents_of_the_snakes_worlds_but_lag():
-    from agents.world_mix import WorldMixVecEnv
-
-    start = "pretrained:generalist_2d_stage2"
-    env = WorldMixVecEnv("generalist_2d_long100", seed=6,
-                         env_kwargs={"frame": "gradient_log", "action_scale": 12.0, "action_power": 2.0, "history": 4})
-    env.reset()
-    for _ in range(20):  # past the start, so that some agents are near the boundary and some are not
-        env.step(imitation.teacher_actions(env, {}, start))
-    got = imitation.teacher_actions(env, {}, start, approach_far=0.02)
-    plain = imitation.teacher_actions(env, {}, start)
-    far = np.concatenate([
-        (w.world.sensing.relative_error[0] > 0.02) & w.slot_mask.reshape(-1)
-        & (imitation.teacher_spec(kind, w.n_agents) == "snake+shield") & (not kind.endswith("/lag"))
-        for kind, w in zip(env.kinds_now, env.worlds, strict=True)])
-    np.testing.assert_array_equal(got[~far], plain[~far])
-    assert far.any() and not np.allclose(got[far], plain[far])
-
-
 def test_fit_moves_the_mean_action_to_the_teachers():
     from agents.safe_policy import load_network
     from agents.warm_start import policy_directory
@@ -478,8 +435,6 @@ def _reset(world):
     (["--recipe", "generalist_2d", "--approach", "5"], "is the whole call; drop --approach\n"),
     (["--approach", "-2"], "approach must be an int >= 0"),
     (["--action-noise", "2"], "action_noise must be a finite number in [0, 1]"),
-    (["--approach-far", "0"], "approach_far must be a relative error in (0, 10]"),
-    (["--recipe", "generalist_2d", "--approach-far", "0.05"], "is the whole call; drop --approach-far\n"),
     (["--recipe", "generalist_2d", "--action-noise", "0.1"], "is the whole call; drop --action-noise\n"),
     (["--recipe", "generalist_2d", "--near-weight", "4"], "is the whole call; drop --near-weight\n"),
     (["--margin", "lgg=3"], "margins name no fault kind ['lgg']"),

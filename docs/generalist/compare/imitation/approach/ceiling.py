@@ -2,9 +2,7 @@
 A for the first K steps of each episode, policy B after (:class:`agents.imitation.Handover`, the
 teacher's own class). Each validation world of the 2D generalist
 (8 episodes, the runs' validation seeds, never the benchmark's) gives the swarm mean error and the
-collisions an episode from step 5, for each K (0: B alone). An entry ``far=E`` of the list is the
-handover by distance instead (``--approach-far E``): A for each agent whose relative error is above
-E, at any step.
+collisions an episode from step 5, for each K (0: B alone).
 
 ``python ceiling.py swarm_n10,swarm_n25 pretrained:generalist_2d_stage2+shield snake+shield 0,15,25``
 from a clone prints rows of ``ceiling.md``."""
@@ -21,18 +19,15 @@ from swarm_env.world import World
 
 run = RunConfig.of({**run_config(pretrained.directory("generalist_2d")), "eval_episodes": 8})
 worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
-first, then, ks = sys.argv[2], sys.argv[3], sys.argv[4].split(",")
-print("| world | " + " | ".join(f"error > {k[4:]}" if k.startswith("far=") else f"K = {k}" for k in ks) + " |")
+first, then, ks = sys.argv[2], sys.argv[3], [int(k) for k in sys.argv[4].split(",")]
+print("| world | " + " | ".join(f"K = {k}" for k in ks) + " |")
 print("| --- " * (len(ks) + 1) + "|")
 for label in sys.argv[1].split(","):
     world_config = run.held_out_world(*worlds[label])
     cells = []
     for k in ks:
         world = World(world_config, run.eval_episodes)
-        far, steps = (float(k[4:]), 0) if k.startswith("far=") else (None, int(k))
-        policy = make_any_policy(then, world)
-        if steps or far is not None:
-            policy = Handover(make_any_policy(first, world), policy, world, steps, far)
+        policy = make_any_policy(then, world) if k == 0 else Handover(make_any_policy(first, world), make_any_policy(then, world), world, k)
         s = summarise(rollout(world_config, policy, run.eval_episodes, run.eval_seed, world=world))
         cells.append(f"{100 * s['mean_error']:.3f}%, {s['collisions_after_5']:.2f}")
     print(f"| `{label}` | " + " | ".join(cells) + " |", flush=True)
