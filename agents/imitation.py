@@ -45,7 +45,8 @@ Six options change the data, its weight, its labels and the network. The 2D reci
 (``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"), and
 ``near_weight`` 4 with ``approach`` 15, which together moved every seed's log-error score above
 every run without them (``docs/generalist/compare/imitation/near_weight/``, and the guide's "Near
-a neighbour"); ``balance`` and ``margins`` did not help (``docs/generalist/compare/imitation/variants/``):
+a neighbour"); ``balance`` and ``margins`` did not help (``docs/generalist/compare/imitation/variants/``), nor did
+``action_noise`` (``docs/generalist/compare/imitation/action_noise/``):
 
 | option | what it does |
 | --- | --- |
