@@ -284,7 +284,8 @@ class Handover:
     ``docs/generalist/compare/imitation/approach/ceiling.py`` measures it as a policy."""
 
     def __init__(self, first: Any, then: Any, world: Any, steps: int) -> None:
-        check_approach(steps)
+        if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
+            raise ValueError(f"steps must be an int >= 0 (the steps of an episode first commands), got {steps!r}")
         self.first, self.then, self.world, self.steps = first, then, world, int(steps)
 
     def reset(self) -> None:
@@ -569,8 +570,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help=f"the start behind the shield teaches the first K steps of each episode of the worlds {APPROACH_OF} teaches, "
                              f"but those under {', '.join(APPROACH_KEEPS)} (default 0)")
     parser.add_argument("--action-noise", type=float, default=None, metavar="S",
-                        help="step the worlds with Gaussian noise of standard deviation S on each action component; "
-                             "the labels stay the teachers' (default 0)")
+                        help="step the worlds with Gaussian noise of standard deviation S in [0, 1] (action units) on each "
+                             "action component, clipped to [-1, 1]; the labels stay the teachers' (default 0)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)

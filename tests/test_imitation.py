@@ -181,7 +181,7 @@ def test_a_handover_acts_as_first_in_the_envs_still_in_their_first_steps_and_as_
     world.steps[:] = 3  # every env past the handover: first is no longer asked
     np.testing.assert_array_equal(policy.act_batch(np.zeros((3, 4, 7))), 2.0)
     assert (first.calls, then.calls) == (1, 2)
-    with pytest.raises(ValueError, match="approach must be an int >= 0"):
+    with pytest.raises(ValueError, match="steps must be an int >= 0"):
         imitation.Handover(first, then, world, -1)
 
 
@@ -393,6 +393,21 @@ def test_distil_writes_a_run_that_validates_and_warm_starts(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_distil_steps_every_round_with_its_action_noise_and_records_it(tmp_path):
+    from safetensors.torch import load_file
+
+    kwargs = {"rounds": 2, "steps": 2, "epochs": 1, "threads": 1}
+    quiet = imitation.distil(tmp_path / "quiet", **kwargs)
+    noisy = imitation.distil(tmp_path / "noisy", **kwargs, action_noise=0.2)
+    quiet_log = json.loads((quiet / "config.json").read_text())["imitation"]
+    noisy_log = json.loads((noisy / "config.json").read_text())["imitation"]
+    assert (quiet_log["action_noise"], noisy_log["action_noise"]) == (0.0, 0.2)
+    # round 0 (stepped by the teachers) and round 1 (by the student) both see other states
+    for stage in ("rounds/round_0", "last"):
+        ours, theirs = (load_file(str(run / stage / "policy.safetensors")) for run in (noisy, quiet))
+        assert any(not (ours[k] == theirs[k]).all() for k in ours), stage
+
+
 def test_link_order_fits_the_starts_network_with_its_link_slots_labelled(tmp_path):
     """``--link-order`` fits :func:`agents.encoders.with_link_order`'s copy of the start: the run's
     network reads a one-hot over the four ring slots, its config says so, and it loads and acts."""
@@ -486,6 +501,7 @@ def test_a_shipped_imitation_model_is_its_recipe_and_acts_on_every_world_of_its_
     assert record.get("margins", {}) == spec.get("margins", {})
     assert record.get("near_weight", 1.0) == spec.get("near_weight", 1.0)  # recorded since the near weight was added
     assert record.get("approach", 0) == spec.get("approach", 0)
+    assert record.get("action_noise", 0.0) == spec.get("action_noise", 0.0)  # recorded since the noise was added
     start = json.loads((pretrained.directory(spec["start"].partition(":")[2]) / "policy.json").read_text())
     # fitted from the shipped model its recipe names, bit for bit, into other weights
     assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["start"], start["weights_sha256"])
