@@ -43,9 +43,10 @@ One round of :func:`distil`:
 Six options change the data, its weight, its labels and the network. The 2D recipe uses
 ``link_order``, the one that moved every seed outside the spread of the recipe without it
 (``docs/generalist/compare/imitation/link_order/``, and the guide's "Labelled links"), and
-``near_weight`` 4 with ``approach`` 15, which together moved every seed's log-error score above
-every run without them (``docs/generalist/compare/imitation/near_weight/``, and the guide's "Near
-a neighbour"); ``balance`` and ``margins`` did not help (``docs/generalist/compare/imitation/variants/``), nor did
+``near_weight`` 4 with ``approach`` 15, which together moved the pick's three seeds' log-error
+scores above every run without them (``docs/generalist/compare/imitation/near_weight/``, and the
+guide's "Near a neighbour"; three more seeds fall back among those runs,
+``docs/generalist/compare/imitation/recipe_seeds/``); ``balance`` and ``margins`` did not help (``docs/generalist/compare/imitation/variants/``), nor did
 ``action_noise`` (``docs/generalist/compare/imitation/action_noise/``):
 
 | option | what it does |
