@@ -79,6 +79,7 @@ from typing import Any
 import numpy as np
 
 from agents.recipes import IMITATION_RECIPES
+from swarm_env.checks import is_int, is_real
 
 #: The teacher that is the fitted policy's own start, frozen: it keeps what the start does well.
 START = "start"
@@ -199,8 +200,7 @@ def near_flags(world: Any) -> np.ndarray:
 
 def check_near_weight(near_weight: float) -> None:
     """``ValueError`` unless ``near_weight`` is a real number in ``[1, NEAR_WEIGHT_MAX]`` (:func:`sample_weights`)."""
-    if isinstance(near_weight, bool) or not (isinstance(near_weight, int | float | np.integer | np.floating)
-                                             and np.isfinite(near_weight) and 1.0 <= near_weight <= NEAR_WEIGHT_MAX):
+    if not (is_real(near_weight) and np.isfinite(near_weight) and 1.0 <= near_weight <= NEAR_WEIGHT_MAX):
         raise ValueError(f"near_weight must be a finite number in [1, {NEAR_WEIGHT_MAX:g}] (1: near samples weigh as the rest), "
                          f"got {near_weight!r}")
 
@@ -285,7 +285,7 @@ class Handover:
     ``docs/generalist/compare/imitation/approach/ceiling.py`` measures it as a policy."""
 
     def __init__(self, first: Any, then: Any, world: Any, steps: int) -> None:
-        if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 0:
+        if not (is_int(steps) and steps >= 0):
             raise ValueError(f"steps must be an int >= 0 (the steps of an episode first commands), got {steps!r}")
         self.first, self.then, self.world, self.steps = first, then, world, int(steps)
 
@@ -306,7 +306,7 @@ class Handover:
 
 def check_approach(approach: int) -> None:
     """``ValueError`` unless ``approach`` is an int of at least 0 (steps; :func:`teacher_actions`)."""
-    if isinstance(approach, bool) or not isinstance(approach, int | np.integer) or approach < 0:
+    if not (is_int(approach) and approach >= 0):
         raise ValueError(f"approach must be an int >= 0 (the steps of an episode the start teaches; 0: none), got {approach!r}")
 
 
@@ -316,8 +316,7 @@ ACTION_NOISE_MAX = 1.0
 
 def check_action_noise(action_noise: float) -> None:
     """``ValueError`` unless ``action_noise`` is a real number in ``[0, ACTION_NOISE_MAX]`` (:func:`collect`)."""
-    if isinstance(action_noise, bool) or not (isinstance(action_noise, int | float | np.integer | np.floating)
-                                              and np.isfinite(action_noise) and 0.0 <= action_noise <= ACTION_NOISE_MAX):
+    if not (is_real(action_noise) and np.isfinite(action_noise) and 0.0 <= action_noise <= ACTION_NOISE_MAX):
         raise ValueError(f"action_noise must be a finite number in [0, {ACTION_NOISE_MAX:g}] (the standard deviation of the "
                          f"noise on each action component; 0: none), got {action_noise!r}")
 
