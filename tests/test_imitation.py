@@ -502,6 +502,7 @@ def test_a_shipped_imitation_model_is_its_recipe_and_acts_on_every_world_of_its_
     assert record.get("near_weight", 1.0) == spec.get("near_weight", 1.0)  # recorded since the near weight was added
     assert record.get("approach", 0) == spec.get("approach", 0)
     assert record.get("action_noise", 0.0) == spec.get("action_noise", 0.0)  # recorded since the noise was added
+    assert record.get("link_order", False) == spec.get("link_order", False)
     start = json.loads((pretrained.directory(spec["start"].partition(":")[2]) / "policy.json").read_text())
     # fitted from the shipped model its recipe names, bit for bit, into other weights
     assert (config["warm_start"]["policy"], config["warm_start"]["weights_sha256"]) == (spec["start"], start["weights_sha256"])
