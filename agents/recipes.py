@@ -172,6 +172,15 @@ def pick_score(row: Mapping[str, float]) -> float:
     return float(row["log_error_score"]) - collision_score(row)
 
 
+def with_pick_scores(row: dict[str, float]) -> dict[str, float]:
+    """``row`` (of :func:`agents.world_mix.evaluate_mixture`) with ``safe_worlds``,
+    ``collision_score`` and ``pick_score`` added (the functions of those names); returns it."""
+    row["safe_worlds"] = float(safe_worlds(row))
+    row["collision_score"] = collision_score(row)
+    row["pick_score"] = pick_score(row)
+    return row
+
+
 def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None = None) -> dict[str, float]:
     """The run's final model (``last/``, what :func:`ship` copies) measured on the validation
     worlds of ``mixture`` (default the run's own), ``episodes`` episodes each on the run's
@@ -201,10 +210,7 @@ def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None
     def policy_for(world_config: Any) -> Any:
         return load_policy(run, World(world_config, 1).layout, which="last")
 
-    row = evaluate_mixture(policy_for, {**config, "train_mix": mix.name, "eval_episodes": int(episodes)})
-    row["safe_worlds"] = float(safe_worlds(row))
-    row["collision_score"] = collision_score(row)
-    row["pick_score"] = pick_score(row)
+    row = with_pick_scores(evaluate_mixture(policy_for, {**config, "train_mix": mix.name, "eval_episodes": int(episodes)}))
     cache.write_text(json.dumps({"protocol": protocol, "row": row}, indent=1))
     return row
 

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from agents.policies import load_policy
-from agents.recipes import collision_score, pick_score, safe_worlds
+from agents.recipes import with_pick_scores
 from agents.runs import run_config
 from agents.world_mix import evaluate_mixture
 from baselines.policies import BatchPolicy
@@ -42,10 +42,7 @@ def policy_for(world_config):
     return Mean([load_policy(r, layout, which="last") for r in runs])
 
 
-row = evaluate_mixture(policy_for, {**config, "train_mix": "generalist_2d", "eval_episodes": 8})
-row["safe_worlds"] = float(safe_worlds(row))
-row["collision_score"] = collision_score(row)
-row["pick_score"] = pick_score(row)
+row = with_pick_scores(evaluate_mixture(policy_for, {**config, "train_mix": "generalist_2d", "eval_episodes": 8}))
 with open(out, "w") as f:
     json.dump({"runs": runs, "row": row}, f, indent=1)
 print(json.dumps({k: round(v, 4) for k, v in row.items() if "/" in k or "score" in k}, indent=0))
