@@ -65,6 +65,11 @@ files, with pickle). Loading ``policy.json`` + ``policy.safetensors``
   memory in place of the ``history`` window. Its ``policy.json`` names sb3-contrib's
   ``RecurrentActorCriticPolicy`` and loads as ``ppo:DIR``; the loaded policy carries each agent's
   LSTM state through an episode and forgets it at ``reset`` (:class:`agents.policies.LearnedPolicy`).
+- **Anchored PPO** (``hyperparams`` ``anchor_weight`` and ``critic_warmup``, with a warm start):
+  :class:`agents.anchored.AnchoredPPO`, PPO's loss plus the squared distance of the mean action
+  from the warm start's, after a critic warm-up; for training on from an imitation-fitted policy
+  without losing the fit. ``link_order`` builds the encoder with its link slots labelled
+  (:func:`agents.encoders.with_link_order`), as the shipped ``generalist_2d`` has them.
 - **Best checkpoint** by the mean per-agent reward of ``eval_episodes`` held-out episodes of the
   scenario's full length (the task's objective: error, travel and collisions together); the
   relative error, speed along the boundary, coverage and collisions are logged beside it.
@@ -123,7 +128,12 @@ PPO_DEFAULTS: dict[str, Any] = {
     "log_std_final": None,
     "encoder": "mlp",
     "critic": "local",
+    "link_order": False,
+    "anchor_weight": 0.0,
+    "critic_warmup": 0,
 }
+#: the hyper-parameters of :class:`agents.anchored.AnchoredPPO` (PPO with them at 0)
+ANCHOR_KEYS = ("anchor_weight", "critic_warmup")
 SAC_DEFAULTS: dict[str, Any] = {
     "learning_rate": 3e-4,
     "lr_schedule": "constant",
@@ -156,8 +166,19 @@ def recurrent_ppo_class() -> type:
     return RecurrentPPO
 
 
-def algo_class(algo: str) -> type:
-    """The SB3 (or sb3-contrib) class that trains ``algo``."""
+def is_anchored(hyperparams: dict[str, Any]) -> bool:
+    """Whether a run's ``hyperparams`` ask for :class:`agents.anchored.AnchoredPPO` (an anchor or a
+    critic warm-up; configs from before the option have neither)."""
+    return any(hyperparams.get(k, 0) for k in ANCHOR_KEYS)
+
+
+def algo_class(algo: str, hyperparams: dict[str, Any] | None = None) -> type:
+    """The SB3 (or sb3-contrib) class that trains ``algo`` with ``hyperparams``: PPO with an anchor
+    is :class:`agents.anchored.AnchoredPPO`."""
+    if algo == "ppo" and is_anchored(hyperparams or {}):
+        from agents.anchored import AnchoredPPO
+
+        return AnchoredPPO
     if algo == "recurrent_ppo":
         return recurrent_ppo_class()
     from stable_baselines3 import PPO, SAC
@@ -166,13 +187,16 @@ def algo_class(algo: str) -> type:
 
 
 class LinearDecay:
-    """Learning-rate schedule ``initial * progress_remaining`` (picklable, unlike a lambda)."""
+    """Learning-rate schedule ``initial * progress_remaining``, never below 0 (picklable, unlike a
+    lambda). SB3's ``progress_remaining`` is ``1 - steps / total_steps``, which a rollout that
+    overshoots the budget takes below 0: unclamped, a budget smaller than one rollout (64 steps of
+    every slot) trained at a negative rate, i.e. up the loss."""
 
     def __init__(self, initial: float) -> None:
         self.initial = float(initial)
 
     def __call__(self, progress_remaining: float) -> float:
-        return self.initial * progress_remaining
+        return self.initial * max(progress_remaining, 0.0)
 
 
 # ---------------------------------------------------------------------------- configuration
@@ -199,6 +223,16 @@ def checked_hyperparams(algo: str, hyperparams: dict[str, Any] | None) -> dict[s
             raise ValueError(f"hyper-parameter encoder must be one of {ENCODERS}, got {hp['encoder']!r}")
         if hp["critic"] not in CRITICS:
             raise ValueError(f"hyper-parameter critic must be one of {CRITICS}, got {hp['critic']!r}")
+        if not isinstance(hp["link_order"], bool):
+            raise ValueError(f"hyper-parameter link_order must be True or False, got {hp['link_order']!r}")
+        if hp["link_order"] and hp["encoder"] == "mlp":
+            raise ValueError("hyper-parameter link_order labels the link slots of the 'deepsets' and 'attention' encoders, "
+                             "not of encoder 'mlp'")
+        from agents.anchored import check_anchor
+
+        check_anchor(hp["anchor_weight"], hp["critic_warmup"])
+        if algo != "ppo" and is_anchored(hp):
+            raise ValueError(f"hyper-parameters {', '.join(ANCHOR_KEYS)} are PPO's (agents.anchored), not {algo}'s")
         final = hp["log_std_final"]
         if final is not None and not (is_real(final) and np.isfinite(final) and final < hp["log_std_init"]):
             raise ValueError(f"hyper-parameter log_std_final must be None or a number below log_std_init "
@@ -261,6 +295,8 @@ def build_config(
     closing = checked_closing_penalty(closing_penalty)
     if warm_start is not None and algo != "ppo":
         raise ValueError(f"warm_start starts a PPO run from a PPO policy, got algo {algo!r}")
+    if hp.get("anchor_weight") and warm_start is None:
+        raise ValueError(f"hyper-parameter anchor_weight {hp['anchor_weight']!r} anchors the run to its warm start: give warm_start")
     from agents.warm_start import checked_warm_start
 
     start = checked_warm_start(warm_start)
@@ -372,11 +408,15 @@ def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -
     learning_rate = LinearDecay(lr) if schedule == "linear" else lr
     net = hp.pop("net_arch")
     common = {"seed": config["seed"], "device": "cpu", "verbose": 0, "tensorboard_log": tensorboard_log}
-    algo_cls = algo_class(config["algo"])
+    algo_cls = algo_class(config["algo"], hp)
     if config["algo"] in PPO_FAMILY:
         policy_kwargs = {"net_arch": {"pi": list(net), "vf": list(net)}, "log_std_init": hp.pop("log_std_init")}
         hp.pop("log_std_final", None)  # a callback's (noise_ceiling), not PPO's
         encoder, critic = hp.pop("encoder", "mlp"), hp.pop("critic", "local")
+        link_order = hp.pop("link_order", False)
+        if not is_anchored(hp):  # AnchoredPPO takes them; PPO does not
+            for key in ANCHOR_KEYS:
+                hp.pop(key, None)
         recurrent = config["algo"] == "recurrent_ppo"
         policy: Any = "MlpLstmPolicy" if recurrent else "MlpPolicy"
         policy_kwargs |= {name: hp.pop(name) for name in LSTM_KEYWORDS if recurrent}
@@ -387,7 +427,8 @@ def make_model(config: dict[str, Any], venv: Any, tensorboard_log: str | None) -
             # a local critic reads the actor's features, so the LSTM policy takes the encoder as it is
             policy = policy if recurrent else SwarmPolicy
             policy_kwargs |= {"features_extractor_class": SwarmFeatures,
-                              "features_extractor_kwargs": {"layout": layout, "encoder": encoder, "critic": critic}}
+                              "features_extractor_kwargs": {"layout": layout, "encoder": encoder, "critic": critic,
+                                                            **({"link_order": True} if link_order else {})}}
         return algo_cls(policy, venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
     policy_kwargs = {"net_arch": list(net)}
     return algo_cls("MlpPolicy", venv, learning_rate=learning_rate, policy_kwargs=policy_kwargs, **hp, **common)
@@ -685,7 +726,7 @@ def run(
     if resume is not None:
         model_path, norm_path = found
         venv = VecNormalize.load(str(norm_path), venv) if norm_path.is_file() else VecNormalize(venv, gamma=gamma)
-        model = algo_class(config["algo"]).load(model_path, env=venv, device="cpu", tensorboard_log=tb)
+        model = algo_class(config["algo"], config["hyperparams"]).load(model_path, env=venv, device="cpu", tensorboard_log=tb)
         if (resume / "best.json").is_file():
             best = json.loads((resume / "best.json").read_text())
             # a best.json from before a mixture run's selection key (log_error_score) ranks nothing
@@ -697,6 +738,11 @@ def run(
             from agents.warm_start import warm_start
 
             warm_start(model, venv, config["warm_start"], config["env_kwargs"])  # refuses a policy that does not fit, before out is written
+    if config.get("warm_start") and is_anchored(config["hyperparams"]):
+        from agents.safe_policy import load_network
+        from agents.warm_start import policy_directory
+
+        model.set_anchor(load_network(policy_directory(config["warm_start"]["policy"]))[0])  # fresh or resumed
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(config, indent=2))
     slots = venv.num_envs

@@ -836,6 +836,7 @@ API_SECTIONS: list[tuple[str, str, list[str]]] = [
             "agents.world_mix",
             "agents.closing",
             "agents.warm_start",
+            "agents.anchored",
             "agents.imitation",
             "agents.recipes",
             "agents.pilots",

@@ -1,0 +1,136 @@
+"""PPO anchored to the policy it starts from: reinforcement learning that keeps what imitation taught.
+
+Two pilots of reinforcement learning from an imitation-fitted policy lost the fit within 2 M
+agent-steps (``docs/guides/generalist.md``, "Imitation"): the reward does not pay for what the
+teachers do on the gyres and at N = 100, and the critic starts from another policy's values on an
+encoder the fit moved. :class:`AnchoredPPO` is PPO with two changes for that start:
+
+| change | hyper-parameter | what it does |
+| --- | --- | --- |
+| the anchor | ``anchor_weight`` (``w``) | adds ``w * mean_b ||mu(o_b) - mu_0(o_b)||^2`` to PPO's loss: the squared distance of the policy's mean action from the start's, on the rollout's own observations ``o_b``; ``mu_0`` is the run's warm start (``--warm-start``), frozen, read again from its weights and JSON when the run resumes |
+| a critic warm-up | ``critic_warmup`` | for the first ``critic_warmup`` agent-steps PPO's policy term is left out: the critic and the anchor train, so the critic learns this policy's values before the actor follows them |
+
+The anchor is a behaviour-cloning term towards the start, as in DAPG (Rajeswaran et al., 2018),
+with the start's actions in place of demonstrations, and the squared distance of the means is the
+KL divergence of two Gaussians of the same spread up to a scale. At ``anchor_weight = 0`` and
+``critic_warmup = 0`` the loss is PPO's. The anchor leaves the action noise (``log_std``) free.
+
+The policy it trains is an ordinary SB3 PPO policy: it exports, loads and warm-starts as any
+other (``algo`` ``"ppo"`` in ``policy.json``). ``agents.train`` builds this class for a PPO run
+whose ``anchor_weight`` or ``critic_warmup`` is set.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3 import PPO
+from stable_baselines3.common.utils import explained_variance
+from torch.nn import functional
+
+from swarm_env.checks import is_real
+
+
+def check_anchor(anchor_weight: Any, critic_warmup: Any) -> tuple[float, int]:
+    """``(anchor_weight, critic_warmup)`` as numbers, or ``ValueError`` naming the one that is not
+    a finite number >= 0 (the weight) or an int >= 0 (the warm-up, in agent-steps)."""
+    if not (is_real(anchor_weight) and np.isfinite(anchor_weight) and anchor_weight >= 0):
+        raise ValueError(f"hyper-parameter anchor_weight must be a finite number >= 0, got {anchor_weight!r}")
+    if isinstance(critic_warmup, bool) or not isinstance(critic_warmup, (int, np.integer)) or critic_warmup < 0:
+        raise ValueError(f"hyper-parameter critic_warmup must be an int >= 0 (agent-steps), got {critic_warmup!r}")
+    return float(anchor_weight), int(critic_warmup)
+
+
+class AnchoredPPO(PPO):
+    """SB3's PPO with the anchor and the critic warm-up of the module table. The arguments are
+    PPO's, plus ``anchor_weight`` and ``critic_warmup``; ``clip_range_vf`` and ``target_kl`` are
+    refused (the update below does not have them)."""
+
+    def __init__(self, *args: Any, anchor_weight: float = 0.0, critic_warmup: int = 0, **kwargs: Any) -> None:
+        self.anchor_weight, self.critic_warmup = check_anchor(anchor_weight, critic_warmup)
+        for name in ("clip_range_vf", "target_kl"):
+            if kwargs.get(name) is not None:
+                raise ValueError(f"AnchoredPPO does not take {name} (got {kwargs[name]!r}); leave it None")
+        super().__init__(*args, **kwargs)
+        self.anchor_policy: Any = None
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "anchor_policy"]  # read again from the warm start
+
+    def set_anchor(self, policy: Any) -> None:
+        """Anchor to ``policy`` (a policy of the same network as the model's): a frozen copy."""
+        self.anchor_policy = copy.deepcopy(policy)
+        self.anchor_policy.set_training_mode(False)
+        for p in self.anchor_policy.parameters():
+            p.requires_grad_(False)
+
+    def _evaluate(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
+        """``(values, log_prob, entropy, mean action)`` of the policy on ``obs`` in one pass (SB3's
+        ``evaluate_actions`` plus the distribution's mean)."""
+        policy = self.policy
+        features = policy.extract_features(obs)
+        if policy.share_features_extractor:
+            latent_pi, latent_vf = policy.mlp_extractor(features)
+        else:
+            latent_pi = policy.mlp_extractor.forward_actor(features[0])
+            latent_vf = policy.mlp_extractor.forward_critic(features[1])
+        distribution = policy._get_action_dist_from_latent(latent_pi)
+        return (policy.value_net(latent_vf).flatten(), distribution.log_prob(actions), distribution.entropy(),
+                distribution.distribution.mean)
+
+    def train(self) -> None:
+        """One PPO update on the rollout buffer, with the anchor and the warm-up."""
+        if self.anchor_weight and self.anchor_policy is None:
+            raise RuntimeError("AnchoredPPO.train: anchor_weight is set but there is no anchor; call set_anchor(policy) before learn()")
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        clip_range = self.clip_range(self._current_progress_remaining)
+        warm = self.num_timesteps <= self.critic_warmup
+        logs: dict[str, list[float]] = {k: [] for k in ("pg", "value", "entropy", "anchor", "kl", "clip")}
+        for _ in range(self.n_epochs):
+            for data in self.rollout_buffer.get(self.batch_size):
+                values, log_prob, entropy, mean = self._evaluate(data.observations, data.actions)
+                advantages = data.advantages
+                if self.normalize_advantage and len(advantages) > 1:
+                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                ratio = th.exp(log_prob - data.old_log_prob)
+                policy_loss = -th.min(advantages * ratio, advantages * th.clamp(ratio, 1 - clip_range, 1 + clip_range)).mean()
+                value_loss = functional.mse_loss(data.returns, values)
+                entropy_loss = -th.mean(entropy)
+                if self.anchor_weight:
+                    with th.no_grad():
+                        anchor_mean = self.anchor_policy.get_distribution(data.observations).distribution.mean
+                    anchor_loss = ((mean - anchor_mean) ** 2).sum(dim=-1).mean()
+                else:
+                    anchor_loss = th.zeros(())
+                loss = (0.0 if warm else 1.0) * policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss \
+                    + self.anchor_weight * anchor_loss
+                self.policy.optimizer.zero_grad()
+                loss.backward()
+                th.nn.utils.clip_grad_norm_(self.policy.parameters(), self.max_grad_norm)
+                self.policy.optimizer.step()
+                with th.no_grad():
+                    log_ratio = log_prob - data.old_log_prob
+                    logs["kl"].append(float(th.mean((th.exp(log_ratio) - 1) - log_ratio)))
+                logs["pg"].append(policy_loss.item())
+                logs["value"].append(value_loss.item())
+                logs["entropy"].append(entropy_loss.item())
+                logs["anchor"].append(anchor_loss.item())
+                logs["clip"].append(float(th.mean((th.abs(ratio - 1) > clip_range).float())))
+            self._n_updates += 1
+        record = self.logger.record
+        record("train/policy_gradient_loss", np.mean(logs["pg"]))
+        record("train/value_loss", np.mean(logs["value"]))
+        record("train/entropy_loss", np.mean(logs["entropy"]))
+        record("train/anchor_loss", np.mean(logs["anchor"]))
+        record("train/approx_kl", np.mean(logs["kl"]))
+        record("train/clip_fraction", np.mean(logs["clip"]))
+        record("train/critic_warmup", float(warm))
+        record("train/explained_variance", explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten()))
+        if hasattr(self.policy, "log_std"):
+            record("train/std", th.exp(self.policy.log_std).mean().item())
+        record("train/n_updates", self._n_updates, exclude="tensorboard")
+        record("train/clip_range", clip_range)
