@@ -1,21 +1,29 @@
 """The pilot of ``docs/generalist/compare/anchored``: reinforcement learning that keeps what
-imitation taught. The ``generalist_2d_stage2`` recipe (its mixture, reward and learning rate 1e-4),
-started from the shipped ``generalist_2d`` (the imitation recipe's seed 1) and anchored to it
-(:mod:`agents.anchored`): PPO's loss plus ``ANCHOR`` times the squared distance of the mean action
-from the start's, after a critic warm-up of ``WARMUP`` agent-steps.
-``python anchored.py ANCHOR WARMUP SEED [STEPS]`` from a clone writes
-``runs/anchored/w{ANCHOR}_u{WARMUP}_seed_{SEED}``."""
+imitation taught. The ``generalist_2d_stage2`` recipe (its mixture, reward and learning rate 1e-4,
+4 M agent-steps), started from the shipped ``generalist_2d`` (the imitation recipe's seed 1) and
+anchored to it (:mod:`agents.anchored`): PPO's loss plus ``W`` times the squared distance of the
+mean action from the start's (default 100), after a critic warm-up of ``U`` agent-steps (default
+500 000). ``python anchored.py SEED [STEPS [OUT]] [--anchor W] [--warmup U]`` from a clone writes
+``OUT`` (default ``runs/anchored/w{W}_u{U}_seed_{SEED}``)."""
 
 import sys
 
 from agents.pilots import run_pilot
 from agents.recipes import recipe
 
-if not 4 <= len(sys.argv) <= 5:
-    raise SystemExit(f"usage: python anchored.py ANCHOR WARMUP SEED [STEPS] (got {len(sys.argv) - 1} arguments)")
-anchor, warmup, seed = sys.argv[1:4]
-base = recipe("generalist_2d_stage2")
-steps = sys.argv[4] if len(sys.argv) > 4 else str(base["total_steps"])
-hyperparams = base["hyperparams"] | {"link_order": True, "anchor_weight": float(anchor), "critic_warmup": int(warmup)}
-run_pilot("anchored", "generalist_2d_stage2", [seed, steps, f"runs/anchored/w{anchor}_u{warmup}_seed_{seed}"],
-          warm_start="pretrained:generalist_2d", hyperparams=hyperparams)
+args, options = [], {"--anchor": "100", "--warmup": "500000"}
+argv = iter(sys.argv[1:])
+for arg in argv:
+    if arg in options:
+        options[arg] = next(argv, None)
+        if options[arg] is None:
+            raise SystemExit(f"usage: {arg} takes a value")
+    else:
+        args.append(arg)
+anchor, warmup = options["--anchor"], options["--warmup"]
+hyperparams = recipe("generalist_2d_stage2")["hyperparams"] | {"link_order": True, "anchor_weight": float(anchor), "critic_warmup": int(warmup)}
+if len(args) == 1:
+    args.append(str(recipe("generalist_2d_stage2")["total_steps"]))
+if len(args) == 2:
+    args.append(f"runs/anchored/w{anchor}_u{warmup}_seed_{args[0]}")
+run_pilot("anchored", "generalist_2d_stage2", args, warm_start="pretrained:generalist_2d", hyperparams=hyperparams)
