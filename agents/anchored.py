@@ -15,6 +15,10 @@ with the start's actions in place of demonstrations, and the squared distance of
 KL divergence of two Gaussians of the same spread up to a scale. At ``anchor_weight = 0`` and
 ``critic_warmup = 0`` the loss is PPO's. The anchor leaves the action noise (``log_std``) free.
 
+From the shipped ``generalist_2d`` on the ``generalist_2d_stage2`` recipe it keeps the fit from
+``anchor_weight`` 3 up and trains on, level with the start or a little ahead on validation at 12 M
+agent-steps (``docs/guides/generalist.md``, "Anchored reinforcement learning"; not shipped).
+
 The policy it trains is an ordinary SB3 PPO policy: it exports, loads and warm-starts as any
 other (``algo`` ``"ppo"`` in ``policy.json``). ``agents.train`` builds this class for a PPO run
 whose ``anchor_weight`` or ``critic_warmup`` is set.
