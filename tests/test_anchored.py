@@ -8,29 +8,20 @@ import numpy as np
 import pytest
 import torch
 from safetensors.torch import load_file
+from tiny_ppo import TINY
 
 from agents import train as train_mod
 from agents.anchored import AnchoredPPO
 
-TINY = {"n_steps": 16, "batch_size": 32, "encoder": "mlp"}
 #: a rate at which a few updates of plain PPO move the tiny policy well away from its start
 FAST = {**TINY, "learning_rate": 1e-2, "lr_schedule": "constant"}
 
 
-@pytest.fixture(scope="module")
-def source(tmp_path_factory) -> Path:
-    """A tiny PPO run on ``paper_2d_single``, the warm start of the runs below."""
-    run = tmp_path_factory.mktemp("source") / "run"
-    train_mod.train("paper_2d_single", total_steps=64, num_envs=2, seed=3, out=str(run), eval_every=10**9,
-                    eval_episodes=1, eval_steps=5, progress_bar=False, hyperparams=TINY)
-    return run
-
-
-def _run(source: Path, out: Path, **hp) -> dict[str, torch.Tensor]:
-    """The final weights of a 320-step run from ``source`` with ``hp`` over :data:`FAST`."""
+def _run(tiny_ppo_run: Path, out: Path, **hp) -> dict[str, torch.Tensor]:
+    """The final weights of a 320-step run from ``tiny_ppo_run`` with ``hp`` over :data:`FAST`."""
     train_mod.train("paper_2d_single", total_steps=320, num_envs=2, seed=5, out=str(out), eval_every=10**9,
                     eval_episodes=1, eval_steps=5, progress_bar=False, hyperparams={**FAST, **hp},
-                    warm_start=f"ppo:{source}@last")
+                    warm_start=f"ppo:{tiny_ppo_run}@last")
     return load_file(str(out / "last" / "policy.safetensors"))
 
 
@@ -42,21 +33,21 @@ def _mean_actions(weights: dict[str, torch.Tensor], obs: torch.Tensor) -> torch.
     return x @ weights["action_net.weight"].T + weights["action_net.bias"]
 
 
-def test_the_anchor_holds_the_mean_action_near_the_start_where_plain_ppo_moves_away(source, tmp_path):
-    start = load_file(str(source / "last" / "policy.safetensors"))
+def test_the_anchor_holds_the_mean_action_near_the_start_where_plain_ppo_moves_away(tiny_ppo_run, tmp_path):
+    start = load_file(str(tiny_ppo_run / "last" / "policy.safetensors"))
     obs = torch.as_tensor(np.random.default_rng(0).normal(size=(256, start["mlp_extractor.policy_net.0.weight"].shape[1])),
                           dtype=torch.float32)
     base = _mean_actions(start, obs)
-    plain = (_mean_actions(_run(source, tmp_path / "plain"), obs) - base).pow(2).sum(-1).mean().item()
-    anchored = (_mean_actions(_run(source, tmp_path / "anchored", anchor_weight=100.0), obs) - base).pow(2).sum(-1).mean().item()
+    plain = (_mean_actions(_run(tiny_ppo_run, tmp_path / "plain"), obs) - base).pow(2).sum(-1).mean().item()
+    anchored = (_mean_actions(_run(tiny_ppo_run, tmp_path / "anchored", anchor_weight=100.0), obs) - base).pow(2).sum(-1).mean().item()
     assert plain > 1e-3  # the check below is not won by a policy that did not move at all
     assert anchored < plain / 5
 
 
-def test_the_critic_warm_up_trains_the_critic_and_leaves_the_actor_as_it_started(source, tmp_path):
-    start = load_file(str(source / "last" / "policy.safetensors"))
-    warm = _run(source, tmp_path / "warm", critic_warmup=10**6)
-    plain = _run(source, tmp_path / "plain")
+def test_the_critic_warm_up_trains_the_critic_and_leaves_the_actor_as_it_started(tiny_ppo_run, tmp_path):
+    start = load_file(str(tiny_ppo_run / "last" / "policy.safetensors"))
+    warm = _run(tiny_ppo_run, tmp_path / "warm", critic_warmup=10**6)
+    plain = _run(tiny_ppo_run, tmp_path / "plain")
     actor = [k for k in start if k.startswith(("mlp_extractor.policy_net", "action_net", "log_std"))]
     critic = [k for k in start if k.startswith(("mlp_extractor.value_net", "value_net"))]
     assert actor and critic
@@ -66,8 +57,8 @@ def test_the_critic_warm_up_trains_the_critic_and_leaves_the_actor_as_it_started
     assert any(not torch.equal(plain[k], start[k]) for k in actor)  # without the warm-up the actor moves
 
 
-def test_an_anchored_run_saves_without_its_anchor_and_loads_its_settings(source, tmp_path):
-    _run(source, tmp_path / "run", anchor_weight=2.5, critic_warmup=48)
+def test_an_anchored_run_saves_without_its_anchor_and_loads_its_settings(tiny_ppo_run, tmp_path):
+    _run(tiny_ppo_run, tmp_path / "run", anchor_weight=2.5, critic_warmup=48)
     model = AnchoredPPO.load(tmp_path / "run" / "model.zip", device="cpu")
     assert (model.anchor_weight, model.critic_warmup) == (2.5, 48)
     assert model.anchor_policy is None  # train.run sets it again from the warm start when it resumes

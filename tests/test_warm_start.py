@@ -4,26 +4,15 @@ from __future__ import annotations
 
 import json
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from tiny_ppo import TINY
 
 from agents import train as train_mod
 from agents.warm_start import WarmStartError, checked_warm_start, policy_directory, warm_start
 from swarm_cli import main
-
-TINY = {"n_steps": 16, "batch_size": 32, "encoder": "mlp"}
-
-
-@pytest.fixture(scope="module")
-def source(tmp_path_factory) -> Path:
-    """A tiny PPO run on ``paper_2d_single`` (MLP encoder, observations normalised), trained here."""
-    run = tmp_path_factory.mktemp("source") / "run"
-    train_mod.train("paper_2d_single", total_steps=64, num_envs=2, seed=3, out=str(run), eval_every=10**9,
-                    eval_episodes=1, eval_steps=5, progress_bar=False, hyperparams=TINY)
-    return run
 
 
 def _fresh(spec: str | None, **hp) -> tuple[dict, object, object]:
@@ -38,15 +27,15 @@ def _state(model) -> dict[str, torch.Tensor]:
     return {k: v.clone() for k, v in model.policy.state_dict().items()}
 
 
-def test_a_warm_start_begins_from_the_policys_weights_and_statistics(source):
-    saved = json.loads((source / "last" / "policy.json").read_text())
-    config, venv, model = _fresh(f"ppo:{source}@last")
-    assert config["warm_start"] == {"policy": f"ppo:{source}@last", "weights_sha256": saved["weights_sha256"]}
+def test_a_warm_start_begins_from_the_policys_weights_and_statistics(tiny_ppo_run):
+    saved = json.loads((tiny_ppo_run / "last" / "policy.json").read_text())
+    config, venv, model = _fresh(f"ppo:{tiny_ppo_run}@last")
+    assert config["warm_start"] == {"policy": f"ppo:{tiny_ppo_run}@last", "weights_sha256": saved["weights_sha256"]}
     random_start = _state(model)
     warm_start(model, venv, config["warm_start"])
     from safetensors.torch import load_file
 
-    weights = load_file(str(source / "last" / "policy.safetensors"))
+    weights = load_file(str(tiny_ppo_run / "last" / "policy.safetensors"))
     changed = 0
     for name, tensor in model.policy.state_dict().items():
         torch.testing.assert_close(tensor, weights[name], rtol=0, atol=0)
@@ -57,16 +46,16 @@ def test_a_warm_start_begins_from_the_policys_weights_and_statistics(source):
     assert venv.obs_rms.count >= 1e6  # the loaded statistics are not replaced by the first rollout
 
 
-def test_a_run_with_a_warm_start_trains_on_from_it_and_records_it(source, tmp_path):
+def test_a_run_with_a_warm_start_trains_on_from_it_and_records_it(tiny_ppo_run, tmp_path):
     out = tmp_path / "warm"
     train_mod.train("paper_2d_single", total_steps=32, num_envs=2, seed=5, out=str(out), eval_every=10**9,
                     eval_episodes=1, eval_steps=5, progress_bar=False, hyperparams={**TINY, "learning_rate": 1e-6, "lr_schedule": "constant"},
-                    warm_start=f"ppo:{source}@last")
+                    warm_start=f"ppo:{tiny_ppo_run}@last")
     config = json.loads((out / "config.json").read_text())
-    assert config["warm_start"]["policy"] == f"ppo:{source}@last"
+    assert config["warm_start"]["policy"] == f"ppo:{tiny_ppo_run}@last"
     from safetensors.torch import load_file
 
-    before = load_file(str(source / "last" / "policy.safetensors"))
+    before = load_file(str(tiny_ppo_run / "last" / "policy.safetensors"))
     after = load_file(str(out / "last" / "policy.safetensors"))
     gap = max(float((after[k] - before[k]).abs().max()) for k in before)
     assert 0 < gap < 1e-3  # trained on (a learning rate of 1e-6 moves it a little), not restarted
@@ -76,8 +65,8 @@ def test_a_run_with_a_warm_start_trains_on_from_it_and_records_it(source, tmp_pa
     ({"net_arch": [32, 32]}, "network differs from the run's in net_arch"),
     ({"encoder": "deepsets"}, "the policy's class is ActorCriticPolicy, the run's is SwarmPolicy"),
 ])
-def test_a_policy_that_does_not_fit_is_refused_by_name_and_changes_nothing(source, hp, match):
-    config, venv, model = _fresh(f"ppo:{source}@last", **hp)
+def test_a_policy_that_does_not_fit_is_refused_by_name_and_changes_nothing(tiny_ppo_run, hp, match):
+    config, venv, model = _fresh(f"ppo:{tiny_ppo_run}@last", **hp)
     before = _state(model)
     mean = venv.obs_rms.mean.copy() if venv.norm_obs else None
     with pytest.raises(WarmStartError, match=match):
@@ -88,23 +77,23 @@ def test_a_policy_that_does_not_fit_is_refused_by_name_and_changes_nothing(sourc
         np.testing.assert_array_equal(venv.obs_rms.mean, mean)
 
 
-def test_another_worlds_observations_are_refused_and_nothing_is_written(source, tmp_path):
+def test_another_worlds_observations_are_refused_and_nothing_is_written(tiny_ppo_run, tmp_path):
     out = tmp_path / "other"
     with pytest.raises(WarmStartError, match=r"observation_space has shape \(\d+,\), the run's has \(\d+,\)"):
         train_mod.train("paper_2d_swarm", total_steps=32, num_envs=1, out=str(out), progress_bar=False,
-                        hyperparams=TINY, warm_start=f"ppo:{source}@last", n_agents=5)
+                        hyperparams=TINY, warm_start=f"ppo:{tiny_ppo_run}@last", n_agents=5)
     assert not out.exists()
 
 
-def test_changed_weights_and_bad_specs_are_refused(source, tmp_path):
+def test_changed_weights_and_bad_specs_are_refused(tiny_ppo_run, tmp_path):
     copy = tmp_path / "copy"
-    shutil.copytree(source / "last", copy / "last")
-    shutil.copyfile(source / "config.json", copy / "config.json")
+    shutil.copytree(tiny_ppo_run / "last", copy / "last")
+    shutil.copyfile(tiny_ppo_run / "config.json", copy / "config.json")
     record = checked_warm_start(f"ppo:{copy}@last")
     with pytest.raises(WarmStartError, match="its weights changed since the run was configured"):
         config, venv, model = _fresh(None)
         warm_start(model, venv, {**record, "weights_sha256": "0" * 64})
-    for spec, match in [(str(source), "expected pretrained:NAME, ppo:DIR or ppo:DIR@last"),
+    for spec, match in [(str(tiny_ppo_run), "expected pretrained:NAME, ppo:DIR or ppo:DIR@last"),
                         (f"ppo:{tmp_path / 'none'}", "no policy.json in"),
                         ("pretrained:nope", "unknown pretrained policy 'nope'")]:
         with pytest.raises(ValueError, match=match):
@@ -115,7 +104,7 @@ def test_changed_weights_and_bad_specs_are_refused(source, tmp_path):
         checked_warm_start(f"ppo:{copy}@last")
     with pytest.raises(ValueError, match="got algo 'sac'"):
         train_mod.build_config("paper_2d_single", "sac", 64, 2, 0, {}, None, None, 1, 1, 1, 1,
-                               warm_start=f"ppo:{source}@last")
+                               warm_start=f"ppo:{tiny_ppo_run}@last")
 
 
 @pytest.mark.parametrize("name", ["generalist_2d_stage2", "generalist_3d_stage1"])
@@ -139,12 +128,12 @@ def test_a_recipes_warm_start_fits_its_network_and_starts_it(name):
     assert base and all(torch.equal(state[k], t) for k, t in base.items())
 
 
-def test_the_command_line_refuses_a_warm_start_that_does_not_fit(source, tmp_path, capsys):
+def test_the_command_line_refuses_a_warm_start_that_does_not_fit(tiny_ppo_run, tmp_path, capsys):
     out = tmp_path / "cli"
     with pytest.raises(SystemExit) as exc:
         main(["train", "--scenario", "paper_2d_single", "--num-envs", "2", "--total-steps", "32", "--hp", "n_steps=16",
               "--hp", "batch_size=32", "--hp", "net_arch=[32,32]", "--no-progress-bar", "--out", str(out),
-              "--warm-start", f"ppo:{source}@last"])
+              "--warm-start", f"ppo:{tiny_ppo_run}@last"])
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "argument --warm-start:" in err and "net_arch" in err and "Traceback" not in err
@@ -204,19 +193,19 @@ def test_a_recipe_runs_from_the_warm_start_given_in_place_of_its_own():
     assert other == {**own, "warm_start": "pretrained:generalist_3d", "total_steps": 64}
 
 
-def test_settings_that_change_what_an_action_means_are_refused(source):
-    config, venv, model = _fresh(f"ppo:{source}@last")
+def test_settings_that_change_what_an_action_means_are_refused(tiny_ppo_run):
+    config, venv, model = _fresh(f"ppo:{tiny_ppo_run}@last")
     before = _state(model)
-    trained = json.loads((source / "config.json").read_text())["env_kwargs"]
+    trained = json.loads((tiny_ppo_run / "config.json").read_text())["env_kwargs"]
     with pytest.raises(WarmStartError, match=r"another meaning .*action_scale 4.0 \(policy "):
         warm_start(model, venv, config["warm_start"], {**trained, "action_scale": 4.0})
     assert all(torch.equal(t, before[k]) for k, t in model.policy.state_dict().items())
     warm_start(model, venv, config["warm_start"], dict(trained))  # the same settings: accepted
 
 
-def test_weights_that_no_longer_match_their_json_are_refused(source, tmp_path):
+def test_weights_that_no_longer_match_their_json_are_refused(tiny_ppo_run, tmp_path):
     copy = tmp_path / "copy"
-    shutil.copytree(source / "last", copy / "last")
+    shutil.copytree(tiny_ppo_run / "last", copy / "last")
     record = checked_warm_start(f"ppo:{copy}@last")
     weights = copy / "last" / "policy.safetensors"
     weights.write_bytes(weights.read_bytes()[:-4] + b"\0\0\0\0")
@@ -227,15 +216,15 @@ def test_weights_that_no_longer_match_their_json_are_refused(source, tmp_path):
         warm_start(model, venv, record)
 
 
-def test_a_warm_started_run_resumes_from_its_own_checkpoint(source, tmp_path):
+def test_a_warm_started_run_resumes_from_its_own_checkpoint(tiny_ppo_run, tmp_path):
     copy, out = tmp_path / "copy", tmp_path / "warm"
-    shutil.copytree(source, copy)
+    shutil.copytree(tiny_ppo_run, copy)
     train_mod.train("paper_2d_single", total_steps=64, num_envs=2, seed=5, out=str(out), eval_every=10**9,
                     eval_episodes=1, eval_steps=5, checkpoint_every=32, progress_bar=False, hyperparams=TINY,
                     warm_start=f"ppo:{copy}@last")
     shutil.rmtree(copy)  # a resume reads the run's own checkpoint, not the policy it started from
     with pytest.raises(ValueError, match="a resumed run continues its own model"):
-        train_mod.train(resume=str(out), total_steps=96, warm_start=f"ppo:{source}@last")
+        train_mod.train(resume=str(out), total_steps=96, warm_start=f"ppo:{tiny_ppo_run}@last")
     train_mod.train(resume=str(out), total_steps=96, progress_bar=False)
     config = json.loads((out / "config.json").read_text())
     assert config["finished"]["steps"] >= 96 and config["warm_start"]["policy"] == f"ppo:{copy}@last"
