@@ -181,6 +181,49 @@ def with_pick_scores(row: dict[str, float]) -> dict[str, float]:
     return row
 
 
+def _validation_setup(run: str | Path, episodes: int, mixture: str | None,
+                      eval_seed: int | None) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(protocol, config)`` of a validation of ``run``: what :func:`validate` keeps beside the row
+    (the mixture, the episode count, the seed when it is not the run's, the worlds), and the run's
+    config with them written over it, for :func:`agents.world_mix.evaluate_mixture`."""
+    import json
+
+    from agents.runs import run_config
+    from agents.world_mix import get_mixture
+
+    config = run_config(run)
+    if not (mixture or config.get("train_mix")):
+        raise ValueError(f"{run} was not trained on a mixture of worlds: name the mixture to validate on")
+    mix = get_mixture(mixture or config["train_mix"])
+    seed = {} if eval_seed is None else {"eval_seed": int(eval_seed)}
+    worlds = [[label, scenario, dict(overrides)] for label, scenario, overrides in mix.validation]
+    protocol = json.loads(json.dumps({"mixture": mix.name, "episodes": int(episodes), **seed, "worlds": worlds}))
+    return protocol, {**config, "train_mix": mix.name, "eval_episodes": int(episodes), **seed}
+
+
+def _measured(run: str | Path, config: Mapping[str, Any], which: str) -> dict[str, float]:
+    """The row of the policy of ``run`` (``which``: ``"last"`` or ``"best"``) on ``config``'s
+    validation worlds, with :func:`with_pick_scores`."""
+    from agents.policies import load_policy
+    from agents.world_mix import evaluate_mixture
+    from swarm_env.world import World
+
+    def policy_for(world_config: Any) -> Any:
+        return load_policy(run, World(world_config, 1).layout, which=which)
+
+    return with_pick_scores(evaluate_mixture(policy_for, config))
+
+
+def measure(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None = None, eval_seed: int | None = None,
+            which: str = "last") -> tuple[dict[str, Any], dict[str, float]]:
+    """``(protocol, row)`` as :func:`validate` measures them, on other episodes when ``eval_seed``
+    is given (the protocol then records it), and for ``which="best"`` the folder's ``policy.json``
+    (a package model's, which has no ``last/``). Nothing is written: a run's
+    ``pick_validation.json`` stays the pick's record."""
+    protocol, config = _validation_setup(run, episodes, mixture, eval_seed)
+    return protocol, _measured(run, config, which)
+
+
 def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None = None) -> dict[str, float]:
     """The run's final model (``last/``, what :func:`ship` copies) measured on the validation
     worlds of ``mixture`` (default the run's own), ``episodes`` episodes each on the run's
@@ -190,27 +233,13 @@ def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None
     again when the protocol differs (another mixture, other worlds or another episode count)."""
     import json
 
-    from agents.policies import load_policy
-    from agents.runs import run_config
-    from agents.world_mix import evaluate_mixture, get_mixture
-    from swarm_env.world import World
-
-    config = run_config(run)
-    if not (mixture or config.get("train_mix")):
-        raise ValueError(f"{run} was not trained on a mixture of worlds: name the mixture to validate on")
-    mix = get_mixture(mixture or config["train_mix"])
-    worlds = [[label, scenario, dict(overrides)] for label, scenario, overrides in mix.validation]
-    protocol = json.loads(json.dumps({"mixture": mix.name, "episodes": int(episodes), "worlds": worlds}))
+    protocol, config = _validation_setup(run, episodes, mixture, None)
     cache = Path(run) / "pick_validation.json"
     if cache.is_file():
         saved = json.loads(cache.read_text())
         if saved.get("protocol") == protocol:
             return saved["row"]
-
-    def policy_for(world_config: Any) -> Any:
-        return load_policy(run, World(world_config, 1).layout, which="last")
-
-    row = with_pick_scores(evaluate_mixture(policy_for, {**config, "train_mix": mix.name, "eval_episodes": int(episodes)}))
+    row = _measured(run, config, "last")
     cache.write_text(json.dumps({"protocol": protocol, "row": row}, indent=1))
     return row
 
@@ -249,6 +278,22 @@ def ship(run: str | Path, name: str) -> Path:
     return dest
 
 
+def validation_table(rows: Mapping[str, Mapping[str, float]]) -> str:
+    """The Markdown table ``python -m agents.recipes`` prints: one line per run of ``rows`` (run ->
+    :func:`validate` row), its scores, safe worlds, mean error and collisions, and the worlds over
+    :data:`SAFE_COLLISIONS`."""
+    worlds = sorted(world_collisions(next(iter(rows.values()))))
+    lines = [f"| run | pick score | log-error score | collision score | worlds with at most {SAFE_COLLISIONS:g} collision an episode "
+             f"(of {len(worlds)}) | mean error (mean over worlds) | collisions from step 5 (mean over worlds) | worlds over |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r, row in rows.items():
+        collisions = world_collisions(row)
+        over = ", ".join(f"{w} {collisions[w]:.1f}" for w in worlds if collisions[w] > SAFE_COLLISIONS)
+        lines.append(f"| {r} | {pick_score(row):.3f} | {row['log_error_score']:.3f} | {collision_score(row):.3f} "
+                     f"| {safe_worlds(row)} | {100 * row['mean_error']:.2f}% | {row['collisions_after_5']:.1f} | {over or '-'} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m agents.recipes --runs A,B,C [--episodes K] [--validation MIXTURE] [--threads T] [--ship NAME]``:
     each run's final model on the validation worlds (:func:`validate`), the pick (:func:`pick`),
@@ -278,15 +323,7 @@ def main(argv: list[str] | None = None) -> int:
         rows = {r: validate(r, args.episodes, args.validation) for r in runs}
     except ValueError as exc:
         p.error(str(exc))
-    worlds = sorted(world_collisions(next(iter(rows.values()))))
-    print(f"| run | pick score | log-error score | collision score | worlds with at most {SAFE_COLLISIONS:g} collision an episode "
-          f"(of {len(worlds)}) | mean error (mean over worlds) | collisions from step 5 (mean over worlds) | worlds over |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    for r, row in rows.items():
-        collisions = world_collisions(row)
-        over = ", ".join(f"{w} {collisions[w]:.1f}" for w in worlds if collisions[w] > SAFE_COLLISIONS)
-        print(f"| {r} | {pick_score(row):.3f} | {row['log_error_score']:.3f} | {collision_score(row):.3f} "
-              f"| {safe_worlds(row)} | {100 * row['mean_error']:.2f}% | {row['collisions_after_5']:.1f} | {over or '-'} |")
+    print(validation_table(rows))
     best = _best(rows)  # pick(), on the rows measured above
     print(f"picked {best}")
     if args.ship:

@@ -231,6 +231,13 @@ def test_the_pick_measures_each_final_model_and_weighs_its_collisions_with_its_e
     assert recipes.validate(base, episodes=1)["log_error_score"] == 99.0
     assert recipes.validate(base, episodes=2)["log_error_score"] == pytest.approx(row["log_error_score"], abs=2)
     assert json.loads(cache.read_text())["protocol"]["episodes"] == 2
+    # measure: validate's measurement without its cache, and on other episodes with eval_seed
+    kept = cache.read_text()
+    protocol, same = recipes.measure(base, episodes=2)
+    assert protocol == json.loads(kept)["protocol"] and same["log_error_score"] == json.loads(kept)["row"]["log_error_score"]
+    protocol, other = recipes.measure(base, episodes=2, eval_seed=123)
+    assert protocol["eval_seed"] == 123 and other["mean_error"] != same["mean_error"]
+    assert cache.read_text() == kept  # nothing written
 
     # three seeds: (collisions an episode on swarm, on gyre; log-error score)
     runs = []
