@@ -224,16 +224,18 @@ def measure(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None 
     return protocol, _measured(run, config, which)
 
 
-def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None = None) -> dict[str, float]:
+def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None = None,
+             eval_seed: int | None = None) -> dict[str, float]:
     """The run's final model (``last/``, what :func:`ship` copies) measured on the validation
     worlds of ``mixture`` (default the run's own), ``episodes`` episodes each on the run's
-    evaluation seeds (never the benchmark's): the row of :func:`agents.world_mix.evaluate_mixture`,
-    with ``safe_worlds``, ``collision_score`` and ``pick_score`` (the functions of those names).
-    Kept in ``RUN/pick_validation.json`` with the protocol it was measured under, and measured
-    again when the protocol differs (another mixture, other worlds or another episode count)."""
+    evaluation seeds, or from ``eval_seed`` when given (never the benchmark's): the row of
+    :func:`agents.world_mix.evaluate_mixture`, with ``safe_worlds``, ``collision_score`` and
+    ``pick_score`` (the functions of those names). Kept in ``RUN/pick_validation.json`` with the
+    protocol it was measured under, and measured again when the protocol differs (another mixture,
+    other worlds, another episode count or another ``eval_seed``)."""
     import json
 
-    protocol, config = _validation_setup(run, episodes, mixture, None)
+    protocol, config = _validation_setup(run, episodes, mixture, eval_seed)
     cache = Path(run) / "pick_validation.json"
     if cache.is_file():
         saved = json.loads(cache.read_text())
@@ -244,12 +246,18 @@ def validate(run: str | Path, episodes: int = PICK_EPISODES, mixture: str | None
     return row
 
 
-def pick(runs: list[str], episodes: int = PICK_EPISODES, mixture: str | None = None) -> str:
+def pick(runs: list[str], episodes: int = PICK_EPISODES, mixture: str | None = None,
+         eval_seed: int | None = None) -> str:
     """The run whose final model has the highest :func:`pick_score` on the validation worlds
     (:func:`validate`): its error and its collisions, on one log scale, for the policy must be
     safe by itself. The shipped model is chosen on the runs' validation seeds, never on the
     benchmark's. A recipe ships the model its run ended with (the learning rate has decayed to
     0 by then).
+
+    Each run is measured on its own evaluation seed unless ``eval_seed`` is given. A run of
+    :mod:`agents.train` evaluates from its seed plus 1 000 000, so without ``eval_seed`` the seeds
+    of one recipe are compared on different episodes; with it they are compared on the same ones
+    (the imitation runs inherit their start's seed, so theirs always were).
 
     Until 2026-12-23 the pick was the error score alone, read from the last row of each run's
     ``evaluations.csv`` (two episodes of ten worlds); it picked the seed of the wide error term
@@ -257,7 +265,7 @@ def pick(runs: list[str], episodes: int = PICK_EPISODES, mixture: str | None = N
     with 9 safe worlds of 15 on validation (the shipped one and seed 2 of the wide error term)
     were 8 and 4 of the 10 ``swarm`` and ``faults`` tasks on the benchmark, and the one the
     count preferred by its error collided 3 times as often on validation (:doc:`/guides/generalist`)."""
-    return _best({r: validate(r, episodes, mixture) for r in runs})
+    return _best({r: validate(r, episodes, mixture, eval_seed) for r in runs})
 
 
 def _best(rows: Mapping[str, Mapping[str, float]]) -> str:
@@ -295,9 +303,10 @@ def validation_table(rows: Mapping[str, Mapping[str, float]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m agents.recipes --runs A,B,C [--episodes K] [--validation MIXTURE] [--threads T] [--ship NAME]``:
-    each run's final model on the validation worlds (:func:`validate`), the pick (:func:`pick`),
-    and (with ``--ship``) the pick copied into the package."""
+    """``python -m agents.recipes --runs A,B,C [--episodes K] [--validation MIXTURE] [--eval-seed S] [--threads T]
+    [--ship NAME]``: each run's final model on the validation worlds (:func:`validate`; with
+    ``--eval-seed``, every run on the same episodes from seed ``S``), the pick (:func:`pick`), and
+    (with ``--ship``) the pick copied into the package."""
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m agents.recipes", description="Pick a recipe's model on validation.")
@@ -305,6 +314,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=PICK_EPISODES, help=f"episodes per validation world (default {PICK_EPISODES})")
     p.add_argument("--validation", default=None, metavar="MIXTURE",
                    help="measure on this mixture's validation worlds (default: each run's own mixture)")
+    p.add_argument("--eval-seed", type=int, default=None, metavar="S",
+                   help="measure every run on the episodes from seed S (default: each run's own evaluation seed)")
     p.add_argument("--ship", default=None, metavar="NAME", help="copy the pick into agents/pretrained/NAME")
     p.add_argument("--threads", type=int, default=1, help="torch and numba threads (default 1, the fastest on a shared machine)")
     args = p.parse_args(argv)
@@ -315,12 +326,14 @@ def main(argv: list[str] | None = None) -> int:
     set_threads(args.threads)
     if args.episodes < 1:
         p.error(f"--episodes must be a positive number of episodes, got {args.episodes}")
+    if args.eval_seed is not None and args.eval_seed < 0:
+        p.error(f"--eval-seed must be a non-negative seed, got {args.eval_seed}")
     runs = args.runs.split(",")
     missing = [r for r in runs if not all((Path(r) / f).is_file() for f in ("config.json", "last/policy.json"))]
     if missing:
         p.error(f"no config.json and final model (last/policy.json) in {', '.join(missing)}: has the run finished?")
     try:
-        rows = {r: validate(r, args.episodes, args.validation) for r in runs}
+        rows = {r: validate(r, args.episodes, args.validation, args.eval_seed) for r in runs}
     except ValueError as exc:
         p.error(str(exc))
     print(validation_table(rows))

@@ -23,6 +23,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | ``generalist_2d_gyre_wide_half`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide``, with ``w_error = 5`` and ``alive_bonus = 1.5`` on the gyres | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide_room`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``separation_distance = 0.06`` on the gyres | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide_spaced`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``w_collision = 90`` on the gyres | as ``generalist_2d`` |
+| ``generalist_2d_lag_heavy`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_spaced`` | clean (x2), noisy, failures, lossy, lag (x4) |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 | ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
 | ``generalist_3d_curve_spheres`` | 125 (x3), 14 (x6) | as ``generalist_3d`` | clean |
@@ -224,6 +225,11 @@ GENERALIST_2D_GYRE_WIDE_ROOM = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HALF,
 #: ``generalist_2d_stage2`` trained on it (:mod:`agents.recipes`).
 GENERALIST_2D_GYRE_WIDE_SPACED = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HALF, ("gyre", "random_gyre"),
                                                      {"w_collision": 90}, "generalist_2d_gyre_wide_spaced")
+#: :data:`GENERALIST_2D_GYRE_WIDE_SPACED` with the actuator lag drawn four times as often (4 of 9
+#: fault draws instead of 1 of 6): the shipped model's collisions under lag come as the swarm
+#: reaches the boundary (steps 20-80), which a slot sees once an episode. Tried, not shipped.
+GENERALIST_2D_LAG_HEAVY = replace(GENERALIST_2D_GYRE_WIDE_SPACED, name="generalist_2d_lag_heavy",
+                                  faults=(*GENERALIST_2D_GYRE_WIDE_SPACED.faults, "lag", "lag", "lag"))
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
 #: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
 GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
@@ -240,7 +246,7 @@ GENERALIST_3D_CURVE_PAID = with_draw_overrides(GENERALIST_3D_CURVE, ("curve",), 
 MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100, GENERALIST_2D_WIDE,
                                                    GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_2D_GYRE_WIDE,
                                                    GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_2D_GYRE_WIDE_ROOM,
-                                                   GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_3D_CURVE, GENERALIST_3D_CURVE_SPHERES,
+                                                   GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_2D_LAG_HEAVY, GENERALIST_3D_CURVE, GENERALIST_3D_CURVE_SPHERES,
                                                    GENERALIST_3D_CURVE_PAID)}
 
 

@@ -238,6 +238,11 @@ def test_the_pick_measures_each_final_model_and_weighs_its_collisions_with_its_e
     protocol, other = recipes.measure(base, episodes=2, eval_seed=123)
     assert protocol["eval_seed"] == 123 and other["mean_error"] != same["mean_error"]
     assert cache.read_text() == kept  # nothing written
+    # validate on a common eval_seed: measure's row, kept under its own protocol
+    paired = recipes.validate(base, episodes=2, eval_seed=123)
+    assert {k: paired[k] for k in ("mean_error", "pick_score")} == {k: other[k] for k in ("mean_error", "pick_score")}
+    assert json.loads(cache.read_text())["protocol"] == protocol
+    assert recipes.validate(base, episodes=2)["mean_error"] == same["mean_error"]  # the run's own seed again
 
     # three seeds: (collisions an episode on swarm, on gyre; log-error score)
     runs = []
@@ -268,7 +273,8 @@ def test_the_pick_command_refuses_runs_without_a_final_model_and_bad_counts(tmp_
 
     for argv, message in ((["--runs", str(tmp_path / "nothing")], "final model (last/policy.json)"),
                           (["--runs", str(tmp_path), "--episodes", "0"], "--episodes must be a positive"),
-                          (["--runs", str(tmp_path), "--threads", "0"], "--threads must be a positive")):
+                          (["--runs", str(tmp_path), "--threads", "0"], "--threads must be a positive"),
+                          (["--runs", str(tmp_path), "--eval-seed", "-1"], "--eval-seed must be a non-negative")):
         with pytest.raises(SystemExit):
             recipes.main(argv)
         assert message in capsys.readouterr().err

@@ -3,27 +3,31 @@ imitation taught. The ``generalist_2d_stage2`` recipe (its mixture, reward and l
 4 M agent-steps), started from the shipped ``generalist_2d`` (the imitation recipe's seed 1) and
 anchored to it (:mod:`agents.anchored`): PPO's loss plus ``W`` times the squared distance of the
 mean action from the start's (default 100), after a critic warm-up of ``U`` agent-steps (default
-500 000). ``python anchored.py SEED [STEPS [OUT]] [--anchor W] [--warmup U]`` from a clone writes
-``OUT`` (default ``runs/anchored/w{W}_u{U}_seed_{SEED}``)."""
+500 000). ``--collision C`` pays ``w_collision = C`` instead of the recipe's 30 on every
+world but the two gyres, whose draws keep their own 90; ``--mix NAME`` trains on mixture ``NAME``
+instead of the recipe's. ``python anchored.py SEED [STEPS [OUT]] [--anchor W] [--warmup U] [--collision C]
+[--mix NAME]`` from a clone writes ``OUT`` (default ``runs/anchored/w{W}_u{U}[_c{C}][_NAME]_seed_{SEED}``)."""
 
 import sys
 
 from agents.pilots import run_pilot
 from agents.recipes import recipe
 
-args, options = [], {"--anchor": "100", "--warmup": "500000"}
+args, options = [], {"--anchor": "100", "--warmup": "500000", "--collision": None, "--mix": None}
 argv = iter(sys.argv[1:])
 for arg in argv:
     if arg in options:
         options[arg] = next(argv, None)
-        if options[arg] is None:
+        if options[arg] is None or options[arg].startswith("--"):
             raise SystemExit(f"usage: {arg} takes a value")
     else:
         args.append(arg)
-anchor, warmup = options["--anchor"], options["--warmup"]
+anchor, warmup, collision = options["--anchor"], options["--warmup"], options["--collision"]
+mix = options["--mix"]
+changes = ({} if collision is None else {"w_collision": float(collision)}) | ({} if mix is None else {"train_mix": mix})
 hyperparams = recipe("generalist_2d_stage2")["hyperparams"] | {"link_order": True, "anchor_weight": float(anchor), "critic_warmup": int(warmup)}
 if len(args) == 1:
     args.append(str(recipe("generalist_2d_stage2")["total_steps"]))
 if len(args) == 2:
-    args.append(f"runs/anchored/w{anchor}_u{warmup}_seed_{args[0]}")
-run_pilot("anchored", "generalist_2d_stage2", args, warm_start="pretrained:generalist_2d", hyperparams=hyperparams)
+    args.append(f"runs/anchored/w{anchor}_u{warmup}{'' if collision is None else f'_c{collision}'}{'' if mix is None else f'_{mix}'}_seed_{args[0]}")
+run_pilot("anchored", "generalist_2d_stage2", args, warm_start="pretrained:generalist_2d", hyperparams=hyperparams, **changes)
