@@ -13,9 +13,11 @@ down to ``min_distance`` with ``w_collision = 10`` (a step closer than ``min_dis
 the error term costs at most 0.41 a step, at 100% error): the policy learns to keep its
 distance; no shield runs in training or evaluation.
 
-The shipped ``generalist_2d`` and ``generalist_3d`` are not trained here: they are
+``generalist_2d_imitation`` and the shipped ``generalist_3d`` are not trained here: they are
 ``generalist_2d_stage2`` and ``generalist_3d_stage1`` fitted to scripted teachers
-(:mod:`agents.imitation`; their calls are :data:`IMITATION_RECIPES`).
+(:mod:`agents.imitation`; their calls are :data:`IMITATION_RECIPES`). The shipped
+``generalist_2d`` is ``generalist_2d_imitation`` trained on by anchored PPO
+(:mod:`agents.anchored`): its recipe is here.
 
 A recipe that starts from another shipped model (``generalist_2d_stage2`` from ``generalist_2d_stage1``,
 which starts from ``generalist_2d_base``; ``generalist_3d_stage1`` from ``generalist_3d_base``) is two or
@@ -80,6 +82,13 @@ RECIPES: dict[str, dict[str, Any]] = {
     # times its collision weight there (guides/generalist.md, "Second stages"); shipped as generalist_2d
     # until the imitation stage (agents.imitation) took the name on 2026-12-24
     "generalist_2d_stage2": {**_STAGE1, "train_mix": "generalist_2d_gyre_wide_spaced", "warm_start": "pretrained:generalist_2d_stage1"},
+    # the imitation stage trained on by PPO anchored to itself (agents.anchored, W = 10 after a critic
+    # warm-up of 500,000 agent-steps), with the actuator lag drawn 4 fault draws of 9 and w_collision 90
+    # everywhere (guides/generalist.md, "Anchored reinforcement learning")
+    "generalist_2d": {**_STAGE1, "train_mix": "generalist_2d_lag_heavy", "warm_start": "pretrained:generalist_2d_imitation",
+                      "total_steps": 12_000_000,
+                      "hyperparams": {**_STAGE1["hyperparams"], "link_order": True, "anchor_weight": 10.0, "critic_warmup": 500_000},
+                      "overrides": {**_STAGE1["overrides"], "w_collision": 90}},
     "generalist_3d_base": _BASE_3D,
     # the base trained on with twice the pay for a tight hold: from scratch that reward held the
     # spheres tighter and lost the curve; from the base it holds both tighter (guides/generalist.md)
@@ -91,18 +100,26 @@ RECIPES: dict[str, dict[str, Any]] = {
 }
 
 
+def _anchor_cell(hyperparams: Mapping[str, Any]) -> str:
+    """The recipes table's anchor cell: ``W, warm-up`` for an anchored recipe, ``-`` for plain PPO."""
+    if not hyperparams.get("anchor_weight"):
+        return "-"
+    return f"{hyperparams['anchor_weight']:g}, {hyperparams.get('critic_warmup', 0):,} agent-steps"
+
+
 if __doc__:  # the module table is made from RECIPES, the one record of them (python -OO strips docstrings)
     __doc__ = __doc__.replace("<recipes table>", "\n".join(
         ["| recipe | starts from (:mod:`agents.warm_start`) | trains on (:mod:`agents.world_mix`) | frame "
          "| action (``action_scale``, ``action_power``) | encoder | memory (``history``) | reward beyond the common one "
-         "| learning rate (decaying linearly to 0) | agent-steps |",
-         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+         "| learning rate (decaying linearly to 0) | anchor (:mod:`agents.anchored`: weight, critic warm-up) | agent-steps |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         + [f"| ``{name}`` | {'``' + r['warm_start'] + '``' if r.get('warm_start') else 'a random draw'} "
            f"| mixture ``{r['train_mix']}`` | ``{r['env_kwargs']['frame']}`` "
            f"| {r['env_kwargs']['action_scale']:g}, {r['env_kwargs'].get('action_power', 1.0):g} | {r['hyperparams']['encoder']} "
            f"| {r['env_kwargs'].get('history', 0)} steps "
            f"| {', '.join(f'``{k} = {v:g}``' for k, v in r['overrides'].items() if _REWARD.get(k) != v) or '-'} "
-           f"| {r['hyperparams']['learning_rate']:g} | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
+           f"| {r['hyperparams']['learning_rate']:g} "
+           f"| {_anchor_cell(r['hyperparams'])} | {r['total_steps'] / 1e6:g} M |" for name, r in RECIPES.items()]
     ))
 
 
@@ -111,8 +128,9 @@ if __doc__:  # the module table is made from RECIPES, the one record of them (py
 IMITATION_RECIPES: dict[str, dict[str, Any]] = {
     # generalist_2d_stage2, its link slots labelled, fitted to the shielded laws, five rounds of DAgger, the
     # samples near a neighbour weighed 4 times and the snake's first 15 steps taught by the start behind the
-    # shield (guides/generalist.md, "Imitation", "Labelled links" and "Near a neighbour")
-    "generalist_2d": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
+    # shield (guides/generalist.md, "Imitation", "Labelled links" and "Near a neighbour"); shipped as
+    # generalist_2d until the anchored stage took the name on 2026-12-25
+    "generalist_2d_imitation": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
                       "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3, "link_order": True,
                       "near_weight": 4.0, "approach": 15},
     # generalist_3d_stage1 fitted to its own start on the spheres and the shielded gradient law on the curve

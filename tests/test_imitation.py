@@ -437,9 +437,9 @@ def _reset(world):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--recipe", "generalist_2d", "--rounds", "2"], "is the whole call; drop --rounds"),
-    (["--recipe", "generalist_2d", "--margin", "lag=4"], "is the whole call; drop --margin\n"),
-    (["--recipe", "generalist_2d", "--link-order"], "is the whole call; drop --link-order\n"),
+    (["--recipe", "generalist_2d_imitation", "--rounds", "2"], "is the whole call; drop --rounds"),
+    (["--recipe", "generalist_2d_imitation", "--margin", "lag=4"], "is the whole call; drop --margin\n"),
+    (["--recipe", "generalist_2d_imitation", "--link-order"], "is the whole call; drop --link-order\n"),
     (["--rounds", "0"], "rounds must be a positive"),
     (["--learning-rate", "nan", "--rounds", "1"], "learning_rate must be a positive number, got nan"),
     (["--start", "pretrained:nope"], "unknown pretrained policy 'nope'"),
@@ -447,11 +447,11 @@ def _reset(world):
     (["--seed", "-1"], "seed"),
     (["--balance", "2"], "balance must be a number in [0, 1]"),
     (["--near-weight", "0.5"], "near_weight must be a finite number in [1, 1e+06]"),
-    (["--recipe", "generalist_2d", "--approach", "5"], "is the whole call; drop --approach\n"),
+    (["--recipe", "generalist_2d_imitation", "--approach", "5"], "is the whole call; drop --approach\n"),
     (["--approach", "-2"], "approach must be an int >= 0"),
     (["--action-noise", "2"], "action_noise must be a finite number in [0, 1]"),
-    (["--recipe", "generalist_2d", "--action-noise", "0.1"], "is the whole call; drop --action-noise\n"),
-    (["--recipe", "generalist_2d", "--near-weight", "4"], "is the whole call; drop --near-weight\n"),
+    (["--recipe", "generalist_2d_imitation", "--action-noise", "0.1"], "is the whole call; drop --action-noise\n"),
+    (["--recipe", "generalist_2d_imitation", "--near-weight", "4"], "is the whole call; drop --near-weight\n"),
     (["--margin", "lgg=3"], "margins name no fault kind ['lgg']"),
     (["--margin", "lag"], "expected FAULT=M"),
     (["--margin", "lag=0.5"], "margin must be a number >= 1"),

@@ -290,9 +290,9 @@ def test_a_recipe_is_the_whole_run_and_refuses_other_settings(capsys):
     with pytest.raises(SystemExit):
         train_mod.main(["--recipe", "generalist_2d_stage2", "--num-envs", "3"])
     assert "--num-envs cannot be combined with a recipe" in capsys.readouterr().err
-    with pytest.raises(SystemExit):  # the shipped generalist_2d is an imitation stage, named as such
-        train_mod.main(["--recipe", "generalist_2d"])
-    assert "python -m agents.imitation --recipe generalist_2d" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # generalist_2d_imitation is made by imitation, and the refusal names its command
+        train_mod.main(["--recipe", "generalist_2d_imitation"])
+    assert "python -m agents.imitation --recipe generalist_2d_imitation" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         train_mod.main(["--recipe", "nope"])
     assert "unknown recipe 'nope'" in capsys.readouterr().err

@@ -1,6 +1,6 @@
 """The pilot of ``docs/generalist/compare/anchored``: reinforcement learning that keeps what
 imitation taught. The ``generalist_2d_stage2`` recipe (its mixture, reward and learning rate 1e-4,
-4 M agent-steps), started from the shipped ``generalist_2d`` (the imitation recipe's seed 1) and
+4 M agent-steps), started from ``generalist_2d_imitation`` (the imitation recipe's seed 1, shipped as ``generalist_2d`` when the pilot ran) and
 anchored to it (:mod:`agents.anchored`): PPO's loss plus ``W`` times the squared distance of the
 mean action from the start's (default 100), after a critic warm-up of ``U`` agent-steps (default
 500 000). ``--collision C`` pays ``w_collision = C`` instead of the recipe's 30 on every
@@ -30,4 +30,4 @@ if len(args) == 1:
     args.append(str(recipe("generalist_2d_stage2")["total_steps"]))
 if len(args) == 2:
     args.append(f"runs/anchored/w{anchor}_u{warmup}{'' if collision is None else f'_c{collision}'}{'' if mix is None else f'_{mix}'}_seed_{args[0]}")
-run_pilot("anchored", "generalist_2d_stage2", args, warm_start="pretrained:generalist_2d", hyperparams=hyperparams, **changes)
+run_pilot("anchored", "generalist_2d_stage2", args, warm_start="pretrained:generalist_2d_imitation", hyperparams=hyperparams, **changes)

@@ -1,6 +1,6 @@
 """Can the network fit the teachers' labels at all? ``python fit_capacity.py`` from a clone
 collects 1,500 steps of the imitation mixture ``generalist_2d_long100`` stepped by the teachers
-(seed 11, a seed no fit used), then fits ``pretrained:generalist_2d`` to them for 20 more passes
+(seed 11, a seed no fit used), then fits ``pretrained:generalist_2d_imitation`` (shipped as ``generalist_2d`` when it ran) to them for 20 more passes
 and prints the mean squared action error of each world group every 5 passes (the figures of
 ``fit_by_group.md``)."""
 
@@ -11,7 +11,7 @@ from agents.runs import world_overrides
 from agents.safe_policy import load_network
 from agents.warm_start import policy_directory, trained_config
 
-spec = "pretrained:generalist_2d"
+spec = "pretrained:generalist_2d_imitation"
 config = trained_config(spec)
 train = imitation.collect("generalist_2d_long100", config["env_kwargs"], world_overrides(config), 1500, seed=11,
                           start="pretrained:generalist_2d_stage2")

@@ -14,7 +14,7 @@ from agents.shield import shielded
 from agents.world_mix import get_mixture
 from swarm_env.world import World
 
-run = RunConfig.of({**run_config(pretrained.directory("generalist_2d")), "eval_episodes": 8})
+run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": 8})
 worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 print("| world | law | margin | mean error | collisions from step 5 |")
 print("| --- | --- | --- | --- | --- |")

@@ -16,7 +16,7 @@ from agents.runs import RunConfig, run_config
 from agents.world_mix import get_mixture
 from swarm_env.world import World
 
-run = RunConfig.of({**run_config(pretrained.directory("generalist_2d")), "eval_episodes": 8})
+run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": 8})
 worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 CUTS = (0, 25, 50, 100, 200, 400)
 print("| world | policy | " + " | ".join(f"steps {a}-{b}" for a, b in zip(CUTS, (*CUTS[1:], "end"))) +

@@ -17,7 +17,7 @@ from agents.runs import RunConfig, run_config
 from agents.world_mix import get_mixture
 from swarm_env.world import World
 
-run = RunConfig.of({**run_config(pretrained.directory("generalist_2d")), "eval_episodes": 8})
+run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": 8})
 worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 first, then, ks = sys.argv[2], sys.argv[3], [int(k) for k in sys.argv[4].split(",")]
 print("| world | " + " | ".join(f"K = {k}" for k in ks) + " |")

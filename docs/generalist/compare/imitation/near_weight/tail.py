@@ -16,7 +16,7 @@ from agents.world_mix import get_mixture
 from swarm_env.world import World
 
 episodes = int(sys.argv[1])
-run = RunConfig.of({**run_config(pretrained.directory("generalist_2d")), "eval_episodes": episodes})
+run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": episodes})
 worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 print("| world | policy | mean error | worst episode | worst agent at the end: median, worst | episodes with an agent more than 5% off at the end |")
 print("| --- | --- | --- | --- | --- | --- |")

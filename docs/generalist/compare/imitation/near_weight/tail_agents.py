@@ -16,7 +16,7 @@ from swarm_env.episodes import run_episodes
 from swarm_env.world import World
 
 label, spec, episodes = sys.argv[1], sys.argv[2], int(sys.argv[3])
-run = RunConfig.of({**run_config(pretrained.directory("generalist_2d")), "eval_episodes": episodes})
+run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": episodes})
 worlds = {name: (scenario, overrides) for name, scenario, overrides in get_mixture("generalist_2d").validation}
 config = run.held_out_world(*worlds[label])
 world = World(config, episodes)
