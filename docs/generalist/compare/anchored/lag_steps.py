@@ -12,8 +12,6 @@ guide's count for the start (70 of 78 in steps 5-80) is
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from agents.metrics import rollout
 from agents.policies import load_policy
 from agents.runs import RunConfig, run_config, set_threads
