@@ -131,8 +131,8 @@ IMITATION_RECIPES: dict[str, dict[str, Any]] = {
     # shield (guides/generalist.md, "Imitation", "Labelled links" and "Near a neighbour"); shipped as
     # generalist_2d until the anchored stage took the name on 2026-12-25
     "generalist_2d_imitation": {"start": "pretrained:generalist_2d_stage2", "mixture": "generalist_2d_long100",
-                      "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3, "link_order": True,
-                      "near_weight": 4.0, "approach": 15},
+                                "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3, "link_order": True,
+                                "near_weight": 4.0, "approach": 15},
     # generalist_3d_stage1 fitted to its own start on the spheres and the shielded gradient law on the curve
     "generalist_3d": {"start": "pretrained:generalist_3d_stage1", "mixture": "generalist_3d_curve",
                       "rounds": 5, "steps": 4000, "epochs": 3, "learning_rate": 1e-3},
