@@ -24,6 +24,7 @@ The mixtures are data (:data:`MIXTURES`); ``swarm-env train --train-mix list`` p
 | ``generalist_2d_gyre_wide_room`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``separation_distance = 0.06`` on the gyres | as ``generalist_2d`` |
 | ``generalist_2d_gyre_wide_spaced`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_half``, with ``w_collision = 90`` on the gyres | as ``generalist_2d`` |
 | ``generalist_2d_lag_heavy`` | as ``generalist_2d`` | as ``generalist_2d_gyre_wide_spaced`` | clean (x2), noisy, failures, lossy, lag (x4) |
+| ``generalist_2d_approach`` | as ``generalist_2d`` | as ``generalist_2d_lag_heavy``, with a 100-step twin of each draw that does not set its own length (:func:`approach_twins`) | as ``generalist_2d_lag_heavy`` |
 | ``generalist_3d`` | 125, 125, 14, 14 | the paper's sphere, moving sphere and deforming sphere (125), its curve (14) | clean |
 | ``generalist_3d_curve`` | 125, 125, 14 (x6) | as ``generalist_3d`` | clean |
 | ``generalist_3d_curve_spheres`` | 125 (x3), 14 (x6) | as ``generalist_3d`` | clean |
@@ -190,6 +191,16 @@ def with_draw_overrides(mix: Mixture, labels: Sequence[str], overrides: Mapping[
     return replace(mix, name=name, draws=draws)
 
 
+def approach_twins(mix: Mixture, max_cycles: int, name: str) -> Mixture:
+    """``mix`` renamed ``name``, with a twin ``<label>_approach`` of every draw that does not set its
+    own ``max_cycles``: the same world, sizes and weight, run on ``max_cycles``-step episodes. Each
+    such world then starts twice as often, so its approach (the steps until the swarm reaches the
+    boundary) is a larger share of the data; the draws that set their own length are left alone."""
+    twins = tuple(replace(d, label=f"{d.label}_approach", overrides={**d.overrides, "max_cycles": max_cycles})
+                  for d in mix.draws if "max_cycles" not in d.overrides)
+    return replace(mix, name=name, draws=(*mix.draws, *twins))
+
+
 #: :data:`GENERALIST_2D_LONG100` with the separation ramp starting at 0.06 instead of 0.1 on the
 #: two gyres only: their boundary is 0.063-0.070 per agent at N = 25, inside the ramp from 0.1, so
 #: the common reward paid more for leaving it than for tracking it (:doc:`/guides/generalist`);
@@ -230,6 +241,11 @@ GENERALIST_2D_GYRE_WIDE_SPACED = with_draw_overrides(GENERALIST_2D_GYRE_WIDE_HAL
 #: reaches the boundary (steps 20-80), which a slot sees once an episode. Tried, not shipped.
 GENERALIST_2D_LAG_HEAVY = replace(GENERALIST_2D_GYRE_WIDE_SPACED, name="generalist_2d_lag_heavy",
                                   faults=(*GENERALIST_2D_GYRE_WIDE_SPACED.faults, "lag", "lag", "lag"))
+#: :data:`GENERALIST_2D_LAG_HEAVY` with a 100-step twin of each paper world of the slots of 10, 25
+#: and 50 (:func:`approach_twins`; the N = 100 slot's and the carried worlds set their own
+#: length): the shipped model's collisions under lag fall in steps 5-80, the approach, which was 7%
+#: of an N = 25 slot's steps and is 13% here. Tried, not shipped.
+GENERALIST_2D_APPROACH = approach_twins(GENERALIST_2D_LAG_HEAVY, 100, "generalist_2d_approach")
 #: :data:`GENERALIST_3D` with four more slots of the curve: 84 of 334 agents on it instead of 28 of
 #: 278, for the curve is the 3D world the shipped model is furthest from the best law on.
 GENERALIST_3D_CURVE = replace(GENERALIST_3D, name="generalist_3d_curve", sizes=(125, 125, 14, 14, 14, 14, 14, 14))
@@ -246,7 +262,8 @@ GENERALIST_3D_CURVE_PAID = with_draw_overrides(GENERALIST_3D_CURVE, ("curve",), 
 MIXTURES: dict[str, Mixture] = {m.name: m for m in (GENERALIST_2D, GENERALIST_3D, GENERALIST_2D_LONG100, GENERALIST_2D_WIDE,
                                                    GENERALIST_2D_GYRE_ROOM, GENERALIST_2D_GYRE_HEAVY, GENERALIST_2D_GYRE_WIDE,
                                                    GENERALIST_2D_GYRE_WIDE_HALF, GENERALIST_2D_GYRE_WIDE_ROOM,
-                                                   GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_2D_LAG_HEAVY, GENERALIST_3D_CURVE, GENERALIST_3D_CURVE_SPHERES,
+                                                   GENERALIST_2D_GYRE_WIDE_SPACED, GENERALIST_2D_LAG_HEAVY, GENERALIST_2D_APPROACH,
+                                                   GENERALIST_3D_CURVE, GENERALIST_3D_CURVE_SPHERES,
                                                    GENERALIST_3D_CURVE_PAID)}
 
 
@@ -326,6 +343,18 @@ def log_error_score(mean_errors: Sequence[float]) -> float:
     return float(-np.mean(np.log10(np.maximum(np.asarray(mean_errors, dtype=float), 1e-12))))
 
 
+def validation_world(run: Any, label: str, mixture: Mixture | str = "generalist_2d") -> Any:
+    """The world ``run`` (an :class:`agents.runs.RunConfig`) is measured on at the validation world
+    ``label`` of ``mixture``, as :func:`evaluate_mixture` builds it (``run.held_out_world`` of the
+    world's scenario and overrides); a label the mixture does not validate on is a ``ValueError``
+    naming those it does."""
+    mix = get_mixture(mixture) if isinstance(mixture, str) else mixture
+    worlds = {lab: (scenario, overrides) for lab, scenario, overrides in mix.validation}
+    if label not in worlds:
+        raise ValueError(f"mixture {mix.name!r} has no validation world {label!r}; expected one of {sorted(worlds)}")
+    return run.held_out_world(*worlds[label])
+
+
 def evaluate_mixture(policy_for: Any, config: Mapping[str, Any], steps: int | None = None) -> dict[str, float]:
     """Held-out evaluation on every validation world of the run's mixture.
 
@@ -341,8 +370,8 @@ def evaluate_mixture(policy_for: Any, config: Mapping[str, Any], steps: int | No
     run = RunConfig.of(config)
     mixture = get_mixture(config["train_mix"])
     rows: dict[str, dict[str, float]] = {}
-    for label, scenario, overrides in mixture.validation:
-        world_config = run.held_out_world(scenario, overrides)
+    for label, _, _ in mixture.validation:
+        world_config = validation_world(run, label, mixture)
         rows[label] = evaluate_on(policy_for(world_config), world_config, run, steps)
     keys = list(next(iter(rows.values())))
     out = {k: float(np.mean([row[k] for row in rows.values()])) for k in keys}

@@ -133,6 +133,48 @@ def test_draw_overrides_reach_the_env_of_the_named_draws_only():
         world_mix.with_draw_overrides(mix, "gyre", {}, "x")
 
 
+def test_approach_twins_start_each_unset_world_twice_as_often_on_short_episodes():
+    lag, approach = get_mixture("generalist_2d_lag_heavy"), get_mixture("generalist_2d_approach")
+    assert approach.draws[:len(lag.draws)] == lag.draws
+    assert approach.faults == lag.faults and approach.sizes == lag.sizes and approach.validation == lag.validation
+    twins = approach.draws[len(lag.draws):]
+    # the paper worlds of the slots of 10, 25 and 50 (the run's 300 steps); the N = 100 slot's
+    # 1000-step draws, the gyres and split-merge set their own length and get no twin
+    assert [d.label for d in twins] == ["swarm_approach", "moving_a010_approach", "moving_a015_approach",
+                                        "ellipse_approach", "random_field_approach"]
+    for twin in twins:
+        first = next(d for d in lag.draws if d.label == twin.label.removesuffix("_approach"))
+        assert (twin.scenario, twin.sizes, twin.weight) == (first.scenario, first.sizes, first.weight)
+        assert twin.overrides == {**first.overrides, "max_cycles": 100}
+    # in a run, the twin's episodes end at its length and the world's own at the run's
+    mix = world_mix.approach_twins(Mixture("one", (3,), (Draw("swarm", "paper_2d_swarm", {}),
+                                                         Draw("set", "paper_2d_swarm", {"max_cycles": 6}, None, 0.0)),
+                                           ("clean",), ()), 2, "one_twins")
+    assert [d.label for d in mix.draws] == ["swarm", "set", "swarm_approach"]
+    env = WorldMixVecEnv(mix, seed=0, env_kwargs=LOCAL, overrides={"max_cycles": 5})
+    env.reset()
+    lengths, t = [], 0
+    for step in range(1, 40):
+        _, _, done, _ = env.step(np.zeros((3, 2), np.float32))
+        if done.all():
+            lengths.append(step - t)
+            t = step
+    assert set(lengths) == {2, 5} and lengths.count(2) > 0 and lengths.count(5) > 0
+
+
+def test_validation_world_is_the_world_evaluate_mixture_measures_and_refuses_an_unknown_label():
+    from agents.runs import RunConfig
+
+    run = RunConfig.of(recipe("generalist_2d") | {"backend": "ppo", "seed": 3, "eval_seed": 7,
+                                                   "world_overrides": {"start_jitter": 0.2, "max_cycles": 300}})
+    world = world_mix.validation_world(run, "fault_lag")
+    # the benchmark's fault_lag task: the paper's swarm with lag, its own 1000 steps, evaluation jitter
+    assert world.name == "paper_2d_swarm_lag" and world.max_cycles == 1000 and world.start_jitter == 0.05
+    assert world.actuation_lag > 0
+    with pytest.raises(ValueError, match=r"mixture 'generalist_2d' has no validation world 'lag'; expected one of \['ellipse'"):
+        world_mix.validation_world(run, "lag")
+
+
 def test_the_gyre_heavy_mixture_draws_the_gyres_four_times_as_often():
     heavy, long = get_mixture("generalist_2d_gyre_heavy"), get_mixture("generalist_2d_long100")
     weights = {d.label: d.weight for d in heavy.draws_for(25)}

@@ -15,7 +15,7 @@ from pathlib import Path
 from agents.metrics import rollout
 from agents.policies import load_policy
 from agents.runs import RunConfig, run_config, set_threads
-from agents.world_mix import get_mixture
+from agents.world_mix import validation_world
 from swarm_env.world import World
 
 argv = sys.argv[1:]
@@ -26,10 +26,7 @@ episodes, eval_seed = (int(argv[2]) if len(argv) > 2 else 32), (int(argv[3]) if 
 which = "last" if (Path(run) / "last").is_dir() else "best"
 set_threads(1)
 config = RunConfig.of({**run_config(run), "train_mix": "generalist_2d", "eval_episodes": episodes, "eval_seed": eval_seed})
-worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
-if world not in worlds:
-    raise SystemExit(f"unknown validation world {world!r}; expected one of {sorted(worlds)}")
-world_config = config.held_out_world(*worlds[world])
+world_config = validation_world(config, world)
 r = rollout(world_config, load_policy(run, World(world_config, 1).layout, which=which), episodes, config.eval_seed)
 per_step = r.collisions[5:].sum(axis=1)
 edges = [5, 10, 20, 40, 80, 160, 320, len(r.collisions)]

@@ -11,15 +11,14 @@ from agents import pretrained
 from agents.backends import make_any_policy
 from agents.runs import RunConfig, evaluate_on, run_config
 from agents.shield import shielded
-from agents.world_mix import get_mixture
+from agents.world_mix import validation_world
 from swarm_env.world import World
 
 run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": 8})
-worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 print("| world | law | margin | mean error | collisions from step 5 |")
 print("| --- | --- | --- | --- | --- |")
 for label in sys.argv[1].split(","):
-    world_config = run.held_out_world(*worlds[label])
+    world_config = validation_world(run, label)
     for law in sys.argv[2].split(","):
         for margin in (2.0, 3.0, 4.0, 6.0):
             world = World(world_config, 1)

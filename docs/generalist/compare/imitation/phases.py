@@ -13,17 +13,16 @@ from agents import pretrained
 from agents.backends import make_any_policy
 from agents.metrics import rollout
 from agents.runs import RunConfig, run_config
-from agents.world_mix import get_mixture
+from agents.world_mix import validation_world
 from swarm_env.world import World
 
 run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": 8})
-worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 CUTS = (0, 25, 50, 100, 200, 400)
 print("| world | policy | " + " | ".join(f"steps {a}-{b}" for a, b in zip(CUTS, (*CUTS[1:], "end"))) +
       " | second half: mean, worst agent |")
 print("| --- " * (len(CUTS) + 3) + "|")
 for label in sys.argv[1].split(","):
-    world_config = run.held_out_world(*worlds[label])
+    world_config = validation_world(run, label)
     for spec in sys.argv[2:]:
         r = rollout(world_config, make_any_policy(spec, World(world_config, 1)), run.eval_episodes, run.eval_seed)
         mean, worst = np.asarray(r.mean_error), np.asarray(r.max_error)  # (T + 1, E): swarm mean and worst agent

@@ -14,16 +14,15 @@ from agents.backends import make_any_policy
 from agents.imitation import Handover
 from agents.metrics import rollout, summarise
 from agents.runs import RunConfig, run_config
-from agents.world_mix import get_mixture
+from agents.world_mix import validation_world
 from swarm_env.world import World
 
 run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": 8})
-worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 first, then, ks = sys.argv[2], sys.argv[3], [int(k) for k in sys.argv[4].split(",")]
 print("| world | " + " | ".join(f"K = {k}" for k in ks) + " |")
 print("| --- " * (len(ks) + 1) + "|")
 for label in sys.argv[1].split(","):
-    world_config = run.held_out_world(*worlds[label])
+    world_config = validation_world(run, label)
     cells = []
     for k in ks:
         world = World(world_config, run.eval_episodes)

@@ -12,16 +12,15 @@ from agents import pretrained
 from agents.backends import make_any_policy
 from agents.metrics import rollout
 from agents.runs import RunConfig, run_config
-from agents.world_mix import get_mixture
+from agents.world_mix import validation_world
 from swarm_env.world import World
 
 episodes = int(sys.argv[1])
 run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": episodes})
-worlds = {label: (scenario, overrides) for label, scenario, overrides in get_mixture("generalist_2d").validation}
 print("| world | policy | mean error | worst episode | worst agent at the end: median, worst | episodes with an agent more than 5% off at the end |")
 print("| --- | --- | --- | --- | --- | --- |")
 for label in sys.argv[2].split(","):
-    world_config = run.held_out_world(*worlds[label])
+    world_config = validation_world(run, label)
     for spec in sys.argv[3:]:
         r = rollout(world_config, make_any_policy(spec, World(world_config, 1)), episodes, run.eval_seed)
         per_episode = np.nanmean(np.asarray(r.mean_error)[1:], axis=0)

@@ -11,14 +11,13 @@ import numpy as np
 from agents import pretrained
 from agents.backends import make_any_policy
 from agents.runs import RunConfig, run_config
-from agents.world_mix import get_mixture
+from agents.world_mix import validation_world
 from swarm_env.episodes import run_episodes
 from swarm_env.world import World
 
 label, spec, episodes = sys.argv[1], sys.argv[2], int(sys.argv[3])
 run = RunConfig.of({**run_config(pretrained.directory("generalist_2d_imitation")), "eval_episodes": episodes})
-worlds = {name: (scenario, overrides) for name, scenario, overrides in get_mixture("generalist_2d").validation}
-config = run.held_out_world(*worlds[label])
+config = validation_world(run, label)
 world = World(config, episodes)
 r = run_episodes(world, make_any_policy(spec, world), seed=run.eval_seed)
 error = np.where(r.alive, r.relative_error, np.nan)  # (T + 1, E, N)
