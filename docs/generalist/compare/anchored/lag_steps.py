@@ -6,8 +6,7 @@ model of ``POLICY_DIR`` (``last/``, or the folder's own ``policy.json`` for a pa
 validation world ``WORLD`` (default ``fault_lag``) from ``EVAL_SEED`` (default 1 400 000), as the
 pick measures it, and prints the collisions from step 5 (counted per agent) an episode with the
 95% bootstrap interval of the mean (:func:`agents.benchmark.stats.mean_interval`), then by step
-range. The
-guide's count for the start (70 of 78 in steps 5-80) is
+range. The guide's count for the start (70 of 78 in steps 5-80) is
 ``python lag_steps.py agents/pretrained/generalist_2d_imitation``.
 """
 
