@@ -68,7 +68,8 @@ files, with pickle). Loading ``policy.json`` + ``policy.safetensors``
 - **Anchored PPO** (``hyperparams`` ``anchor_weight`` and ``critic_warmup``, with a warm start):
   :class:`agents.anchored.AnchoredPPO`, PPO's loss plus the squared distance of the mean action
   from the warm start's, after a critic warm-up; for training on from an imitation-fitted policy
-  without losing the fit. ``link_order`` builds the encoder with its link slots labelled
+  without losing the fit. ``anchor_by_world`` (with ``train_mix``) sets the weight per world of
+  the mixture, e.g. ``{"*/lag": 3}``. ``link_order`` builds the encoder with its link slots labelled
   (:func:`agents.encoders.with_link_order`), as the shipped ``generalist_2d`` has them.
 - **Best checkpoint** by the mean per-agent reward of ``eval_episodes`` held-out episodes of the
   scenario's full length (the task's objective: error, travel and collisions together); the
@@ -131,9 +132,10 @@ PPO_DEFAULTS: dict[str, Any] = {
     "link_order": False,
     "anchor_weight": 0.0,
     "critic_warmup": 0,
+    "anchor_by_world": None,
 }
-#: the hyper-parameters of :class:`agents.anchored.AnchoredPPO` (PPO with them at 0)
-ANCHOR_KEYS = ("anchor_weight", "critic_warmup")
+#: the hyper-parameters of :class:`agents.anchored.AnchoredPPO` (PPO with them at 0 or None)
+ANCHOR_KEYS = ("anchor_weight", "critic_warmup", "anchor_by_world")
 SAC_DEFAULTS: dict[str, Any] = {
     "learning_rate": 3e-4,
     "lr_schedule": "constant",
@@ -228,9 +230,10 @@ def checked_hyperparams(algo: str, hyperparams: dict[str, Any] | None) -> dict[s
         if hp["link_order"] and hp["encoder"] == "mlp":
             raise ValueError("hyper-parameter link_order labels the link slots of the 'deepsets' and 'attention' encoders, "
                              "not of encoder 'mlp'")
-        from agents.anchored import check_anchor
+        from agents.anchored import check_anchor, check_anchor_by_world
 
         check_anchor(hp["anchor_weight"], hp["critic_warmup"])
+        check_anchor_by_world(hp["anchor_by_world"])
         if algo != "ppo" and is_anchored(hp):
             raise ValueError(f"hyper-parameters {', '.join(ANCHOR_KEYS)} are PPO's (agents.anchored), not {algo}'s")
         final = hp["log_std_final"]
@@ -295,8 +298,9 @@ def build_config(
     closing = checked_closing_penalty(closing_penalty)
     if warm_start is not None and algo != "ppo":
         raise ValueError(f"warm_start starts a PPO run from a PPO policy, got algo {algo!r}")
-    if hp.get("anchor_weight") and warm_start is None:
-        raise ValueError(f"hyper-parameter anchor_weight {hp['anchor_weight']!r} anchors the run to its warm start: give warm_start")
+    for key in ("anchor_weight", "anchor_by_world"):
+        if hp.get(key) and warm_start is None:
+            raise ValueError(f"hyper-parameter {key} {hp[key]!r} anchors the run to its warm start: give warm_start")
     from agents.warm_start import checked_warm_start
 
     start = checked_warm_start(warm_start)

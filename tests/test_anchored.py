@@ -8,10 +8,13 @@ import numpy as np
 import pytest
 import torch
 from safetensors.torch import load_file
+from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize
 from tiny_ppo import TINY
 
 from agents import train as train_mod
-from agents.anchored import AnchoredPPO
+from agents.anchored import AnchoredPPO, WorldWeightedBuffer
+from agents.world_mix import Draw, Mixture, WorldMixVecEnv
 
 #: a rate at which a few updates of plain PPO move the tiny policy well away from its start
 FAST = {**TINY, "learning_rate": 1e-2, "lr_schedule": "constant"}
@@ -83,8 +86,90 @@ def test_an_anchor_needs_a_warm_start_and_ppo():
     with pytest.raises(ValueError, match="anchor_weight 1.0 anchors the run to its warm start: give warm_start"):
         train_mod.build_config("paper_2d_single", "ppo", 64, 1, 0, {}, {**TINY, "anchor_weight": 1.0}, None, 10**9, 1, 10**9, 1)
     pytest.importorskip("sb3_contrib")
-    with pytest.raises(ValueError, match="anchor_weight, critic_warmup are PPO's"):
+    with pytest.raises(ValueError, match="anchor_weight, critic_warmup, anchor_by_world are PPO's"):
         train_mod.checked_hyperparams("recurrent_ppo", {"anchor_weight": 1.0})
+
+
+#: two worlds of two fault kinds on 6-step episodes: a 16-step rollout sees two redraws per slot
+_TWO = Mixture("two", (4, 6), (Draw("swarm", "paper_2d_swarm", {"max_cycles": 6}),
+                              Draw("moving", "paper_2d_time_varying", {"max_cycles": 6})), ("clean", "lag"), ())
+_KWARGS = {"frame": "gradient_log", "action_scale": 12.0}
+
+
+class _Labels(VecEnvWrapper):
+    """Records the mixture's world labels of the observation each step acts on (the test's own
+    bookkeeping, before the step and its redraws)."""
+
+    def __init__(self, venv):
+        super().__init__(venv)
+        self.seen: list[list[str]] = []
+
+    def step_async(self, actions):
+        self.seen.append(list(self.venv.kinds_now))
+        self.venv.step_async(actions)
+
+    def reset(self):
+        return self.venv.reset()
+
+    def step_wait(self):
+        return self.venv.step_wait()
+
+
+def _model(env, **kw) -> AnchoredPPO:
+    model = AnchoredPPO("MlpPolicy", env, n_steps=16, batch_size=40, n_epochs=2, seed=3, device="cpu", **kw)
+    model.set_anchor(model.policy)  # anchored to where it starts
+    return model
+
+
+def test_each_sample_is_anchored_with_the_weight_of_the_world_its_observation_came_from():
+    labels = _Labels(WorldMixVecEnv(_TWO, seed=2, env_kwargs=_KWARGS))
+    by_world = {"*/lag": 0.5, "moving/*": 2.0}
+    model = _model(VecNormalize(labels), anchor_weight=7.0, anchor_by_world=by_world)
+    assert isinstance(model.rollout_buffer, WorldWeightedBuffer)
+    model.learn(16 * 10)
+    weight = {"swarm/clean": 7.0, "swarm/lag": 0.5, "moving/clean": 2.0, "moving/lag": 0.5}  # the first match wins
+    expected = np.array([np.repeat([weight[label] for label in step], (4, 6)) for step in labels.seen[-16:]])
+    got = model.rollout_buffer.weights.reshape(10, 16).T  # flattened agent-major by SB3's shuffle
+    assert len({tuple(step) for step in labels.seen[-16:]}) > 1  # worlds were redrawn inside the rollout
+    np.testing.assert_array_equal(got, expected)
+
+
+def test_a_world_weight_enters_the_loss():
+    def moved(by_world):
+        model = _model(WorldMixVecEnv(_TWO, seed=2, env_kwargs=_KWARGS), learning_rate=1e-2, anchor_by_world=by_world)
+        obs = torch.as_tensor(np.random.default_rng(0).normal(size=(64, *model.observation_space.shape)), dtype=torch.float32)
+        start = model.policy.get_distribution(obs).distribution.mean.detach()
+        model.learn(16 * 10 * 4)
+        return (model.policy.get_distribution(obs).distribution.mean.detach() - start).pow(2).sum(-1).mean().item()
+
+    free, held = moved({"*": 0.0}), moved({"*/clean": 100.0, "*/lag": 100.0})
+    assert free > 1e-3
+    assert held < free / 5
+
+
+@pytest.mark.parametrize(("value", "match"), [
+    ({}, "anchor_by_world must be None or a non-empty mapping"),
+    ([("*/lag", 3.0)], "anchor_by_world must be None or a non-empty mapping"),
+    ({"": 3.0}, "a pattern must be a non-empty string such as '\\*/lag', got ''"),
+    ({"*/lag": -1.0}, r"anchor_by_world\['\*/lag'\] must be a finite number >= 0, got -1.0"),
+    ({"*/lag": "3"}, r"anchor_by_world\['\*/lag'\] must be a finite number >= 0, got '3'"),
+])
+def test_bad_world_weights_are_refused_by_name(value, match):
+    with pytest.raises(ValueError, match=match):
+        train_mod.checked_hyperparams("ppo", {**TINY, "anchor_by_world": value})
+
+
+def test_world_weights_need_a_mixture_and_their_own_buffer():
+    from swarm_env.vector import BoundaryVecEnv
+
+    with pytest.raises(ValueError, match="anchor_by_world weighs the worlds of a training mixture .* no world labels"):
+        AnchoredPPO("MlpPolicy", BoundaryVecEnv("paper_2d_swarm", num_envs=1), n_steps=16, batch_size=25, anchor_by_world={"*": 1.0})
+    with pytest.raises(ValueError, match="keeps its own rollout buffer"):
+        AnchoredPPO("MlpPolicy", WorldMixVecEnv(_TWO, seed=0), anchor_by_world={"*": 1.0},
+                    rollout_buffer_class=RolloutBuffer)
+    with pytest.raises(ValueError, match="anchor_by_world .* anchors the run to its warm start"):
+        train_mod.build_config("paper_2d_single", "ppo", 64, 1, 0, {}, {**TINY, "anchor_by_world": {"*": 1.0}}, None,
+                               10**9, 1, 10**9, 1)
 
 
 def test_the_linear_schedule_stops_at_zero_past_the_budget():
