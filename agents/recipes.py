@@ -17,7 +17,8 @@ distance; no shield runs in training or evaluation.
 ``generalist_2d_stage2`` and ``generalist_3d_stage1`` fitted to scripted teachers
 (:mod:`agents.imitation`; their calls are :data:`IMITATION_RECIPES`). The shipped
 ``generalist_2d`` is ``generalist_2d_imitation`` trained on by anchored PPO
-(:mod:`agents.anchored`): its recipe is here.
+(:mod:`agents.anchored`): its recipe is here, and so is that of ``generalist_2d_anchor10``, the
+same with a tighter anchor and lag drawn more often, which it replaced.
 
 A recipe that starts from another shipped model (``generalist_2d_stage2`` from ``generalist_2d_stage1``,
 which starts from ``generalist_2d_base``; ``generalist_3d_stage1`` from ``generalist_3d_base``) is two or
@@ -82,13 +83,20 @@ RECIPES: dict[str, dict[str, Any]] = {
     # times its collision weight there (guides/generalist.md, "Second stages"); shipped as generalist_2d
     # until the imitation stage (agents.imitation) took the name on 2026-12-24
     "generalist_2d_stage2": {**_STAGE1, "train_mix": "generalist_2d_gyre_wide_spaced", "warm_start": "pretrained:generalist_2d_stage1"},
-    # the imitation stage trained on by PPO anchored to itself (agents.anchored, W = 10 after a critic
-    # warm-up of 500,000 agent-steps), with the actuator lag drawn 4 fault draws of 9 and w_collision 90
-    # everywhere (guides/generalist.md, "Anchored reinforcement learning")
-    "generalist_2d": {**_STAGE1, "train_mix": "generalist_2d_lag_heavy", "warm_start": "pretrained:generalist_2d_imitation",
+    # the imitation stage trained on by PPO anchored to itself (agents.anchored, W = 3 after a critic
+    # warm-up of 500,000 agent-steps) on the second stage's mixture, with w_collision 90 everywhere
+    # (guides/generalist.md, "The looser anchor ships")
+    "generalist_2d": {**_STAGE1, "train_mix": "generalist_2d_gyre_wide_spaced", "warm_start": "pretrained:generalist_2d_imitation",
                       "total_steps": 12_000_000,
-                      "hyperparams": {**_STAGE1["hyperparams"], "link_order": True, "anchor_weight": 10.0, "critic_warmup": 500_000},
+                      "hyperparams": {**_STAGE1["hyperparams"], "link_order": True, "anchor_weight": 3.0, "critic_warmup": 500_000},
                       "overrides": {**_STAGE1["overrides"], "w_collision": 90}},
+    # as generalist_2d with W = 10 and the actuator lag drawn 4 fault draws of 9 (guides/generalist.md,
+    # "The anchored stage ships"); shipped as generalist_2d until the looser anchor took the name on 2026-12-25
+    "generalist_2d_anchor10": {**_STAGE1, "train_mix": "generalist_2d_lag_heavy", "warm_start": "pretrained:generalist_2d_imitation",
+                               "total_steps": 12_000_000,
+                               "hyperparams": {**_STAGE1["hyperparams"], "link_order": True, "anchor_weight": 10.0,
+                                               "critic_warmup": 500_000},
+                               "overrides": {**_STAGE1["overrides"], "w_collision": 90}},
     "generalist_3d_base": _BASE_3D,
     # the base trained on with twice the pay for a tight hold: from scratch that reward held the
     # spheres tighter and lost the curve; from the base it holds both tighter (guides/generalist.md)

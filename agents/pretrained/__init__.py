@@ -33,11 +33,17 @@ CARDS: dict[str, dict[str, str]] = {
     "deepsets_split_merge_2d": {"trained_on": "split_merge_2d: a boundary that splits and merges",
                                 "record": "docs/beyond/rl/ppo_split_merge_2d"},
     "generalist_2d": {"trained_on": "generalist_2d_imitation trained on 12 M agent-steps by PPO anchored to it (agents.anchored: "
-                                    "W = 10 times the squared distance of the mean action from the start's, after a 500,000-step "
-                                    "critic warm-up), on the mixture generalist_2d_lag_heavy (the actuator lag 4 fault draws of 9) "
-                                    "with w_collision 90; no law and no shield inside; "
-                                    "swarm-env train --recipe generalist_2d",
+                                    "W = 3 times the squared distance of the mean action from the start's, after a 500,000-step "
+                                    "critic warm-up), on the mixture generalist_2d_gyre_wide_spaced with w_collision 90; "
+                                    "no law and no shield inside; swarm-env train --recipe generalist_2d",
                       "record": "docs/generalist/generalist_2d"},
+    "generalist_2d_anchor10": {"trained_on": "generalist_2d_imitation trained on 12 M agent-steps by PPO anchored to it (agents.anchored: "
+                                             "W = 10 times the squared distance of the mean action from the start's, after a 500,000-step "
+                                             "critic warm-up), on the mixture generalist_2d_lag_heavy (the actuator lag 4 fault draws of 9) "
+                                             "with w_collision 90; no law and no shield inside (shipped as generalist_2d until "
+                                             "the looser anchor took the name, 2026-12-25); "
+                                             "swarm-env train --recipe generalist_2d_anchor10",
+                               "record": "docs/generalist/generalist_2d_anchor10"},
     "generalist_2d_imitation": {"trained_on": "generalist_2d_stage2, its encoder's link slots labelled (link_order), fitted to scripted "
                                               "teachers behind the separation shield (DAgger, 5 rounds on the mixture generalist_2d_long100: "
                                               "the snake at N <= 50 on the paper's and moving fields, its first 15 steps taught by "
