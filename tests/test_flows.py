@@ -545,3 +545,15 @@ def test_committed_beyond_policies_load_and_act(name):
         assert record.relative_error[-1].mean() > record.relative_error[0].mean()
     else:
         assert record.relative_error[-1].mean() < record.relative_error[0].mean()  # towards the edge
+
+
+@pytest.mark.parametrize("blobs", [float("nan"), ((float("nan"), 0.5, 0.2),), ((0.7, 0.5, -0.1),), "blob"])
+def test_bad_blobs_are_refused_by_name_with_random_blobs_too(blobs):
+    """The random gyre draws its blobs, but builds from the first fixed one's centre: a ``blobs``
+    that is not (x, y, radius) triples is refused there too (it was a TypeError inside ``build``)."""
+    from swarm_env.scenarios import make_config
+
+    for scenario in ("random_gyre_2d", "gyre_2d"):
+        with pytest.raises(ValueError, match=r"blobs must be one or more \(x, y, radius\) triples"):
+            make_config(scenario, blobs=blobs)
+    assert make_config("random_gyre_2d", blobs=()).field.blobs == ()  # none is fine when they are drawn

@@ -63,11 +63,13 @@ class CarriedField(FieldPart):
             raise ValueError(f"flow must be a swarm_env.flows.Flow (velocity and velocity_gradient), got {got(self.flow)}")
         if not isinstance(self.observe_flow, bool):
             raise ValueError(f"observe_flow must be True or False, got {got(self.observe_flow)}")
-        if self.random_blobs == 0 and not (
-            isinstance(self.blobs, (tuple, list)) and self.blobs
-            and all(isinstance(b, (tuple, list)) and len(b) == 3 and all(is_real(v) for v in b) and b[2] > 0 for b in self.blobs)
-        ):
-            raise ValueError(f"blobs must be one or more (x, y, radius) triples with radius > 0, got {got(self.blobs)}")
+        # checked with random_blobs too: build reads the first blob's centre either way
+        triples = isinstance(self.blobs, (tuple, list)) and all(
+            isinstance(b, (tuple, list)) and len(b) == 3 and all(is_real(v) and np.isfinite(v) for v in b) and b[2] > 0
+            for b in self.blobs)
+        if not triples or (self.random_blobs == 0 and not self.blobs):
+            raise ValueError(f"blobs must be one or more (x, y, radius) triples with radius > 0 (or none with random_blobs > 0), "
+                             f"got {got(self.blobs)}")
 
     def _puffs(self, blobs) -> np.ndarray:
         return np.concatenate([disk_of_puffs((x, y), r, self.puff_spacing) for x, y, r in blobs])
