@@ -20,9 +20,12 @@ import json
 import sys
 from pathlib import Path
 
+from agents.recipes import SAFE_COLLISIONS
+
 SUITES = ("swarm", "faults", "beyond")
-#: the issue's bounds: mean error at most 25% above the best law's, at most 1 collision an episode
-RATIO, COLLISIONS = 1.25, 1.0
+#: the issue's bound on accuracy: mean error at most 25% above the best law's (its bound on safety,
+#: at most 1 collision an episode from step 5, is the pick's: agents.recipes.SAFE_COLLISIONS)
+RATIO = 1.25
 
 
 def targets(results: dict, spec: str) -> list[str]:
@@ -47,7 +50,7 @@ def targets(results: dict, spec: str) -> list[str]:
     lines.append(f"within 25% of the best law on {len(within)} of {len(ratios)}: "
                  + ", ".join(f"{n} {ratios[n]:.2f}" for n in within)
                  + "; over: " + (", ".join(f"{n} {ratios[n]:.2f}" for n in over) or "none"))
-    unsafe = [n for n in collisions if collisions[n]["estimate"] > COLLISIONS]
+    unsafe = [n for n in collisions if collisions[n]["estimate"] > SAFE_COLLISIONS]
     total = sum(c["estimate"] for c in collisions.values())
     lines.append(f"at most 1 collision an episode from step 5 on {len(collisions) - len(unsafe)} of {len(collisions)} "
                  f"({total:.2f} summed); over: "
