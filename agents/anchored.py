@@ -195,7 +195,7 @@ class AnchoredPPO(PPO):
         """One PPO update on the rollout buffer, with the anchor and the warm-up."""
         weighted = self.anchor_by_world is not None
         if (self.anchor_weight or weighted) and self.anchor_policy is None:
-            raise RuntimeError("AnchoredPPO.train: anchor_weight is set but there is no anchor; call set_anchor(policy) before learn()")
+            raise RuntimeError("AnchoredPPO.train: anchor_weight or anchor_by_world is set but there is no anchor; call set_anchor(policy) before learn()")
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         clip_range = self.clip_range(self._current_progress_remaining)
